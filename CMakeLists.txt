@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.22)
+project(skystop VERSION 0.1.0 LANGUAGES C CXX)
+
+# skystop: a quadrotor teleoperation simulator built around an imminent-collision
+# monitor with safe stopping interventions. Every dependency is a Debian package.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(SKYSTOP_BUILD_TESTS "Build the test suite" ON)
+option(SKYSTOP_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+
+find_package(PkgConfig REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(octomap REQUIRED)
+find_package(SDL2 REQUIRED)
+find_package(Threads REQUIRED)
+# Debian's BulletConfig.cmake is broken (relative include dir, a missing library): use
+# pkg-config, and the double-precision build so that the physics runs in double like the rest.
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+# All project includes are rooted at the source tree: #include "engine/world.h".
+set(SKYSTOP_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
+add_compile_definitions(SKYSTOP_ASSETS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/assets"
+                        SKYSTOP_WORLDS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/worlds")
+
+add_subdirectory(safety)
+add_subdirectory(engine)
+add_subdirectory(app)
+
+if(SKYSTOP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

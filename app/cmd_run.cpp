@@ -1,0 +1,111 @@
+// `skystop run`: one headless trial (interfaces.md section 1).
+#include "app/commands.h"
+#include "app/io.h"
+#include "app/video_capture.h"
+#include "engine/errors.h"
+#include "engine/trial.h"
+
+#include <cstdio>
+#include <memory>
+#include <sstream>
+
+namespace skystop::app {
+namespace {
+
+struct RunOptions {
+  std::string world, pilot, safety = "on", out, video, video_size = "1280x720", camera = "follow",
+                               frames;
+  uint64_t seed = 0;
+  double max_time = 0;
+  double fps = 30;
+  bool json = false;
+  bool quiet = false;
+};
+
+void PrintHuman(const TrialSummary& s) {
+  std::printf("world %s, pilot %s, safety %s, seed %llu\n", s.world.c_str(), s.pilot.c_str(),
+              s.safety.c_str(), static_cast<unsigned long long>(s.seed));
+  std::printf("  outcome           %s", s.outcome.c_str());
+  if (s.collided)
+    std::printf(" (hit %s at t = %.2f s, [%.2f, %.2f, %.2f])", s.collision.object.c_str(),
+                s.collision.t, s.collision.p_W.x(), s.collision.p_W.y(), s.collision.p_W.z());
+  std::printf("\n  time              %.2f s\n", s.time_s);
+  std::printf("  distance flown    %.2f m\n", s.distance_flown_m);
+  std::printf("  speed             %.2f m/s mean, %.2f m/s max\n", s.mean_speed_mps, s.max_speed_mps);
+  std::printf("  obstacle distance %.2f m mean, %.2f m min\n", s.mean_obstacle_distance_m,
+              s.min_obstacle_distance_m);
+  std::printf("  stops issued      %zu\n", s.stops.size());
+  for (const StopEvent& e : s.stops)
+    std::printf("    t %6.2f s  %-8s speed %.2f m/s  obstacle %.2f m at %5.1f deg  C_stop %.3f  "
+                "candidates %d  plan %ld us\n",
+                e.record.t, e.record.kind.c_str(), e.record.speed_mps, e.record.obstacle_distance_m,
+                e.record.angle_deg, e.record.c_stop, e.record.candidates_tried, e.plan_time_us);
+}
+
+int Run(const RunOptions& o) {
+  try {
+    safety::Method method;
+    if (!ParseMethod(o.safety, &method))
+      throw InputError("--safety: expected off, on, brake or limiter, got '" + o.safety + "'");
+    if (o.max_time < 0) throw InputError("--max-time: expected a positive number of seconds");
+    const TrialConfig cfg = MakeTrialConfig(o.world, o.pilot, method, o.seed, o.max_time);
+    Trial trial(cfg, WallMicros);
+    std::unique_ptr<VideoCapture> video;
+    if (!o.video.empty() || !o.frames.empty()) {
+      VideoOptions vo;
+      vo.mp4 = o.video;
+      vo.frames_dir = o.frames;
+      vo.size = o.video_size;
+      vo.fps = o.fps;
+      vo.camera = o.camera;
+      vo.progress = !o.quiet;
+      video = std::make_unique<VideoCapture>(vo, trial);  // validates before any work
+    }
+    if (!o.out.empty()) PrepareOutputDir(o.out, "--out");
+    if (video) video->Frame(trial);
+    while (!trial.Done()) {
+      trial.Step();
+      if (video) video->Frame(trial);
+    }
+    if (video) video->Finish(trial);
+    const TrialSummary& s = trial.Summary();
+    if (!o.out.empty()) {
+      WriteFileAtomic(o.out + "/summary.json", SummaryJson(s, 2) + "\n");
+      std::ostringstream csv;
+      WriteTrajectoryCsv(trial.Trajectory(), csv);
+      WriteFileAtomic(o.out + "/trajectory.csv", csv.str());
+    }
+    if (o.json)
+      std::printf("%s\n", SummaryJson(s).c_str());
+    else
+      PrintHuman(s);
+    return 0;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "skystop run: %s\n", e.what());
+    return 2;
+  }
+}
+
+}  // namespace
+
+void RegisterRun(CLI::App& root, std::vector<Command>* commands) {
+  auto o = std::make_shared<RunOptions>();
+  CLI::App* sub = root.add_subcommand("run", "Fly one headless trial and print its summary");
+  sub->add_option("--world", o->world, "built-in world (forest, warehouse) or a world file")->required();
+  sub->add_option("--pilot", o->pilot, "built-in pilot (operator, careful) or a pilot file")->required();
+  sub->add_option("--safety", o->safety, "off | on (the paper's method) | brake | limiter")
+      ->capture_default_str();
+  sub->add_option("--seed", o->seed, "seeds everything random in the trial")->capture_default_str();
+  sub->add_option("--max-time", o->max_time, "time limit in seconds (default: the world's)");
+  sub->add_option("--out", o->out, "write DIR/summary.json and DIR/trajectory.csv");
+  sub->add_flag("--json", o->json, "print the summary as one JSON object on stdout");
+  sub->add_option("--video", o->video, "render the trial offscreen to this MP4 file");
+  sub->add_option("--frames", o->frames, "render the trial to PNG frames in this directory");
+  sub->add_option("--video-size", o->video_size, "video size WxH")->capture_default_str();
+  sub->add_option("--fps", o->fps, "video frames per second of sim time")->capture_default_str();
+  sub->add_option("--camera", o->camera, "follow | fpv | top")->capture_default_str();
+  sub->add_flag("--quiet", o->quiet, "no progress on stderr");
+  commands->push_back({sub, [o] { return Run(*o); }});
+}
+
+}  // namespace skystop::app

@@ -1,0 +1,47 @@
+#include "app/io.h"
+
+#include "engine/errors.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <system_error>
+#include <unistd.h>
+
+namespace skystop::app {
+
+void PrepareOutputDir(const std::string& dir, const std::string& flag) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw InputError(flag + " " + dir + ": exists and is not a directory");
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError(flag + " " + dir + ": cannot create the directory (" + ec.message() + ")");
+  if (access(dir.c_str(), W_OK) != 0)
+    throw InputError(flag + " " + dir + ": the directory is not writable");
+}
+
+void WriteFileAtomic(const std::string& path, const std::string& content) {
+  const std::string tmp = path + ".tmp." + std::to_string(getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << content;
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error("cannot write " + path);
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot write " + path);
+  }
+}
+
+long WallMicros() {
+  return static_cast<long>(std::chrono::duration_cast<std::chrono::microseconds>(
+                               std::chrono::steady_clock::now().time_since_epoch())
+                               .count());
+}
+
+}  // namespace skystop::app

@@ -1,0 +1,16 @@
+#pragma once
+// Output helpers for the commands: directories that are checked before any work starts,
+// and files that appear whole or not at all.
+
+#include <string>
+
+namespace skystop::app {
+
+/// Creates dir (and parents) and checks it is writable; throws InputError naming `flag`.
+void PrepareOutputDir(const std::string& dir, const std::string& flag);
+/// Writes content to path via a temporary file and a rename; throws on failure.
+void WriteFileAtomic(const std::string& path, const std::string& content);
+/// Wall-clock microseconds (steady clock): the app layer owns the clock.
+long WallMicros();
+
+}  // namespace skystop::app

@@ -1,0 +1,184 @@
+#include "engine/physics.h"
+
+#include <btBulletCollisionCommon.h>
+#include <btBulletDynamicsCommon.h>
+
+#include <vector>
+
+namespace skystop {
+namespace {
+
+btVector3 Bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+Eigen::Vector3d Ei(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
+
+constexpr double kShapeMargin = 0.002;  // Bullet's default 0.04 m is larger than a rotor disc
+
+}  // namespace
+
+struct Physics::Impl {
+  const World* world;
+  VehicleParams params;
+  btDefaultCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  btSequentialImpulseConstraintSolver solver;
+  btDiscreteDynamicsWorld dynamics{&dispatcher, &broadphase, &solver, &config};
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::vector<std::unique_ptr<btCollisionObject>> statics;
+  std::vector<std::string> names;  // user index -> object name
+  std::unique_ptr<btCompoundShape> hull;
+  std::unique_ptr<btDefaultMotionState> motion;
+  std::unique_ptr<btRigidBody> body;
+  bool rotor_forces = true;
+
+  Impl(const World& w, const VehicleParams& p) : world(&w), params(p) {
+    dynamics.setGravity(btVector3(0, 0, -9.81));
+    // Ground plane z = 0.
+    AddStatic(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), 0), btTransform::getIdentity(),
+              "ground");
+    for (const Obstacle& o : w.obstacles) {
+      std::unique_ptr<btCollisionShape> s;
+      btTransform tf = btTransform::getIdentity();
+      switch (o.type) {
+        case Obstacle::Type::kCylinder:
+          s = std::make_unique<btCylinderShapeZ>(btVector3(o.radius, o.radius, 0.5 * o.height));
+          tf.setOrigin(Bt(o.origin_W + Eigen::Vector3d(0, 0, 0.5 * o.height)));
+          break;
+        case Obstacle::Type::kBox:
+          s = std::make_unique<btBoxShape>(Bt(0.5 * o.size));
+          tf.setOrigin(Bt(o.origin_W));
+          tf.setRotation(btQuaternion(btVector3(0, 0, 1), o.yaw));
+          break;
+        case Obstacle::Type::kSphere:
+          s = std::make_unique<btSphereShape>(o.radius);
+          tf.setOrigin(Bt(o.origin_W));
+          break;
+      }
+      s->setMargin(std::min<double>(kShapeMargin, s->getMargin()));
+      AddStatic(std::move(s), tf, o.name);
+    }
+    // The vehicle: central body plus four rotor discs, centred on the centre of mass.
+    hull = std::make_unique<btCompoundShape>();
+    auto box = std::make_unique<btBoxShape>(
+        btVector3(0.5 * p.body_size_xy, 0.5 * p.body_size_xy, 0.5 * p.body_height));
+    box->setMargin(kShapeMargin);
+    hull->addChildShape(btTransform::getIdentity(), box.get());
+    shapes.push_back(std::move(box));
+    for (int i = 0; i < 4; ++i) {
+      auto disc = std::make_unique<btCylinderShapeZ>(
+          btVector3(p.rotor_radius, p.rotor_radius, 0.5 * p.rotor_height));
+      disc->setMargin(kShapeMargin);
+      btTransform tf = btTransform::getIdentity();
+      tf.setOrigin(Bt(p.RotorPosition(i)));
+      hull->addChildShape(tf, disc.get());
+      shapes.push_back(std::move(disc));
+    }
+    motion = std::make_unique<btDefaultMotionState>();
+    btRigidBody::btRigidBodyConstructionInfo info(p.mass, motion.get(), hull.get(), Bt(p.inertia));
+    info.m_linearDamping = 0;
+    info.m_angularDamping = 0;
+    body = std::make_unique<btRigidBody>(info);
+    body->setActivationState(DISABLE_DEACTIVATION);
+    body->setFlags(body->getFlags() | BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_BODY);
+    body->setUserIndex(-1);
+    dynamics.addRigidBody(body.get());
+  }
+
+  ~Impl() {
+    dynamics.removeRigidBody(body.get());
+    for (auto& s : statics) dynamics.removeCollisionObject(s.get());
+  }
+
+  void AddStatic(std::unique_ptr<btCollisionShape> shape, const btTransform& tf,
+                 const std::string& name) {
+    auto obj = std::make_unique<btCollisionObject>();
+    obj->setCollisionShape(shape.get());
+    obj->setWorldTransform(tf);
+    obj->setUserIndex(static_cast<int>(names.size()));
+    names.push_back(name);
+    dynamics.addCollisionObject(obj.get());
+    statics.push_back(std::move(obj));
+    shapes.push_back(std::move(shape));
+  }
+};
+
+Physics::Physics(const World& world, const VehicleParams& params)
+    : impl_(std::make_unique<Impl>(world, params)) {}
+Physics::~Physics() = default;
+
+void Physics::Reset(const Eigen::Vector3d& p, double yaw, RotorState* rotors) {
+  btTransform tf = btTransform::getIdentity();
+  tf.setOrigin(Bt(p));
+  tf.setRotation(btQuaternion(btVector3(0, 0, 1), yaw));
+  impl_->body->setWorldTransform(tf);
+  impl_->motion->setWorldTransform(tf);
+  impl_->body->setLinearVelocity(btVector3(0, 0, 0));
+  impl_->body->setAngularVelocity(btVector3(0, 0, 0));
+  impl_->body->clearForces();
+  const VehicleParams& vp = impl_->params;
+  const double hover = std::sqrt(vp.mass * 9.81 / (4 * vp.ThrustCoefficient()));
+  rotors->omega.fill(hover);
+  rotors->angle = {0.0, 0.7, 1.4, 2.1};
+}
+
+void Physics::SetRotorForcesEnabled(bool enabled) { impl_->rotor_forces = enabled; }
+
+void Physics::Step(const RotorState& rotors, double dt) {
+  btRigidBody& b = *impl_->body;
+  const VehicleParams& p = impl_->params;
+  const btMatrix3x3 R = b.getWorldTransform().getBasis();
+  if (impl_->rotor_forces) {
+    const auto f = RotorThrusts(p, rotors);
+    double yaw_torque = 0;
+    for (int i = 0; i < 4; ++i) {
+      const btVector3 force = R * btVector3(0, 0, f[i]);
+      b.applyForce(force, R * Bt(p.RotorPosition(i)));
+      yaw_torque += -p.RotorSpin(i) * p.drag_torque_ratio * f[i];
+    }
+    b.applyTorque(R * btVector3(0, 0, yaw_torque));
+  }
+  // Linear aerodynamic drag in body axes.
+  const btVector3 v_B = R.transpose() * b.getLinearVelocity();
+  const btVector3 drag_B(-p.linear_drag.x() * v_B.x(), -p.linear_drag.y() * v_B.y(),
+                         -p.linear_drag.z() * v_B.z());
+  b.applyCentralForce(R * drag_B);
+  impl_->dynamics.stepSimulation(dt, 1, dt);
+}
+
+BodyState Physics::Body() const {
+  const btRigidBody& b = *impl_->body;
+  BodyState s;
+  const btTransform& tf = b.getWorldTransform();
+  s.p_W = Ei(tf.getOrigin());
+  const btQuaternion q = tf.getRotation();
+  s.q_WB = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized();
+  s.v_W = Ei(b.getLinearVelocity());
+  s.w_B = Ei(tf.getBasis().transpose() * b.getAngularVelocity());
+  return s;
+}
+
+Contact Physics::FirstContact() const {
+  Contact c;
+  btCollisionDispatcher& d = impl_->dispatcher;
+  for (int m = 0; m < d.getNumManifolds(); ++m) {
+    const btPersistentManifold* man = d.getManifoldByIndexInternal(m);
+    const btCollisionObject* a = man->getBody0();
+    const btCollisionObject* o = man->getBody1();
+    const bool a_is_vehicle = a == impl_->body.get();
+    if (!a_is_vehicle && o != impl_->body.get()) continue;
+    const btCollisionObject* other = a_is_vehicle ? o : a;
+    for (int k = 0; k < man->getNumContacts(); ++k) {
+      const btManifoldPoint& pt = man->getContactPoint(k);
+      if (pt.getDistance() > 0.0) continue;
+      c.touching = true;
+      c.p_W = Ei(a_is_vehicle ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB());
+      const int idx = other->getUserIndex();
+      c.object = (idx >= 0 && idx < static_cast<int>(impl_->names.size())) ? impl_->names[idx]
+                                                                           : "unknown";
+      return c;
+    }
+  }
+  return c;
+}
+
+}  // namespace skystop

@@ -1,0 +1,305 @@
+#include "engine/pilots.h"
+
+#include "engine/errors.h"
+#include "engine/random.h"
+#include "engine/yaml_reader.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+
+namespace skystop {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+double Wrap(double a) { return std::remainder(a, 2 * M_PI); }
+
+// ---------------------------------------------------------------- timeline
+
+/// Raw stick inputs: each entry holds from its t until the next entry.
+class TimelinePilot final : public Pilot {
+ public:
+  struct Entry {
+    double t;
+    StickCommand cmd;
+  };
+  explicit TimelinePilot(std::vector<Entry> entries) : entries_(std::move(entries)) {}
+  std::string Kind() const override { return "timeline"; }
+  StickCommand Command(const PilotView& view) override {
+    while (next_ < entries_.size() && entries_[next_].t <= view.t + 1e-9) ++next_;
+    return next_ == 0 ? StickCommand() : entries_[next_ - 1].cmd;
+  }
+
+ private:
+  std::vector<Entry> entries_;
+  size_t next_ = 0;
+};
+
+std::unique_ptr<Pilot> LoadTimeline(const YamlReader& r) {
+  r.RequireKeys({"type", "commands", "description"});
+  const YamlReader list = r.Child("commands");
+  std::vector<TimelinePilot::Entry> entries;
+  double last_t = -1;
+  for (size_t i = 0; i < list.Size(); ++i) {
+    const YamlReader e = list.At(i);
+    e.RequireKeys({"t", "forward", "left", "up", "yaw_rate_deg"});
+    TimelinePilot::Entry en;
+    en.t = e.Number("t");
+    if (en.t < 0) e.Fail("t", "expected a time >= 0");
+    if (en.t < last_t) e.Fail("t", "expected times in increasing order");
+    last_t = en.t;
+    en.cmd.forward = e.Number("forward", 0.0);
+    en.cmd.left = e.Number("left", 0.0);
+    en.cmd.up = e.Number("up", 0.0);
+    en.cmd.yaw_rate = e.Number("yaw_rate_deg", 0.0) * kDeg;
+    entries.push_back(en);
+  }
+  return std::make_unique<TimelinePilot>(std::move(entries));
+}
+
+// ---------------------------------------------------------------- waypoints
+
+/// Flies at each waypoint in turn at a fixed speed, blind to obstacles, heading unchanged.
+class WaypointsPilot final : public Pilot {
+ public:
+  WaypointsPilot(std::vector<Eigen::Vector3d> wps, double speed, double tol)
+      : wps_(std::move(wps)), speed_(speed), tol_(tol) {}
+  std::string Kind() const override { return "waypoints"; }
+  StickCommand Command(const PilotView& view) override {
+    while (next_ < wps_.size() && (wps_[next_] - view.body.p_W).norm() < tol_) ++next_;
+    if (next_ >= wps_.size()) return StickCommand();
+    const Eigen::Vector3d d = wps_[next_] - view.body.p_W;
+    // Slow into the last waypoint; fly through the others at speed.
+    double v = speed_;
+    if (next_ + 1 == wps_.size()) v = std::min(speed_, 1.2 * d.norm());
+    const Eigen::Vector3d v_W = d.normalized() * v;
+    const double c = std::cos(view.yaw), s = std::sin(view.yaw);
+    StickCommand cmd;
+    cmd.forward = c * v_W.x() + s * v_W.y();
+    cmd.left = -s * v_W.x() + c * v_W.y();
+    cmd.up = v_W.z();
+    return cmd;
+  }
+
+ private:
+  std::vector<Eigen::Vector3d> wps_;
+  double speed_, tol_;
+  size_t next_ = 0;
+};
+
+std::unique_ptr<Pilot> LoadWaypoints(const YamlReader& r) {
+  r.RequireKeys({"type", "speed", "tolerance", "waypoints", "description"});
+  const double speed = r.PositiveNumber("speed");
+  const double tol = r.Has("tolerance") ? r.PositiveNumber("tolerance") : 0.5;
+  const YamlReader list = r.Child("waypoints");
+  std::vector<Eigen::Vector3d> wps;
+  for (size_t i = 0; i < list.Size(); ++i) {
+    const Eigen::VectorXd v = list.At(i).AsVector(3);
+    wps.emplace_back(v[0], v[1], v[2]);
+  }
+  if (wps.empty()) r.Fail("waypoints", "expected at least one waypoint");
+  return std::make_unique<WaypointsPilot>(std::move(wps), speed, tol);
+}
+
+// ---------------------------------------------------------------- operator
+
+/// A human-like operator: flies fast at the goal (through the world's `route` hints when it
+/// has them), notices obstacles only within its lookahead, dodges them with a margin it
+/// underestimates, reacts after a delay, and its sticks are noisy. When the safety module
+/// takes over it lets go of the sticks, yaws in place towards free space, and flies on more
+/// cautiously for a while, as the paper's operators did.
+class OperatorPilot final : public Pilot {
+ public:
+  OperatorPilot(const OperatorParams& p, uint64_t seed, const VehicleParams& v)
+      : p_(p), vehicle_(v), rng_(MixSeed(seed, 0x09E7A70Full)) {
+    lookahead_ = std::max(0.5, p.lookahead + rng_.Uniform(-1, 1) * p.lookahead_spread);
+    margin_ = p.margin + rng_.Uniform(-1, 1) * p.margin_spread;
+    speed_factor_ = rng_.Uniform(0.92, 1.05);
+  }
+  std::string Kind() const override { return "operator"; }
+
+  StickCommand Command(const PilotView& view) override {
+    // The operator thinks at 25 Hz; its sticks reach the vehicle reaction_time later.
+    if (view.t + 1e-9 >= next_think_) {
+      next_think_ = view.t + kThinkPeriod;
+      delay_.push_back({view.t + p_.reaction_time, Think(view)});
+    }
+    while (delay_.size() > 1 && delay_[1].first <= view.t + 1e-9) delay_.pop_front();
+    if (!delay_.empty() && delay_.front().first <= view.t + 1e-9) current_ = delay_.front().second;
+    return current_;
+  }
+
+ private:
+  static constexpr double kThinkPeriod = 0.04;
+
+  Eigen::Vector3d Target(const PilotView& v) {
+    const World& w = *v.world;
+    const std::vector<Eigen::Vector3d>& route = w.route;
+    while (route_i_ < route.size()) {
+      const Eigen::Vector3d d = route[route_i_] - v.body.p_W;
+      if (d.head<2>().norm() > 1.5) break;
+      ++route_i_;
+    }
+    return route_i_ < route.size() ? route[route_i_] : w.goal_W;
+  }
+
+  /// Clearance from surfaces along a horizontal probe line from p in direction `dir`.
+  double FirstBlocked(const PilotView& v, const Eigen::Vector3d& dir, double need) const {
+    for (double s = 0.3; s <= lookahead_; s += 0.2) {
+      const Eigen::Vector3d q = v.body.p_W + s * dir;
+      if (v.index->NearestDistance(q) < need) return s;
+    }
+    return -1;
+  }
+
+  void UpdateNoise(double dt) {
+    const double a = std::exp(-dt / p_.noise_time);
+    const double b = p_.stick_noise * std::sqrt(1 - a * a);
+    for (double& n : noise_) n = a * n + b * rng_.Normal();
+  }
+
+  StickCommand Think(const PilotView& v) {
+    UpdateNoise(kThinkPeriod);
+    const TeleopParams& tp = vehicle_.teleop;
+    const double need = vehicle_.Radius() + margin_;
+    const Eigen::Vector3d target = Target(v);
+    StickCommand c;
+    c.up = std::clamp(1.2 * (target.z() - v.body.p_W.z()), -tp.vertical_speed, tp.vertical_speed);
+
+    if (v.safety_state != safety::SupervisorState::kMonitoring) {
+      // Taken over: let go of the sticks while stopping, then yaw in place to free space.
+      was_stopped_ = true;
+      caution_until_ = v.t + p_.caution_time;
+      c.up = 0;
+      if (v.safety_state == safety::SupervisorState::kStopping) {
+        have_escape_heading_ = false;
+        return c;
+      }
+      if (!have_escape_heading_) {
+        escape_heading_ = ChooseFreeHeading(v, target, need);
+        have_escape_heading_ = true;
+      }
+      const double err = Wrap(escape_heading_ - v.yaw);
+      c.yaw_rate = std::clamp(p_.yaw_gain * 2 * err, -tp.yaw_rate, tp.yaw_rate);
+      if (std::fabs(err) < 0.12) c.forward = 0.5 * p_.speed;
+      return c;
+    }
+    have_escape_heading_ = false;
+
+    const Eigen::Vector3d to_target = target - v.body.p_W;
+    double heading = std::atan2(to_target.y(), to_target.x());
+    const Eigen::Vector3d fwd(std::cos(v.yaw), std::sin(v.yaw), 0.0);
+    const Eigen::Vector3d left_dir(-fwd.y(), fwd.x(), 0.0);
+    Eigen::Vector3d motion = v.body.v_W;
+    motion.z() = 0;
+    motion = motion.norm() > 0.3 ? Eigen::Vector3d(motion.normalized()) : fwd;
+    // Dodge: the first blocked point along the motion, if it is within the lookahead.
+    const double s = FirstBlocked(v, motion, need);
+    if (s > 0) {
+      const Eigen::Vector3d ahead = v.body.p_W + s * motion;
+      const Eigen::Vector3d side(-motion.y(), motion.x(), 0.0);
+      const double cl = v.index->NearestDistance(ahead + 0.7 * side) +
+                        v.index->NearestDistance(ahead + 1.4 * side);
+      const double cr = v.index->NearestDistance(ahead - 0.7 * side) +
+                        v.index->NearestDistance(ahead - 1.4 * side);
+      if (dodge_side_ == 0) dodge_side_ = cl >= cr ? 1 : -1;
+      const double urgency = 1.0 - s / lookahead_;
+      c.left = p_.dodge_gain * (0.3 + urgency) * left_dir.dot(dodge_side_ * side);
+      heading += dodge_side_ * 0.4 * urgency;
+    } else {
+      dodge_side_ = 0;
+    }
+    const double err = Wrap(heading - v.yaw);
+    c.yaw_rate = std::clamp(p_.yaw_gain * err, -tp.yaw_rate, tp.yaw_rate);
+    double speed = p_.speed * speed_factor_;
+    if (v.t < caution_until_) speed *= p_.caution_after_stop;
+    // Humans ease off for sharp turns and near the goal.
+    speed *= std::max(0.35, std::cos(std::min(std::fabs(err), M_PI / 2)));
+    const double to_goal = (v.world->goal_W - v.body.p_W).norm();
+    speed = std::min(speed, 0.8 + to_goal);
+    c.forward = speed + 0.5 * noise_[0];
+    c.left = std::clamp(c.left + noise_[1], -tp.lateral_speed, tp.lateral_speed);
+    c.yaw_rate = std::clamp(c.yaw_rate + 0.5 * noise_[2], -tp.yaw_rate, tp.yaw_rate);
+    c.forward = std::clamp(c.forward, -tp.forward_speed, std::max(tp.forward_speed, p_.speed));
+    return c;
+  }
+
+  /// The heading nearest to the target direction whose line ahead looks clear to the operator.
+  double ChooseFreeHeading(const PilotView& v, const Eigen::Vector3d& target, double need) const {
+    const Eigen::Vector3d d = target - v.body.p_W;
+    const double base = std::atan2(d.y(), d.x());
+    double best = v.yaw + M_PI;
+    for (int k = 0; k <= 12; ++k) {
+      for (int sgn : {1, -1}) {
+        const double h = base + sgn * k * 15.0 * kDeg;
+        const Eigen::Vector3d dir(std::cos(h), std::sin(h), 0.0);
+        if (FirstBlocked(v, dir, need + 0.15) < 0) return h;
+        if (k == 0) break;
+      }
+    }
+    return best;
+  }
+
+  OperatorParams p_;
+  VehicleParams vehicle_;
+  Rng rng_;
+  double lookahead_, margin_, speed_factor_;
+  double next_think_ = 0.0;
+  std::deque<std::pair<double, StickCommand>> delay_;
+  StickCommand current_;
+  double noise_[3] = {0, 0, 0};
+  size_t route_i_ = 0;
+  int dodge_side_ = 0;
+  bool was_stopped_ = false;
+  bool have_escape_heading_ = false;
+  double escape_heading_ = 0.0;
+  double caution_until_ = -1.0;
+};
+
+std::unique_ptr<Pilot> LoadOperator(const YamlReader& r, uint64_t seed, const VehicleParams& v) {
+  r.RequireKeys({"type", "speed", "reaction_time", "lookahead", "lookahead_spread", "margin",
+                 "margin_spread", "dodge_gain", "yaw_gain", "stick_noise", "noise_time",
+                 "caution_after_stop", "caution_time", "description"});
+  OperatorParams p;
+  if (r.Has("speed")) p.speed = r.PositiveNumber("speed");
+  p.reaction_time = r.NonNegative("reaction_time", p.reaction_time);
+  if (p.reaction_time > 2.0) r.Fail("reaction_time", "expected at most 2 s");
+  if (r.Has("lookahead")) p.lookahead = r.PositiveNumber("lookahead");
+  p.lookahead_spread = r.NonNegative("lookahead_spread", p.lookahead_spread);
+  p.margin = r.Number("margin", p.margin);
+  p.margin_spread = r.NonNegative("margin_spread", p.margin_spread);
+  p.dodge_gain = r.NonNegative("dodge_gain", p.dodge_gain);
+  p.yaw_gain = r.NonNegative("yaw_gain", p.yaw_gain);
+  p.stick_noise = r.NonNegative("stick_noise", p.stick_noise);
+  if (r.Has("noise_time")) p.noise_time = r.PositiveNumber("noise_time");
+  p.caution_after_stop = r.NonNegative("caution_after_stop", p.caution_after_stop);
+  p.caution_time = r.NonNegative("caution_time", p.caution_time);
+  return std::make_unique<OperatorPilot>(p, seed, v);
+}
+
+}  // namespace
+
+safety::VelocityCommand ToWorld(const StickCommand& c, double yaw) {
+  safety::VelocityCommand v;
+  const double cy = std::cos(yaw), sy = std::sin(yaw);
+  v.v_W = Eigen::Vector3d(cy * c.forward - sy * c.left, sy * c.forward + cy * c.left, c.up);
+  v.yaw_rate = c.yaw_rate;
+  return v;
+}
+
+std::unique_ptr<Pilot> MakePilot(const std::string& name, uint64_t seed, const VehicleParams& v) {
+  std::string file = name;
+  if (name.find('/') == std::string::npos && name.find('.') == std::string::npos) {
+    const char* env = std::getenv("SKYSTOP_ASSETS");
+    file = std::string(env ? env : SKYSTOP_ASSETS_DIR) + "/pilots/" + name + ".yaml";
+  }
+  const YamlReader r(YamlReader::LoadFile(file), file);
+  const std::string type = r.String("type");
+  if (type == "timeline") return LoadTimeline(r);
+  if (type == "waypoints") return LoadWaypoints(r);
+  if (type == "operator") return LoadOperator(r, seed, v);
+  r.Fail("type", "expected timeline, waypoints or operator, got '" + type + "'");
+}
+
+}  // namespace skystop

@@ -1,0 +1,272 @@
+#include "engine/trial.h"
+
+#include "engine/errors.h"
+#include "engine/safety_config.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <iomanip>
+#include <ostream>
+#include <sstream>
+
+namespace skystop {
+
+bool ParseMethod(const std::string& s, safety::Method* m) {
+  if (s == "off") *m = safety::Method::kOff;
+  else if (s == "on") *m = safety::Method::kOn;
+  else if (s == "brake") *m = safety::Method::kBrake;
+  else if (s == "limiter") *m = safety::Method::kLimiter;
+  else return false;
+  return true;
+}
+
+const char* MethodName(safety::Method m) {
+  switch (m) {
+    case safety::Method::kOff: return "off";
+    case safety::Method::kOn: return "on";
+    case safety::Method::kBrake: return "brake";
+    case safety::Method::kLimiter: return "limiter";
+  }
+  return "?";
+}
+
+namespace {
+std::string AssetPath(const std::string& name) {
+  const char* env = std::getenv("SKYSTOP_ASSETS");
+  return std::string(env ? env : SKYSTOP_ASSETS_DIR) + "/" + name;
+}
+}  // namespace
+
+TrialConfig MakeTrialConfig(const std::string& world, const std::string& pilot,
+                            safety::Method method, uint64_t seed, double max_time) {
+  TrialConfig c;
+  c.world = LoadWorld(world, seed);
+  c.pilot = pilot;
+  c.method = method;
+  c.seed = seed;
+  c.max_time = max_time;
+  c.vehicle = LoadVehicleParams(AssetPath("vehicle.yaml"));
+  c.sensor = LoadSensorParams(AssetPath("sensor.yaml"));
+  c.safety = LoadSafetyParams(AssetPath("safety.yaml"));
+  // The safety module knows the vehicle it protects.
+  c.safety.vehicle_radius = c.vehicle.Radius();
+  c.safety.max_thrust_accel = 0.9 * c.vehicle.MaxThrust() / c.vehicle.mass;
+  return c;
+}
+
+Trial::Trial(const TrialConfig& config, std::function<long()> clock_us)
+    : config_(config),
+      clock_us_(std::move(clock_us)),
+      dt_(config.vehicle.Dt()),
+      index_(config_.world, 1.0),
+      physics_(config_.world, config_.vehicle),
+      sensor_(config_.sensor, config_.seed) {
+  pilot_ = MakePilot(config_.pilot, config_.seed, config_.vehicle);
+  if (config_.max_time <= 0) config_.max_time = config_.world.max_time;
+  log_every_ = std::max(1, static_cast<int>(std::floor(0.02 / dt_ + 1e-9)));
+  physics_.Reset(config_.world.start_W, config_.world.start_yaw, &rotors_);
+  body_ = physics_.Body();
+  ResetController(body_, config_.world.start_yaw, &ctrl_);
+  map_ = std::make_unique<ObservedMap>(config_.sensor.map_resolution, config_.world.bounds_min,
+                                       config_.world.bounds_max, config_.sensor.eager_octree,
+                                       config_.sensor.carve_range);
+  supervisor_ = std::make_unique<safety::Supervisor>(config_.method, config_.safety);
+  supervisor_->SetBounds(config_.world.bounds_min, config_.world.bounds_max);
+  summary_.world = config_.world.name;
+  summary_.pilot = pilot_->Kind();
+  summary_.safety = MethodName(config_.method);
+  summary_.seed = config_.seed;
+  summary_.has_obstacles = !config_.world.obstacles.empty();
+  summary_.min_obstacle_distance_m = std::numeric_limits<double>::infinity();
+  obstacle_distance_ = index_.NearestDistance(body_.p_W);
+  vstate_.p_W = body_.p_W;
+  vstate_.v_W = body_.v_W;
+  vstate_.a_W.setZero();
+  vstate_.j_W.setZero();
+  vstate_.yaw = config_.world.start_yaw;
+  vstate_.yaw_rate = 0;
+  Log();
+}
+
+Trial::~Trial() = default;
+
+void Trial::Step() {
+  if (done_) return;
+  // Sense at the sensor's rate, from where the vehicle is now.
+  bool map_updated = false;
+  if (config_.sensing && t_ + 1e-9 >= next_scan_) {
+    sensor_.Take(index_, body_.p_W, &scan_);
+    map_->Insert(scan_);
+    next_scan_ += 1.0 / config_.sensor.rate_hz;
+    map_updated = true;
+  }
+  // The pilot sees the screen; its command goes to the supervisor, not the controller.
+  PilotView view;
+  view.t = t_;
+  view.body = body_;
+  view.yaw = vstate_.yaw;
+  view.world = &config_.world;
+  view.index = &index_;
+  view.safety_state = supervisor_->state();
+  const StickCommand stick = pilot_->Command(view);
+  pilot_cmd_ = ToWorld(stick, vstate_.yaw);
+
+  const long t0 = clock_us_ ? clock_us_() : 0;
+  const safety::SupervisorOutput out =
+      supervisor_->Step(t_, vstate_, pilot_cmd_, *map_, map_updated);
+  if (out.stop_issued) {
+    StopEvent ev;
+    ev.record = supervisor_->LastStop();
+    ev.plan_time_us = clock_us_ ? clock_us_() - t0 : 0;
+    last_stop_fallback_ = ev.record.kind == "fallback";
+    summary_.stops.push_back(ev);
+  }
+  last_tracking_ = out.track;
+  const std::array<double, 4> omega_cmd =
+      out.track ? TrackingStep(config_.vehicle, out.reference, body_, dt_, &ctrl_)
+                : VelocityStep(config_.vehicle, out.velocity, body_, dt_, &ctrl_);
+  StepRotors(config_.vehicle, omega_cmd, dt_, &rotors_);
+  physics_.Step(rotors_, dt_);
+  ++step_;
+  t_ = step_ * dt_;
+
+  const Eigen::Vector3d p_prev = body_.p_W;
+  body_ = physics_.Body();
+  // State estimate: exact position, velocity and attitude; acceleration from the velocity
+  // change over the step (exact for the integrator), jerk low-passed from its change.
+  const Eigen::Vector3d a = (body_.v_W - prev_v_) / dt_;
+  const Eigen::Vector3d j_raw = (a - prev_a_) / dt_;
+  vstate_.j_W = vstate_.j_W + 0.2 * (j_raw - vstate_.j_W);
+  prev_v_ = body_.v_W;
+  prev_a_ = a;
+  vstate_.p_W = body_.p_W;
+  vstate_.v_W = body_.v_W;
+  vstate_.a_W = a;
+  vstate_.yaw = YawOf(body_.q_WB);
+  vstate_.yaw_rate = (body_.q_WB * body_.w_B).z();
+
+  // Metrics from the true world.
+  const double speed = body_.v_W.norm();
+  summary_.distance_flown_m += (body_.p_W - p_prev).norm();
+  summary_.max_speed_mps = std::max(summary_.max_speed_mps, speed);
+  obstacle_distance_ = index_.NearestDistance(body_.p_W);
+  if (std::isfinite(obstacle_distance_)) {
+    dist_sum_ += obstacle_distance_;
+    ++dist_n_;
+    summary_.min_obstacle_distance_m = std::min(summary_.min_obstacle_distance_m, obstacle_distance_);
+  }
+
+  const Contact c = physics_.FirstContact();
+  if (c.touching) {
+    summary_.collided = true;
+    summary_.collision = {t_, c.p_W, c.object};
+    if (config_.method == safety::Method::kOn || config_.method == safety::Method::kBrake) {
+      if (supervisor_->state() == safety::SupervisorState::kStopping)
+        summary_.failure_mode = last_stop_fallback_ ? "collision during a fallback stop"
+                                                    : "collision while stopping";
+      else
+        summary_.failure_mode = "collision in free flight";
+    } else {
+      summary_.failure_mode = "collision";
+    }
+    Finish("collision");
+  } else if (!config_.world.InBounds(body_.p_W)) {
+    Finish("out_of_bounds");
+  } else if ((body_.p_W - config_.world.goal_W).norm() <= config_.world.goal_radius) {
+    Finish("success");
+  } else if (t_ >= config_.max_time - 1e-9) {
+    Finish("timeout");
+  }
+  if (done_ || step_ % log_every_ == 0) Log();
+}
+
+void Trial::RunToEnd() {
+  while (!done_) Step();
+}
+
+void Trial::Log() {
+  TrajectoryRow r;
+  r.t = t_;
+  r.p = body_.p_W;
+  r.v = body_.v_W;
+  r.yaw = vstate_.yaw;
+  r.state = supervisor_->state();
+  r.c_stop_min = supervisor_->diagnostics().c_stop_min;
+  r.obstacle_distance = obstacle_distance_;
+  r.cmd = pilot_cmd_;
+  rows_.push_back(r);
+}
+
+void Trial::Finish(const std::string& outcome) {
+  done_ = true;
+  summary_.outcome = outcome;
+  summary_.time_s = t_;
+  summary_.mean_speed_mps = t_ > 0 ? summary_.distance_flown_m / t_ : 0;
+  summary_.mean_obstacle_distance_m = dist_n_ ? dist_sum_ / dist_n_ : 0;
+  if (!std::isfinite(summary_.min_obstacle_distance_m)) summary_.min_obstacle_distance_m = 0;
+}
+
+namespace {
+double R(double x, double scale = 1e4) { return std::round(x * scale) / scale; }
+}  // namespace
+
+std::string SummaryJson(const TrialSummary& s, int indent) {
+  using nlohmann::ordered_json;
+  ordered_json j;
+  j["world"] = s.world;
+  j["pilot"] = s.pilot;
+  j["safety"] = s.safety;
+  j["seed"] = s.seed;
+  j["outcome"] = s.outcome;
+  j["collided"] = s.collided;
+  if (s.collided) {
+    j["collision"] = {{"t", R(s.collision.t)},
+                      {"position", {R(s.collision.p_W.x()), R(s.collision.p_W.y()), R(s.collision.p_W.z())}},
+                      {"object", s.collision.object}};
+  } else {
+    j["collision"] = nullptr;
+  }
+  j["time_s"] = R(s.time_s);
+  j["distance_flown_m"] = R(s.distance_flown_m);
+  j["mean_speed_mps"] = R(s.mean_speed_mps);
+  j["max_speed_mps"] = R(s.max_speed_mps);
+  // With no obstacles in the world there is no distance to report: 0 and has_obstacles false.
+  j["mean_obstacle_distance_m"] = R(s.mean_obstacle_distance_m);
+  j["min_obstacle_distance_m"] = R(s.min_obstacle_distance_m);
+  j["has_obstacles"] = s.has_obstacles;
+  j["stops_issued"] = s.stops.size();
+  ordered_json stops = ordered_json::array();
+  for (const StopEvent& e : s.stops) {
+    const safety::StopRecord& r = e.record;
+    stops.push_back({{"t", R(r.t)},
+                     {"speed_mps", R(r.speed_mps)},
+                     {"obstacle_distance_m", R(r.obstacle_distance_m)},
+                     {"angle_deg", R(r.angle_deg, 100)},
+                     {"c_stop", R(r.c_stop)},
+                     {"kind", r.kind},
+                     {"candidates_tried", r.candidates_tried},
+                     {"plan_time_us", e.plan_time_us},
+                     {"position", {R(r.p_W.x()), R(r.p_W.y()), R(r.p_W.z())}},
+                     {"obstacle_point", {R(r.trigger_W.x()), R(r.trigger_W.y()), R(r.trigger_W.z())}}});
+  }
+  j["stops"] = stops;
+  j["failure_mode"] = s.failure_mode;
+  return j.dump(indent);
+}
+
+void WriteTrajectoryCsv(const std::vector<TrajectoryRow>& rows, std::ostream& out) {
+  out << "t,x,y,z,vx,vy,vz,yaw,safety_state,c_stop_min,speed,obstacle_distance,cmd_vx,cmd_vy,"
+         "cmd_vz,cmd_yaw_rate\n";
+  char buf[512];
+  for (const TrajectoryRow& r : rows) {
+    std::snprintf(buf, sizeof buf,
+                  "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.3f\n",
+                  r.t, r.p.x(), r.p.y(), r.p.z(), r.v.x(), r.v.y(), r.v.z(), r.yaw,
+                  safety::ToString(r.state), r.c_stop_min, r.v.norm(), r.obstacle_distance,
+                  r.cmd.v_W.x(), r.cmd.v_W.y(), r.cmd.v_W.z(), r.cmd.yaw_rate);
+    out << buf;
+  }
+}
+
+}  // namespace skystop

@@ -1,0 +1,151 @@
+#pragma once
+// One headless trial (interfaces.md section 1, `skystop run`): a pilot flies the quadrotor
+// through an arena with the safety supervisor on the seam between them and the controller.
+// Ends on reaching the goal, first contact with anything, leaving the bounds, or the time
+// limit. Everything runs on simulation time; the only wall-clock figure (plan_time_us) comes
+// from a clock the caller injects.
+
+#include "engine/controller.h"
+#include "engine/observed_map.h"
+#include "engine/physics.h"
+#include "engine/pilots.h"
+#include "engine/sensor.h"
+#include "engine/vehicle.h"
+#include "engine/world.h"
+#include "safety/params.h"
+#include "safety/supervisor.h"
+
+#include <cstdint>
+#include <functional>
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace skystop {
+
+/// Parses "off" | "on" | "brake" | "limiter"; false when unknown.
+bool ParseMethod(const std::string& s, safety::Method* m);
+const char* MethodName(safety::Method m);
+
+/// Everything a trial needs; constant for its duration.
+struct TrialConfig {
+  World world;
+  std::string pilot;  ///< built-in name or pilot file
+  safety::Method method = safety::Method::kOn;
+  safety::SafetyParams safety;
+  VehicleParams vehicle;
+  SensorParams sensor;
+  uint64_t seed = 0;
+  double max_time = 0;  ///< s; 0 means the world's max_time
+  bool sensing = true;  ///< false: no sensor, empty map (physics-and-control benchmarks)
+};
+
+/// Loads the default asset files (vehicle, sensor, safety) and the world; throws InputError.
+TrialConfig MakeTrialConfig(const std::string& world, const std::string& pilot,
+                            safety::Method method, uint64_t seed, double max_time);
+
+/// The first contact, as the summary reports it.
+struct CollisionInfo {
+  double t = 0;
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
+  std::string object;
+};
+
+/// A stop as the summary reports it (contract fields plus where it happened).
+struct StopEvent {
+  safety::StopRecord record;
+  long plan_time_us = 0;
+};
+
+/// The trial summary (interfaces.md section 4).
+struct TrialSummary {
+  std::string world, pilot, safety;
+  uint64_t seed = 0;
+  std::string outcome = "timeout";  ///< success | collision | timeout | out_of_bounds
+  bool collided = false;
+  CollisionInfo collision;
+  double time_s = 0, distance_flown_m = 0, mean_speed_mps = 0, max_speed_mps = 0;
+  double mean_obstacle_distance_m = 0, min_obstacle_distance_m = 0;
+  bool has_obstacles = false;
+  std::vector<StopEvent> stops;
+  /// How a stop-enabled trial failed, for the experiment report: "" when it did not, else
+  /// "collision while stopping", "collision after a fallback stop", "collision in free flight".
+  std::string failure_mode;
+};
+
+/// One row of trajectory.csv.
+struct TrajectoryRow {
+  double t;
+  Eigen::Vector3d p, v;
+  double yaw;
+  safety::SupervisorState state;
+  double c_stop_min, obstacle_distance;
+  safety::VelocityCommand cmd;
+};
+
+/// A running trial. Construct, Step() until Done(), then Summary().
+class Trial {
+ public:
+  /// `clock_us` (may be empty) returns wall-clock microseconds; used for plan_time_us only.
+  explicit Trial(const TrialConfig& config, std::function<long()> clock_us = {});
+  ~Trial();
+
+  void Step();
+  bool Done() const { return done_; }
+  void RunToEnd();
+
+  double t() const { return t_; }
+  double dt() const { return dt_; }
+  const TrialConfig& config() const { return config_; }
+  const World& world() const { return config_.world; }
+  const BodyState& body() const { return body_; }
+  const RotorState& rotors() const { return rotors_; }
+  const safety::VehicleState& vehicle_state() const { return vstate_; }
+  const ObservedMap& map() const { return *map_; }
+  const safety::Supervisor& supervisor() const { return *supervisor_; }
+  const safety::VelocityCommand& pilot_command() const { return pilot_cmd_; }
+  const TrialSummary& Summary() const { return summary_; }
+  /// Rows logged so far (one every 0.02 s of sim time, and the last state).
+  const std::vector<TrajectoryRow>& Trajectory() const { return rows_; }
+
+ private:
+  void Finish(const std::string& outcome);
+  void Log();
+
+  TrialConfig config_;
+  std::function<long()> clock_us_;
+  double dt_, t_ = 0;
+  long step_ = 0;
+  int log_every_ = 1;
+  bool done_ = false;
+  WorldIndex index_;
+  Physics physics_;
+  RotorState rotors_;
+  ControllerState ctrl_;
+  BodyState body_;
+  safety::VehicleState vstate_;
+  Eigen::Vector3d prev_v_ = Eigen::Vector3d::Zero(), prev_a_ = Eigen::Vector3d::Zero();
+  std::unique_ptr<Pilot> pilot_;
+  RangeSensor sensor_;
+  Scan scan_;
+  std::unique_ptr<ObservedMap> map_;
+  double next_scan_ = 0;
+  std::unique_ptr<safety::Supervisor> supervisor_;
+  safety::VelocityCommand pilot_cmd_;
+  bool last_tracking_ = false;
+  double obstacle_distance_ = 0;
+  double dist_sum_ = 0;
+  long dist_n_ = 0;
+  TrialSummary summary_;
+  std::vector<TrajectoryRow> rows_;
+  bool last_stop_fallback_ = false;
+};
+
+/// Writes the summary as one JSON object (deterministic byte for byte for the same inputs,
+/// except stops[*].plan_time_us).
+std::string SummaryJson(const TrialSummary& s, int indent = -1);
+/// Writes trajectory.csv (header row first).
+void WriteTrajectoryCsv(const std::vector<TrajectoryRow>& rows, std::ostream& out);
+
+}  // namespace skystop

@@ -1,0 +1,63 @@
+#include "engine/vehicle.h"
+
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <cmath>
+
+namespace skystop {
+
+double VehicleParams::ThrustCoefficient() const {
+  return MaxThrust() / (4.0 * max_rotor_speed * max_rotor_speed);
+}
+
+Eigen::Vector3d VehicleParams::RotorPosition(int i) const {
+  const double a = M_PI / 4 + i * M_PI / 2;
+  return Eigen::Vector3d(arm_length * std::cos(a), arm_length * std::sin(a), rotor_z);
+}
+
+void StepRotors(const VehicleParams& p, const std::array<double, 4>& cmd, double dt,
+                RotorState* r) {
+  const double alpha = 1.0 - std::exp(-dt / p.motor_time_constant);
+  for (int i = 0; i < 4; ++i) {
+    const double c = std::clamp(cmd[i], p.min_rotor_speed, p.max_rotor_speed);
+    r->omega[i] += alpha * (c - r->omega[i]);
+    r->angle[i] = std::fmod(r->angle[i] + p.RotorSpin(i) * r->omega[i] * dt, 2 * M_PI);
+  }
+}
+
+std::array<double, 4> RotorThrusts(const VehicleParams& p, const RotorState& r) {
+  const double kf = p.ThrustCoefficient();
+  std::array<double, 4> f;
+  for (int i = 0; i < 4; ++i) f[i] = kf * r.omega[i] * r.omega[i];
+  return f;
+}
+
+std::array<double, 4> Mix(const VehicleParams& p, double thrust, const Eigen::Vector3d& tau) {
+  // u = A f with u = [T, Mx, My, Mz]; rotor i at (x_i, y_i) gives Mx = y_i f_i,
+  // My = -x_i f_i, and a reaction yaw torque -spin_i * k_m f_i.
+  Eigen::Matrix4d A;
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector3d r = p.RotorPosition(i);
+    A.col(i) << 1.0, r.y(), -r.x(), -p.RotorSpin(i) * p.drag_torque_ratio;
+  }
+  const Eigen::Matrix4d Ainv = A.inverse();
+  const double kf = p.ThrustCoefficient();
+  const double fmax = kf * p.max_rotor_speed * p.max_rotor_speed;
+  const double fmin = kf * p.min_rotor_speed * p.min_rotor_speed;
+  Eigen::Vector4d u(thrust, tau.x(), tau.y(), tau.z());
+  Eigen::Vector4d f = Ainv * u;
+  auto saturated = [&](const Eigen::Vector4d& v) {
+    return v.maxCoeff() > fmax + 1e-12 || v.minCoeff() < fmin - 1e-12;
+  };
+  if (saturated(f)) {
+    // Give up yaw torque first: it matters least for staying in the air and on track.
+    u[3] = 0.0;
+    f = Ainv * u;
+  }
+  std::array<double, 4> omega;
+  for (int i = 0; i < 4; ++i) omega[i] = std::sqrt(std::clamp(f[i], fmin, fmax) / kf);
+  return omega;
+}
+
+}  // namespace skystop

@@ -1,0 +1,105 @@
+#include "safety/escape.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace skystop::safety {
+
+uint64_t Rng::Next() {
+  uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+uint64_t Rng::Below(uint64_t n) {
+  const uint64_t limit = ~uint64_t{0} - (~uint64_t{0} % n);  // multiple of n
+  uint64_t x;
+  do {
+    x = Next();
+  } while (x >= limit);
+  return x % n;
+}
+
+double GridHalfExtent(const SafetyParams& params, double speed) {
+  return std::min(params.grid_extent_max,
+                  speed * speed / (2.0 * params.grid_decel) + params.grid_margin);
+}
+
+double EscapeCost(const SafetyParams& params, double q, double d) {
+  return params.escape_q_weight * q -
+         params.escape_d_weight * std::min(d, params.escape_d_reference);
+}
+
+void BuildEscapeGrid(const SafetyParams& params, const Eigen::Vector3d& p_W,
+                     const Eigen::Vector3d& v_W, const MapQuery& map,
+                     const LocalObstacles& obstacles, const Bounds& bounds,
+                     std::vector<Eigen::Vector3d>* points_W, std::vector<double>* costs) {
+  points_W->clear();
+  costs->clear();
+  const double speed = v_W.norm();
+  const Eigen::Vector3d u = v_W / speed;
+  const double h = params.grid_spacing;
+  const double L = GridHalfExtent(params, speed);
+  const double inset = params.vehicle_radius + params.collision_margin;
+  const int nxy = static_cast<int>(std::floor(L / h));
+  const int nz = static_cast<int>(std::floor(params.grid_z_half_extent / h));
+  // Snap the grid to multiples of the spacing.
+  const Eigen::Vector3d base = (p_W / h).array().round().matrix() * h;
+  for (int k = -nz; k <= nz; ++k) {
+    for (int j = -nxy; j <= nxy; ++j) {
+      for (int i = -nxy; i <= nxy; ++i) {
+        const Eigen::Vector3d e = base + h * Eigen::Vector3d(i, j, k);
+        const Eigen::Vector3d r = e - p_W;
+        const double along = r.dot(u);
+        if (params.grid_discard_behind && along < 0.0) continue;
+        if (!bounds.Contains(e, inset)) continue;
+        if (map.OccupancyAt(e) != Occupancy::kFree) continue;
+        const double cap = std::max(params.escape_d_reference, inset);
+        const double d = obstacles.Clearance(e, cap);
+        if (d < inset) continue;
+        const double q = (r - along * u).norm();
+        points_W->push_back(e);
+        costs->push_back(EscapeCost(params, q, d));
+      }
+    }
+  }
+}
+
+void StratifiedSample(const SafetyParams& params, const std::vector<double>& costs,
+                      uint64_t seed, std::vector<int>* out) {
+  out->clear();
+  const int n = static_cast<int>(costs.size());
+  if (n == 0) return;
+  std::vector<int> rank(n);
+  std::iota(rank.begin(), rank.end(), 0);
+  auto by_cost = [&](int a, int b) {
+    return costs[a] < costs[b] || (costs[a] == costs[b] && a < b);
+  };
+  std::sort(rank.begin(), rank.end(), by_cost);
+
+  const double total = std::accumulate(params.stratum_fractions.begin(),
+                                       params.stratum_fractions.end(), 0.0);
+  Rng rng(seed);
+  double cumulative = 0.0;
+  int begin = 0;
+  for (int s = 0; s < 4; ++s) {
+    cumulative += params.stratum_fractions[s];
+    const int end = (s == 3) ? n
+                             : std::min(n, static_cast<int>(std::ceil(
+                                               n * (cumulative / total) - 1e-9)));
+    const int size = std::max(0, end - begin);
+    const int quota = std::min(size, params.stratum_samples[s]);
+    // Partial Fisher-Yates over rank[begin, end).
+    for (int m = 0; m < quota; ++m) {
+      const int pick = begin + m + static_cast<int>(rng.Below(static_cast<uint64_t>(size - m)));
+      std::swap(rank[begin + m], rank[pick]);
+      out->push_back(rank[begin + m]);
+    }
+    begin = std::max(begin, end);
+  }
+  std::sort(out->begin(), out->end(), by_cost);
+}
+
+}  // namespace skystop::safety

@@ -1,0 +1,77 @@
+#pragma once
+// Escape points (paper, section II-B): a uniform grid scaled with speed, costed, and
+// downsampled by stratified sampling on cost rank.
+//
+// GRID. World-axis-aligned, spacing grid_spacing, centred on the vehicle and snapped to the
+// spacing so that it does not shimmer with the position. Horizontal half-extent
+//   L = min(grid_extent_max, |v|^2 / (2 grid_decel) + grid_margin),
+// i.e. the stopping distance at a comfortable deceleration plus a margin, so the grid
+// always reaches past where a stop can end; vertical half-extent grid_z_half_extent.
+// A point is KEPT only if it is
+//   - ahead: (e - x) . v/|v| >= 0 when grid_discard_behind (the paper samples "along the
+//     direction of motion"; behind the vehicle q is small too, but reaching it means
+//     reversing),
+//   - inside the bounds shrunk by vehicle_radius + collision_margin,
+//   - observed FREE (unknown space is not safe),
+//   - at clearance d >= vehicle_radius + collision_margin from every occupied cell centre.
+// COST. The paper prints C = w1 q + w2 d but says clearance must LOWER the cost; we follow
+// the text and the authors' prototype: C_escape = escape_q_weight q - escape_d_weight
+// min(d, escape_d_reference). The clamp stops far-away open space from outbidding points
+// near the velocity line once the clearance is comfortable.
+
+#include "safety/local_obstacles.h"
+#include "safety/map_query.h"
+#include "safety/params.h"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <vector>
+
+namespace skystop::safety {
+
+/// A small, portable, seeded generator (SplitMix64): same seed, same stream, everywhere.
+class Rng {
+ public:
+  explicit Rng(uint64_t seed) : state_(seed) {}
+  uint64_t Next();
+  /// Uniform integer in [0, n), n > 0 (rejection sampling: unbiased).
+  uint64_t Below(uint64_t n);
+
+ private:
+  uint64_t state_;
+};
+
+/// Axis-aligned bounds for escape points and trajectories (default: unbounded).
+struct Bounds {
+  Eigen::Vector3d lo_W = Eigen::Vector3d::Constant(-1e300);
+  Eigen::Vector3d hi_W = Eigen::Vector3d::Constant(1e300);
+  /// True when p_W lies inside the bounds shrunk by `inset` on every side.
+  bool Contains(const Eigen::Vector3d& p_W, double inset) const {
+    return (p_W.array() >= lo_W.array() + inset).all() &&
+           (p_W.array() <= hi_W.array() - inset).all();
+  }
+};
+
+/// Horizontal half-extent of the escape grid at speed `speed`.
+double GridHalfExtent(const SafetyParams& params, double speed);
+
+/// C_escape of a point with line distance q and clearance d.
+double EscapeCost(const SafetyParams& params, double q, double d);
+
+/// Builds the filtered, costed escape grid around p_W moving with v_W (|v_W| > 0).
+/// `obstacles` must cover the grid's ball (see GridHalfExtent) plus escape_d_reference.
+void BuildEscapeGrid(const SafetyParams& params, const Eigen::Vector3d& p_W,
+                     const Eigen::Vector3d& v_W, const MapQuery& map,
+                     const LocalObstacles& obstacles, const Bounds& bounds,
+                     std::vector<Eigen::Vector3d>* points_W, std::vector<double>* costs);
+
+/// Stratified sampling on cost rank. Ranks the costs (ascending, ties by index), splits the
+/// ranked list at the cumulative stratum_fractions (boundary b = ceil(n * cumulative), so
+/// with n = 1000 the strata are ranks [0,10), [10,100), [100,500), [500,1000)), draws
+/// stratum_samples[s] indices uniformly without replacement from stratum s (all of them when
+/// it holds fewer), and returns the drawn indices sorted by cost (ties by index).
+void StratifiedSample(const SafetyParams& params, const std::vector<double>& costs,
+                      uint64_t seed, std::vector<int>* out);
+
+}  // namespace skystop::safety

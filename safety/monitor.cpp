@@ -1,0 +1,118 @@
+#include "safety/monitor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace skystop::safety {
+
+double CStop(const SafetyParams& params, const Eigen::Vector3d& r_W,
+             const Eigen::Vector3d& v_W) {
+  const double speed = v_W.norm();
+  const double dist = r_W.norm();
+  if (!(speed > 0.0) || !(dist > 0.0)) return kNaN;
+  const double proj = v_W.dot(r_W) / (speed * dist);
+  if (proj < 0.0) return kNaN;
+  return params.w1 * dist - params.w2 * speed +
+         params.w3 * std::acos(std::min(1.0, proj));
+}
+
+double MonitorRadius(const SafetyParams& params, double speed) {
+  const double bound = (params.beta + params.w2 * speed) / params.w1;
+  return std::min(params.search_radius, std::max(bound, params.always_stop_distance)) + 1e-3;
+}
+
+MonitorResult Monitor::Evaluate(const Eigen::Vector3d& p_W, const Eigen::Vector3d& v_W,
+                                const MapQuery& map,
+                                std::vector<Eigen::Vector3d>* evaluated_W) {
+  MonitorResult out;
+  if (evaluated_W) evaluated_W->clear();
+  const double speed = v_W.norm();
+  if (!std::isfinite(speed) || speed < params_.speed_floor || speed <= 0.0) return out;
+  const Eigen::Vector3d u = v_W / speed;
+
+  points_.clear();
+  map.OccupiedWithin(p_W, MonitorRadius(params_, speed), &points_);
+
+  // Keep the points ahead (proj >= 0 <=> u.r >= 0, no square root needed).
+  ahead_.clear();
+  for (int i = 0; i < static_cast<int>(points_.size()); ++i) {
+    const Eigen::Vector3d r = points_[i] - p_W;
+    const double d2 = r.squaredNorm();
+    if (d2 <= 0.0) continue;  // a point at the vehicle's centre has no direction
+    if (u.dot(r) < 0.0) continue;
+    ahead_.emplace_back(d2, i);
+  }
+  if (params_.k > 0 && static_cast<int>(ahead_.size()) > params_.k) {
+    std::nth_element(ahead_.begin(), ahead_.begin() + params_.k, ahead_.end());
+    ahead_.resize(params_.k);
+  }
+  out.evaluated = static_cast<int>(ahead_.size());
+
+  double best = std::numeric_limits<double>::infinity();
+  int best_i = -1;
+  double best_dist = kNaN, best_angle = kNaN;
+  double always_d2 = params_.always_stop_distance * params_.always_stop_distance;
+  int always_i = -1;
+  const double speed_term = params_.w2 * speed;
+  for (const auto& [d2, i] : ahead_) {
+    const Eigen::Vector3d r = points_[i] - p_W;
+    const double dist = std::sqrt(d2);
+    const double proj = std::min(1.0, u.dot(r) / dist);
+    if (evaluated_W) evaluated_W->push_back(points_[i]);
+    if (d2 < always_d2 && proj >= params_.always_stop_min_proj) {
+      always_d2 = d2;
+      always_i = i;
+    }
+    // acos is concave on [0, 1], so acos(proj) >= (pi/2)(1 - proj): a cheap exact bound
+    // that skips the acos for points that cannot beat the running minimum.
+    const double lower = params_.w1 * dist - speed_term +
+                         params_.w3 * 1.5707963267948966 * (1.0 - proj);
+    if (lower >= best) continue;
+    const double angle = std::acos(proj);
+    const double c = params_.w1 * dist - speed_term + params_.w3 * angle;
+    if (c < best) {
+      best = c;
+      best_i = i;
+      best_dist = dist;
+      best_angle = angle;
+    }
+  }
+  // Points behind are outside the half-space the always-stop rule may also cover
+  // (always_stop_min_proj < 0): scan them too in that case.
+  if (params_.always_stop_min_proj < 0.0) {
+    for (int i = 0; i < static_cast<int>(points_.size()); ++i) {
+      const Eigen::Vector3d r = points_[i] - p_W;
+      const double d2 = r.squaredNorm();
+      if (d2 <= 0.0 || d2 >= always_d2 || u.dot(r) >= 0.0) continue;
+      if (u.dot(r) / std::sqrt(d2) >= params_.always_stop_min_proj) {
+        always_d2 = d2;
+        always_i = i;
+      }
+    }
+  }
+
+  if (best_i >= 0) out.c_stop_min = best;
+  if (best_i >= 0 && best < params_.beta) {
+    out.stop = true;
+    out.trigger_W = points_[best_i];
+    out.trigger_distance = best_dist;
+    out.trigger_angle = best_angle;
+    out.trigger_c_stop = best;
+  }
+  if (always_i >= 0) {
+    out.always_stop = true;
+    if (!out.stop) {
+      out.stop = true;
+      const Eigen::Vector3d r = points_[always_i] - p_W;
+      out.trigger_W = points_[always_i];
+      out.trigger_distance = r.norm();
+      out.trigger_angle = std::acos(std::clamp(u.dot(r) / r.norm(), -1.0, 1.0));
+      out.trigger_c_stop = params_.w1 * out.trigger_distance - speed_term +
+                           params_.w3 * out.trigger_angle;
+    }
+  }
+  return out;
+}
+
+}  // namespace skystop::safety

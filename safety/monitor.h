@@ -1,0 +1,71 @@
+#pragma once
+// The imminent-collision monitor (paper, section II-A).
+//
+// For observed occupied points p with r = p - x and proj = <v/|v|, r/|r|>, points with
+// proj < 0 are discarded and C_stop = w1 |r| - w2 |v| + w3 acos(proj). A stop is due when
+// any C_stop < beta, or when a point ahead (proj >= always_stop_min_proj) is closer than
+// always_stop_distance. Nothing stops below speed_floor (proj is undefined at v = 0).
+//
+// WHICH POINTS (our reading of "a set of closest obstacle locations"). The k nearest points
+// in plain distance are the wrong set: the sensor sees the floor, the floor is in the map,
+// and at 1.5 m altitude the floor voxels right under the vehicle fill a k = 10 set and hide a
+// trunk 1.6 m dead ahead. Instead we use the exact bound: acos >= 0, so a point can trigger
+// only if w1 |r| < beta + w2 |v|. The monitor queries OccupiedWithin(x, R) with
+//   R = min(search_radius, max((beta + w2 |v|) / w1, always_stop_distance)) + 1 mm,
+// keeps the points ahead and evaluates all of them (k = 0, default) or the k nearest of them
+// (k > 0). With k = 0 the verdict is exactly "any observed point has C_stop < beta".
+// c_stop_min is the minimum over that set: NaN when no point lies ahead within R (then every
+// point has C_stop >= beta). acos is skipped for points whose lower bound (acos(x) >=
+// (pi/2)(1 - x) on [0, 1]) cannot beat the running minimum, which keeps the minimum exact.
+//
+// The triggering point reported is the one with the minimum C_stop when C_stop < beta;
+// when only the always-stop rule fired, the nearest point ahead within always_stop_distance.
+
+#include "safety/map_query.h"
+#include "safety/params.h"
+#include "safety/types.h"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace skystop::safety {
+
+/// One monitor verdict.
+struct MonitorResult {
+  bool stop = false;          ///< a stop is due
+  bool always_stop = false;   ///< the always-stop distance rule fired
+  double c_stop_min = kNaN;   ///< min C_stop over the evaluated points (NaN: none ahead)
+  int evaluated = 0;          ///< points ahead that were evaluated
+  // The triggering point (valid when stop):
+  Eigen::Vector3d trigger_W = Eigen::Vector3d::Constant(kNaN);
+  double trigger_distance = kNaN;  ///< |r| (m)
+  double trigger_angle = kNaN;     ///< acos(proj) (rad)
+  double trigger_c_stop = kNaN;    ///< its C_stop
+};
+
+/// C_stop of one point, or NaN when it is behind (proj < 0) or |v| or |r| is zero.
+double CStop(const SafetyParams& params, const Eigen::Vector3d& r_W,
+             const Eigen::Vector3d& v_W);
+
+/// The query radius the monitor uses at speed `speed` (see the header comment).
+double MonitorRadius(const SafetyParams& params, double speed);
+
+/// Evaluates the monitor; reuses its point buffers (no allocation once warm).
+class Monitor {
+ public:
+  explicit Monitor(const SafetyParams& params) : params_(params) {}
+
+  /// Monitor verdict at position p_W moving with v_W. When evaluated_W is non-null it
+  /// receives the points ahead that were evaluated.
+  MonitorResult Evaluate(const Eigen::Vector3d& p_W, const Eigen::Vector3d& v_W,
+                         const MapQuery& map,
+                         std::vector<Eigen::Vector3d>* evaluated_W = nullptr);
+
+ private:
+  SafetyParams params_;
+  std::vector<Eigen::Vector3d> points_;
+  std::vector<std::pair<double, int>> ahead_;  // (|r|^2, index) of points ahead
+};
+
+}  // namespace skystop::safety

@@ -1,0 +1,102 @@
+#include "safety/params.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace skystop::safety {
+namespace {
+
+std::string Bad(const char* name, const char* expected, double got) {
+  std::ostringstream os;
+  os.precision(17);
+  os << "field '" << name << "': expected " << expected << ", got " << got;
+  return os.str();
+}
+
+// Each helper returns "" or the message; the first non-empty one wins.
+std::string Positive(const char* name, double v) {
+  return (std::isfinite(v) && v > 0.0) ? "" : Bad(name, "a finite number > 0", v);
+}
+std::string NonNegative(const char* name, double v) {
+  return (std::isfinite(v) && v >= 0.0) ? "" : Bad(name, "a finite number >= 0", v);
+}
+std::string InRange(const char* name, double v, double lo, double hi) {
+  if (std::isfinite(v) && v >= lo && v <= hi) return "";
+  std::ostringstream exp;
+  exp << "a number in [" << lo << ", " << hi << "]";
+  return Bad(name, exp.str().c_str(), v);
+}
+std::string IntAtLeast(const char* name, int v, int lo) {
+  if (v >= lo) return "";
+  std::ostringstream exp;
+  exp << "an integer >= " << lo;
+  return Bad(name, exp.str().c_str(), v);
+}
+
+}  // namespace
+
+std::string SafetyParams::Check() const {
+  const std::string checks[] = {
+      Positive("w1", w1),  // divides the query-radius bound
+      NonNegative("w2", w2),
+      NonNegative("w3", w3),
+      NonNegative("beta", beta),
+      NonNegative("speed_floor", speed_floor),
+      Positive("search_radius", search_radius),
+      IntAtLeast("k", k, 0),
+      NonNegative("always_stop_distance", always_stop_distance),
+      InRange("always_stop_min_proj", always_stop_min_proj, -1.0, 1.0),
+      Positive("grid_spacing", grid_spacing),
+      Positive("grid_decel", grid_decel),
+      NonNegative("grid_margin", grid_margin),
+      Positive("grid_extent_max", grid_extent_max),
+      NonNegative("grid_z_half_extent", grid_z_half_extent),
+      NonNegative("escape_q_weight", escape_q_weight),
+      NonNegative("escape_d_weight", escape_d_weight),
+      NonNegative("escape_d_reference", escape_d_reference),
+      IntAtLeast("stratum_samples[0]", stratum_samples[0], 0),
+      IntAtLeast("stratum_samples[1]", stratum_samples[1], 0),
+      IntAtLeast("stratum_samples[2]", stratum_samples[2], 0),
+      IntAtLeast("stratum_samples[3]", stratum_samples[3], 0),
+      IntAtLeast("stratum_samples (sum)",
+                 stratum_samples[0] + stratum_samples[1] + stratum_samples[2] +
+                     stratum_samples[3], 1),
+      NonNegative("stratum_fractions[0]", stratum_fractions[0]),
+      NonNegative("stratum_fractions[1]", stratum_fractions[1]),
+      NonNegative("stratum_fractions[2]", stratum_fractions[2]),
+      NonNegative("stratum_fractions[3]", stratum_fractions[3]),
+      InRange("stratum_fractions (sum)",
+              stratum_fractions[0] + stratum_fractions[1] + stratum_fractions[2] +
+                  stratum_fractions[3], 1.0 - 1e-6, 1.0 + 1e-6),
+      Positive("a_max", a_max),
+      Positive("max_thrust_accel", max_thrust_accel),
+      NonNegative("gravity", gravity),
+      NonNegative("vehicle_radius", vehicle_radius),
+      NonNegative("collision_margin", collision_margin),
+      Positive("check_spacing", check_spacing),
+      IntAtLeast("feasibility_samples", feasibility_samples, 2),
+      Positive("duration_nominal_factor", duration_nominal_factor),
+      InRange("duration_ratio", duration_ratio, 1.0, 100.0),
+      IntAtLeast("duration_steps", duration_steps, 1),
+      Positive("duration_min", duration_min),
+      InRange("duration_max", duration_max, duration_min, 1e6),
+      Positive("fallback_duration_min", fallback_duration_min),
+      InRange("fallback_duration_max", fallback_duration_max, fallback_duration_min, 1e6),
+      IntAtLeast("fallback_steps", fallback_steps, 1),
+      NonNegative("neutral_threshold", neutral_threshold),
+      Positive("limiter_max_accel", limiter_max_accel),
+      Positive("limiter_max_jerk", limiter_max_jerk),
+      NonNegative("limiter_delay", limiter_delay),
+      NonNegative("limiter_extra_distance", limiter_extra_distance),
+      Positive("limiter_range", limiter_range),
+      IntAtLeast("limiter_azimuth_bins", limiter_azimuth_bins, 4),
+      NonNegative("limiter_slab_half_height", limiter_slab_half_height),
+      NonNegative("limiter_column_radius", limiter_column_radius),
+  };
+  for (const std::string& c : checks) {
+    if (!c.empty()) return c;
+  }
+  return "";
+}
+
+}  // namespace skystop::safety

@@ -1,0 +1,246 @@
+#include "safety/stop_planner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace skystop::safety {
+namespace {
+
+double Inset(const SafetyParams& p) { return p.vehicle_radius + p.collision_margin; }
+
+// Cell size of the plan's obstacle buckets.
+double BucketCell(const SafetyParams& p) { return std::max(Inset(p), 0.25); }
+
+}  // namespace
+
+Eigen::Vector3d StopTrajectory::Position(double tau) const {
+  return {axis[0].Eval(tau), axis[1].Eval(tau), axis[2].Eval(tau)};
+}
+
+Eigen::Vector3d StopTrajectory::Derivative(double tau, int order) const {
+  if (order == 0) return Position(tau);
+  return {axis[0].Eval(tau, order), axis[1].Eval(tau, order), axis[2].Eval(tau, order)};
+}
+
+TrackingReference StopTrajectory::At(double t) const {
+  TrackingReference ref;
+  const double tau = std::max(0.0, t - t0);
+  if (tau < duration) {
+    ref.p_W = Position(tau);
+    ref.v_W = Derivative(tau, 1);
+    ref.a_W = Derivative(tau, 2);
+    ref.j_W = Derivative(tau, 3);
+  } else {
+    ref.p_W = EndPosition();  // at rest (the brake's constant deceleration ends here too)
+  }
+  if (tau < yaw_duration) {
+    ref.yaw = yaw.Eval(tau);
+    ref.yaw_rate = yaw.Eval(tau, 1);
+  } else {
+    ref.yaw = EndYaw();
+    ref.yaw_rate = 0.0;
+  }
+  return ref;
+}
+
+bool Feasible(const SafetyParams& params, const StopTrajectory& traj, double* peak_speed) {
+  const int n = params.feasibility_samples;
+  const double a2 = params.a_max * params.a_max;
+  const double t2 = params.max_thrust_accel * params.max_thrust_accel;
+  // Derivative polynomials once, then plain Horner per sample.
+  std::array<Polynomial, 3> vel, acc;
+  for (int i = 0; i < 3; ++i) {
+    vel[i] = traj.axis[i].Derivative();
+    acc[i] = vel[i].Derivative();
+  }
+  // Coarse to fine (0, top, 2 top, ..., then the odd multiples of top/2, ...): the same
+  // n samples, but a violation anywhere is found after a few evaluations.
+  int top = 1;
+  while (2 * top <= n - 1) top *= 2;
+  for (int stride = top; stride >= 1; stride /= 2) {
+    const int first = (stride == top) ? 0 : stride;
+    const int step = (stride == top) ? stride : 2 * stride;
+    for (int s = first; s < n; s += step) {
+      const double tau = traj.duration * s / (n - 1);
+      Eigen::Vector3d a(acc[0].Eval(tau), acc[1].Eval(tau), acc[2].Eval(tau));
+      if (a.squaredNorm() > a2) return false;
+      a.z() += params.gravity;
+      if (a.squaredNorm() > t2) return false;
+    }
+  }
+  double peak2 = 0.0;
+  if (peak_speed) {
+    for (int s = 0; s < n; ++s) {
+      const double tau = traj.duration * s / (n - 1);
+      const Eigen::Vector3d v(vel[0].Eval(tau), vel[1].Eval(tau), vel[2].Eval(tau));
+      peak2 = std::max(peak2, v.squaredNorm());
+    }
+  }
+  if (peak_speed) *peak_speed = std::sqrt(peak2);
+  return true;
+}
+
+void StopPlanner::Gather(const VehicleState& state, const MapQuery& map) {
+  const double L = GridHalfExtent(params_, state.v_W.norm());
+  const double cap = std::max(params_.escape_d_reference, Inset(params_));
+  const double radius =
+      std::sqrt(2.0 * L * L + params_.grid_z_half_extent * params_.grid_z_half_extent) +
+      cap + params_.grid_spacing;
+  obstacles_.Build(map, state.p_W, radius, BucketCell(params_));
+}
+
+bool StopPlanner::Solve(double t0, const VehicleState& state, const Eigen::Vector3d& e_W,
+                        StopTrajectory* out, double* peak_speed) const {
+  const double speed = std::max(state.v_W.norm(), params_.speed_floor);
+  const double dist = (e_W - state.p_W).norm();
+  const double T0 = std::clamp(params_.duration_nominal_factor * dist / speed,
+                               params_.duration_min, params_.duration_max);
+  double last_T = -1.0;
+  for (int i = 0; i < params_.duration_steps; ++i) {
+    const double T = std::clamp(T0 * std::pow(params_.duration_ratio, i - 2),
+                                params_.duration_min, params_.duration_max);
+    if (T <= last_T) continue;  // clamping made duplicates
+    last_T = T;
+    StopTrajectory traj;
+    traj.t0 = t0;
+    traj.duration = T;
+    traj.yaw_duration = T;
+    for (int a = 0; a < 3; ++a) {
+      traj.axis[a] = Polynomial::Stop(state.p_W[a], state.v_W[a], state.a_W[a], state.j_W[a],
+                                      e_W[a], T);
+    }
+    traj.yaw = Polynomial::Stop(state.yaw, state.yaw_rate, 0.0, 0.0,
+                                Polynomial::FreeStopEnd(state.yaw, state.yaw_rate, 0, 0, T),
+                                T);
+    if (Feasible(params_, traj, peak_speed)) {
+      *out = traj;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool StopPlanner::CollisionFree(const StopTrajectory& traj, const MapQuery& map,
+                                double peak_speed) const {
+  const double inset = Inset(params_);
+  const double T = traj.duration;
+  // Time step so that consecutive samples are at most check_spacing apart in arc length
+  // (5 % headroom over the sampled peak speed).
+  const double speed = std::max(peak_speed * 1.05, 1e-6);
+  const int n = std::clamp(static_cast<int>(std::ceil(speed * T / params_.check_spacing)) + 1,
+                           2, 20000);
+  const Eigen::Vector3d start = traj.Position(0.0);
+  const double res = map.Resolution();
+  const double exempt2 = params_.vehicle_radius * params_.vehicle_radius;
+  Eigen::Vector3d last_cell = Eigen::Vector3d::Constant(kNaN);
+  for (int s = 0; s < n; ++s) {
+    const Eigen::Vector3d p = traj.Position(T * s / (n - 1));
+    if (!bounds_.Contains(p, inset)) return false;
+    if (obstacles_.AnyWithin(p, inset)) return false;
+    if ((p - start).squaredNorm() <= exempt2) continue;
+    // One free-space query per map cell visited (cells are aligned to multiples of res).
+    const Eigen::Vector3d cell = (p / res).array().floor().matrix();
+    if (cell == last_cell) continue;
+    if (map.OccupancyAt(p) != Occupancy::kFree) return false;
+    last_cell = cell;
+  }
+  return true;
+}
+
+bool StopPlanner::Plan(double t0, const VehicleState& state, const MapQuery& map,
+                       uint64_t seed, StopTrajectory* out) {
+  grid_.clear();
+  cost_.clear();
+  samples_.clear();
+  verdicts_.clear();
+  tried_ = 0;
+  Gather(state, map);
+  if (state.v_W.norm() > 0.0) {
+    BuildEscapeGrid(params_, state.p_W, state.v_W, map, obstacles_, bounds_, &grid_, &cost_);
+    StratifiedSample(params_, cost_, seed, &samples_);
+  }
+  verdicts_.assign(samples_.size(), kUntried);
+  for (size_t c = 0; c < samples_.size(); ++c) {
+    ++tried_;
+    StopTrajectory traj;
+    double peak = 0.0;
+    if (!Solve(t0, state, grid_[samples_[c]], &traj, &peak)) {
+      verdicts_[c] = kInfeasible;
+      continue;
+    }
+    if (!CollisionFree(traj, map, peak)) {
+      verdicts_[c] = kCollides;
+      continue;
+    }
+    verdicts_[c] = kAccepted;
+    *out = traj;
+    return true;
+  }
+  *out = Fallback(t0, state, map, /*gather=*/false);
+  return false;
+}
+
+StopTrajectory StopPlanner::Fallback(double t0, const VehicleState& state,
+                                     const MapQuery& map, bool gather) {
+  if (gather) Gather(state, map);
+  StopTrajectory best_feasible, longest;
+  bool have_feasible = false;
+  const int n = params_.fallback_steps;
+  const double lo = params_.fallback_duration_min, hi = params_.fallback_duration_max;
+  for (int i = 0; i < n; ++i) {
+    const double T = (n == 1) ? lo : lo * std::pow(hi / lo, static_cast<double>(i) / (n - 1));
+    StopTrajectory traj;
+    traj.t0 = t0;
+    traj.duration = T;
+    traj.yaw_duration = T;
+    for (int a = 0; a < 3; ++a) {
+      const double xf = Polynomial::FreeStopEnd(state.p_W[a], state.v_W[a], state.a_W[a],
+                                                state.j_W[a], T);
+      traj.axis[a] =
+          Polynomial::Stop(state.p_W[a], state.v_W[a], state.a_W[a], state.j_W[a], xf, T);
+    }
+    traj.yaw = Polynomial::Stop(state.yaw, state.yaw_rate, 0.0, 0.0,
+                                Polynomial::FreeStopEnd(state.yaw, state.yaw_rate, 0, 0, T),
+                                T);
+    longest = traj;
+    double peak = 0.0;
+    if (!Feasible(params_, traj, &peak)) continue;
+    if (!have_feasible) {
+      best_feasible = traj;
+      have_feasible = true;
+    }
+    if (CollisionFree(traj, map, peak)) return traj;
+  }
+  return have_feasible ? best_feasible : longest;
+}
+
+StopTrajectory StopPlanner::Brake(double t0, const VehicleState& state) const {
+  StopTrajectory traj;
+  traj.t0 = t0;
+  const double speed = state.v_W.norm();
+  const Eigen::Vector3d u = speed > 0.0 ? Eigen::Vector3d(state.v_W / speed)
+                                        : Eigen::Vector3d::Zero();
+  // Largest deceleration a along -u with |g e_z - a u| <= max_thrust_accel, capped at a_max.
+  const double g = params_.gravity, tmax = params_.max_thrust_accel;
+  const double disc = g * g * u.z() * u.z() - g * g + tmax * tmax;
+  const double a_thrust = disc >= 0.0 ? g * u.z() + std::sqrt(disc) : params_.a_max;
+  const double a = std::max(1e-3, std::min(params_.a_max, a_thrust));
+  const double T = speed / a;
+  for (int i = 0; i < 3; ++i) {
+    Polynomial::Coefficients c{};
+    c[0] = state.p_W[i];
+    c[1] = state.v_W[i];
+    c[2] = -0.5 * a * u[i];
+    traj.axis[i] = Polynomial(c);
+  }
+  traj.duration = T;
+  traj.yaw_duration = std::max(T, params_.duration_min);
+  traj.yaw = Polynomial::Stop(
+      state.yaw, state.yaw_rate, 0.0, 0.0,
+      Polynomial::FreeStopEnd(state.yaw, state.yaw_rate, 0, 0, traj.yaw_duration),
+      traj.yaw_duration);
+  return traj;
+}
+
+}  // namespace skystop::safety

@@ -1,0 +1,122 @@
+#pragma once
+// Stop trajectories (paper, section II-C) and the plan that picks one.
+//
+// TRAJECTORY. Per axis (x, y, z, yaw), independently, the degree-7 polynomial from the
+// current position, velocity, acceleration and jerk to the escape point with zero velocity,
+// acceleration and jerk (see polynomial.h for why degree 7). Yaw starts from (yaw, yaw_rate,
+// 0, 0) and ends at rest at the minimum-acceleration free end (Polynomial::FreeStopEnd).
+//
+// DURATION (the paper gives none). Nominal T0 = clamp(duration_nominal_factor |e - x| / |v|,
+// duration_min, duration_max) (2 D / v is the constant-deceleration time over D); the ladder
+// T0 * duration_ratio^(i-2), i = 0 .. duration_steps-1, clamped to [duration_min,
+// duration_max], is searched shortest first; the shortest dynamically feasible T is used and
+// only that one is collision checked.
+//
+// FEASIBILITY over the WHOLE trajectory (the prototype only checked its first tenth, per
+// axis): at feasibility_samples uniform instants including both ends, |a| <= a_max (the norm)
+// and |a + g e_z| <= max_thrust_accel.
+//
+// COLLISION against the observed map: samples no more than check_spacing apart in arc length
+// (the time step is check_spacing / peak sampled speed); every sample must lie inside the
+// bounds shrunk by vehicle_radius + collision_margin, in an observed FREE cell (unknown is not
+// safe; samples within vehicle_radius of the start are exempt: the vehicle is there, inside
+// the sensor's minimum range), and at least vehicle_radius + collision_margin from every
+// occupied cell centre. Occupied points are gathered ONCE per plan (LocalObstacles).
+//
+// FALLBACK (no goal position): the same degree-7 stop with each axis' end position left free
+// and set to its minimum-integrated-acceleration value, over a geometric ladder of
+// fallback_steps durations in [fallback_duration_min, fallback_duration_max]: the shortest
+// one that is feasible and collision free, else the shortest feasible one, else the longest.
+//
+// BRAKE (the kBrake baseline): straight-line constant deceleration along -v/|v| at a_max
+// (lowered if the thrust limit requires it) until rest; no escape points, no map check.
+
+#include "safety/escape.h"
+#include "safety/local_obstacles.h"
+#include "safety/map_query.h"
+#include "safety/params.h"
+#include "safety/polynomial.h"
+#include "safety/types.h"
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace skystop::safety {
+
+/// A stop: per-axis polynomials in tau = t - t0; after their duration the end state is held.
+struct StopTrajectory {
+  double t0 = kNaN;
+  double duration = 0.0;      ///< of x, y, z (s)
+  double yaw_duration = 0.0;  ///< of yaw (s)
+  std::array<Polynomial, 3> axis;
+  Polynomial yaw;
+
+  /// The reference at sim time t (clamped to [t0, t0 + duration]; at rest after the end).
+  TrackingReference At(double t) const;
+  Eigen::Vector3d Position(double tau) const;
+  Eigen::Vector3d Derivative(double tau, int order) const;
+  Eigen::Vector3d EndPosition() const { return Position(duration); }
+  double EndYaw() const { return yaw.Eval(yaw_duration); }
+  double EndTime() const { return t0 + std::max(duration, yaw_duration); }
+};
+
+/// Candidate verdicts (Diagnostics::sampled_verdict).
+enum Verdict : int { kUntried = 0, kAccepted = 1, kInfeasible = 2, kCollides = 3 };
+
+/// True when |a| <= a_max and |a + g e_z| <= max_thrust_accel at every sampled instant.
+/// *peak_speed (optional) receives the largest sampled speed.
+bool Feasible(const SafetyParams& params, const StopTrajectory& traj,
+              double* peak_speed = nullptr);
+
+/// Plans stops. Owns its scratch buffers (reused plan to plan).
+class StopPlanner {
+ public:
+  explicit StopPlanner(const SafetyParams& params) : params_(params) {}
+
+  void SetBounds(const Bounds& bounds) { bounds_ = bounds; }
+  const Bounds& bounds() const { return bounds_; }
+
+  /// The paper's plan: escape grid, stratified candidates, first safe and feasible one.
+  /// Returns true for an escape, false when it fell back (out holds the fallback then).
+  bool Plan(double t0, const VehicleState& state, const MapQuery& map, uint64_t seed,
+            StopTrajectory* out);
+  /// The goal-free fallback stop; gathers the obstacles first unless `gather` is false
+  /// (Plan() passes false: it has just gathered them).
+  StopTrajectory Fallback(double t0, const VehicleState& state, const MapQuery& map,
+                          bool gather = true);
+  /// The kBrake baseline's straight-line maximum-deceleration stop.
+  StopTrajectory Brake(double t0, const VehicleState& state) const;
+
+  /// The degree-7 stop to e_W with the shortest feasible ladder duration; false if none.
+  bool Solve(double t0, const VehicleState& state, const Eigen::Vector3d& e_W,
+             StopTrajectory* out, double* peak_speed) const;
+  /// The collision check described above, against the obstacles gathered by the last
+  /// Plan()/Fallback()/Gather().
+  bool CollisionFree(const StopTrajectory& traj, const MapQuery& map,
+                     double peak_speed) const;
+  /// Gathers the occupied points around state for one plan.
+  void Gather(const VehicleState& state, const MapQuery& map);
+
+  // Results of the last Plan():
+  int candidates_tried() const { return tried_; }
+  const std::vector<Eigen::Vector3d>& grid() const { return grid_; }
+  const std::vector<double>& grid_cost() const { return cost_; }
+  const std::vector<int>& samples() const { return samples_; }  ///< grid indices, cost order
+  const std::vector<int>& verdicts() const { return verdicts_; }
+  const LocalObstacles& obstacles() const { return obstacles_; }
+
+ private:
+  SafetyParams params_;
+  Bounds bounds_;
+  LocalObstacles obstacles_;
+  std::vector<Eigen::Vector3d> grid_;
+  std::vector<double> cost_;
+  std::vector<int> samples_, verdicts_;
+  int tried_ = 0;
+};
+
+}  // namespace skystop::safety

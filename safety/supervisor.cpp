@@ -1,0 +1,173 @@
+#include "safety/supervisor.h"
+
+#include "safety/escape.h"
+#include "safety/limiter.h"
+#include "safety/monitor.h"
+#include "safety/stop_planner.h"
+
+#include <cmath>
+
+namespace skystop::safety {
+
+const char* ToString(SupervisorState s) {
+  switch (s) {
+    case SupervisorState::kMonitoring: return "monitoring";
+    case SupervisorState::kStopping: return "stopping";
+    case SupervisorState::kHolding: return "holding";
+  }
+  return "monitoring";
+}
+
+struct Supervisor::Impl {
+  Impl(Method m, const SafetyParams& p)
+      : method(m), params(p), monitor(p), handback_monitor(p), planner(p), limiter(p) {}
+
+  Method method;
+  SafetyParams params;
+  Monitor monitor;
+  Monitor handback_monitor;
+  StopPlanner planner;
+  VelocityLimiter limiter;
+
+  SupervisorState state = SupervisorState::kMonitoring;
+  StopRecord last_stop;
+  Diagnostics diag;
+  StopTrajectory traj;
+  int stops = 0;
+  double last_t = kNaN;
+  // Holding:
+  Eigen::Vector3d hold_p_W = Eigen::Vector3d::Zero();
+  double hold_yaw = 0.0;
+  bool neutral_seen = false;
+
+  // Issues a stop at time t from `state`, triggered by `m`.
+  void IssueStop(double t, const VehicleState& s, const MonitorResult& m, const MapQuery& map) {
+    diag.grid_W.clear();
+    diag.grid_cost.clear();
+    diag.sampled_W.clear();
+    diag.sampled_verdict.clear();
+    diag.stop_path_W.clear();
+    StopRecord rec;
+    rec.t = t;
+    rec.speed_mps = s.v_W.norm();
+    rec.obstacle_distance_m = m.trigger_distance;
+    rec.angle_deg = m.trigger_angle * 180.0 / 3.14159265358979323846;
+    rec.c_stop = m.trigger_c_stop;
+    rec.p_W = s.p_W;
+    rec.trigger_W = m.trigger_W;
+    if (method == Method::kBrake) {
+      traj = planner.Brake(t, s);
+      rec.kind = "fallback";
+      rec.candidates_tried = 0;
+    } else {
+      // Seed: the configured seed mixed with the stop's index (deterministic per trial).
+      const uint64_t seed = params.seed ^ (0x9E3779B97F4A7C15ull * (stops + 1));
+      const bool escape = planner.Plan(t, s, map, seed, &traj);
+      rec.kind = escape ? "escape" : "fallback";
+      rec.candidates_tried = planner.candidates_tried();
+      diag.grid_W = planner.grid();
+      diag.grid_cost = planner.grid_cost();
+      for (size_t c = 0; c < planner.samples().size(); ++c) {
+        diag.sampled_W.push_back(planner.grid()[planner.samples()[c]]);
+        diag.sampled_verdict.push_back(planner.verdicts()[c]);
+      }
+    }
+    const double end = traj.EndTime();
+    for (double tt = t; tt < end; tt += 0.02) diag.stop_path_W.push_back(traj.At(tt).p_W);
+    diag.stop_path_W.push_back(traj.EndPosition());
+    ++stops;
+    last_stop = rec;
+    state = SupervisorState::kStopping;
+  }
+
+  SupervisorOutput Hold(double dt, const VelocityCommand& pilot) {
+    hold_yaw += pilot.yaw_rate * dt;  // in-place yaw passes through
+    SupervisorOutput out;
+    out.track = true;
+    out.reference.p_W = hold_p_W;
+    out.reference.yaw = hold_yaw;
+    out.reference.yaw_rate = pilot.yaw_rate;
+    return out;
+  }
+};
+
+Supervisor::Supervisor(Method method, const SafetyParams& params)
+    : impl_(std::make_unique<Impl>(method, params)) {}
+Supervisor::~Supervisor() = default;
+
+void Supervisor::SetBounds(const Eigen::Vector3d& lo_W, const Eigen::Vector3d& hi_W) {
+  Bounds b;
+  b.lo_W = lo_W;
+  b.hi_W = hi_W;
+  impl_->planner.SetBounds(b);
+}
+
+SupervisorState Supervisor::state() const { return impl_->state; }
+const StopRecord& Supervisor::LastStop() const { return impl_->last_stop; }
+const Diagnostics& Supervisor::diagnostics() const { return impl_->diag; }
+Method Supervisor::method() const { return impl_->method; }
+int Supervisor::stops_issued() const { return impl_->stops; }
+
+SupervisorOutput Supervisor::Step(double t, const VehicleState& state,
+                                  const VelocityCommand& pilot, const MapQuery& map,
+                                  bool map_updated) {
+  Impl& m = *impl_;
+  const double dt = std::isfinite(m.last_t) ? std::max(0.0, t - m.last_t) : 0.0;
+  m.last_t = t;
+
+  // The monitor runs every step (for c_stop_min logging under every method).
+  MonitorResult verdict;
+  if (state.IsValid()) {
+    verdict = m.monitor.Evaluate(state.p_W, state.v_W, map, &m.diag.queried_W);
+  } else {
+    m.diag.queried_W.clear();
+  }
+  m.diag.c_stop_min = verdict.c_stop_min;
+
+  SupervisorOutput out;
+  out.velocity = pilot;
+  switch (m.method) {
+    case Method::kOff:
+      return out;
+    case Method::kLimiter:
+      if (state.IsValid()) out.velocity = m.limiter.Limit(state.p_W, state.v_W, pilot, map);
+      return out;
+    case Method::kOn:
+    case Method::kBrake:
+      break;
+  }
+
+  if (m.state == SupervisorState::kMonitoring) {
+    if (!verdict.stop) return out;  // the pilot flies
+    m.IssueStop(t, state, verdict, map);
+    out.stop_issued = true;
+  }
+  if (m.state == SupervisorState::kStopping) {
+    if (t < m.traj.EndTime()) {
+      out.track = true;
+      out.reference = m.traj.At(t);
+      return out;
+    }
+    m.state = SupervisorState::kHolding;
+    m.hold_p_W = m.traj.EndPosition();
+    m.hold_yaw = m.traj.EndYaw();
+    m.neutral_seen = false;
+  }
+  // Holding. Hand-back rule (see supervisor.h).
+  const bool neutral = pilot.v_W.norm() < m.params.neutral_threshold;
+  if (neutral) {
+    m.neutral_seen = true;
+  } else if (m.neutral_seen) {
+    const MonitorResult would =
+        m.handback_monitor.Evaluate(m.hold_p_W, pilot.v_W, map, nullptr);
+    if (!would.stop) {
+      m.state = SupervisorState::kMonitoring;
+      return out;  // track = false: the pilot's command, the controller ramps to it
+    }
+  }
+  SupervisorOutput hold = m.Hold(dt, pilot);
+  hold.stop_issued = out.stop_issued;
+  return hold;
+}
+
+}  // namespace skystop::safety

@@ -1,0 +1,108 @@
+#pragma once
+// The supervisor sits on the seam between the pilot and the controller. Every control step
+// it takes the vehicle state, the pilot's command and the observed map, and says what the
+// controller flies: the pilot's command (possibly limited) or a stop trajectory to track.
+//
+// INTEGRATION CONTRACT (the engine relies on exactly this; extend, do not rename).
+
+#include "safety/map_query.h"
+#include "safety/params.h"
+#include "safety/types.h"
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace skystop::safety {
+
+/// Which safety method runs: none, the paper's method, or a baseline.
+enum class Method { kOff, kOn, kBrake, kLimiter };
+
+/// The supervisor's state machine.
+enum class SupervisorState { kMonitoring, kStopping, kHolding };
+
+/// "monitoring" | "stopping" | "holding" (the trajectory.csv `safety_state` column).
+const char* ToString(SupervisorState s);
+
+/// One issued stop, with the contract's fields (plan_time_us is filled by the caller, who
+/// owns the clock).
+struct StopRecord {
+  double t = kNaN;
+  double speed_mps = kNaN;
+  double obstacle_distance_m = kNaN;  ///< |r| to the observed point that triggered
+  double angle_deg = kNaN;            ///< angle between velocity and r for that point
+  double c_stop = kNaN;               ///< its C_stop
+  std::string kind;                   ///< "escape" | "fallback"
+  int candidates_tried = 0;
+  Eigen::Vector3d p_W = Eigen::Vector3d::Constant(kNaN);        ///< vehicle position
+  Eigen::Vector3d trigger_W = Eigen::Vector3d::Constant(kNaN);  ///< triggering point
+};
+
+/// What the controller should do this step.
+struct SupervisorOutput {
+  bool track = false;           ///< true: fly `reference` in tracking mode
+  VelocityCommand velocity;     ///< when !track: the (possibly limited) pilot command
+  TrackingReference reference;  ///< when track: the stop trajectory (or hold) reference
+  bool stop_issued = false;     ///< a new stop began this step (see LastStop())
+};
+
+/// Diagnostics of the most recent monitor evaluation and stop plan, for drawing and plots.
+struct Diagnostics {
+  double c_stop_min = kNaN;                  ///< min C_stop this step (NaN: nothing ahead)
+  std::vector<Eigen::Vector3d> queried_W;    ///< observed points the monitor evaluated
+  // Last plan (cleared when a new plan starts):
+  std::vector<Eigen::Vector3d> grid_W;       ///< escape grid points kept after filtering
+  std::vector<double> grid_cost;             ///< C_escape of each grid point
+  std::vector<Eigen::Vector3d> sampled_W;    ///< stratified candidates, in cost order
+  std::vector<int> sampled_verdict;          ///< 0 untried, 1 accepted, 2 infeasible, 3 collides
+  std::vector<Eigen::Vector3d> stop_path_W;  ///< the executed stop trajectory, sampled
+};
+
+/// Runs the chosen method. Deterministic; no clock, no I/O.
+///
+/// kOn: Monitoring -> (monitor fires) plan and Stopping -> (trajectory ends) Holding ->
+/// (hand-back) Monitoring. Stopping tracks the stop trajectory, the pilot ignored. Holding
+/// tracks the end position at rest (zero v, a, j) and passes the pilot's yaw rate through
+/// (in-place yaw: the held yaw integrates it).
+/// HAND-BACK RULE: translational commands reach the vehicle again only when (1) the pilot's
+/// translational command has been neutral (|v_cmd| < neutral_threshold) at least once since
+/// the stop trajectory ended, and then (2) the pilot commands a velocity that would not
+/// immediately trigger the monitor: C_stop (and the always-stop rule) evaluated at the hold
+/// point with the commanded velocity. Otherwise the vehicle keeps holding. So a pilot that
+/// keeps pushing into an obstacle is held for ever (the trial times out; it cannot collide);
+/// neutral sticks keep the position hold. On hand-back the output is the pilot's velocity
+/// command (track = false) and the controller ramps to it. No replanning during a stop.
+/// kBrake: the same trigger, states and hand-back; the stop is a straight-line constant
+/// deceleration at a_max with no map check; its StopRecord kind is "fallback" (the contract
+/// has only "escape" | "fallback", and a brake stop has no escape point).
+/// kLimiter: never stops (no StopRecords, always Monitoring); the pilot's velocity is limited
+/// (limiter.h). kOff: the pilot's command unchanged. Every method runs the monitor each step
+/// and reports diagnostics().c_stop_min.
+class Supervisor {
+ public:
+  Supervisor(Method method, const SafetyParams& params);
+  ~Supervisor();
+
+  /// One control step at sim time t. `map_updated` is true on the steps where the map
+  /// received a new scan. Returns what the controller flies.
+  SupervisorOutput Step(double t, const VehicleState& state, const VelocityCommand& pilot,
+                        const MapQuery& map, bool map_updated);
+
+  /// Escape points and stop trajectories must stay inside [lo_W, hi_W] shrunk by
+  /// vehicle_radius + collision_margin (default: unbounded). Call before the first Step().
+  void SetBounds(const Eigen::Vector3d& lo_W, const Eigen::Vector3d& hi_W);
+
+  SupervisorState state() const;
+  int stops_issued() const;                ///< stops issued so far
+  const StopRecord& LastStop() const;      ///< valid after a Step() with stop_issued
+  const Diagnostics& diagnostics() const;  ///< of the latest Step()
+  Method method() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace skystop::safety

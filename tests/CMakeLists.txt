@@ -1,0 +1,29 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# skystop_add_test(NAME SOURCES a.cpp b.cpp LIBS lib1 lib2): one GoogleTest binary, its
+# tests registered with CTest. Test data lives in tests/data, found via SKYSTOP_TEST_DATA.
+function(skystop_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    SKYSTOP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    SKYSTOP_BINARY="$<TARGET_FILE:skystop>"
+    SKYSTOP_CONTRACT_DIR="${SKYSTOP_ROOT}/../shared/contract")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+foreach(dir safety engine app)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+if(TARGET skystop_render AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)
+  add_subdirectory(render)
+endif()
+
+if(SKYSTOP_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,134 @@
+// Sensing and mapping benchmarks: one scan of the default sensor in the forest arena, the
+// observed map's update (lazy and eager OctoMap), octomap's own insertPointCloud for
+// comparison, and the map queries the safety module makes.
+#include "engine/observed_map.h"
+#include "engine/sensor.h"
+#include "engine/world.h"
+
+#include <benchmark/benchmark.h>
+#include <memory>
+#include <octomap/OcTree.h>
+
+namespace {
+
+using skystop::ObservedMap;
+using skystop::RangeSensor;
+using skystop::Scan;
+
+struct Forest {
+  skystop::World world = skystop::LoadWorld("forest", 1);
+  skystop::WorldIndex index{world, 1.0};
+  skystop::SensorParams sensor = skystop::LoadSensorParams(SKYSTOP_ASSETS_DIR "/sensor.yaml");
+};
+
+Forest& TheForest() {
+  static Forest f;
+  return f;
+}
+
+/// The vehicle's position at scan k flying down the forest at 2 m/s, 1.5 m up.
+Eigen::Vector3d PathPoint(long k) {
+  const double x = -3.0 + 0.2 * static_cast<double>(k % 300);
+  return Eigen::Vector3d(x, 0.3 * std::sin(0.05 * k), 1.5);
+}
+
+void BM_SensorScan(benchmark::State& st) {
+  Forest& f = TheForest();
+  RangeSensor sensor(f.sensor, 1);
+  Scan scan;
+  long k = 0;
+  for (auto _ : st) sensor.Take(f.index, PathPoint(k++), &scan);
+  st.counters["rays"] = static_cast<double>(scan.returns.size());
+}
+BENCHMARK(BM_SensorScan)->Unit(benchmark::kMicrosecond);
+
+void MapUpdate(benchmark::State& st, bool eager, double carve) {
+  Forest& f = TheForest();
+  RangeSensor sensor(f.sensor, 1);
+  auto fresh_map = [&] {
+    return std::make_unique<ObservedMap>(f.sensor.map_resolution, f.world.bounds_min,
+                                         f.world.bounds_max, eager, carve);
+  };
+  std::unique_ptr<ObservedMap> map = fresh_map();
+  std::vector<Scan> scans(400);
+  for (long k = 0; k < 400; ++k) sensor.Take(f.index, PathPoint(k), &scans[k]);
+  for (int k = 0; k < 20; ++k) map->Insert(scans[k]);  // warm: the first two seconds
+  long k = 20, cells = 0, fresh = 0, cubes = 0;
+  for (auto _ : st) {
+    const skystop::MapUpdateStats s = map->Insert(scans[k]);
+    cells += s.cells_visited;
+    cubes += s.cubes_visited;
+    fresh += s.new_free + s.new_occupied;
+    if (++k == 400) {
+      st.PauseTiming();
+      map = fresh_map();
+      for (k = 0; k < 20; ++k) map->Insert(scans[k]);
+      st.ResumeTiming();
+    }
+  }
+  st.counters["cells_visited"] = benchmark::Counter(double(cells), benchmark::Counter::kAvgIterations);
+  st.counters["cubes_visited"] = benchmark::Counter(double(cubes), benchmark::Counter::kAvgIterations);
+  st.counters["new_cells"] = benchmark::Counter(double(fresh), benchmark::Counter::kAvgIterations);
+}
+void BM_MapUpdate(benchmark::State& st) { MapUpdate(st, false, TheForest().sensor.carve_range); }
+void BM_MapUpdateEagerOctree(benchmark::State& st) { MapUpdate(st, true, TheForest().sensor.carve_range); }
+BENCHMARK(BM_MapUpdate)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MapUpdateEagerOctree)->Unit(benchmark::kMicrosecond)->Iterations(60);
+
+/// OctoMap's own insertPointCloud on the same scans: the baseline the design works around.
+void BM_OctomapInsertPointCloud(benchmark::State& st) {
+  Forest& f = TheForest();
+  RangeSensor sensor(f.sensor, 1);
+  octomap::OcTree tree(f.sensor.map_resolution);
+  long k = 0;
+  Scan scan;
+  for (auto _ : st) {
+    st.PauseTiming();
+    sensor.Take(f.index, PathPoint(k++), &scan);
+    octomap::Pointcloud cloud;
+    for (const auto& r : scan.returns)
+      if (r.hit) cloud.push_back(r.end_W.x(), r.end_W.y(), r.end_W.z());
+    const Eigen::Vector3d o = scan.origin_W;
+    st.ResumeTiming();
+    tree.insertPointCloud(cloud, octomap::point3d(float(o.x()), float(o.y()), float(o.z())),
+                          f.sensor.range);
+  }
+}
+BENCHMARK(BM_OctomapInsertPointCloud)->Unit(benchmark::kMillisecond)->Iterations(10);
+
+struct WarmMap {
+  ObservedMap map{0.1, TheForest().world.bounds_min, TheForest().world.bounds_max};
+  WarmMap() {
+    RangeSensor sensor(TheForest().sensor, 1);
+    Scan scan;
+    for (long k = 0; k < 60; ++k) {
+      sensor.Take(TheForest().index, PathPoint(k), &scan);
+      map.Insert(scan);
+    }
+  }
+};
+
+void BM_OccupiedWithin(benchmark::State& st) {
+  static WarmMap w;
+  std::vector<Eigen::Vector3d> pts;
+  const double r = st.range(0) / 100.0;
+  for (auto _ : st) {
+    pts.clear();
+    w.map.OccupiedWithin(PathPoint(59), r, &pts);
+    benchmark::DoNotOptimize(pts.data());
+  }
+  st.counters["points"] = static_cast<double>(pts.size());
+}
+BENCHMARK(BM_OccupiedWithin)->Arg(110)->Arg(183)->Arg(300);
+
+void BM_Clearance(benchmark::State& st) {
+  static WarmMap w;
+  long k = 0;
+  for (auto _ : st) {
+    const Eigen::Vector3d p = PathPoint(59) + Eigen::Vector3d(0.01 * (k++ % 50), 0, 0);
+    benchmark::DoNotOptimize(w.map.Clearance(p, 3.0));
+  }
+}
+BENCHMARK(BM_Clearance);
+
+}  // namespace

@@ -1,0 +1,161 @@
+// The monitor against hand-computed C_stop values.
+#include "safety/monitor.h"
+#include "tests/safety/test_map.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace skystop::safety {
+namespace {
+
+using testing::TestMap;
+constexpr double kDeg = M_PI / 180.0;
+
+// A map holding exactly the given points (no snapping), for exact hand computations.
+class PointMap : public TestMap {
+ public:
+  void Add(const Eigen::Vector3d& p) { pts.push_back(p); }
+  void OccupiedWithin(const Eigen::Vector3d& c, double r,
+                      std::vector<Eigen::Vector3d>* out) const override {
+    for (const auto& p : pts)
+      if ((p - c).norm() <= r) out->push_back(p);
+  }
+  std::vector<Eigen::Vector3d> pts;
+};
+
+Eigen::Vector3d AtAngle(double dist, double angle) {
+  return {dist * std::cos(angle), dist * std::sin(angle), 0.0};
+}
+
+TEST(CStop, HandComputedValues) {
+  SafetyParams p;
+  const Eigen::Vector3d v(2, 0, 0);
+  // Head-on at 1 m: 0.6 * 1 - 0.4 * 2 + 0 = -0.2.
+  EXPECT_NEAR(CStop(p, {1, 0, 0}, v), -0.2, 1e-12);
+  // Oblique, 1.5 m at 30 deg: 0.9 - 0.8 + 1.2 * pi / 6.
+  EXPECT_NEAR(CStop(p, AtAngle(1.5, 30 * kDeg), v), 0.1 + 1.2 * M_PI / 6, 1e-12);
+  // Perpendicular: proj = 0 is kept: 0.6 - 0.8 + 1.2 * pi / 2.
+  EXPECT_NEAR(CStop(p, {0, 1, 0}, v), -0.2 + 0.6 * M_PI, 1e-12);
+  // Behind: discarded.
+  EXPECT_TRUE(std::isnan(CStop(p, {-1, 0.1, 0}, v)));
+  EXPECT_TRUE(std::isnan(CStop(p, {1, 0, 0}, Eigen::Vector3d::Zero())));
+}
+
+TEST(Monitor, HeadOnStopsWithTheTriggerDescribed) {
+  SafetyParams p;
+  PointMap map;
+  map.Add({1.0, 0, 1.5});
+  Monitor m(p);
+  const MonitorResult r = m.Evaluate({0, 0, 1.5}, {2, 0, 0}, map);
+  EXPECT_TRUE(r.stop);
+  EXPECT_NEAR(r.c_stop_min, -0.2, 1e-12);
+  EXPECT_NEAR(r.trigger_distance, 1.0, 1e-12);
+  EXPECT_NEAR(r.trigger_angle, 0.0, 1e-6);
+  EXPECT_NEAR(r.trigger_c_stop, -0.2, 1e-12);
+  EXPECT_EQ(r.evaluated, 1);
+}
+
+TEST(Monitor, ObliqueThresholdIsHonoured) {
+  SafetyParams p;
+  Monitor m(p);
+  const Eigen::Vector3d x(0, 0, 1.5);
+  // 1.5 m at 10 deg: 0.9 - 0.8 + 1.2 * 0.17453 = 0.3094 > beta: no stop.
+  PointMap no;
+  no.Add(x + AtAngle(1.5, 10 * kDeg));
+  MonitorResult r = m.Evaluate(x, {2, 0, 0}, no);
+  EXPECT_FALSE(r.stop);
+  EXPECT_NEAR(r.c_stop_min, 0.1 + 1.2 * 10 * kDeg, 1e-12);
+  // 1.5 m at 5 deg: 0.2047 < beta: stop.
+  PointMap yes;
+  yes.Add(x + AtAngle(1.5, 5 * kDeg));
+  r = m.Evaluate(x, {2, 0, 0}, yes);
+  EXPECT_TRUE(r.stop);
+  EXPECT_NEAR(r.trigger_angle, 5 * kDeg, 1e-9);
+}
+
+TEST(Monitor, PointsBehindAreDiscarded) {
+  SafetyParams p;
+  PointMap map;
+  map.Add({-0.3, 0, 1.5});  // closer than always_stop_distance, but behind
+  map.Add({-1.0, 0.2, 1.5});
+  Monitor m(p);
+  const MonitorResult r = m.Evaluate({0, 0, 1.5}, {2, 0, 0}, map);
+  EXPECT_FALSE(r.stop);
+  EXPECT_TRUE(std::isnan(r.c_stop_min));
+  EXPECT_EQ(r.evaluated, 0);
+}
+
+TEST(Monitor, BelowTheSpeedFloorNothingStops) {
+  SafetyParams p;
+  PointMap map;
+  map.Add({0.2, 0, 1.5});
+  Monitor m(p);
+  EXPECT_FALSE(m.Evaluate({0, 0, 1.5}, {0.005, 0, 0}, map).stop);
+  EXPECT_FALSE(m.Evaluate({0, 0, 1.5}, {0, 0, 0}, map).stop);
+  // Just above the floor the always-stop distance fires.
+  const MonitorResult r = m.Evaluate({0, 0, 1.5}, {0.02, 0, 0}, map);
+  EXPECT_TRUE(r.stop);
+  EXPECT_TRUE(r.always_stop);
+}
+
+TEST(Monitor, SlowFlightNearAnObstacleDoesNotStop) {
+  // -w2|v|: at 0.1 m/s a point 0.8 m ahead gives 0.48 - 0.04 = 0.44 > beta.
+  SafetyParams p;
+  PointMap map;
+  map.Add({0.8, 0, 1.5});
+  Monitor m(p);
+  EXPECT_FALSE(m.Evaluate({0, 0, 1.5}, {0.1, 0, 0}, map).stop);
+  EXPECT_TRUE(m.Evaluate({0, 0, 1.5}, {1.0, 0, 0}, map).stop);  // 0.48 - 0.4 = 0.08
+}
+
+TEST(Monitor, AlwaysStopDistanceAppliesAheadOnly) {
+  SafetyParams p;
+  Monitor m(p);
+  PointMap side;
+  side.Add({0.0, 0.4, 1.5});  // proj = 0: ahead half-space; C_stop = 0.24 - 0.8 + 1.88 > beta
+  MonitorResult r = m.Evaluate({0, 0, 1.5}, {2, 0, 0}, side);
+  EXPECT_TRUE(r.stop);
+  EXPECT_TRUE(r.always_stop);
+  EXPECT_NEAR(r.trigger_distance, 0.4, 1e-12);
+  PointMap back;
+  back.Add({-0.05, 0.4, 1.5});  // slightly behind
+  EXPECT_FALSE(m.Evaluate({0, 0, 1.5}, {2, 0, 0}, back).stop);
+  // With always_stop_min_proj = -1 it applies in every direction.
+  p.always_stop_min_proj = -1.0;
+  Monitor all(p);
+  EXPECT_TRUE(all.Evaluate({0, 0, 1.5}, {2, 0, 0}, back).stop);
+}
+
+TEST(Monitor, FloorDoesNotHideATrunkAhead) {
+  // Floor cells under a vehicle at 1.5 m and a trunk 1.6 m dead ahead.
+  TestMap map(0.1);
+  for (double x = -3; x <= 3; x += 0.1)
+    for (double y = -3; y <= 3; y += 0.1) map.AddPoint({x, y, 0.05});
+  map.AddPoint({1.6, 0.0, 1.5});
+  const Eigen::Vector3d x(0.05, 0.05, 1.55);
+  const Eigen::Vector3d v(2, 0, 0);
+  SafetyParams p;  // k = 0: every point within the trigger bound
+  Monitor all(p);
+  const MonitorResult r = all.Evaluate(x, v, map);
+  EXPECT_TRUE(r.stop);
+  EXPECT_NEAR(r.trigger_distance, 1.6, 0.08);
+  EXPECT_GT(r.evaluated, 10);
+  // The k = 10 nearest reading is fooled by the floor (documents why k = 0 is the default).
+  p.k = 10;
+  Monitor ten(p);
+  EXPECT_FALSE(ten.Evaluate(x, v, map).stop);
+}
+
+TEST(Monitor, QueryRadiusIsTheExactTriggerBound) {
+  SafetyParams p;
+  EXPECT_NEAR(MonitorRadius(p, 2.0), (0.3 + 0.8) / 0.6 + 1e-3, 1e-12);
+  EXPECT_NEAR(MonitorRadius(p, 0.0), 0.5 + 1e-3, 1e-12);  // the always-stop distance
+  EXPECT_NEAR(MonitorRadius(p, 10.0), 3.0 + 1e-3, 1e-12);  // capped by search_radius
+  // A point just beyond the bound, dead ahead, has C_stop >= beta.
+  const double R = (0.3 + 0.8) / 0.6;
+  EXPECT_GE(CStop(p, {R + 1e-6, 0, 0}, {2, 0, 0}), p.beta);
+}
+
+}  // namespace
+}  // namespace skystop::safety

@@ -1,0 +1,193 @@
+// Stop trajectories: feasibility over the whole trajectory, thrust, collision against the
+// observed map (unknown is unsafe), the boxed-in fallback, the brake baseline.
+#include "safety/stop_planner.h"
+#include "tests/safety/test_map.h"
+
+#include <gtest/gtest.h>
+
+namespace skystop::safety {
+namespace {
+
+using testing::TestMap;
+
+VehicleState Moving(const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
+  VehicleState s;
+  s.p_W = p;
+  s.v_W = v;
+  s.a_W.setZero();
+  s.j_W.setZero();
+  s.yaw = 0.0;
+  s.yaw_rate = 0.0;
+  return s;
+}
+
+StopTrajectory FromX(const Polynomial::Coefficients& cx, double T) {
+  StopTrajectory t;
+  t.t0 = 0.0;
+  t.duration = T;
+  t.yaw_duration = T;
+  t.axis[0] = Polynomial(cx);
+  return t;
+}
+
+TEST(Feasible, CatchesAViolationLateInTheTrajectory) {
+  SafetyParams p;
+  // x(t) = c t^5: a(t) = 20 c t^3; c = 1 on [0, 1]: a = 0.02 at t = 0.1 (fine for the first
+  // tenth), 20 at the end (violates a_max = 10).
+  Polynomial::Coefficients c{};
+  c[5] = 1.0;
+  const StopTrajectory late = FromX(c, 1.0);
+  for (int s = 0; s <= 10; ++s) ASSERT_LE(std::abs(late.Derivative(0.01 * s, 2).x()), 0.03);
+  EXPECT_FALSE(Feasible(p, late));
+  c[5] = 0.4;  // peak 8 m/s^2
+  EXPECT_TRUE(Feasible(p, FromX(c, 1.0)));
+}
+
+TEST(Feasible, BoundsTheNormNotEachAxis) {
+  SafetyParams p;
+  StopTrajectory t;
+  t.duration = 1.0;
+  Polynomial::Coefficients c{};
+  c[2] = 0.5 * 8.0;  // 8 m/s^2 on x and on y: each below 10, the norm 11.3 above
+  t.axis[0] = Polynomial(c);
+  t.axis[1] = Polynomial(c);
+  EXPECT_FALSE(Feasible(p, t));
+}
+
+TEST(Feasible, ThrustLimit) {
+  SafetyParams p;
+  StopTrajectory up;
+  up.duration = 1.0;
+  Polynomial::Coefficients c{};
+  c[2] = 0.5 * 9.0;  // a_z = +9: |a| fine, thrust 18.81
+  up.axis[2] = Polynomial(c);
+  EXPECT_TRUE(Feasible(p, up));  // default limit 22.07
+  p.max_thrust_accel = 15.0;
+  EXPECT_FALSE(Feasible(p, up));
+  StopTrajectory down = up;
+  c[2] = -0.5 * 9.0;  // a_z = -9: thrust 0.81
+  down.axis[2] = Polynomial(c);
+  EXPECT_TRUE(Feasible(p, down));
+}
+
+TEST(CollisionFree, UnknownSpaceOnThePathRejects) {
+  SafetyParams p;
+  TestMap map(0.1);
+  map.AddFree({-10, -10, 0}, {10, 10, 5});
+  StopPlanner planner(p);
+  const VehicleState s = Moving({0, 0, 1.5}, {2, 0, 0});
+  StopTrajectory t;
+  double peak = 0;
+  ASSERT_TRUE(planner.Solve(0.0, s, {1.2, 0, 1.5}, &t, &peak));
+  planner.Gather(s, map);
+  EXPECT_TRUE(planner.CollisionFree(t, map, peak));
+  // A small unobserved pocket on the path.
+  map.AddUnknown({0.6, -0.05, 1.45}, {0.7, 0.05, 1.55});
+  planner.Gather(s, map);
+  EXPECT_FALSE(planner.CollisionFree(t, map, peak));
+}
+
+TEST(CollisionFree, ClearanceIsVehicleRadiusPlusMargin) {
+  SafetyParams p;
+  StopPlanner planner(p);
+  const VehicleState s = Moving({0.05, 0.05, 1.55}, {2, 0, 0});
+  StopTrajectory t;
+  double peak = 0;
+  ASSERT_TRUE(planner.Solve(0.0, s, {1.25, 0.05, 1.55}, &t, &peak));
+  for (double y : {0.35, 0.25}) {  // centre 0.30 / 0.20 off the path; inset 0.255
+    TestMap map(0.1);
+    map.AddFree({-10, -10, 0}, {10, 10, 5});
+    map.AddPoint({0.65, y, 1.55});
+    planner.Gather(s, map);
+    EXPECT_EQ(planner.CollisionFree(t, map, peak), y > 0.3) << y;
+  }
+}
+
+TEST(Plan, OpenSpaceEscapesToRestAtAGridPoint) {
+  SafetyParams p;
+  TestMap map(0.1);
+  map.AddFree({-10, -10, 0}, {10, 10, 5});
+  map.AddBox({2.0, -1, 0}, {2.2, 1, 3});  // a wall ahead
+  StopPlanner planner(p);
+  VehicleState s = Moving({0, 0, 1.5}, {2, 0.2, 0});
+  s.a_W = {1.0, 0.5, -0.3};
+  s.j_W = {3.0, 0.0, 2.0};
+  StopTrajectory t;
+  ASSERT_TRUE(planner.Plan(1.0, s, map, 7, &t));
+  EXPECT_GE(planner.candidates_tried(), 1);
+  int accepted = 0;
+  for (size_t c = 0; c < planner.verdicts().size(); ++c) {
+    if (planner.verdicts()[c] == kAccepted) {
+      ++accepted;
+      EXPECT_EQ(static_cast<int>(c) + 1, planner.candidates_tried());
+      EXPECT_LT((t.EndPosition() - planner.grid()[planner.samples()[c]]).norm(), 1e-9);
+    }
+  }
+  EXPECT_EQ(accepted, 1);
+  // Starts at the state, ends at rest.
+  const TrackingReference r0 = t.At(1.0);
+  EXPECT_LT((r0.p_W - s.p_W).norm(), 1e-9);
+  EXPECT_LT((r0.v_W - s.v_W).norm(), 1e-9);
+  EXPECT_LT((r0.a_W - s.a_W).norm(), 1e-9);
+  EXPECT_LT((r0.j_W - s.j_W).norm(), 1e-9);
+  EXPECT_LT(t.Derivative(t.duration, 1).norm(), 1e-9);
+  EXPECT_LT(t.Derivative(t.duration, 2).norm(), 1e-9);
+  // Clear of the wall all along.
+  for (double tau = 0; tau <= t.duration; tau += 0.01) {
+    EXPECT_GE(map.Clearance(t.Position(tau), 10), p.vehicle_radius + p.collision_margin);
+  }
+  // Deterministic.
+  StopPlanner again(p);
+  StopTrajectory t2;
+  again.Plan(1.0, s, map, 7, &t2);
+  EXPECT_EQ(t.EndPosition(), t2.EndPosition());
+  EXPECT_EQ(t.duration, t2.duration);
+}
+
+TEST(Plan, BoxedInFallsBack) {
+  SafetyParams p;
+  TestMap map(0.1);
+  // Fast, and a wall 0.8 m ahead: no stop can end in front of it.
+  map.AddFree({-10, -10, 0}, {0.85, 10, 5});
+  map.AddBox({0.9, -3, 0.5}, {1.0, 3, 2.5});
+  StopPlanner planner(p);
+  const VehicleState s = Moving({0.05, 0.05, 1.55}, {4, 0, 0});
+  StopTrajectory t;
+  EXPECT_FALSE(planner.Plan(0.0, s, map, 1, &t));
+  ASSERT_GT(planner.samples().size(), 0u);
+  EXPECT_EQ(planner.candidates_tried(), static_cast<int>(planner.samples().size()));
+  for (int v : planner.verdicts()) EXPECT_TRUE(v == kInfeasible || v == kCollides);
+  // The fallback is a goal-free rest-to-rest stop that is dynamically feasible.
+  EXPECT_TRUE(Feasible(p, t));
+  EXPECT_LT(t.Derivative(t.duration, 1).norm(), 1e-9);
+  EXPECT_GT(t.EndPosition().x(), s.p_W.x());  // it stops ahead, along its velocity
+}
+
+TEST(Plan, AllUnknownAheadFallsBack) {
+  SafetyParams p;
+  TestMap map(0.1);  // nothing observed free at all
+  StopPlanner planner(p);
+  StopTrajectory t;
+  EXPECT_FALSE(planner.Plan(0.0, Moving({0, 0, 1.5}, {2, 0, 0}), map, 1, &t));
+  EXPECT_TRUE(planner.grid().empty());
+}
+
+TEST(Brake, StopsStraightAtMaximumDeceleration) {
+  SafetyParams p;
+  StopPlanner planner(p);
+  VehicleState s = Moving({1, 2, 1.5}, {2, -1, 0.5});
+  const StopTrajectory t = planner.Brake(3.0, s);
+  const Eigen::Vector3d u = s.v_W.normalized();
+  EXPECT_NEAR(t.duration, s.v_W.norm() / p.a_max, 1e-12);
+  for (double tau = 0; tau <= t.duration; tau += t.duration / 20) {
+    const Eigen::Vector3d r = t.Position(tau) - s.p_W;
+    EXPECT_LT((r - r.dot(u) * u).norm(), 1e-12);  // on the velocity line
+    EXPECT_NEAR(t.Derivative(tau, 2).norm(), p.a_max, 1e-9);
+  }
+  const TrackingReference end = t.At(3.0 + t.duration + 0.1);
+  EXPECT_LT(end.v_W.norm(), 1e-12);
+  EXPECT_NEAR((end.p_W - s.p_W).norm(), s.v_W.squaredNorm() / (2 * p.a_max), 1e-9);
+}
+
+}  // namespace
+}  // namespace skystop::safety
