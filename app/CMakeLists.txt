@@ -1,4 +1,4 @@
-add_executable(skystop main.cpp io.cpp cmd_run.cpp cmd_bench.cpp cmd_experiment.cpp
+add_executable(skystop main.cpp io.cpp cmd_run.cpp cmd_bench.cpp cmd_experiment.cpp report.cpp
   video_capture.cpp)
 target_include_directories(skystop PRIVATE ${SKYSTOP_ROOT})
 target_link_libraries(skystop PRIVATE skystop_engine CLI11::CLI11 Threads::Threads)

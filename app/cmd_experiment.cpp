@@ -1,4 +1,361 @@
+// `skystop experiment` and `skystop report` (interfaces.md section 5): many paired trials,
+// in parallel, sharded across machines, with the paper's tables and plots.
 #include "app/commands.h"
+#include "app/io.h"
+#include "app/report.h"
+#include "engine/errors.h"
+#include "engine/trial.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+#include <unistd.h>
+
 namespace skystop::app {
-void RegisterExperiment(CLI::App&, std::vector<Command>*) {}
+namespace fs = std::filesystem;
+namespace {
+
+std::vector<std::string> SplitList(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+std::string F(double x, int prec = 4) {
+  if (!std::isfinite(x)) return "nan";
+  char b[48];
+  std::snprintf(b, sizeof b, "%.*f", prec, x);
+  return b;
+}
+
+const std::vector<std::string> kTrialColumns = {
+    "world", "pilot", "safety", "seed", "outcome", "collided", "time_s", "mean_speed_mps",
+    "mean_obstacle_distance_m", "min_obstacle_distance_m", "stops_issued", "distance_flown_m",
+    "max_speed_mps", "fallback_stops", "collision_object", "failure_mode"};
+const std::vector<std::string> kStopColumns = {
+    "world", "pilot", "safety", "seed", "t", "speed_mps", "obstacle_distance_m", "angle_deg",
+    "c_stop", "kind", "plan_time_us", "candidates_tried", "x", "y", "z"};
+
+struct Job {
+  std::string world_arg;
+  std::string mode;
+  long long seed;
+  bool keep_track;  ///< write tracks/ for this trial (the first trial of each cell)
+};
+
+struct Result {
+  TrialSummary summary;
+  std::string track_csv, queried_csv, circles, boxes;
+  bool done = false;
+};
+
+/// Runs one trial, collecting the queried points when its track is kept.
+void RunJob(const Job& job, const std::string& pilot, Result* res) {
+  safety::Method method;
+  ParseMethod(job.mode, &method);
+  const TrialConfig cfg = MakeTrialConfig(job.world_arg, pilot, method, job.seed, 0);
+  Trial trial(cfg, WallMicros);
+  std::set<std::tuple<int, int, int>> queried;
+  std::ostringstream q;
+  q << "x,y,z\n";
+  long step = 0;
+  while (!trial.Done()) {
+    trial.Step();
+    if (job.keep_track && ++step % 25 == 0) {
+      for (const Eigen::Vector3d& p : trial.supervisor().diagnostics().queried_W) {
+        if (p.z() < 0.25) continue;  // the floor: every step queries it; it hides the rest
+        const auto key = std::make_tuple(int(std::floor(p.x() * 10)), int(std::floor(p.y() * 10)),
+                                         int(std::floor(p.z() * 10)));
+        if (queried.insert(key).second) q << F(p.x(), 2) << "," << F(p.y(), 2) << "," << F(p.z(), 2) << "\n";
+      }
+    }
+  }
+  res->summary = trial.Summary();
+  if (job.keep_track) {
+    std::ostringstream t;
+    WriteTrajectoryCsv(trial.Trajectory(), t);
+    res->track_csv = t.str();
+    res->queried_csv = q.str();
+    std::ostringstream c, b;
+    c << "# x y radius (cylinders and spheres)\n";
+    b << "# box outlines, one block per box\n";
+    for (const Obstacle& o : cfg.world.obstacles) {
+      if (o.type != Obstacle::Type::kBox) {
+        c << F(o.origin_W.x(), 3) << "," << F(o.origin_W.y(), 3) << "," << F(o.radius, 3) << "\n";
+        continue;
+      }
+      const double cy = std::cos(o.yaw), sy = std::sin(o.yaw);
+      const double hx = 0.5 * o.size.x(), hy = 0.5 * o.size.y();
+      const double corners[5][2] = {{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}, {-hx, -hy}};
+      for (const auto& k : corners)
+        b << F(o.origin_W.x() + cy * k[0] - sy * k[1], 3) << ","
+          << F(o.origin_W.y() + sy * k[0] + cy * k[1], 3) << "\n";
+      b << "\n";
+    }
+    res->circles = c.str();
+    res->boxes = b.str();
+  }
+  res->done = true;
+}
+
+std::vector<std::string> TrialRow(const TrialSummary& s) {
+  int fallback = 0;
+  for (const StopEvent& e : s.stops) fallback += e.record.kind == "fallback";
+  return {s.world, s.pilot, s.safety, std::to_string(s.seed), s.outcome,
+          s.collided ? "true" : "false", F(s.time_s, 3), F(s.mean_speed_mps), F(s.mean_obstacle_distance_m),
+          F(s.min_obstacle_distance_m), std::to_string(s.stops.size()), F(s.distance_flown_m, 3),
+          F(s.max_speed_mps), std::to_string(fallback), s.collided ? s.collision.object : "",
+          s.failure_mode};
+}
+
+struct ExperimentOptions {
+  std::string worlds = "forest,warehouse", safety = "off,on", pilot = "operator", shard, out;
+  int trials = 10;
+  long long seed = 1;
+  int jobs = 0;
+  bool quiet = false;
+};
+
+void Progress(int done, int total, int success, double elapsed, bool final) {
+  const int width = 30;
+  const int fill = total ? width * done / total : width;
+  const double eta = done ? elapsed / done * (total - done) : 0;
+  std::fprintf(stderr, "\r[%s%s] %d/%d trials, %.0f %% success so far, %.0f s elapsed, ~%.0f s left ",
+               std::string(fill, '#').c_str(), std::string(width - fill, '-').c_str(), done, total,
+               done ? 100.0 * success / done : 0.0, elapsed, eta);
+  if (final) std::fprintf(stderr, "\n");
+  std::fflush(stderr);
+}
+
+int Experiment(const ExperimentOptions& o, const std::string& command) {
+  try {
+    // Validate everything before any work or any file.
+    if (o.trials < 1) throw InputError("--trials: expected at least 1, got " + std::to_string(o.trials));
+    if (o.out.empty()) throw InputError("--out: required");
+    int shard_i = 0, shard_n = 1;
+    if (!o.shard.empty()) {
+      char extra;
+      if (std::sscanf(o.shard.c_str(), "%d/%d%c", &shard_i, &shard_n, &extra) != 2 || shard_n < 1 ||
+          shard_i < 0 || shard_i >= shard_n)
+        throw InputError("--shard: expected I/N with 0 <= I < N, got '" + o.shard + "'");
+    }
+    std::vector<std::string> modes = o.safety == "all" ? std::vector<std::string>{"off", "on", "brake", "limiter"}
+                                                       : SplitList(o.safety);
+    if (modes.empty()) throw InputError("--safety: expected a list of off, on, brake, limiter, or all");
+    for (const std::string& m : modes) {
+      safety::Method tmp;
+      if (!ParseMethod(m, &tmp))
+        throw InputError("--safety: unknown safety mode '" + m + "' (expected off, on, brake, limiter or all)");
+    }
+    const std::vector<std::string> worlds = SplitList(o.worlds);
+    if (worlds.empty()) throw InputError("--worlds: expected a comma-separated list of worlds");
+    ExperimentMeta meta;
+    meta.worlds = worlds;
+    meta.modes = modes;
+    meta.pilot = o.pilot;
+    meta.seed = o.seed;
+    meta.trials = o.trials;
+    meta.shards = {std::to_string(shard_i) + "/" + std::to_string(shard_n)};
+    meta.command = command;
+    for (const std::string& w : worlds) {
+      const TrialConfig cfg = MakeTrialConfig(w, o.pilot, safety::Method::kOn, o.seed, 0);
+      Trial probe(cfg);  // loads the pilot too
+      if (std::find(meta.world_names.begin(), meta.world_names.end(), cfg.world.name) != meta.world_names.end())
+        throw InputError("--worlds: two worlds are both named '" + cfg.world.name + "'");
+      meta.world_names.push_back(cfg.world.name);
+    }
+    const int jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
+    meta.jobs = jobs;
+    PrepareOutputDir(o.out, "--out");
+
+    std::vector<Job> work;
+    for (const std::string& w : worlds)
+      for (int i = 0; i < o.trials; ++i) {
+        if (i % shard_n != shard_i) continue;
+        for (const std::string& m : modes) work.push_back({w, m, o.seed + i, i == shard_i});
+      }
+    std::vector<Result> results(work.size());
+    std::atomic<size_t> next{0};
+    std::atomic<int> done{0}, success{0};
+    std::mutex error_mu;
+    std::string error;
+    const long t0 = WallMicros();
+    auto worker = [&] {
+      for (size_t k; (k = next.fetch_add(1)) < work.size();) {
+        try {
+          RunJob(work[k], o.pilot, &results[k]);
+          success += results[k].summary.outcome == "success";
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lock(error_mu);
+          error = e.what();
+        }
+        ++done;
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int j = 0; j < std::min<int>(jobs, static_cast<int>(work.size())); ++j) pool.emplace_back(worker);
+    const bool tty = isatty(2);
+    int last_shown = -1;
+    while (done < static_cast<int>(work.size())) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      const int d = done;
+      if (!o.quiet && (tty || d * 10 / std::max<size_t>(1, work.size()) != last_shown * 10 / std::max<size_t>(1, work.size()))) {
+        Progress(d, static_cast<int>(work.size()), success, (WallMicros() - t0) * 1e-6, !tty);
+        last_shown = d;
+      }
+    }
+    for (auto& t : pool) t.join();
+    if (!o.quiet) Progress(done, static_cast<int>(work.size()), success, (WallMicros() - t0) * 1e-6, true);
+    if (!error.empty()) throw std::runtime_error("a trial failed: " + error);
+    meta.wall_s = (WallMicros() - t0) * 1e-6;
+
+    CsvTable trials{kTrialColumns, {}}, stops{kStopColumns, {}};
+    fs::create_directories(o.out + "/tracks");
+    for (size_t k = 0; k < work.size(); ++k) {
+      const TrialSummary& s = results[k].summary;
+      trials.rows.push_back(TrialRow(s));
+      for (const StopEvent& e : s.stops) {
+        const safety::StopRecord& r = e.record;
+        stops.rows.push_back({s.world, s.pilot, s.safety, std::to_string(s.seed), F(r.t, 3),
+                              F(r.speed_mps), F(r.obstacle_distance_m), F(r.angle_deg, 2), F(r.c_stop),
+                              r.kind, std::to_string(e.plan_time_us), std::to_string(r.candidates_tried),
+                              F(r.p_W.x(), 3), F(r.p_W.y(), 3), F(r.p_W.z(), 3)});
+      }
+      if (work[k].keep_track) {
+        const std::string base = o.out + "/tracks/" + s.world + "-" + std::to_string(s.seed);
+        WriteFileAtomic(base + "-" + s.safety + "-traj.csv", results[k].track_csv);
+        WriteFileAtomic(base + "-" + s.safety + "-queried.csv", results[k].queried_csv);
+        WriteFileAtomic(base + "-circles.dat", results[k].circles);
+        WriteFileAtomic(base + "-boxes.dat", results[k].boxes);
+      }
+    }
+    SortRows(meta, &trials, &stops);
+    WriteFileAtomic(o.out + "/trials.csv", CsvText(trials));
+    WriteFileAtomic(o.out + "/stops.csv", CsvText(stops));
+    WriteFileAtomic(o.out + "/experiment.json", MetaJson(meta));
+    WriteReport(o.out, meta);
+    if (!o.quiet)
+      std::fprintf(stderr, "skystop experiment: %zu trials in %.1f s; report in %s/report.md\n",
+                   work.size(), meta.wall_s, o.out.c_str());
+    return 0;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "skystop experiment: %s\n", e.what());
+    return 2;
+  }
+}
+
+struct ReportOptions {
+  std::vector<std::string> dirs;
+  std::string out;
+};
+
+int Report(const ReportOptions& o) {
+  try {
+    if (o.dirs.empty()) throw InputError("expected at least one experiment directory");
+    // Read and check every part before writing anything.
+    ExperimentMeta meta;
+    CsvTable trials, stops;
+    std::set<std::string> keys;
+    std::vector<std::pair<std::string, std::string>> tracks;  // source, name
+    for (size_t i = 0; i < o.dirs.size(); ++i) {
+      const std::string& d = o.dirs[i];
+      const ExperimentMeta m = ReadMeta(d + "/experiment.json");
+      const CsvTable t = ReadCsv(d + "/trials.csv");
+      const CsvTable s = ReadCsv(d + "/stops.csv");
+      if (i == 0) {
+        meta = m;
+        meta.shards.clear();
+        meta.wall_s = 0;
+        trials.header = t.header;
+        stops.header = s.header;
+      } else {
+        if (m.pilot != meta.pilot || m.seed != meta.seed || m.trials != meta.trials)
+          throw InputError(d + "/experiment.json: field 'pilot'/'seed'/'trials': expected the same as in " +
+                           o.dirs[0] + " (parts of one experiment)");
+        if (t.header != trials.header || s.header != stops.header)
+          throw InputError(d + ": CSV columns differ from " + o.dirs[0]);
+        for (const auto& w : m.world_names)
+          if (std::find(meta.world_names.begin(), meta.world_names.end(), w) == meta.world_names.end())
+            meta.world_names.push_back(w);
+        for (const auto& md : m.modes)
+          if (std::find(meta.modes.begin(), meta.modes.end(), md) == meta.modes.end()) meta.modes.push_back(md);
+      }
+      meta.shards.insert(meta.shards.end(), m.shards.begin(), m.shards.end());
+      meta.wall_s += m.wall_s;
+      const int cw = t.Col("world"), cs = t.Col("safety"), cd = t.Col("seed");
+      if (cw < 0 || cs < 0 || cd < 0) throw InputError(d + "/trials.csv: missing world, safety or seed columns");
+      for (const auto& r : t.rows) {
+        const std::string key = r[cw] + "/" + r[cs] + "/" + r[cd];
+        if (!keys.insert(key).second)
+          throw InputError(d + "/trials.csv: trial " + key + " appears in two parts");
+        trials.rows.push_back(r);
+      }
+      stops.rows.insert(stops.rows.end(), s.rows.begin(), s.rows.end());
+      if (fs::is_directory(d + "/tracks"))
+        for (const auto& e : fs::directory_iterator(d + "/tracks"))
+          tracks.emplace_back(e.path().string(), e.path().filename().string());
+    }
+    if (o.out.empty()) throw InputError("--out: required");
+    PrepareOutputDir(o.out, "--out");
+    SortRows(meta, &trials, &stops);
+    fs::create_directories(o.out + "/tracks");
+    for (const auto& [src, name] : tracks) {
+      const std::string dst = o.out + "/tracks/" + name;
+      if (fs::absolute(src) != fs::absolute(dst)) fs::copy_file(src, dst, fs::copy_options::overwrite_existing);
+    }
+    WriteFileAtomic(o.out + "/trials.csv", CsvText(trials));
+    WriteFileAtomic(o.out + "/stops.csv", CsvText(stops));
+    WriteFileAtomic(o.out + "/experiment.json", MetaJson(meta));
+    WriteReport(o.out, meta);
+    std::fprintf(stderr, "skystop report: %zu trials from %zu parts; report in %s/report.md\n",
+                 trials.rows.size(), o.dirs.size(), o.out.c_str());
+    return 0;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "skystop report: %s\n", e.what());
+    return 2;
+  }
+}
+
+}  // namespace
+
+void RegisterExperiment(CLI::App& root, std::vector<Command>* commands) {
+  auto o = std::make_shared<ExperimentOptions>();
+  auto cmdline = std::make_shared<std::string>();
+  CLI::App* sub = root.add_subcommand("experiment", "Fly many paired trials and write the paper's tables");
+  sub->add_option("--worlds", o->worlds, "comma-separated built-in worlds or world files")->capture_default_str();
+  sub->add_option("--trials", o->trials, "trials per world and safety mode")->capture_default_str();
+  sub->add_option("--safety", o->safety, "comma-separated modes (off, on, brake, limiter) or all")->capture_default_str();
+  sub->add_option("--pilot", o->pilot, "built-in pilot or pilot file")->capture_default_str();
+  sub->add_option("--seed", o->seed, "base seed: trial i flies seed BASE + i")->capture_default_str();
+  sub->add_option("--jobs", o->jobs, "parallel trials (default: the number of cores)");
+  sub->add_option("--shard", o->shard, "I/N: run only trials i with i mod N == I");
+  sub->add_option("--out", o->out, "output directory")->required();
+  sub->add_flag("--quiet", o->quiet, "no progress bar");
+  commands->push_back({sub, [o, sub] {
+                         std::string c = "skystop experiment";
+                         for (const auto* opt : sub->get_options())
+                           if (opt->count() && opt->get_name() != "--help") {
+                             c += " " + opt->get_name();
+                             if (opt->get_expected_min() > 0) c += " " + opt->as<std::string>();
+                           }
+                         return Experiment(*o, c);
+                       }});
+  auto r = std::make_shared<ReportOptions>();
+  CLI::App* rep = root.add_subcommand("report", "Merge experiment (shard) directories and regenerate the report");
+  rep->add_option("dirs", r->dirs, "experiment directories")->required();
+  rep->add_option("--out", r->out, "output directory")->required();
+  commands->push_back({rep, [r] { return Report(*r); }});
+}
+
 }  // namespace skystop::app

@@ -136,9 +136,9 @@ class OperatorPilot final : public Pilot {
   Eigen::Vector3d Target(const PilotView& v) {
     const World& w = *v.world;
     const std::vector<Eigen::Vector3d>& route = w.route;
-    while (route_i_ < route.size()) {
+    while (route_i_ < route.size()) {  // next route point once within a metre of this one
       const Eigen::Vector3d d = route[route_i_] - v.body.p_W;
-      if (d.head<2>().norm() > 1.5) break;
+      if (d.head<2>().norm() > 1.0) break;
       ++route_i_;
     }
     return route_i_ < route.size() ? route[route_i_] : w.goal_W;
@@ -177,18 +177,33 @@ class OperatorPilot final : public Pilot {
         return c;
       }
       if (!have_escape_heading_) {
-        escape_heading_ = ChooseFreeHeading(v, target, need);
+        escape_heading_ = ChooseFreeHeading(v, target, need, 0);
         have_escape_heading_ = true;
+        escape_tries_ = 0;
+        aligned_since_ = -1;
       }
       const double err = Wrap(escape_heading_ - v.yaw);
       c.yaw_rate = std::clamp(p_.yaw_gain * 2 * err, -tp.yaw_rate, tp.yaw_rate);
-      if (std::fabs(err) < 0.12) c.forward = 0.5 * p_.speed;
+      if (std::fabs(err) < 0.12) {
+        c.forward = 0.5 * p_.speed;
+        if (aligned_since_ < 0) aligned_since_ = v.t;
+        // The vehicle does not respond: the safety module holds it. Let go, look elsewhere.
+        if (v.t - aligned_since_ > 1.5) {
+          escape_heading_ = ChooseFreeHeading(v, target, need, ++escape_tries_);
+          aligned_since_ = -1;
+          c.forward = 0;
+        }
+      }
       return c;
     }
-    have_escape_heading_ = false;
+    if (have_escape_heading_) {
+      // Just handed back: hold the escape heading for a while, to get past the obstacle.
+      commit_until_ = v.t + p_.commit_time;
+      have_escape_heading_ = false;
+    }
 
     const Eigen::Vector3d to_target = target - v.body.p_W;
-    double heading = std::atan2(to_target.y(), to_target.x());
+    double heading = v.t < commit_until_ ? escape_heading_ : std::atan2(to_target.y(), to_target.x());
     const Eigen::Vector3d fwd(std::cos(v.yaw), std::sin(v.yaw), 0.0);
     const Eigen::Vector3d left_dir(-fwd.y(), fwd.x(), 0.0);
     Eigen::Vector3d motion = v.body.v_W;
@@ -205,7 +220,10 @@ class OperatorPilot final : public Pilot {
                         v.index->NearestDistance(ahead - 1.4 * side);
       if (dodge_side_ == 0) dodge_side_ = cl >= cr ? 1 : -1;
       const double urgency = 1.0 - s / lookahead_;
-      c.left = p_.dodge_gain * (0.3 + urgency) * left_dir.dot(dodge_side_ * side);
+      // Lateral stick towards the freer side, eased off if that side is close already.
+      const double side_room = v.index->NearestDistance(v.body.p_W + 0.5 * dodge_side_ * side);
+      const double room = std::clamp((side_room - need) / 0.5, 0.0, 1.0);
+      c.left = p_.dodge_gain * urgency * room * left_dir.dot(dodge_side_ * side);
       heading += dodge_side_ * 0.4 * urgency;
     } else {
       dodge_side_ = 0;
@@ -218,6 +236,18 @@ class OperatorPilot final : public Pilot {
     speed *= std::max(0.35, std::cos(std::min(std::fabs(err), M_PI / 2)));
     const double to_goal = (v.world->goal_W - v.body.p_W).norm();
     speed = std::min(speed, 0.8 + to_goal);
+    // A turn coming up at the next route point: ease off as a person would, late.
+    if (route_i_ + 1 <= v.world->route.size()) {
+      const std::vector<Eigen::Vector3d>& route = v.world->route;
+      const Eigen::Vector3d next = route_i_ + 1 < route.size() ? route[route_i_ + 1] : v.world->goal_W;
+      const Eigen::Vector3d a = (target - v.body.p_W), b = (next - target);
+      const double dist = a.head<2>().norm();
+      if (dist < p_.turn_anticipation && b.head<2>().norm() > 1e-6 && dist > 1e-6) {
+        const double cosang = a.head<2>().normalized().dot(b.head<2>().normalized());
+        const double turn = std::acos(std::clamp(cosang, -1.0, 1.0));
+        speed = std::min(speed, std::max(0.5, p_.speed * (1.0 - 0.6 * turn / (M_PI / 2))));
+      }
+    }
     c.forward = speed + 0.5 * noise_[0];
     c.left = std::clamp(c.left + noise_[1], -tp.lateral_speed, tp.lateral_speed);
     c.yaw_rate = std::clamp(c.yaw_rate + 0.5 * noise_[2], -tp.yaw_rate, tp.yaw_rate);
@@ -226,19 +256,20 @@ class OperatorPilot final : public Pilot {
   }
 
   /// The heading nearest to the target direction whose line ahead looks clear to the operator.
-  double ChooseFreeHeading(const PilotView& v, const Eigen::Vector3d& target, double need) const {
+  /// `skip` earlier choices are passed over (they did not work out).
+  double ChooseFreeHeading(const PilotView& v, const Eigen::Vector3d& target, double need,
+                           int skip) const {
     const Eigen::Vector3d d = target - v.body.p_W;
     const double base = std::atan2(d.y(), d.x());
-    double best = v.yaw + M_PI;
     for (int k = 0; k <= 12; ++k) {
       for (int sgn : {1, -1}) {
         const double h = base + sgn * k * 15.0 * kDeg;
         const Eigen::Vector3d dir(std::cos(h), std::sin(h), 0.0);
-        if (FirstBlocked(v, dir, need + 0.15) < 0) return h;
+        if (FirstBlocked(v, dir, need + 0.15) < 0 && skip-- <= 0) return h;
         if (k == 0) break;
       }
     }
-    return best;
+    return v.yaw + M_PI - skip * 0.5;  // nothing looks clear: turn around
   }
 
   OperatorParams p_;
@@ -254,13 +285,17 @@ class OperatorPilot final : public Pilot {
   bool was_stopped_ = false;
   bool have_escape_heading_ = false;
   double escape_heading_ = 0.0;
+  int escape_tries_ = 0;
+  double commit_until_ = -1.0;
+  double aligned_since_ = -1.0;
   double caution_until_ = -1.0;
 };
 
 std::unique_ptr<Pilot> LoadOperator(const YamlReader& r, uint64_t seed, const VehicleParams& v) {
   r.RequireKeys({"type", "speed", "reaction_time", "lookahead", "lookahead_spread", "margin",
                  "margin_spread", "dodge_gain", "yaw_gain", "stick_noise", "noise_time",
-                 "caution_after_stop", "caution_time", "description"});
+                 "caution_after_stop", "caution_time", "commit_time", "turn_anticipation",
+                 "description"});
   OperatorParams p;
   if (r.Has("speed")) p.speed = r.PositiveNumber("speed");
   p.reaction_time = r.NonNegative("reaction_time", p.reaction_time);
@@ -275,6 +310,8 @@ std::unique_ptr<Pilot> LoadOperator(const YamlReader& r, uint64_t seed, const Ve
   if (r.Has("noise_time")) p.noise_time = r.PositiveNumber("noise_time");
   p.caution_after_stop = r.NonNegative("caution_after_stop", p.caution_after_stop);
   p.caution_time = r.NonNegative("caution_time", p.caution_time);
+  p.commit_time = r.NonNegative("commit_time", p.commit_time);
+  p.turn_anticipation = r.NonNegative("turn_anticipation", p.turn_anticipation);
   return std::make_unique<OperatorPilot>(p, seed, v);
 }
 

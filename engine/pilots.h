@@ -59,12 +59,14 @@ struct OperatorParams {
   double lookahead_spread = 0.5; ///< per-trial variation of lookahead (m, uniform +-)
   double margin = 0.12;          ///< clearance it aims to keep from surfaces (m), mean
   double margin_spread = 0.1;    ///< per-trial variation of margin (m, uniform +-)
-  double dodge_gain = 2.5;       ///< lateral stick per metre of missing clearance (1/s)
+  double dodge_gain = 1.5;       ///< lateral stick (m/s) at full urgency
   double yaw_gain = 1.5;         ///< yaw rate per radian of heading error (1/s)
   double stick_noise = 0.25;     ///< noise on the sticks (m/s, and rad/s scaled by 0.5)
   double noise_time = 0.6;       ///< correlation time of the stick noise (s)
   double caution_after_stop = 0.8;  ///< speed factor for `caution_time` after a stop
   double caution_time = 4.0;     ///< s
+  double commit_time = 1.5;      ///< s it keeps its escape heading after a hand-back
+  double turn_anticipation = 2.5;///< m before a route point where it slows for the turn
 };
 
 }  // namespace skystop

@@ -193,6 +193,8 @@ void Trial::Log() {
   r.yaw = vstate_.yaw;
   r.state = supervisor_->state();
   r.c_stop_min = supervisor_->diagnostics().c_stop_min;
+  r.c_stop_distance = supervisor_->diagnostics().c_stop_distance;
+  r.c_stop_angle = supervisor_->diagnostics().c_stop_angle;
   r.obstacle_distance = obstacle_distance_;
   r.cmd = pilot_cmd_;
   rows_.push_back(r);
@@ -257,14 +259,16 @@ std::string SummaryJson(const TrialSummary& s, int indent) {
 
 void WriteTrajectoryCsv(const std::vector<TrajectoryRow>& rows, std::ostream& out) {
   out << "t,x,y,z,vx,vy,vz,yaw,safety_state,c_stop_min,speed,obstacle_distance,cmd_vx,cmd_vy,"
-         "cmd_vz,cmd_yaw_rate\n";
+         "cmd_vz,cmd_yaw_rate,c_stop_point_distance,c_stop_point_angle_deg\n";
   char buf[512];
   for (const TrajectoryRow& r : rows) {
     std::snprintf(buf, sizeof buf,
-                  "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.3f\n",
+                  "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.3f,"
+                  "%.4f,%.2f\n",
                   r.t, r.p.x(), r.p.y(), r.p.z(), r.v.x(), r.v.y(), r.v.z(), r.yaw,
                   safety::ToString(r.state), r.c_stop_min, r.v.norm(), r.obstacle_distance,
-                  r.cmd.v_W.x(), r.cmd.v_W.y(), r.cmd.v_W.z(), r.cmd.yaw_rate);
+                  r.cmd.v_W.x(), r.cmd.v_W.y(), r.cmd.v_W.z(), r.cmd.yaw_rate, r.c_stop_distance,
+                  r.c_stop_angle * 180.0 / M_PI);
     out << buf;
   }
 }

@@ -80,7 +80,7 @@ struct TrajectoryRow {
   Eigen::Vector3d p, v;
   double yaw;
   safety::SupervisorState state;
-  double c_stop_min, obstacle_distance;
+  double c_stop_min, c_stop_distance, c_stop_angle, obstacle_distance;
   safety::VelocityCommand cmd;
 };
 

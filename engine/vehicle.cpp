@@ -45,16 +45,16 @@ std::array<double, 4> Mix(const VehicleParams& p, double thrust, const Eigen::Ve
   const double kf = p.ThrustCoefficient();
   const double fmax = kf * p.max_rotor_speed * p.max_rotor_speed;
   const double fmin = kf * p.min_rotor_speed * p.min_rotor_speed;
-  Eigen::Vector4d u(thrust, tau.x(), tau.y(), tau.z());
-  Eigen::Vector4d f = Ainv * u;
-  auto saturated = [&](const Eigen::Vector4d& v) {
-    return v.maxCoeff() > fmax + 1e-12 || v.minCoeff() < fmin - 1e-12;
-  };
-  if (saturated(f)) {
-    // Give up yaw torque first: it matters least for staying in the air and on track.
-    u[3] = 0.0;
-    f = Ainv * u;
+  // Thrust and roll/pitch first; then as much of the yaw torque as keeps every rotor
+  // within its range (yaw matters least for staying in the air and on track).
+  const Eigen::Vector4d f0 = Ainv * Eigen::Vector4d(thrust, tau.x(), tau.y(), 0.0);
+  const Eigen::Vector4d fy = Ainv * Eigen::Vector4d(0.0, 0.0, 0.0, tau.z());
+  double scale = 1.0;
+  for (int i = 0; i < 4; ++i) {
+    if (fy[i] > 1e-12) scale = std::min(scale, std::max(0.0, (fmax - f0[i]) / fy[i]));
+    if (fy[i] < -1e-12) scale = std::min(scale, std::max(0.0, (fmin - f0[i]) / fy[i]));
   }
+  const Eigen::Vector4d f = f0 + scale * fy;
   std::array<double, 4> omega;
   for (int i = 0; i < 4; ++i) omega[i] = std::sqrt(std::clamp(f[i], fmin, fmax) / kf);
   return omega;

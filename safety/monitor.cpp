@@ -92,7 +92,11 @@ MonitorResult Monitor::Evaluate(const Eigen::Vector3d& p_W, const Eigen::Vector3
     }
   }
 
-  if (best_i >= 0) out.c_stop_min = best;
+  if (best_i >= 0) {
+    out.c_stop_min = best;
+    out.min_distance = best_dist;
+    out.min_angle = best_angle;
+  }
   if (best_i >= 0 && best < params_.beta) {
     out.stop = true;
     out.trigger_W = points_[best_i];

@@ -37,6 +37,8 @@ struct MonitorResult {
   bool always_stop = false;   ///< the always-stop distance rule fired
   double c_stop_min = kNaN;   ///< min C_stop over the evaluated points (NaN: none ahead)
   int evaluated = 0;          ///< points ahead that were evaluated
+  double min_distance = kNaN; ///< |r| of the point with c_stop_min (m)
+  double min_angle = kNaN;    ///< its acos(proj) (rad)
   // The triggering point (valid when stop):
   Eigen::Vector3d trigger_W = Eigen::Vector3d::Constant(kNaN);
   double trigger_distance = kNaN;  ///< |r| (m)

@@ -123,6 +123,8 @@ SupervisorOutput Supervisor::Step(double t, const VehicleState& state,
     m.diag.queried_W.clear();
   }
   m.diag.c_stop_min = verdict.c_stop_min;
+  m.diag.c_stop_distance = verdict.min_distance;
+  m.diag.c_stop_angle = verdict.min_angle;
 
   SupervisorOutput out;
   out.velocity = pilot;

@@ -51,6 +51,8 @@ struct SupervisorOutput {
 /// Diagnostics of the most recent monitor evaluation and stop plan, for drawing and plots.
 struct Diagnostics {
   double c_stop_min = kNaN;                  ///< min C_stop this step (NaN: nothing ahead)
+  double c_stop_distance = kNaN;             ///< |r| of the point with c_stop_min (m)
+  double c_stop_angle = kNaN;                ///< its angle to the velocity (rad)
   std::vector<Eigen::Vector3d> queried_W;    ///< observed points the monitor evaluated
   // Last plan (cleared when a new plan starts):
   std::vector<Eigen::Vector3d> grid_W;       ///< escape grid points kept after filtering

@@ -9,7 +9,8 @@ bounds: {min: [0, 0, 0], max: [45, 22, 11]}
 start: {position: [2.5, 3.0, 1.5], yaw_deg: 0}
 goal: {position: [43.0, 19.5, 1.5], radius: 1.0}
 max_time: 120
-route: [[19.0, 3.0, 1.5], [19.0, 8.5, 1.5], [33.0, 8.5, 1.5], [33.0, 19.0, 1.5]]
+route: [[16.5, 3.0, 1.5], [18.8, 4.4, 1.5], [19.0, 7.4, 1.5], [21.0, 8.5, 1.5], [31.0, 8.5, 1.5],
+        [33.0, 9.8, 1.5], [33.0, 17.3, 1.5], [35.0, 19.0, 1.5]]
 obstacles:
   # outer walls (0.3 m thick) and the ceiling, inside the bounds
   - {type: box, center: [22.5, 0.15, 5.35], size: [45, 0.3, 10.7], tag: wall}
@@ -17,16 +18,16 @@ obstacles:
   - {type: box, center: [0.15, 11, 5.35], size: [0.3, 21.4, 10.7], tag: wall}
   - {type: box, center: [44.85, 11, 5.35], size: [0.3, 21.4, 10.7], tag: wall}
   - {type: box, center: [22.5, 11, 10.85], size: [45, 22, 0.3], tag: ceiling}
-  # three rows of shelving along x, 1.6 m deep, 5 m tall; cross aisles at x 18-20 and 32-34
-  - {type: box, center: [11.5, 6, 2.5], size: [13, 1.6, 5], tag: shelf}
-  - {type: box, center: [26, 6, 2.5], size: [12, 1.6, 5], tag: shelf}
-  - {type: box, center: [37, 6, 2.5], size: [6, 1.6, 5], tag: shelf}
-  - {type: box, center: [11.5, 11, 2.5], size: [13, 1.6, 5], tag: shelf}
-  - {type: box, center: [26, 11, 2.5], size: [12, 1.6, 5], tag: shelf}
-  - {type: box, center: [37, 11, 2.5], size: [6, 1.6, 5], tag: shelf}
-  - {type: box, center: [11.5, 16, 2.5], size: [13, 1.6, 5], tag: shelf}
-  - {type: box, center: [26, 16, 2.5], size: [12, 1.6, 5], tag: shelf}
-  - {type: box, center: [37, 16, 2.5], size: [6, 1.6, 5], tag: shelf}
+  # three rows of shelving along x, 1.6 m deep, 5 m tall; cross aisles (3 m) at x 17.5-20.5 and 31.5-34.5
+  - {type: box, center: [11.25, 6, 2.5], size: [12.5, 1.6, 5], tag: shelf}
+  - {type: box, center: [26, 6, 2.5], size: [11, 1.6, 5], tag: shelf}
+  - {type: box, center: [37.25, 6, 2.5], size: [5.5, 1.6, 5], tag: shelf}
+  - {type: box, center: [11.25, 11, 2.5], size: [12.5, 1.6, 5], tag: shelf}
+  - {type: box, center: [26, 11, 2.5], size: [11, 1.6, 5], tag: shelf}
+  - {type: box, center: [37.25, 11, 2.5], size: [5.5, 1.6, 5], tag: shelf}
+  - {type: box, center: [11.25, 16, 2.5], size: [12.5, 1.6, 5], tag: shelf}
+  - {type: box, center: [26, 16, 2.5], size: [11, 1.6, 5], tag: shelf}
+  - {type: box, center: [37.25, 16, 2.5], size: [5.5, 1.6, 5], tag: shelf}
   # the collapsed shelf: fallen across the middle aisle, resting on the racks, its
   # underside 2.1 m up: 0.6 m of clearance above a vehicle flying at 1.5 m
   - {type: box, center: [26, 8.5, 2.45], size: [1.2, 3.6, 0.7], tag: collapsed, yaw_deg: 10}

@@ -1,0 +1,462 @@
+#include "app/report.h"
+
+#include "app/io.h"
+#include "engine/errors.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace skystop::app {
+namespace fs = std::filesystem;
+
+// ---------------------------------------------------------------- CSV
+
+int CsvTable::Col(const std::string& name) const {
+  for (size_t i = 0; i < header.size(); ++i)
+    if (header[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+namespace {
+std::vector<std::string> Split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : line) {
+    if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else if (c != '\r') {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+}  // namespace
+
+CsvTable ReadCsv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open the file");
+  CsvTable t;
+  std::string line;
+  if (!std::getline(in, line)) throw InputError(path + ":1: expected a header row");
+  t.header = Split(line);
+  int n = 1;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.empty()) continue;
+    auto row = Split(line);
+    if (row.size() != t.header.size())
+      throw InputError(path + ":" + std::to_string(n) + ": expected " +
+                       std::to_string(t.header.size()) + " fields, got " +
+                       std::to_string(row.size()));
+    t.rows.push_back(std::move(row));
+  }
+  return t;
+}
+
+std::string CsvText(const CsvTable& t) {
+  std::string s;
+  auto line = [&](const std::vector<std::string>& r) {
+    for (size_t i = 0; i < r.size(); ++i) s += (i ? "," : "") + r[i];
+    s += "\n";
+  };
+  line(t.header);
+  for (const auto& r : t.rows) line(r);
+  return s;
+}
+
+// ---------------------------------------------------------------- meta
+
+std::string MetaJson(const ExperimentMeta& m) {
+  nlohmann::ordered_json j;
+  j["worlds"] = m.worlds;
+  j["world_names"] = m.world_names;
+  j["modes"] = m.modes;
+  j["pilot"] = m.pilot;
+  j["seed"] = m.seed;
+  j["trials"] = m.trials;
+  j["shards"] = m.shards;
+  j["wall_s"] = std::round(m.wall_s * 100) / 100;
+  j["jobs"] = m.jobs;
+  j["command"] = m.command;
+  return j.dump(2) + "\n";
+}
+
+ExperimentMeta ReadMeta(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open the file (is this an experiment directory?)");
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    ExperimentMeta m;
+    m.worlds = j.at("worlds").get<std::vector<std::string>>();
+    m.world_names = j.at("world_names").get<std::vector<std::string>>();
+    m.modes = j.at("modes").get<std::vector<std::string>>();
+    m.pilot = j.at("pilot").get<std::string>();
+    m.seed = j.at("seed").get<long long>();
+    m.trials = j.at("trials").get<int>();
+    m.shards = j.at("shards").get<std::vector<std::string>>();
+    m.wall_s = j.at("wall_s").get<double>();
+    m.jobs = j.value("jobs", 0);
+    m.command = j.value("command", "");
+    return m;
+  } catch (const std::exception& e) {
+    throw InputError(path + ": not a valid experiment.json (" + std::string(e.what()) + ")");
+  }
+}
+
+void SortRows(const ExperimentMeta& m, CsvTable* trials, CsvTable* stops) {
+  auto rank = [](const std::vector<std::string>& v, const std::string& s) {
+    return static_cast<int>(std::find(v.begin(), v.end(), s) - v.begin());
+  };
+  auto sorter = [&](const CsvTable& t, int tcol) {
+    const int w = t.Col("world"), s = t.Col("safety"), d = t.Col("seed");
+    return [=, &m](const std::vector<std::string>& a, const std::vector<std::string>& b) {
+      const auto ka = std::make_tuple(rank(m.world_names, a[w]), rank(m.modes, a[s]),
+                                      std::stoll(a[d]), tcol >= 0 ? std::stod(a[tcol]) : 0.0);
+      const auto kb = std::make_tuple(rank(m.world_names, b[w]), rank(m.modes, b[s]),
+                                      std::stoll(b[d]), tcol >= 0 ? std::stod(b[tcol]) : 0.0);
+      return ka < kb;
+    };
+  };
+  std::stable_sort(trials->rows.begin(), trials->rows.end(), sorter(*trials, -1));
+  std::stable_sort(stops->rows.begin(), stops->rows.end(), sorter(*stops, stops->Col("t")));
+}
+
+// ---------------------------------------------------------------- statistics
+
+namespace {
+
+struct Stat {
+  double mean = NAN, sd = NAN;
+  int n = 0;
+};
+
+Stat MeanSd(const std::vector<double>& v) {
+  Stat s;
+  s.n = static_cast<int>(v.size());
+  if (v.empty()) return s;
+  double sum = 0;
+  for (double x : v) sum += x;
+  s.mean = sum / v.size();
+  double ss = 0;
+  for (double x : v) ss += (x - s.mean) * (x - s.mean);
+  s.sd = v.size() > 1 ? std::sqrt(ss / (v.size() - 1)) : 0.0;
+  return s;
+}
+
+/// Wilson score interval for k successes in n trials, 95 %.
+void Wilson(int k, int n, double* lo, double* hi) {
+  if (n == 0) {
+    *lo = *hi = NAN;
+    return;
+  }
+  const double z = 1.959964, p = double(k) / n, z2 = z * z;
+  const double c = (p + z2 / (2 * n)) / (1 + z2 / n);
+  const double h = z * std::sqrt(p * (1 - p) / n + z2 / (4.0 * n * n)) / (1 + z2 / n);
+  *lo = std::max(0.0, c - h);
+  *hi = std::min(1.0, c + h);
+}
+
+std::string Fmt(const Stat& s, int prec = 2) {
+  if (s.n == 0) return "n/a";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f ± %.*f", prec, s.mean, prec, s.sd);
+  return b;
+}
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double idx = q * (v.size() - 1);
+  const size_t i = static_cast<size_t>(std::floor(idx));
+  const double f = idx - i;
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+struct PaperRow {
+  const char* success;
+  const char *velocity, *distance, *min_distance;
+};
+struct PaperStops {
+  const char *stops, *velocity, *distance;
+};
+// The paper's Table I and II (../shared/spec/paper-notes.md).
+const std::map<std::string, PaperRow> kPaperTable1 = {
+    {"forest/on", {"90 %", "1.37 ± 0.18", "1.61 ± 0.11", "0.54 ± 0.13"}},
+    {"forest/off", {"20 %", "1.69 ± 0.18", "1.44 ± 0.22", "0.39 ± 0.16"}},
+    {"warehouse/on", {"100 %", "1.73 ± 0.07", "1.89 ± 0.11", "0.47 ± 0.08"}},
+    {"warehouse/off", {"20 %", "1.80 ± 0.15", "1.82 ± 0.20", "0.32 ± 0.13"}}};
+const std::map<std::string, PaperStops> kPaperTable2 = {
+    {"forest", {"6 ± 1", "1.84 ± 0.12", "1.39 ± 0.09"}},
+    {"warehouse", {"4 ± 1", "1.97 ± 0.04", "1.37 ± 0.08"}}};
+
+const char* ModeLabel(const std::string& m) {
+  if (m == "on") return "on (the paper's method)";
+  if (m == "off") return "off (no safety)";
+  if (m == "brake") return "brake (same trigger, straight braking)";
+  if (m == "limiter") return "limiter (PX4-style velocity limiting)";
+  return m.c_str();
+}
+
+std::string Shell(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- report
+
+bool WriteReport(const std::string& dir, const ExperimentMeta& m) {
+  const CsvTable trials = ReadCsv(dir + "/trials.csv");
+  const CsvTable stops = ReadCsv(dir + "/stops.csv");
+  const int cw = trials.Col("world"), cs = trials.Col("safety"), co = trials.Col("outcome"),
+            cv = trials.Col("mean_speed_mps"), cd = trials.Col("mean_obstacle_distance_m"),
+            cm = trials.Col("min_obstacle_distance_m"), cn = trials.Col("stops_issued"),
+            cf = trials.Col("failure_mode"), ct = trials.Col("time_s");
+  const int sw = stops.Col("world"), ss = stops.Col("safety"), sv = stops.Col("speed_mps"),
+            sd = stops.Col("obstacle_distance_m"), sp = stops.Col("plan_time_us"),
+            sk = stops.Col("kind"), sc = stops.Col("candidates_tried");
+  std::ostringstream md;
+  md << "# skystop experiment report\n\n";
+  md << "Pilot `" << m.pilot << "`, base seed " << m.seed << ", " << m.trials
+     << " trials per world and safety mode (trial i flies seed " << m.seed
+     << " + i under every mode: a paired comparison). " << trials.rows.size()
+     << " trials in this report";
+  if (m.shards.size() > 1) md << ", merged from " << m.shards.size() << " shards";
+  char wall[64];
+  std::snprintf(wall, sizeof wall, "%.1f", m.wall_s);
+  md << "; wall time " << wall << " s (" << m.jobs << " jobs).\n\n";
+  if (!m.command.empty()) md << "Command: `" << m.command << "`\n\n";
+  md << "Success rates carry a 95 % Wilson interval. Velocity is the trial's mean speed; "
+        "distance is the mean distance from the vehicle's centre to the nearest true "
+        "obstacle surface over the trial (ground excluded), min distance its minimum. "
+        "The paper's rows are its Tables I and II (10 human-flown trials per cell).\n\n";
+
+  // Table I
+  md << "## Table I: task completion\n\n";
+  md << "| scenario | success rate | 95 % interval | velocity (m/s) | distance (m) | min distance (m) | n |\n";
+  md << "|---|---|---|---|---|---|---|\n";
+  for (const std::string& w : m.world_names) {
+    md << "| **" << w << "** | | | | | | |\n";
+    for (const std::string& mode : m.modes) {
+      int n = 0, k = 0;
+      std::vector<double> vel, dist, mind;
+      for (const auto& r : trials.rows) {
+        if (r[cw] != w || r[cs] != mode) continue;
+        ++n;
+        k += r[co] == "success";
+        vel.push_back(std::stod(r[cv]));
+        dist.push_back(std::stod(r[cd]));
+        mind.push_back(std::stod(r[cm]));
+      }
+      if (n == 0) continue;
+      double lo, hi;
+      Wilson(k, n, &lo, &hi);
+      char rate[32], ci[48];
+      std::snprintf(rate, sizeof rate, "%.0f %%", 100.0 * k / n);
+      std::snprintf(ci, sizeof ci, "%.0f–%.0f %%", 100 * lo, 100 * hi);
+      md << "| " << ModeLabel(mode) << " | " << rate << " | " << ci << " | " << Fmt(MeanSd(vel))
+         << " | " << Fmt(MeanSd(dist)) << " | " << Fmt(MeanSd(mind)) << " | " << n << " |\n";
+      auto p = kPaperTable1.find(w + "/" + mode);
+      if (p != kPaperTable1.end())
+        md << "| *paper, " << (mode == "on" ? "enabled" : "disabled") << "* | *" << p->second.success
+           << "* | | *" << p->second.velocity << "* | *" << p->second.distance << "* | *"
+           << p->second.min_distance << "* | *10* |\n";
+    }
+  }
+
+  // Table II
+  md << "\n## Table II: stops issued (modes that stop)\n\n";
+  md << "| environment | mode | stops per trial | velocity at stop (m/s) | obstacle distance at stop (m) | fallback stops | candidates tried | plan time median / p99 (µs) |\n";
+  md << "|---|---|---|---|---|---|---|---|\n";
+  for (const std::string& w : m.world_names) {
+    for (const std::string& mode : m.modes) {
+      if (mode != "on" && mode != "brake") continue;
+      std::vector<double> per_trial, vel, dist, plan, cand;
+      int fallback = 0;
+      for (const auto& r : trials.rows)
+        if (r[cw] == w && r[cs] == mode) per_trial.push_back(std::stod(r[cn]));
+      if (per_trial.empty()) continue;
+      for (const auto& r : stops.rows) {
+        if (r[sw] != w || r[ss] != mode) continue;
+        vel.push_back(std::stod(r[sv]));
+        dist.push_back(std::stod(r[sd]));
+        plan.push_back(std::stod(r[sp]));
+        cand.push_back(std::stod(r[sc]));
+        fallback += r[sk] == "fallback";
+      }
+      char pl[64];
+      std::snprintf(pl, sizeof pl, "%.0f / %.0f", Percentile(plan, 0.5), Percentile(plan, 0.99));
+      md << "| " << w << " | " << mode << " | " << Fmt(MeanSd(per_trial), 1) << " | "
+         << Fmt(MeanSd(vel)) << " | " << Fmt(MeanSd(dist)) << " | " << fallback << " of "
+         << vel.size() << " | " << Fmt(MeanSd(cand), 1) << " | " << (plan.empty() ? "n/a" : pl)
+         << " |\n";
+      auto p = kPaperTable2.find(w);
+      if (p != kPaperTable2.end() && mode == "on")
+        md << "| *paper* | *enabled* | *" << p->second.stops << "* | *" << p->second.velocity
+           << "* | *" << p->second.distance << "* | | | |\n";
+    }
+  }
+
+  // Outcomes and failure modes
+  md << "\n## Outcomes and how trials failed\n\n";
+  md << "| world | mode | success | collision | timeout | out of bounds | failure modes | mean time (s) |\n";
+  md << "|---|---|---|---|---|---|---|---|\n";
+  for (const std::string& w : m.world_names) {
+    for (const std::string& mode : m.modes) {
+      std::map<std::string, int> out, fail;
+      std::vector<double> times;
+      int n = 0;
+      for (const auto& r : trials.rows) {
+        if (r[cw] != w || r[cs] != mode) continue;
+        ++n;
+        ++out[r[co]];
+        if (!r[cf].empty()) ++fail[r[cf]];
+        times.push_back(std::stod(r[ct]));
+      }
+      if (n == 0) continue;
+      std::string fm;
+      for (const auto& [k, v] : fail) fm += (fm.empty() ? "" : "; ") + k + ": " + std::to_string(v);
+      md << "| " << w << " | " << mode << " | " << out["success"] << " | " << out["collision"]
+         << " | " << out["timeout"] << " | " << out["out_of_bounds"] << " | "
+         << (fm.empty() ? "none" : fm) << " | " << Fmt(MeanSd(times), 1) << " |\n";
+    }
+  }
+  md << "\nFailure modes: *collision while stopping* (the executed stop trajectory hit "
+        "something: a map or tracking error), *collision during a fallback stop* (no safe "
+        "escape was found), *collision in free flight* (the monitor did not trigger in time: "
+        "an unobserved obstacle, or one the trigger judged safe).\n";
+
+  // Plots
+  const std::string pd = dir + "/plots";
+  fs::create_directories(pd + "/data");
+  md << "\n## Plots (gnuplot)\n\n";
+  bool ok = true;
+  {
+    // Success and speed per mode.
+    std::ofstream d(pd + "/data/modes.dat");
+    d << "# world mode success_pct speed_mean speed_sd\n";
+    for (const std::string& w : m.world_names)
+      for (const std::string& mode : m.modes) {
+        int n = 0, k = 0;
+        std::vector<double> vel;
+        for (const auto& r : trials.rows)
+          if (r[cw] == w && r[cs] == mode) {
+            ++n;
+            k += r[co] == "success";
+            vel.push_back(std::stod(r[cv]));
+          }
+        if (!n) continue;
+        const Stat s = MeanSd(vel);
+        d << '"' << w << "/" << mode << "\" " << 100.0 * k / n << " " << s.mean << " " << s.sd << "\n";
+      }
+  }
+  {
+    // Stop / no-stop scatter: stops from stops.csv, no-stop samples from the tracks.
+    std::ofstream d(pd + "/data/stops.dat");
+    const int sa = stops.Col("angle_deg");
+    for (const auto& r : stops.rows) d << r[sd] << " " << r[sa] << "\n";
+  }
+  std::vector<std::string> track_worlds;
+  {
+    std::ofstream ns(pd + "/data/nostop.dat");
+    if (fs::is_directory(dir + "/tracks")) {
+      std::vector<fs::path> files;
+      for (const auto& e : fs::directory_iterator(dir + "/tracks")) files.push_back(e.path());
+      std::sort(files.begin(), files.end());
+      for (const auto& f : files) {
+        const std::string name = f.filename().string();
+        if (name.find("-traj.csv") == std::string::npos) continue;
+        const CsvTable t = ReadCsv(f.string());
+        const int st = t.Col("safety_state"), dd = t.Col("c_stop_point_distance"),
+                  aa = t.Col("c_stop_point_angle_deg");
+        for (size_t i = 0; i < t.rows.size(); i += 5)
+          if (t.rows[i][st] == "monitoring" && t.rows[i][dd] != "nan")
+            ns << t.rows[i][dd] << " " << t.rows[i][aa] << "\n";
+      }
+    }
+  }
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 900,560 font 'DejaVu Sans,11'\nset grid\n";
+  gp << "set output '" << pd << "/success_speed.png'\nset multiplot layout 1,2 title 'Success and speed per safety mode'\n"
+     << "set style fill solid 0.7\nset boxwidth 0.6\nset xtics rotate by -35\nset yrange [0:105]\n"
+     << "set ylabel 'success (%)'\nplot '" << pd << "/data/modes.dat' using 0:2:xtic(1) with boxes lc rgb '#3a7' notitle\n"
+     << "set yrange [0:*]\nset ylabel 'mean speed (m/s)'\nplot '" << pd
+     << "/data/modes.dat' using 0:3:xtic(1) with boxes lc rgb '#37a' notitle, '' using 0:3:4 with yerrorbars lc rgb 'black' pt 0 notitle\n"
+     << "unset multiplot\nset xtics norotate\nset style fill empty\nset yrange [*:*]\nunset ylabel\n";
+  gp << "set output '" << pd << "/stop_scatter.png'\nset title 'Stop / no-stop conditions (C_stop point distance vs angle)'\n"
+     << "set xlabel 'obstacle distance (m)'\nset ylabel 'angle to velocity (deg)'\nset xrange [0:3.2]\nset yrange [0:90]\n"
+     << "plot '" << pd << "/data/nostop.dat' with points pt 7 ps 0.3 lc rgb '#bbbbbb' title 'no stop', '"
+     << pd << "/data/stops.dat' with points pt 7 ps 0.9 lc rgb '#d22' title 'stop issued'\n"
+     << "unset xrange\nunset yrange\n";
+  // Per world: the top-down track and C_stop over time of the first trial with tracks.
+  if (fs::is_directory(dir + "/tracks")) {
+    for (const std::string& w : m.world_names) {
+      std::vector<std::string> trajs;
+      for (const auto& e : fs::directory_iterator(dir + "/tracks")) {
+        const std::string n = e.path().filename().string();
+        if (n.rfind(w + "-", 0) == 0 && n.find("-traj.csv") != std::string::npos) trajs.push_back(n);
+      }
+      if (trajs.empty()) continue;
+      std::sort(trajs.begin(), trajs.end());
+      // <world>-<seed>-<mode>-traj.csv; pick the lowest seed, all modes.
+      const std::string first = trajs.front();
+      const std::string seed = first.substr(w.size() + 1, first.find('-', w.size() + 1) - w.size() - 1);
+      const std::string base = dir + "/tracks/" + w + "-" + seed;
+      gp << "set output '" << pd << "/track_" << w << ".png'\nset size ratio -1\nset title 'Top-down track, "
+         << w << " seed " << seed << ": obstacles, queried points and stops'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
+         << "set datafile separator ','\nset key outside bottom horizontal\nset style fill solid 0.6\n"
+         << "plot '" << base << "-circles.dat' using 1:2:3 with circles lc rgb '#8b5a2b' notitle";
+      gp << ", '" << base << "-boxes.dat' using 1:2 with lines lc rgb '#555555' notitle";
+      const char* colours[] = {"#d22", "#07c", "#e90", "#2a2"};
+      int ci = 0;
+      for (const std::string& mode : m.modes) {
+        const std::string tr = base + "-" + mode + "-traj.csv";
+        if (!fs::exists(tr)) continue;
+        gp << ", '" << tr << "' using 2:3 every ::1 with lines lw 2 lc rgb '" << colours[ci % 4] << "' title 'safety " << mode << "'";
+        const std::string q = base + "-" + mode + "-queried.csv";
+        if (mode == "on" && fs::exists(q))
+          gp << ", '" << q << "' using 1:2 every ::1 with points pt 7 ps 0.25 lc rgb '#f0a' title 'queried points (on)'";
+        ++ci;
+      }
+      gp << ", '" << dir << "/stops.csv' using ((strcol(1) eq '" << w << "' && strcol(3) eq 'on' && strcol(4) eq '"
+         << seed << "') ? $13 : NaN):14 every ::1 with points pt 6 ps 1.6 lw 2 lc rgb 'black' title 'stops (on)'\n";
+      gp << "set size noratio\nset title 'C_stop over time, " << w << " seed " << seed << " (safety on)'\n"
+         << "set output '" << pd << "/cstop_" << w << ".png'\nset xlabel 't (s)'\nset ylabel 'C_stop (min over points ahead)'\nset yrange [-1:3]\n";
+      const std::string on = base + "-on-traj.csv";
+      if (fs::exists(on))
+        gp << "plot '" << on << "' using 1:10 every ::1 with lines lc rgb '#07c' title 'C_stop min', 0.3 with lines dt 2 lc rgb '#d22' title 'beta', '"
+           << dir << "/stops.csv' using ((strcol(1) eq '" << w << "' && strcol(3) eq 'on' && strcol(4) eq '" << seed
+           << "') ? $5 : NaN):9 every ::1 with points pt 7 ps 1.2 lc rgb 'black' title 'stops'\n";
+      gp << "unset yrange\nset datafile separator whitespace\nset key default\nset style fill empty\n";
+      track_worlds.push_back(w);
+    }
+  }
+  WriteFileAtomic(pd + "/plots.gp", gp.str());
+  const std::string cmd = "gnuplot " + Shell(pd + "/plots.gp") + " 2> " + Shell(pd + "/gnuplot.log");
+  if (std::system(cmd.c_str()) != 0) {
+    std::fprintf(stderr, "skystop: gnuplot failed (see %s/gnuplot.log); the tables are written\n", pd.c_str());
+    ok = false;
+  }
+  md << "- `plots/success_speed.png`: success rate and mean speed per world and safety mode.\n";
+  md << "- `plots/stop_scatter.png`: the distance and angle of the C_stop point where stops "
+        "were issued (red) and where they were not (grey): the paper's stop / no-stop figure.\n";
+  for (const std::string& w : track_worlds)
+    md << "- `plots/track_" << w << ".png`, `plots/cstop_" << w << ".png`: the first trial's "
+          "top-down track under each mode with the obstacles, the points the monitor queried "
+          "and the stops; its C_stop over time against beta with the stops marked.\n";
+  WriteFileAtomic(dir + "/report.md", md.str());
+  return ok;
+}
+
+}  // namespace skystop::app

@@ -1,0 +1,47 @@
+#pragma once
+// Experiment outputs (interfaces.md section 5): trials.csv, stops.csv, tracks of the first
+// trial of each cell, and the report (report.md + PNG plots drawn with gnuplot) made from
+// them. `skystop experiment` writes them; `skystop report` merges shard directories and
+// regenerates the report from the merged files alone.
+
+#include <string>
+#include <vector>
+
+namespace skystop::app {
+
+/// One row of trials.csv, as text fields keyed by the header.
+struct CsvTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  int Col(const std::string& name) const;  ///< -1 when absent
+};
+
+/// Reads a CSV written by this program (no quoting); throws InputError naming the file.
+CsvTable ReadCsv(const std::string& path);
+std::string CsvText(const CsvTable& t);
+
+/// The experiment's description, kept in DIR/experiment.json.
+struct ExperimentMeta {
+  std::vector<std::string> worlds;   ///< as given (names or files), in order
+  std::vector<std::string> world_names;  ///< the worlds' `name` fields, same order
+  std::vector<std::string> modes;    ///< safety modes in order
+  std::string pilot;
+  long long seed = 0;
+  int trials = 0;
+  std::vector<std::string> shards;   ///< "I/N" of each merged part
+  double wall_s = 0;                 ///< summed over parts
+  int jobs = 0;
+  std::string command;
+};
+
+std::string MetaJson(const ExperimentMeta& m);
+ExperimentMeta ReadMeta(const std::string& path);
+
+/// Sorts trial and stop rows into the canonical order (world order, mode order, seed, t).
+void SortRows(const ExperimentMeta& m, CsvTable* trials, CsvTable* stops);
+
+/// Writes report.md and plots/ in dir from trials.csv, stops.csv and tracks/ there.
+/// Returns false (with a message on stderr) if gnuplot failed; the tables are written anyway.
+bool WriteReport(const std::string& dir, const ExperimentMeta& m);
+
+}  // namespace skystop::app

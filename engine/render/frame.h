@@ -1,0 +1,52 @@
+#pragma once
+// What the renderer is told about one instant of a trial: the world, the vehicle pose, and
+// optionally the safety module's diagnostics. Plain data, no GL; pointers are borrowed
+// (the caller keeps them alive until the scene has been built).
+
+#include "engine/world.h"
+#include "safety/supervisor.h"
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace skystop::render {
+
+/// One frame's input to the scene builder.
+struct FrameInput {
+  const World* world = nullptr;  ///< required
+
+  // Vehicle.
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();                  ///< position (m)
+  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();       ///< attitude, body -> world
+  std::array<double, 4> rotor_angle = {0.0, 0.0, 0.0, 0.0};       ///< rotor spin angles (rad)
+  double arm_length = 0.09;    ///< motor distance from the centre (m)
+  double rotor_radius = 0.0635;  ///< (m)
+  double speed = 0.0;          ///< |v| (m/s), for the HUD
+  double t = 0.0;              ///< sim time (s); drives camera smoothing
+
+  // Safety (all optional).
+  const safety::Diagnostics* diag = nullptr;  ///< null: nothing drawn
+  bool has_safety = false;                    ///< false: no gauge / state on the HUD
+  safety::SupervisorState state = safety::SupervisorState::kMonitoring;
+  double c_stop_min = std::numeric_limits<double>::quiet_NaN();  ///< NaN: nothing ahead
+  double beta = 0.3;
+  int stops_issued = 0;
+  std::string safety_mode;  ///< "off" | "on" | "brake" | "limiter" (shown as given)
+
+  // Extras.
+  std::vector<std::string> hud_lines;                      ///< extra HUD text, top-left
+  const std::vector<Eigen::Vector3f>* voxels_W = nullptr;  ///< observed occupied voxel centres
+  double voxel_size = 0.1;                                 ///< edge of a drawn voxel (m)
+  const std::vector<Eigen::Vector3d>* track_W = nullptr;   ///< past positions, oldest first
+};
+
+/// Builds a FrameInput with the vehicle hovering at the world's start pose.
+FrameInput StartPose(const World& world);
+
+}  // namespace skystop::render

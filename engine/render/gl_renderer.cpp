@@ -1,0 +1,714 @@
+#include "engine/render/gl_renderer.h"
+
+#include "engine/render/font.h"
+
+#include <glad/gl.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <unordered_map>
+
+#ifndef SKYSTOP_ASSETS_DIR
+#define SKYSTOP_ASSETS_DIR "assets"
+#endif
+
+namespace skystop::render {
+
+std::string AssetsDir() {
+  if (const char* e = std::getenv("SKYSTOP_ASSETS"); e && *e) return e;
+  return SKYSTOP_ASSETS_DIR;
+}
+
+namespace {
+
+using Eigen::Matrix4f;
+using Eigen::Vector3f;
+
+struct GpuMesh {
+  GLuint vao = 0, vbo = 0, ebo = 0;
+  GLsizei count = 0;
+  std::shared_ptr<const Mesh> keep;  // pins the address the cache is keyed by
+};
+
+// Per-instance attributes: model matrix (16), colour (4), material (4).
+constexpr int kInstanceFloats = 24;
+constexpr GLsizei kInstanceStride = kInstanceFloats * sizeof(float);
+
+std::string ReadText(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error("renderer: cannot read shader '" + path + "' (set SKYSTOP_ASSETS?)");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+Matrix4f LookAt(const Vector3f& eye, const Vector3f& target, const Vector3f& up) {
+  Camera c;
+  c.eye = eye;
+  c.target = target;
+  c.up = up;
+  return ViewMatrix(c);
+}
+
+}  // namespace
+
+struct GlRenderer::Impl {
+  GladGLContext gl{};
+  bool ready = false;
+  GlRendererOptions opt;
+
+  struct Program {
+    GLuint id = 0;
+    std::unordered_map<std::string, GLint> locs;
+    GladGLContext* gl = nullptr;
+    GLint U(const char* name) {
+      auto it = locs.find(name);
+      if (it != locs.end()) return it->second;
+      const GLint l = gl->GetUniformLocation(id, name);
+      locs.emplace(name, l);
+      return l;
+    }
+  };
+  Program shadow, sky, line, point, overlay;
+  std::unordered_map<int, Program> mesh_variants;  // per (material, shadows), linked on first use
+
+  // Per-view state the mesh programs need (set on each program switch).
+  struct ViewUniforms {
+    Matrix4f vp, light_vp;
+    Vector3f eye;
+    float fog = 0;
+    bool shadows = false;
+  } view;
+
+  Program& MeshProgram(int material, bool shadows) {
+    const int key = 2 * material + (shadows ? 1 : 0);
+    auto it = mesh_variants.find(key);
+    if (it != mesh_variants.end()) return it->second;
+    Program p = Link("mesh.vert", "mesh.frag", "",
+                     "#define MATERIAL " + std::to_string(material) + "\n#define SHADOWS " +
+                         (shadows ? "1" : "0") + "\n");
+    return mesh_variants.emplace(key, std::move(p)).first->second;
+  }
+
+  void UseMeshProgram(int material, const Lighting& L) {
+    Program& m = MeshProgram(material, view.shadows);
+    gl.UseProgram(m.id);
+    const Vector3f sun = L.sun_dir_W.normalized();
+    gl.UniformMatrix4fv(m.U("u_viewproj"), 1, GL_FALSE, view.vp.data());
+    gl.Uniform3fv(m.U("u_eye"), 1, view.eye.data());
+    gl.Uniform3fv(m.U("u_sun_dir"), 1, sun.data());
+    gl.Uniform3fv(m.U("u_sun_rgb"), 1, L.sun_rgb.data());
+    gl.Uniform3fv(m.U("u_sky_amb"), 1, L.sky_ambient.data());
+    gl.Uniform3fv(m.U("u_ground_amb"), 1, L.ground_ambient.data());
+    gl.Uniform3fv(m.U("u_fog_rgb"), 1, L.sky_horizon.data());
+    gl.Uniform1f(m.U("u_fog_density"), view.fog);
+    gl.UniformMatrix4fv(m.U("u_light_vp"), 1, GL_FALSE, view.light_vp.data());
+    gl.Uniform1i(m.U("u_shadow"), 0);
+    gl.Uniform1i(m.U("u_noise"), 2);
+  }
+
+  // Draws `items` run by run of equal material, each with its program variant.
+  void DrawByMaterial(const Scene& scene, const std::vector<const Instance*>& items) {
+    std::vector<const Instance*> run;
+    size_t i = 0;
+    while (i < items.size()) {
+      size_t j = i;
+      run.clear();
+      while (j < items.size() && items[j]->material == items[i]->material) run.push_back(items[j++]);
+      UseMeshProgram(static_cast<int>(items[i]->material), scene.lighting);
+      DrawInstances(scene, run);
+      i = j;
+    }
+  }
+
+  GLuint instance_vbo = 0, line_vao = 0, line_vbo = 0, point_vao = 0, point_vbo = 0;
+  GLuint overlay_vao = 0, overlay_vbo = 0, empty_vao = 0;
+  GLuint shadow_fbo = 0, shadow_tex = 0;
+  GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
+  int msaa_w = 0, msaa_h = 0;
+  uint64_t shadow_key = 0;  // hash of the light matrix and the casters the map holds (0: none)
+  GLuint font_tex = 0, noise_tex = 0;
+  FontAtlas font;
+  std::unordered_map<const Mesh*, GpuMesh> meshes;
+  std::vector<float> buf;
+  std::vector<const Instance*> list;
+
+  GLuint Compile(GLenum type, const std::string& file, const std::string& defines = "") {
+    std::string src = ReadText(opt.assets_dir + "/shaders/" + file);
+    if (!defines.empty()) {  // after the #version line
+      const size_t eol = src.find('\n');
+      src.insert(eol == std::string::npos ? src.size() : eol + 1, defines);
+    }
+    const GLuint s = gl.CreateShader(type);
+    const char* p = src.c_str();
+    gl.ShaderSource(s, 1, &p, nullptr);
+    gl.CompileShader(s);
+    GLint ok = 0;
+    gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+      char log[4096];
+      gl.GetShaderInfoLog(s, sizeof log, nullptr, log);
+      throw std::runtime_error("renderer: shader " + file + " failed to compile:\n" + log);
+    }
+    return s;
+  }
+
+  Program Link(const std::string& vs, const std::string& fs, const std::string& gs = "",
+               const std::string& fs_defines = "") {
+    Program p;
+    p.gl = &gl;
+    p.id = gl.CreateProgram();
+    std::vector<GLuint> shaders = {Compile(GL_VERTEX_SHADER, vs), Compile(GL_FRAGMENT_SHADER, fs, fs_defines)};
+    if (!gs.empty()) shaders.push_back(Compile(GL_GEOMETRY_SHADER, gs));
+    for (GLuint s : shaders) gl.AttachShader(p.id, s);
+    gl.LinkProgram(p.id);
+    for (GLuint s : shaders) gl.DeleteShader(s);
+    GLint ok = 0;
+    gl.GetProgramiv(p.id, GL_LINK_STATUS, &ok);
+    if (!ok) {
+      char log[4096];
+      gl.GetProgramInfoLog(p.id, sizeof log, nullptr, log);
+      throw std::runtime_error("renderer: program " + vs + "+" + fs + " failed to link:\n" + log);
+    }
+    return p;
+  }
+
+  GpuMesh& Upload(const std::shared_ptr<const Mesh>& m) {
+    auto it = meshes.find(m.get());
+    if (it != meshes.end()) return it->second;
+    GpuMesh g;
+    g.keep = m;
+    g.count = static_cast<GLsizei>(m->indices.size());
+    std::vector<float> v;
+    v.reserve(m->positions.size() * 6);
+    for (size_t i = 0; i < m->positions.size(); ++i) {
+      const Vector3f& p = m->positions[i];
+      const Vector3f n = i < m->normals.size() ? m->normals[i] : Vector3f::UnitZ();
+      v.insert(v.end(), {p.x(), p.y(), p.z(), n.x(), n.y(), n.z()});
+    }
+    gl.GenVertexArrays(1, &g.vao);
+    gl.BindVertexArray(g.vao);
+    gl.GenBuffers(1, &g.vbo);
+    gl.BindBuffer(GL_ARRAY_BUFFER, g.vbo);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(float)), v.data(), GL_STATIC_DRAW);
+    gl.EnableVertexAttribArray(0);
+    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+    gl.EnableVertexAttribArray(1);
+    gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+    gl.GenBuffers(1, &g.ebo);
+    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);
+    gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(m->indices.size() * sizeof(uint32_t)),
+                  m->indices.data(), GL_STATIC_DRAW);
+    for (GLuint a = 2; a <= 7; ++a) {
+      gl.EnableVertexAttribArray(a);
+      gl.VertexAttribDivisor(a, 1);
+    }
+    gl.BindVertexArray(0);
+    return meshes.emplace(m.get(), std::move(g)).first->second;
+  }
+
+  // Draws `list` (runs of equal mesh are instanced together, order kept).
+  void DrawInstances(const Scene& scene, const std::vector<const Instance*>& items) {
+    if (items.empty()) return;
+    buf.clear();
+    buf.reserve(items.size() * kInstanceFloats);
+    for (const Instance* in : items) {
+      buf.insert(buf.end(), in->model_W.data(), in->model_W.data() + 16);
+      buf.insert(buf.end(), in->rgba.data(), in->rgba.data() + 4);
+      buf.insert(buf.end(), {static_cast<float>(in->material), 0.f, 0.f, 0.f});
+    }
+    gl.BindBuffer(GL_ARRAY_BUFFER, instance_vbo);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(buf.size() * sizeof(float)), buf.data(), GL_STREAM_DRAW);
+    size_t i = 0;
+    while (i < items.size()) {
+      size_t j = i + 1;
+      while (j < items.size() && items[j]->mesh == items[i]->mesh) ++j;
+      const int id = items[i]->mesh;
+      if (id >= 0 && id < static_cast<int>(scene.meshes.size()) && scene.meshes[id]) {
+        GpuMesh& g = Upload(scene.meshes[id]);
+        gl.BindVertexArray(g.vao);
+        gl.BindBuffer(GL_ARRAY_BUFFER, instance_vbo);
+        const size_t base = i * kInstanceStride;
+        for (GLuint c = 0; c < 4; ++c)
+          gl.VertexAttribPointer(2 + c, 4, GL_FLOAT, GL_FALSE, kInstanceStride,
+                                 reinterpret_cast<void*>(base + c * 4 * sizeof(float)));
+        gl.VertexAttribPointer(6, 4, GL_FLOAT, GL_FALSE, kInstanceStride, reinterpret_cast<void*>(base + 16 * sizeof(float)));
+        gl.VertexAttribPointer(7, 4, GL_FLOAT, GL_FALSE, kInstanceStride, reinterpret_cast<void*>(base + 20 * sizeof(float)));
+        gl.DrawElementsInstanced(GL_TRIANGLES, g.count, GL_UNSIGNED_INT, nullptr, static_cast<GLsizei>(j - i));
+      }
+      i = j;
+    }
+    gl.BindVertexArray(0);
+  }
+
+  Matrix4f LightViewProj(const Lighting& L) const {
+    const Vector3f d = L.sun_dir_W.normalized();
+    const float R = std::max(L.shadow_radius, 1.0f);
+    const Vector3f up = std::abs(d.z()) > 0.99f ? Vector3f::UnitY() : Vector3f::UnitZ();
+    Matrix4f V = LookAt(L.shadow_center_W + 2.0f * R * d, L.shadow_center_W, up);
+    // Snap the centre to the texel grid so that shadows do not shimmer as the camera moves.
+    const float texel = 2.0f * R / static_cast<float>(opt.shadow_map_size);
+    const Eigen::Vector4f c = V * L.shadow_center_W.homogeneous();
+    Matrix4f T = Matrix4f::Identity();
+    T(0, 3) = std::round(c.x() / texel) * texel - c.x();
+    T(1, 3) = std::round(c.y() / texel) * texel - c.y();
+    Camera oc;
+    oc.ortho = true;
+    oc.ortho_half_height = R;
+    oc.znear = 0.0f;
+    oc.zfar = 4.0f * R;
+    return ProjectionMatrix(oc, 1.0f) * T * V;
+  }
+
+  void EnsureMsaa(int w, int h) {
+    if (msaa_fbo && msaa_w == w && msaa_h == h) return;
+    if (!msaa_fbo) {
+      gl.GenFramebuffers(1, &msaa_fbo);
+      gl.GenRenderbuffers(1, &msaa_color);
+      gl.GenRenderbuffers(1, &msaa_depth);
+    }
+    gl.BindRenderbuffer(GL_RENDERBUFFER, msaa_color);
+    gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, opt.samples, GL_RGBA8, w, h);
+    gl.BindRenderbuffer(GL_RENDERBUFFER, msaa_depth);
+    gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, opt.samples, GL_DEPTH_COMPONENT24, w, h);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, msaa_color);
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, msaa_depth);
+    if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      throw std::runtime_error("renderer: multisample framebuffer incomplete");
+    msaa_w = w;
+    msaa_h = h;
+  }
+
+  void DrawView(const Scene& scene, const Camera& cam, int vx, int vy, int vw, int vh, uint8_t layer,
+                bool draw_sky, float fog, bool shadows, const Matrix4f& light_vp) {
+    gl.Viewport(vx, vy, vw, vh);
+    const float aspect = static_cast<float>(vw) / static_cast<float>(std::max(vh, 1));
+    const Matrix4f P = ProjectionMatrix(cam, aspect);
+    const Matrix4f VP = P * ViewMatrix(cam);
+    const Lighting& L = scene.lighting;
+    const Vector3f sun = L.sun_dir_W.normalized();
+    (void)fog;
+
+    // Opaque meshes, grouped by material (program variant) and mesh.
+    gl.Enable(GL_DEPTH_TEST);
+    gl.DepthFunc(GL_LEQUAL);
+    gl.DepthMask(GL_TRUE);
+    gl.Disable(GL_BLEND);
+    view.vp = VP;
+    view.light_vp = light_vp;
+    view.eye = cam.eye;
+    view.fog = fog;
+    view.shadows = shadows;
+    gl.ActiveTexture(GL_TEXTURE2);
+    gl.BindTexture(GL_TEXTURE_2D, noise_tex);
+    gl.ActiveTexture(GL_TEXTURE0);
+    gl.BindTexture(GL_TEXTURE_2D, shadow_tex);
+    list.clear();
+    for (const Instance& in : scene.instances)
+      if ((in.layers & layer) && in.rgba.w() >= 0.999f) list.push_back(&in);
+    // Within a group, near to far: early depth rejection skips hidden fragments.
+    auto dist2 = [&](const Instance* in) { return (in->model_W.block<3, 1>(0, 3) - cam.eye).squaredNorm(); };
+    std::sort(list.begin(), list.end(), [&](const Instance* a, const Instance* b) {
+      if (a->material != b->material) return a->material < b->material;
+      if (a->mesh != b->mesh) return a->mesh < b->mesh;
+      const float da = dist2(a), db = dist2(b);
+      return da != db ? da < db : a < b;
+    });
+    gl.Enable(GL_CULL_FACE);  // closed meshes; the built-ins wind counter-clockwise outside
+    gl.CullFace(GL_BACK);
+    DrawByMaterial(scene, list);
+    gl.Disable(GL_CULL_FACE);
+
+    // Sky behind everything.
+    if (draw_sky) {
+      gl.Enable(GL_DEPTH_TEST);  // only where no geometry was drawn (depth still 1)
+      gl.DepthMask(GL_FALSE);
+      gl.UseProgram(sky.id);
+      const Matrix4f inv = VP.inverse();
+      gl.UniformMatrix4fv(sky.U("u_inv_viewproj"), 1, GL_FALSE, inv.data());
+      gl.Uniform3fv(sky.U("u_zenith"), 1, L.sky_zenith.data());
+      gl.Uniform3fv(sky.U("u_horizon"), 1, L.sky_horizon.data());
+      gl.Uniform3fv(sky.U("u_sun_dir"), 1, sun.data());
+      gl.Uniform3fv(sky.U("u_sun_rgb"), 1, L.sun_rgb.data());
+      gl.BindVertexArray(empty_vao);
+      gl.DrawArrays(GL_TRIANGLES, 0, 3);
+      gl.DepthMask(GL_TRUE);
+    }
+
+
+    // Lines.
+    gl.Enable(GL_BLEND);
+    gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    buf.clear();
+    std::vector<std::pair<GLint, GLsizei>> ranges;
+    std::vector<const Polyline*> pls;
+    for (const Polyline& pl : scene.lines) {
+      if (!(pl.layers & layer) || pl.points_W.size() < 2) continue;
+      ranges.emplace_back(static_cast<GLint>(buf.size() / 3), static_cast<GLsizei>(pl.points_W.size()));
+      pls.push_back(&pl);
+      for (const Vector3f& p : pl.points_W) buf.insert(buf.end(), {p.x(), p.y(), p.z()});
+    }
+    if (!pls.empty()) {
+      gl.UseProgram(line.id);
+      gl.UniformMatrix4fv(line.U("u_viewproj"), 1, GL_FALSE, VP.data());
+      gl.Uniform2f(line.U("u_viewport"), static_cast<float>(vw), static_cast<float>(vh));
+      gl.BindVertexArray(line_vao);
+      gl.BindBuffer(GL_ARRAY_BUFFER, line_vbo);
+      gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(buf.size() * sizeof(float)), buf.data(), GL_STREAM_DRAW);
+      for (size_t i = 0; i < pls.size(); ++i) {
+        if (pls[i]->depth_test) gl.Enable(GL_DEPTH_TEST);
+        else gl.Disable(GL_DEPTH_TEST);
+        gl.Uniform4fv(line.U("u_rgba"), 1, pls[i]->rgba.data());
+        gl.Uniform1f(line.U("u_width"), pls[i]->width_px);
+        gl.DrawArrays(GL_LINE_STRIP, ranges[i].first, ranges[i].second);
+      }
+      gl.Enable(GL_DEPTH_TEST);
+    }
+
+    // Points.
+    buf.clear();
+    for (const Point& p : scene.points) {
+      if (!(p.layers & layer)) continue;
+      buf.insert(buf.end(), {p.p_W.x(), p.p_W.y(), p.p_W.z(), p.rgba.x(), p.rgba.y(), p.rgba.z(), p.rgba.w(),
+                             p.size_m, static_cast<float>(p.shape)});
+    }
+    if (!buf.empty()) {
+      gl.UseProgram(point.id);
+      gl.UniformMatrix4fv(point.U("u_viewproj"), 1, GL_FALSE, VP.data());
+      gl.Uniform1f(point.U("u_focal_px"), P(1, 1) * 0.5f * static_cast<float>(vh));
+      gl.BindVertexArray(point_vao);
+      gl.BindBuffer(GL_ARRAY_BUFFER, point_vbo);
+      gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(buf.size() * sizeof(float)), buf.data(), GL_STREAM_DRAW);
+      gl.DrawArrays(GL_POINTS, 0, static_cast<GLsizei>(buf.size() / 9));
+    }
+
+    // Transparent meshes, back to front, without depth writes.
+    list.clear();
+    for (const Instance& in : scene.instances)
+      if ((in.layers & layer) && in.rgba.w() < 0.999f) list.push_back(&in);
+    if (!list.empty()) {
+      auto depth = [&](const Instance* in) {
+        return (in->model_W.block<3, 1>(0, 3) - cam.eye).squaredNorm();
+      };
+      std::stable_sort(list.begin(), list.end(), [&](const Instance* a, const Instance* b) { return depth(a) > depth(b); });
+      gl.DepthMask(GL_FALSE);
+      DrawByMaterial(scene, list);
+      gl.DepthMask(GL_TRUE);
+    }
+    gl.Disable(GL_BLEND);
+  }
+
+  void DrawOverlay(const Scene& scene, int w, int h) {
+    buf.clear();
+    auto quad = [&](float x0, float y0, float x1, float y1, float s0, float t0, float s1, float t1,
+                    const Eigen::Vector4f& c) {
+      const float v[6][4] = {{x0, y0, s0, t0}, {x1, y0, s1, t0}, {x1, y1, s1, t1},
+                             {x0, y0, s0, t0}, {x1, y1, s1, t1}, {x0, y1, s0, t1}};
+      for (const auto& q : v) buf.insert(buf.end(), {q[0], q[1], q[2], q[3], c.x(), c.y(), c.z(), c.w()});
+    };
+    const float wu = font.white_u(), wv = font.white_v();
+    for (const Rect& r : scene.rects) quad(r.x, r.y, r.x + r.w, r.y + r.h, wu, wv, wu, wv, r.rgba);
+    for (const Text& t : scene.texts) {
+      if (t.shadow) {
+        const float o = std::max(1.0f, t.size_px / 16.0f);
+        const Eigen::Vector4f sc(0, 0, 0, 0.75f * t.rgba.w());
+        font.Layout(t.text, t.x + o, t.y + o, t.size_px,
+                    [&](const FontAtlas::Quad& q) { quad(q.x0, q.y0, q.x1, q.y1, q.s0, q.t0, q.s1, q.t1, sc); });
+      }
+      font.Layout(t.text, t.x, t.y, t.size_px,
+                  [&](const FontAtlas::Quad& q) { quad(q.x0, q.y0, q.x1, q.y1, q.s0, q.t0, q.s1, q.t1, t.rgba); });
+    }
+    if (buf.empty()) return;
+    gl.Viewport(0, 0, w, h);
+    gl.Disable(GL_DEPTH_TEST);
+    gl.DepthMask(GL_FALSE);
+    gl.Enable(GL_BLEND);
+    gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    gl.UseProgram(overlay.id);
+    gl.Uniform2f(overlay.U("u_screen"), static_cast<float>(w), static_cast<float>(h));
+    gl.Uniform1i(overlay.U("u_atlas"), 1);
+    gl.ActiveTexture(GL_TEXTURE1);
+    gl.BindTexture(GL_TEXTURE_2D, font_tex);
+    gl.BindVertexArray(overlay_vao);
+    gl.BindBuffer(GL_ARRAY_BUFFER, overlay_vbo);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(buf.size() * sizeof(float)), buf.data(), GL_STREAM_DRAW);
+    gl.DrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(buf.size() / 8));
+    gl.ActiveTexture(GL_TEXTURE0);
+    gl.Disable(GL_BLEND);
+    gl.DepthMask(GL_TRUE);
+  }
+};
+
+GlRenderer::GlRenderer() : impl_(std::make_unique<Impl>()) {}
+GlRenderer::~GlRenderer() = default;
+
+void GlRenderer::Init(GlProcLoader load, const GlRendererOptions& options) {
+  Impl& I = *impl_;
+  I.opt = options;
+  if (I.opt.assets_dir.empty()) I.opt.assets_dir = AssetsDir();
+  if (I.opt.font_path.empty()) I.opt.font_path = DefaultFontPath();
+  I.opt.shadow_map_size = std::clamp(I.opt.shadow_map_size, 256, 8192);
+  const int version = gladLoadGLContextUserPtr(
+      &I.gl,
+      [](void* user, const char* name) -> GLADapiproc {
+        return reinterpret_cast<GLADapiproc>(reinterpret_cast<GlProcLoader>(user)(name));
+      },
+      reinterpret_cast<void*>(load));
+  if (version == 0 || GLAD_VERSION_MAJOR(version) * 10 + GLAD_VERSION_MINOR(version) < 33)
+    throw std::runtime_error("renderer: an OpenGL 3.3 core context is required");
+  GladGLContext& gl = I.gl;
+
+  for (int m = 0; m <= static_cast<int>(Material::kRotor); ++m) {
+    I.MeshProgram(m, false);
+    I.MeshProgram(m, true);
+  }
+  I.shadow = I.Link("shadow.vert", "shadow.frag");
+  I.sky = I.Link("sky.vert", "sky.frag");
+  I.line = I.Link("line.vert", "line.frag", "line.geom");
+  I.point = I.Link("point.vert", "point.frag");
+  I.overlay = I.Link("overlay.vert", "overlay.frag");
+
+  gl.GenBuffers(1, &I.instance_vbo);
+  gl.GenVertexArrays(1, &I.empty_vao);
+
+  gl.GenVertexArrays(1, &I.line_vao);
+  gl.BindVertexArray(I.line_vao);
+  gl.GenBuffers(1, &I.line_vbo);
+  gl.BindBuffer(GL_ARRAY_BUFFER, I.line_vbo);
+  gl.EnableVertexAttribArray(0);
+  gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
+
+  gl.GenVertexArrays(1, &I.point_vao);
+  gl.BindVertexArray(I.point_vao);
+  gl.GenBuffers(1, &I.point_vbo);
+  gl.BindBuffer(GL_ARRAY_BUFFER, I.point_vbo);
+  const GLsizei ps = 9 * sizeof(float);
+  gl.EnableVertexAttribArray(0);
+  gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, ps, nullptr);
+  gl.EnableVertexAttribArray(1);
+  gl.VertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, ps, reinterpret_cast<void*>(3 * sizeof(float)));
+  gl.EnableVertexAttribArray(2);
+  gl.VertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, ps, reinterpret_cast<void*>(7 * sizeof(float)));
+
+  gl.GenVertexArrays(1, &I.overlay_vao);
+  gl.BindVertexArray(I.overlay_vao);
+  gl.GenBuffers(1, &I.overlay_vbo);
+  gl.BindBuffer(GL_ARRAY_BUFFER, I.overlay_vbo);
+  const GLsizei os = 8 * sizeof(float);
+  gl.EnableVertexAttribArray(0);
+  gl.VertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, os, nullptr);
+  gl.EnableVertexAttribArray(1);
+  gl.VertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, os, reinterpret_cast<void*>(2 * sizeof(float)));
+  gl.EnableVertexAttribArray(2);
+  gl.VertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, os, reinterpret_cast<void*>(4 * sizeof(float)));
+  gl.BindVertexArray(0);
+
+  // Shadow map: depth texture with hardware comparison (bilinear PCF).
+  gl.GenTextures(1, &I.shadow_tex);
+  gl.BindTexture(GL_TEXTURE_2D, I.shadow_tex);
+  gl.TexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, I.opt.shadow_map_size, I.opt.shadow_map_size, 0,
+                GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, nullptr);
+  const GLint shadow_filter = std::getenv("SKYSTOP_SHADOW_NEAREST") ? GL_NEAREST : GL_LINEAR;
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, shadow_filter);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, shadow_filter);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
+  gl.GenFramebuffers(1, &I.shadow_fbo);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, I.shadow_fbo);
+  gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, I.shadow_tex, 0);
+  gl.DrawBuffer(GL_NONE);
+  gl.ReadBuffer(GL_NONE);
+  if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw std::runtime_error("renderer: shadow framebuffer incomplete");
+  gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+
+  // Font atlas (text is skipped, with one warning, if the font is missing).
+  if (!I.font.Load(I.opt.font_path)) {
+    std::fprintf(stderr, "skystop: warning: cannot load HUD font '%s'; text not drawn\n", I.opt.font_path.c_str());
+    std::vector<unsigned char> white(16, 255);
+    gl.GenTextures(1, &I.font_tex);
+    gl.BindTexture(GL_TEXTURE_2D, I.font_tex);
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, 4, 4, 0, GL_RED, GL_UNSIGNED_BYTE, white.data());
+  } else {
+    gl.GenTextures(1, &I.font_tex);
+    gl.BindTexture(GL_TEXTURE_2D, I.font_tex);
+    gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, I.font.width(), I.font.height(), 0, GL_RED, GL_UNSIGNED_BYTE,
+                  I.font.pixels().data());
+  }
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+
+  // Noise texture for the procedural materials (fixed LCG: the same on every run).
+  {
+    std::vector<unsigned char> noise(256 * 256);
+    uint32_t x = 12345u;
+    for (auto& v : noise) {
+      x = x * 1664525u + 1013904223u;
+      v = static_cast<unsigned char>(x >> 24);
+    }
+    gl.GenTextures(1, &I.noise_tex);
+    gl.BindTexture(GL_TEXTURE_2D, I.noise_tex);
+    gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, 256, 256, 0, GL_RED, GL_UNSIGNED_BYTE, noise.data());
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+  }
+  gl.Enable(GL_PROGRAM_POINT_SIZE);
+  if (const GLenum e = gl.GetError(); e != GL_NO_ERROR) {
+    char m[64];
+    std::snprintf(m, sizeof m, "renderer: GL error 0x%x during init", e);
+    throw std::runtime_error(m);
+  }
+  I.ready = true;
+}
+
+void GlRenderer::Render(const Scene& scene, int width, int height, unsigned fbo) {
+  Impl& I = *impl_;
+  if (!I.ready) throw std::runtime_error("renderer: Render before Init");
+  GladGLContext& gl = I.gl;
+  const Matrix4f light_vp = I.LightViewProj(scene.lighting);
+
+  // 1. Shadow map from the sun, redrawn only when the light matrix or a caster changed (a
+  //    static arena keeps its map while the camera moves within a shadow-grid cell).
+  if (scene.lighting.shadows) {
+    I.list.clear();
+    for (const Instance& in : scene.instances)
+      if (in.cast_shadow && in.rgba.w() >= 0.5f) I.list.push_back(&in);
+    uint64_t key = 1469598103934665603ull;
+    auto mix = [&key](const void* p, size_t n) {
+      const auto* b = static_cast<const unsigned char*>(p);
+      for (size_t i = 0; i < n; ++i) key = (key ^ b[i]) * 1099511628211ull;
+    };
+    mix(light_vp.data(), sizeof(float) * 16);
+    for (const Instance* in : I.list) {
+      mix(in->model_W.data(), sizeof(float) * 16);
+      mix(&in->mesh, sizeof in->mesh);
+      const Mesh* m = in->mesh >= 0 && in->mesh < static_cast<int>(scene.meshes.size()) ? scene.meshes[in->mesh].get() : nullptr;
+      mix(&m, sizeof m);
+    }
+    if (key == 0) key = 1;
+    if (key != I.shadow_key) {
+      gl.BindFramebuffer(GL_FRAMEBUFFER, I.shadow_fbo);
+      gl.Viewport(0, 0, I.opt.shadow_map_size, I.opt.shadow_map_size);
+      gl.Disable(GL_SCISSOR_TEST);
+      gl.Enable(GL_DEPTH_TEST);
+      gl.DepthMask(GL_TRUE);
+      gl.Clear(GL_DEPTH_BUFFER_BIT);
+      gl.Enable(GL_POLYGON_OFFSET_FILL);
+      gl.PolygonOffset(1.5f, 3.0f);
+      gl.UseProgram(I.shadow.id);
+      gl.UniformMatrix4fv(I.shadow.U("u_light_vp"), 1, GL_FALSE, light_vp.data());
+      std::stable_sort(I.list.begin(), I.list.end(), [](const Instance* a, const Instance* b) { return a->mesh < b->mesh; });
+      I.DrawInstances(scene, I.list);
+      gl.Disable(GL_POLYGON_OFFSET_FILL);
+      I.shadow_key = key;
+    }
+  }
+
+  // 2. Main view (into the multisample buffer when enabled), minimap, overlay.
+  const bool msaa = I.opt.samples > 1;
+  if (msaa) I.EnsureMsaa(width, height);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, msaa ? I.msaa_fbo : fbo);
+  gl.Viewport(0, 0, width, height);
+  gl.Disable(GL_SCISSOR_TEST);
+  gl.ClearColor(scene.clear_rgba.x(), scene.clear_rgba.y(), scene.clear_rgba.z(), scene.clear_rgba.w());
+  gl.DepthMask(GL_TRUE);
+  gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  I.DrawView(scene, scene.camera, 0, 0, width, height, kLayerMain, scene.sky, scene.lighting.fog_density,
+             scene.lighting.shadows, light_vp);
+
+  if (scene.minimap.enabled) {
+    const Rect& r = scene.minimap.rect;
+    const int vx = static_cast<int>(std::lround(r.x)), vw = static_cast<int>(std::lround(r.w));
+    const int vh = static_cast<int>(std::lround(r.h));
+    const int vy = height - static_cast<int>(std::lround(r.y)) - vh;
+    if (vw > 0 && vh > 0) {
+      gl.Enable(GL_SCISSOR_TEST);
+      gl.Scissor(vx, vy, vw, vh);
+      gl.ClearColor(r.rgba.x(), r.rgba.y(), r.rgba.z(), 1.0f);
+      gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+      I.DrawView(scene, scene.minimap.camera, vx, vy, vw, vh, kLayerMinimap, false, 0.0f, false, light_vp);
+      gl.Disable(GL_SCISSOR_TEST);
+    }
+  }
+  I.DrawOverlay(scene, width, height);
+
+  if (msaa) {
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, I.msaa_fbo);
+    gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
+    gl.BlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  }
+  gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
+}
+
+void GlRenderer::ReadRgb(int width, int height, uint8_t* rgb, unsigned fbo) {
+  Impl& I = *impl_;
+  GladGLContext& gl = I.gl;
+  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
+  gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+  gl.ReadPixels(0, 0, width, height, GL_RGB, GL_UNSIGNED_BYTE, rgb);
+  // GL rows are bottom-up: flip in place.
+  const size_t row = static_cast<size_t>(width) * 3;
+  std::vector<uint8_t> tmp(row);
+  for (int y = 0; y < height / 2; ++y) {
+    uint8_t* a = rgb + row * y;
+    uint8_t* b = rgb + row * (height - 1 - y);
+    std::copy(a, a + row, tmp.data());
+    std::copy(b, b + row, a);
+    std::copy(tmp.data(), tmp.data() + row, b);
+  }
+}
+
+void GlRenderer::Shutdown() {
+  Impl& I = *impl_;
+  if (!I.ready) return;
+  GladGLContext& gl = I.gl;
+  for (auto& [k, g] : I.meshes) {
+    gl.DeleteVertexArrays(1, &g.vao);
+    gl.DeleteBuffers(1, &g.vbo);
+    gl.DeleteBuffers(1, &g.ebo);
+  }
+  I.meshes.clear();
+  for (auto& [k, p] : I.mesh_variants) gl.DeleteProgram(p.id);
+  I.mesh_variants.clear();
+  for (auto* p : {&I.shadow, &I.sky, &I.line, &I.point, &I.overlay}) gl.DeleteProgram(p->id);
+  const GLuint bufs[] = {I.instance_vbo, I.line_vbo, I.point_vbo, I.overlay_vbo};
+  gl.DeleteBuffers(4, bufs);
+  const GLuint vaos[] = {I.line_vao, I.point_vao, I.overlay_vao, I.empty_vao};
+  gl.DeleteVertexArrays(4, vaos);
+  const GLuint texs[] = {I.shadow_tex, I.font_tex, I.noise_tex};
+  gl.DeleteTextures(3, texs);
+  gl.DeleteFramebuffers(1, &I.shadow_fbo);
+  if (I.msaa_fbo) {
+    gl.DeleteFramebuffers(1, &I.msaa_fbo);
+    const GLuint rbs[] = {I.msaa_color, I.msaa_depth};
+    gl.DeleteRenderbuffers(2, rbs);
+  }
+  I.ready = false;
+}
+
+std::string GlRenderer::Description() const {
+  const Impl& I = *impl_;
+  if (!I.ready) return "(not initialised)";
+  auto s = [&](GLenum e) {
+    const GLubyte* p = I.gl.GetString(e);
+    return p ? std::string(reinterpret_cast<const char*>(p)) : std::string("?");
+  };
+  return s(GL_RENDERER) + " / " + s(GL_VERSION);
+}
+
+}  // namespace skystop::render

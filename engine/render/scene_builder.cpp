@@ -1,0 +1,593 @@
+#include "engine/render/scene_builder.h"
+
+#include "engine/errors.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace skystop::render {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+using Eigen::Vector3f;
+using Eigen::Vector4f;
+
+Eigen::Matrix4f Translate(const Vector3f& t) {
+  Eigen::Matrix4f m = Eigen::Matrix4f::Identity();
+  m.block<3, 1>(0, 3) = t;
+  return m;
+}
+Eigen::Matrix4f Scale(const Vector3f& s) {
+  Eigen::Matrix4f m = Eigen::Matrix4f::Identity();
+  m(0, 0) = s.x();
+  m(1, 1) = s.y();
+  m(2, 2) = s.z();
+  return m;
+}
+Eigen::Matrix4f RotZ(float a) {
+  Eigen::Matrix4f m = Eigen::Matrix4f::Identity();
+  m.block<3, 3>(0, 0) = Eigen::AngleAxisf(a, Vector3f::UnitZ()).toRotationMatrix();
+  return m;
+}
+Eigen::Matrix4f FromRot(const Eigen::Matrix3f& r) {
+  Eigen::Matrix4f m = Eigen::Matrix4f::Identity();
+  m.block<3, 3>(0, 0) = r;
+  return m;
+}
+
+const char* StateName(safety::SupervisorState s) {
+  switch (s) {
+    case safety::SupervisorState::kMonitoring: return "monitoring";
+    case safety::SupervisorState::kStopping: return "stopping";
+    case safety::SupervisorState::kHolding: return "holding";
+  }
+  return "?";
+}
+
+double Heading(const Eigen::Quaterniond& q_WB) {
+  const Eigen::Vector3d x = q_WB * Eigen::Vector3d::UnitX();
+  if (std::hypot(x.x(), x.y()) < 1e-9) return 0.0;
+  return std::atan2(x.y(), x.x());
+}
+
+double WrapPi(double a) {
+  a = std::fmod(a + kPi, 2 * kPi);
+  if (a < 0) a += 2 * kPi;
+  return a - kPi;
+}
+
+/// Low cost green, middle yellow, high red.
+Vector4f CostColour(double u, float alpha = 1.0f) {
+  u = std::clamp(u, 0.0, 1.0);
+  const float f = static_cast<float>(u);
+  if (f < 0.5f) return Vector4f(0.15f + 1.6f * f, 0.85f, 0.2f, alpha);
+  return Vector4f(0.95f, 0.85f - 1.4f * (f - 0.5f), 0.15f, alpha);
+}
+
+Vector4f HeightColour(float z) {
+  const float u = std::clamp(z / 4.0f, 0.0f, 1.0f);
+  return Vector4f(0.2f + 0.6f * u, 0.35f + 0.3f * (1 - std::abs(2 * u - 1)), 0.9f - 0.6f * u, 1.0f);
+}
+
+Camera FollowCamera(const Eigen::Vector3d& focus_W, double yaw) {
+  const Vector3f p = focus_W.cast<float>();
+  const Vector3f fwd(static_cast<float>(std::cos(yaw)), static_cast<float>(std::sin(yaw)), 0.0f);
+  Camera c;
+  c.eye = p - 1.25f * fwd + Vector3f(0, 0, 0.5f);
+  c.target = p + 1.6f * fwd + Vector3f(0, 0, -0.05f);
+  c.up = Vector3f::UnitZ();
+  c.fovy = static_cast<float>(65.0 * kPi / 180.0);
+  c.znear = 0.05f;
+  c.zfar = 300.0f;
+  return c;
+}
+
+void Circle(const Vector3f& c, float r, const Vector4f& rgba, float width, uint8_t layers,
+            std::vector<Polyline>* out) {
+  Polyline l;
+  l.rgba = rgba;
+  l.width_px = width;
+  l.layers = layers;
+  for (int i = 0; i <= 64; ++i) {
+    const float a = static_cast<float>(2 * kPi * i / 64);
+    l.points_W.push_back(c + r * Vector3f(std::cos(a), std::sin(a), 0));
+  }
+  out->push_back(std::move(l));
+}
+
+void AddObstacles(const World& w, bool map_view, Scene* s) {
+  for (const Obstacle& o : w.obstacles) {
+    Instance in;
+    // Ceilings would hide the arena from above and shade all of it: main view only, and
+    // neither they nor the walls cast sun shadows (an indoor arena stays readable).
+    const bool ceiling = o.tag == "ceiling" || o.tag == "roof";
+    if (ceiling && map_view) continue;
+    if (ceiling) in.layers = kLayerMain;
+    if (ceiling || o.tag == "wall") in.cast_shadow = false;
+    const Vector3f c = o.origin_W.cast<float>();
+    switch (o.type) {
+      case Obstacle::Type::kCylinder:
+        in.mesh = kMeshCylinder;
+        in.model_W = Translate(c) * Scale(Vector3f(static_cast<float>(o.radius),
+                                                   static_cast<float>(o.radius),
+                                                   static_cast<float>(o.height)));
+        if (o.tag == "trunk" || o.tag == "tree") {
+          in.material = Material::kBark;
+          in.rgba = Vector4f(0.45f, 0.31f, 0.20f, 1);
+        } else if (o.tag == "pillar" || o.tag == "wall") {
+          in.material = Material::kConcrete;
+          in.rgba = Vector4f(0.70f, 0.69f, 0.66f, 1);
+        } else {
+          in.material = Material::kMatte;
+          in.rgba = Vector4f(0.50f, 0.56f, 0.64f, 1);
+        }
+        break;
+      case Obstacle::Type::kBox:
+        in.mesh = kMeshCube;
+        in.model_W = Translate(c) * RotZ(static_cast<float>(o.yaw)) * Scale(o.size.cast<float>());
+        if (o.tag == "shelf" || o.tag == "rack" || o.tag == "collapsed") {
+          in.material = Material::kWood;
+          in.rgba = Vector4f(0.66f, 0.48f, 0.30f, 1);
+        } else if (o.tag == "wall" || ceiling) {
+          in.material = Material::kConcrete;
+          in.rgba = Vector4f(0.74f, 0.73f, 0.70f, 1);
+        } else if (o.tag == "pillar") {
+          in.material = Material::kConcrete;
+          in.rgba = Vector4f(0.62f, 0.62f, 0.64f, 1);
+        } else if (o.tag == "box" || o.tag == "crate") {
+          in.material = Material::kCardboard;
+          in.rgba = Vector4f(0.78f, 0.62f, 0.40f, 1);
+        } else {
+          in.material = Material::kMatte;
+          in.rgba = Vector4f(0.52f, 0.56f, 0.62f, 1);
+        }
+        break;
+      case Obstacle::Type::kSphere:
+        in.mesh = kMeshSphere;
+        in.model_W = Translate(c) * Scale(Vector3f::Constant(static_cast<float>(o.radius)));
+        in.material = o.tag == "rock" ? Material::kConcrete : Material::kMatte;
+        in.rgba = Vector4f(0.55f, 0.58f, 0.52f, 1);
+        break;
+    }
+    s->instances.push_back(in);
+  }
+}
+
+void AddVehicle(const FrameInput& in, Scene* s) {
+  const Eigen::Matrix4f T_WB =
+      Translate(in.p_W.cast<float>()) * FromRot(in.q_WB.toRotationMatrix().cast<float>());
+  const float L = static_cast<float>(in.arm_length);
+  const float R = static_cast<float>(in.rotor_radius);
+  const float k = L / 0.09f;  // body parts scale with the frame size
+  // The vehicle casts no shadow-map shadow (it is a few texels; the blob below is its cue,
+  // and a static shadow map can be reused across frames).
+  auto part = [&](int mesh, const Eigen::Matrix4f& T_B, const Vector4f& rgba, Material m,
+                  bool shadow = false) {
+    Instance i;
+    i.mesh = mesh;
+    i.model_W = T_WB * T_B;
+    i.rgba = rgba;
+    i.material = m;
+    i.cast_shadow = shadow;
+    i.layers = kLayerMain;
+    s->instances.push_back(i);
+  };
+  const Vector4f carbon(0.12f, 0.12f, 0.13f, 1), red(0.85f, 0.18f, 0.12f, 1);
+  part(kMeshCube, Scale(k * Vector3f(0.085f, 0.055f, 0.03f)), carbon, Material::kPlastic);
+  part(kMeshCube, Translate(k * Vector3f(0.0f, 0, 0.02f)) * Scale(k * Vector3f(0.06f, 0.04f, 0.012f)),
+       Vector4f(0.25f, 0.27f, 0.30f, 1), Material::kPlastic);
+  part(kMeshCube, Translate(k * Vector3f(0.048f, 0, 0.0f)) * Scale(k * Vector3f(0.016f, 0.03f, 0.02f)),
+       Vector4f(0.95f, 0.55f, 0.10f, 1), Material::kPlastic);
+  for (int r = 0; r < 4; ++r) {
+    // Rotor r sits at body angle 45 + 90 r degrees (0: front-left, counter-clockwise).
+    const float a = static_cast<float>((45.0 + 90.0 * r) * kPi / 180.0);
+    const Vector3f dir(std::cos(a), std::sin(a), 0);
+    const bool front = r == 0 || r == 3;
+    part(kMeshCube, Translate(0.5f * L * dir) * RotZ(a) * Scale(Vector3f(L, 0.012f * k, 0.008f * k)),
+         front ? red : carbon, Material::kPlastic);
+    const Vector3f m = L * dir;
+    part(kMeshCylinder, Translate(m + Vector3f(0, 0, -0.008f * k)) *
+                            Scale(Vector3f(0.011f * k, 0.011f * k, 0.024f * k)),
+         Vector4f(0.55f, 0.56f, 0.58f, 1), Material::kPlastic);
+    const float spin = static_cast<float>(in.rotor_angle[r]);
+    part(kMeshCube, Translate(m + Vector3f(0, 0, 0.018f * k)) * RotZ(spin) *
+                        Scale(Vector3f(2 * R * 0.96f, 0.011f * k, 0.0025f)),
+         Vector4f(0.08f, 0.08f, 0.09f, 1), Material::kPlastic);
+    part(kMeshDisc, Translate(m + Vector3f(0, 0, 0.0195f * k)) * Scale(Vector3f(R, R, 1)),
+         Vector4f(0.80f, 0.84f, 0.90f, 0.32f), Material::kRotor, false);
+  }
+  // Blob contact shadow under the vehicle: a depth cue that works at any shadow-map scale.
+  const float h = static_cast<float>(std::max(0.0, in.p_W.z()));
+  Instance blob;
+  blob.mesh = kMeshDisc;
+  const float br = (L + R) * (1.1f + 0.15f * h);
+  blob.model_W = Translate(Vector3f(static_cast<float>(in.p_W.x()), static_cast<float>(in.p_W.y()), 0.004f)) *
+                 Scale(Vector3f(br, br, 1));
+  blob.rgba = Vector4f(0, 0, 0, std::clamp(0.6f / (1.0f + 0.35f * h), 0.08f, 0.6f));
+  blob.material = Material::kBlob;
+  blob.cast_shadow = false;
+  blob.layers = kLayerMain;
+  s->instances.push_back(blob);
+
+  // Minimap marker: a disc and a heading tick.
+  const double yaw = Heading(in.q_WB);
+  const Vector3f p = in.p_W.cast<float>();
+  Point mk;
+  mk.p_W = p + Vector3f(0, 0, 0.5f);
+  mk.rgba = Vector4f(1.0f, 0.85f, 0.15f, 1);
+  mk.size_m = 1.0f;
+  mk.layers = kLayerMinimap;
+  s->points.push_back(mk);
+  Polyline tick;
+  tick.points_W = {mk.p_W, mk.p_W + 2.2f * Vector3f(static_cast<float>(std::cos(yaw)),
+                                                    static_cast<float>(std::sin(yaw)), 0)};
+  tick.rgba = mk.rgba;
+  tick.width_px = 3;
+  tick.depth_test = false;
+  tick.layers = kLayerMinimap;
+  s->lines.push_back(tick);
+}
+
+void AddSafety(const FrameInput& in, Scene* s) {
+  const safety::Diagnostics& d = *in.diag;
+  for (const auto& q : d.queried_W) {
+    Point p;
+    p.p_W = q.cast<float>();
+    p.rgba = Vector4f(1.0f, 0.45f, 0.05f, 1);
+    p.size_m = 0.07f;
+    s->points.push_back(p);
+  }
+  if (!d.grid_W.empty()) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (size_t i = 0; i < d.grid_cost.size(); ++i) {
+      if (!std::isfinite(d.grid_cost[i])) continue;
+      lo = std::min(lo, d.grid_cost[i]);
+      hi = std::max(hi, d.grid_cost[i]);
+    }
+    for (size_t i = 0; i < d.grid_W.size(); ++i) {
+      Point p;
+      p.p_W = d.grid_W[i].cast<float>();
+      const double c = i < d.grid_cost.size() ? d.grid_cost[i] : hi;
+      p.rgba = CostColour(hi > lo ? (c - lo) / (hi - lo) : 0.0, 0.8f);
+      p.size_m = 0.025f;
+      s->points.push_back(p);
+    }
+  }
+  const size_t n = d.sampled_W.size();
+  for (size_t i = 0; i < n; ++i) {
+    Point p;
+    p.p_W = d.sampled_W[i].cast<float>();
+    const int v = i < d.sampled_verdict.size() ? d.sampled_verdict[i] : 0;
+    const double u = n > 1 ? static_cast<double>(i) / static_cast<double>(n - 1) : 0.0;
+    if (v == 1) {
+      p.rgba = Vector4f(0.1f, 1.0f, 0.3f, 1);
+      p.size_m = 0.22f;
+      p.shape = PointShape::kRing;
+    } else if (v == 2 || v == 3) {
+      p.rgba = v == 3 ? Vector4f(0.95f, 0.1f, 0.1f, 1) : Vector4f(0.95f, 0.3f, 0.55f, 1);
+      p.size_m = 0.12f;
+      p.shape = PointShape::kCross;
+    } else {
+      p.rgba = CostColour(u);
+      p.size_m = 0.08f;
+    }
+    s->points.push_back(p);
+  }
+  if (d.stop_path_W.size() >= 2) {
+    Polyline l;
+    for (const auto& q : d.stop_path_W) l.points_W.push_back(q.cast<float>());
+    l.rgba = Vector4f(0.1f, 0.9f, 1.0f, 1);
+    l.width_px = 5;
+    s->lines.push_back(l);
+    Point end;
+    end.p_W = l.points_W.back();
+    end.rgba = l.rgba;
+    end.size_m = 0.18f;
+    end.shape = PointShape::kRing;
+    s->points.push_back(end);
+  }
+}
+
+void AddHud(const FrameInput& in, const SceneOptions& o, Scene* s) {
+  const float k = std::max(0.35f, static_cast<float>(o.height) / 720.0f);
+  const float fs = 19.0f * k, lh = 1.35f * fs, m = 12.0f * k;
+  struct Line {
+    std::string text;
+    Vector4f rgba;
+  };
+  std::vector<Line> lines;
+  char buf[256];
+  const Vector4f white(0.96f, 0.97f, 0.98f, 1);
+  lines.push_back({in.world && !in.world->name.empty() ? "skystop  |  " + in.world->name : "skystop", white});
+  std::snprintf(buf, sizeof buf, "t %7.2f s    speed %5.2f m/s    alt %5.2f m", in.t, in.speed, in.p_W.z());
+  lines.push_back({buf, white});
+  if (in.has_safety) {
+    Vector4f c(0.45f, 0.95f, 0.45f, 1);
+    if (in.state == safety::SupervisorState::kStopping) c = Vector4f(1.0f, 0.35f, 0.3f, 1);
+    if (in.state == safety::SupervisorState::kHolding) c = Vector4f(1.0f, 0.78f, 0.25f, 1);
+    std::snprintf(buf, sizeof buf, "safety %s  |  %s    stops %d",
+                  in.safety_mode.empty() ? "?" : in.safety_mode.c_str(), StateName(in.state),
+                  in.stops_issued);
+    lines.push_back({buf, c});
+  }
+  for (const auto& h : in.hud_lines) lines.push_back({h, white});
+
+  size_t widest = 0;
+  for (const auto& l : lines) widest = std::max(widest, l.text.size());
+  Rect panel;
+  panel.x = m;
+  panel.y = m;
+  panel.w = 0.5f * fs * static_cast<float>(widest) + 2 * m;
+  panel.h = lh * static_cast<float>(lines.size()) + m;
+  panel.rgba = Vector4f(0.05f, 0.06f, 0.08f, 0.55f);
+  s->rects.push_back(panel);
+  for (size_t i = 0; i < lines.size(); ++i) {
+    Text t;
+    t.text = lines[i].text;
+    t.x = 2 * m;
+    t.y = m + 0.5f * m + lh * static_cast<float>(i);
+    t.size_px = fs;
+    t.rgba = lines[i].rgba;
+    s->texts.push_back(t);
+  }
+
+  if (!in.has_safety) return;
+  // C_stop gauge: the bar spans [lo, hi]; a stop is issued when C_stop < beta.
+  const float lo = -0.5f, hi = 2.5f;
+  const float bw = 300 * k, bh = 16 * k;
+  const float bx = m, by = static_cast<float>(o.height) - m - bh;
+  Rect bg{bx - 0.5f * m, by - lh - 0.5f * m, bw + m, bh + lh + m, Vector4f(0.05f, 0.06f, 0.08f, 0.55f)};
+  s->rects.push_back(bg);
+  s->rects.push_back(Rect{bx, by, bw, bh, Vector4f(0.18f, 0.19f, 0.22f, 0.95f)});
+  const double c = in.c_stop_min;
+  if (std::isfinite(c)) {
+    const float u = std::clamp((static_cast<float>(c) - lo) / (hi - lo), 0.0f, 1.0f);
+    Vector4f col(0.3f, 0.85f, 0.35f, 1);
+    if (c < in.beta) col = Vector4f(0.95f, 0.22f, 0.18f, 1);
+    else if (c < in.beta + 0.4) col = Vector4f(0.98f, 0.72f, 0.15f, 1);
+    s->rects.push_back(Rect{bx, by, u * bw, bh, col});
+  }
+  const float ub = std::clamp((static_cast<float>(in.beta) - lo) / (hi - lo), 0.0f, 1.0f);
+  s->rects.push_back(Rect{bx + ub * bw - 1.5f * k, by - 3 * k, 3 * k, bh + 6 * k, white});
+  if (std::isfinite(c)) std::snprintf(buf, sizeof buf, "C_stop min %6.2f    beta %.2f", c, in.beta);
+  else std::snprintf(buf, sizeof buf, "C_stop min   --     beta %.2f", in.beta);
+  Text t;
+  t.text = buf;
+  t.x = bx;
+  t.y = by - lh;
+  t.size_px = fs;
+  t.rgba = white;
+  s->texts.push_back(t);
+}
+
+}  // namespace
+
+const char* ToString(CameraMode mode) {
+  switch (mode) {
+    case CameraMode::kFollow: return "follow";
+    case CameraMode::kFpv: return "fpv";
+    case CameraMode::kTop: return "top";
+  }
+  return "?";
+}
+
+CameraMode ParseCameraMode(const std::string& s, const std::string& field) {
+  if (s == "follow") return CameraMode::kFollow;
+  if (s == "fpv") return CameraMode::kFpv;
+  if (s == "top") return CameraMode::kTop;
+  throw InputError(InputMessage("", 0, field, "expected follow, fpv or top, got '" + s + "'")
+                       .substr(2));  // no file: drop the leading ": "
+}
+
+FrameInput StartPose(const World& world) {
+  FrameInput in;
+  in.world = &world;
+  in.p_W = world.start_W;
+  in.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(world.start_yaw, Eigen::Vector3d::UnitZ()));
+  return in;
+}
+
+Camera MakeCamera(CameraMode mode, const FrameInput& in, float aspect) {
+  switch (mode) {
+    case CameraMode::kFollow:
+      return FollowCamera(in.p_W, Heading(in.q_WB));
+    case CameraMode::kFpv: {
+      const Eigen::Matrix3f R = in.q_WB.toRotationMatrix().cast<float>();
+      const Vector3f p = in.p_W.cast<float>();
+      Camera c;
+      c.eye = p + R * Vector3f(0.06f, 0, 0.02f);
+      c.target = c.eye + R * Vector3f::UnitX();
+      c.up = R * Vector3f::UnitZ();
+      c.fovy = static_cast<float>(75.0 * kPi / 180.0);
+      c.znear = 0.02f;
+      return c;
+    }
+    case CameraMode::kTop: {
+      Vector3f lo = Vector3f::Zero(), hi = Vector3f::Zero();
+      if (in.world) {
+        lo = in.world->bounds_min.cast<float>();
+        hi = in.world->bounds_max.cast<float>();
+      }
+      if ((hi - lo).head<2>().minCoeff() <= 0) {
+        lo = in.p_W.cast<float>() - Vector3f(10, 10, 0);
+        hi = in.p_W.cast<float>() + Vector3f(10, 10, 5);
+      }
+      const Vector3f mid = 0.5f * (lo + hi);
+      Camera c;
+      c.ortho = true;
+      c.eye = Vector3f(mid.x(), mid.y(), hi.z() + 60.0f);
+      c.target = Vector3f(mid.x(), mid.y(), 0);
+      c.up = Vector3f::UnitY();
+      c.ortho_half_height = 1.04f * std::max(0.5f * (hi.y() - lo.y()), 0.5f * (hi.x() - lo.x()) / aspect);
+      c.znear = 1.0f;
+      c.zfar = hi.z() + 80.0f;
+      return c;
+    }
+  }
+  return Camera{};
+}
+
+Camera MinimapCamera(const FrameInput& in, float half_height_m) {
+  Camera c;
+  c.ortho = true;
+  const Vector3f p = in.p_W.cast<float>();
+  const float top = in.world ? static_cast<float>(std::max(in.world->bounds_max.z(), 5.0)) : 10.0f;
+  c.eye = Vector3f(p.x(), p.y(), top + 40.0f);
+  c.target = Vector3f(p.x(), p.y(), 0);
+  c.up = Vector3f::UnitY();
+  c.ortho_half_height = half_height_m;
+  c.znear = 1.0f;
+  c.zfar = top + 60.0f;
+  return c;
+}
+
+CameraRig::CameraRig(CameraMode mode, double tau) : mode_(mode), tau_(tau) {}
+
+void CameraRig::set_mode(CameraMode mode) {
+  mode_ = mode;
+  has_state_ = false;
+}
+
+void CameraRig::Reset() { has_state_ = false; }
+
+Camera CameraRig::Update(const FrameInput& in, float aspect) {
+  if (mode_ != CameraMode::kFollow) return MakeCamera(mode_, in, aspect);
+  const double yaw = Heading(in.q_WB);
+  const double dt = in.t - t_;
+  if (!has_state_ || !(dt >= 0) || dt > 2.0) {
+    focus_W_ = in.p_W;
+    yaw_ = yaw;
+  } else {
+    // First-order lag on sim time; position follows faster than heading.
+    const double ap = 1.0 - std::exp(-dt / (0.4 * tau_));
+    const double ay = 1.0 - std::exp(-dt / tau_);
+    focus_W_ += ap * (in.p_W - focus_W_);
+    yaw_ = WrapPi(yaw_ + ay * WrapPi(yaw - yaw_));
+  }
+  has_state_ = true;
+  t_ = in.t;
+  return FollowCamera(focus_W_, yaw_);
+}
+
+void BuildScene(const FrameInput& in, const Camera& camera, const SceneOptions& opts, Scene* s) {
+  SKYSTOP_CHECK(in.world != nullptr);
+  const World& w = *in.world;
+  s->Clear();
+  s->width = opts.width;
+  s->height = opts.height;
+  s->camera = camera;
+
+  // Lighting: the shadow map covers the region the camera looks at.
+  Lighting& L = s->lighting;
+  if (camera.ortho) {
+    const Vector3f lo = w.bounds_min.cast<float>(), hi = w.bounds_max.cast<float>();
+    L.shadow_center_W = Vector3f(camera.target.x(), camera.target.y(), 0.5f * (lo.z() + hi.z()));
+    L.shadow_radius = std::clamp(camera.ortho_half_height * 1.6f, 5.0f, 80.0f);
+    L.fog_density = 0.0f;
+    L.shadows = false;  // a map reads better without long shadows
+  } else {
+    // Centred ahead of the camera, snapped to a 4 m grid so that the renderer can keep its
+    // shadow map for many frames while the camera moves.
+    const Vector3f f = (camera.target - camera.eye).normalized();
+    const Vector3f c = camera.eye + 12.0f * Vector3f(f.x(), f.y(), 0);
+    L.shadow_center_W = Vector3f(4.0f * std::round(c.x() / 4.0f), 4.0f * std::round(c.y() / 4.0f), 2.0f);
+    L.shadow_radius = 26.0f;
+  }
+
+  // Ground, bounds, start and goal.
+  Vector3f lo = w.bounds_min.cast<float>(), hi = w.bounds_max.cast<float>();
+  const Vector3f mid = 0.5f * (lo + hi);
+  Instance g;
+  g.mesh = kMeshGround;
+  const float gs = std::max((hi - lo).head<2>().maxCoeff(), 20.0f) + 600.0f;
+  g.model_W = Translate(Vector3f(mid.x(), mid.y(), 0)) * Scale(Vector3f(gs, gs, 1));
+  bool indoor = false;  // a ceiling makes it a hall: concrete floor instead of grass
+  for (const Obstacle& o : w.obstacles) indoor = indoor || o.tag == "ceiling" || o.tag == "roof";
+  g.rgba = indoor ? Vector4f(0.52f, 0.52f, 0.50f, 1) : Vector4f(0.43f, 0.47f, 0.36f, 1);
+  g.material = Material::kGround;
+  g.cast_shadow = false;
+  s->instances.push_back(g);
+  if ((hi - lo).head<2>().minCoeff() > 0) {
+    Polyline b;
+    const float z = 0.02f;
+    b.points_W = {{lo.x(), lo.y(), z}, {hi.x(), lo.y(), z}, {hi.x(), hi.y(), z}, {lo.x(), hi.y(), z}, {lo.x(), lo.y(), z}};
+    b.rgba = Vector4f(1.0f, 0.75f, 0.2f, 0.8f);
+    b.width_px = 2;
+    s->lines.push_back(b);
+  }
+  AddObstacles(w, camera.ortho, s);
+  Circle(Vector3f(static_cast<float>(w.start_W.x()), static_cast<float>(w.start_W.y()), 0.02f), 0.5f,
+         Vector4f(0.3f, 0.6f, 1.0f, 0.9f), 2, kLayerAll, &s->lines);
+  const Vector3f goal = w.goal_W.cast<float>();
+  const float gr = static_cast<float>(w.goal_radius);
+  Instance gi;
+  gi.mesh = kMeshSphere;
+  gi.model_W = Translate(goal) * Scale(Vector3f::Constant(gr));
+  gi.rgba = Vector4f(0.2f, 0.95f, 0.4f, 0.28f);
+  gi.material = Material::kGoal;
+  gi.cast_shadow = false;
+  s->instances.push_back(gi);
+  Circle(goal, gr, Vector4f(0.3f, 1.0f, 0.5f, 0.9f), 2, kLayerAll, &s->lines);
+  Circle(Vector3f(goal.x(), goal.y(), 0.02f), gr, Vector4f(0.3f, 1.0f, 0.5f, 0.7f), 2, kLayerAll, &s->lines);
+  Polyline pole;
+  pole.points_W = {Vector3f(goal.x(), goal.y(), 0.0f), Vector3f(goal.x(), goal.y(), goal.z() + 2 * gr)};
+  pole.rgba = Vector4f(0.3f, 1.0f, 0.5f, 0.6f);
+  pole.width_px = 2;
+  s->lines.push_back(pole);
+
+  // Observed map and track.
+  if (in.voxels_W) {
+    const float vs = static_cast<float>(in.voxel_size) * 0.92f;
+    for (const auto& v : *in.voxels_W) {
+      Instance vi;
+      vi.mesh = kMeshCube;
+      vi.model_W = Translate(v) * Scale(Vector3f::Constant(vs));
+      vi.rgba = HeightColour(v.z());
+      vi.material = Material::kMatte;
+      vi.cast_shadow = false;
+      s->instances.push_back(vi);
+    }
+  }
+  if (in.track_W && in.track_W->size() >= 2) {
+    Polyline t;
+    for (const auto& p : *in.track_W) t.points_W.push_back(p.cast<float>());
+    t.rgba = Vector4f(1.0f, 0.9f, 0.3f, 0.9f);
+    t.width_px = 2;
+    s->lines.push_back(std::move(t));
+  }
+
+  if (opts.vehicle) {
+    const size_t first_point = s->points.size(), first_line = s->lines.size();
+    AddVehicle(in, s);
+    if (camera.ortho) {  // the map view shows the minimap's vehicle marker
+      for (size_t i = first_point; i < s->points.size(); ++i) s->points[i].layers |= kLayerMain;
+      for (size_t i = first_line; i < s->lines.size(); ++i) s->lines[i].layers |= kLayerMain;
+    }
+  }
+  if (opts.safety_overlay && in.diag) AddSafety(in, s);
+  if (opts.hud) AddHud(in, opts, s);
+
+  // Minimap in the top-right corner (not when the main view is already the map).
+  if (opts.minimap && !camera.ortho) {
+    const float k = std::max(0.5f, static_cast<float>(opts.height) / 720.0f);
+    const float side = std::round(0.30f * static_cast<float>(std::min(opts.width, opts.height)));
+    const float m = std::round(12.0f * k);
+    s->minimap.enabled = true;
+    s->minimap.camera = MinimapCamera(in);
+    s->minimap.rect = Rect{static_cast<float>(opts.width) - side - m, m, side, side,
+                           Vector4f(0.10f, 0.11f, 0.13f, 1)};
+    const Rect& r = s->minimap.rect;
+    const float e = std::max(1.0f, 2.0f * k);
+    const Vector4f edge(0.95f, 0.95f, 0.95f, 0.9f);
+    s->rects.push_back(Rect{r.x - e, r.y - e, r.w + 2 * e, e, edge});
+    s->rects.push_back(Rect{r.x - e, r.y + r.h, r.w + 2 * e, e, edge});
+    s->rects.push_back(Rect{r.x - e, r.y, e, r.h, edge});
+    s->rects.push_back(Rect{r.x + r.w, r.y, e, r.h, edge});
+  }
+}
+
+}  // namespace skystop::render

@@ -1,0 +1,65 @@
+#pragma once
+// Stage one of rendering: fills an abstract Scene from a FrameInput (no GL here). Cameras
+// are chosen here too; the follow camera's smoothing runs on sim time (FrameInput::t), so
+// the same inputs give the same pictures.
+
+#include "engine/render/frame.h"
+#include "engine/render/scene.h"
+
+#include <string>
+
+namespace skystop::render {
+
+/// Which camera the main view uses.
+enum class CameraMode {
+  kFollow,  ///< third person, behind and above the vehicle, smoothed on sim time
+  kFpv,     ///< first person, rigidly on the vehicle's nose
+  kTop,     ///< top-down map of the whole arena (orthographic)
+};
+
+/// "follow" | "fpv" | "top".
+const char* ToString(CameraMode mode);
+/// Parses "follow" | "fpv" | "top"; throws InputError (naming `field`) otherwise.
+CameraMode ParseCameraMode(const std::string& s, const std::string& field = "--camera");
+
+/// What to draw besides the world and the vehicle.
+struct SceneOptions {
+  int width = 640, height = 480;  ///< the output image, for the HUD layout
+  bool hud = true;                ///< text, C_stop gauge
+  bool minimap = true;            ///< top-down inset (not drawn in kTop mode)
+  bool safety_overlay = true;     ///< diagnostics points, candidates, stop path
+  bool vehicle = true;
+};
+
+/// The camera for `mode` with no smoothing (the follow camera snapped to its goal pose).
+Camera MakeCamera(CameraMode mode, const FrameInput& in, float aspect);
+/// The minimap's camera: north-up orthographic, centred on the vehicle.
+Camera MinimapCamera(const FrameInput& in, float half_height_m = 12.0f);
+
+/// A camera whose follow mode lags behind the vehicle with first-order smoothing over sim
+/// time (time constant tau). Deterministic: its state depends only on the inputs passed.
+class CameraRig {
+ public:
+  explicit CameraRig(CameraMode mode = CameraMode::kFollow, double tau = 0.35);
+  /// Advances the smoothing to in.t (a jump back in time, or the first call, snaps).
+  Camera Update(const FrameInput& in, float aspect);
+  CameraMode mode() const { return mode_; }
+  void set_mode(CameraMode mode);
+  /// Forget the smoothing state; the next Update snaps.
+  void Reset();
+
+ private:
+  CameraMode mode_;
+  double tau_;
+  bool has_state_ = false;
+  double t_ = 0.0;
+  double yaw_ = 0.0;  ///< smoothed heading the follow camera looks along
+  Eigen::Vector3d focus_W_ = Eigen::Vector3d::Zero();  ///< smoothed vehicle position
+};
+
+/// Fills *scene (cleared first) with the world, the vehicle, the safety overlay and the HUD
+/// as seen from `camera`.
+void BuildScene(const FrameInput& in, const Camera& camera, const SceneOptions& opts,
+                Scene* scene);
+
+}  // namespace skystop::render
