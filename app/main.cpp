@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <string>
 
 int main(int argc, char** argv) {
   CLI::App root{
@@ -13,9 +14,7 @@ int main(int argc, char** argv) {
   std::vector<skystop::app::Command> commands;
   skystop::app::RegisterRun(root, &commands);
   skystop::app::RegisterExperiment(root, &commands);
-#ifdef SKYSTOP_HAVE_RENDER
   skystop::app::RegisterShot(root, &commands);
-#endif
   skystop::app::RegisterBench(root, &commands);
   try {
     root.parse(argc, argv);
@@ -24,8 +23,14 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForAllHelp& e) {
     return root.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "skystop: %s\n", e.what());
-    if (root.get_subcommands().empty()) std::fprintf(stderr, "Run 'skystop --help' for the subcommands.\n");
+    if (root.get_subcommands().empty() && argc > 1 && argv[1][0] != '-') {
+      std::string names;
+      for (const auto& c : commands) names += (names.empty() ? "" : ", ") + c.sub->get_name();
+      std::fprintf(stderr, "skystop: unknown subcommand '%s' (expected one of: %s)\n", argv[1],
+                   names.c_str());
+    } else {
+      std::fprintf(stderr, "skystop: %s (see --help)\n", e.what());
+    }
     return 2;
   }
   try {

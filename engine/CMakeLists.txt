@@ -11,6 +11,6 @@ target_include_directories(skystop_engine PUBLIC ${SKYSTOP_ROOT} ${OCTOMAP_INCLU
 target_link_libraries(skystop_engine PUBLIC skystop_world skystop_safety PkgConfig::BULLET
   ${OCTOMAP_LIBRARIES} nlohmann_json::nlohmann_json)
 
-if(SKYSTOP_WITH_RENDER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)
   add_subdirectory(render)
 endif()

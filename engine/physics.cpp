@@ -169,7 +169,10 @@ Contact Physics::FirstContact() const {
     const btCollisionObject* other = a_is_vehicle ? o : a;
     for (int k = 0; k < man->getNumContacts(); ++k) {
       const btManifoldPoint& pt = man->getContactPoint(k);
-      if (pt.getDistance() > 0.0) continue;
+      // Bullet's solver acts on points within the shapes' margins before they interpenetrate:
+      // a point it pushed on, or one within 2 mm, is a contact (otherwise the vehicle is
+      // stopped by the obstacle steps before the collision would be reported).
+      if (pt.getDistance() > 2e-3 && pt.getAppliedImpulse() <= 0.0) continue;
       c.touching = true;
       c.p_W = Ei(a_is_vehicle ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB());
       const int idx = other->getUserIndex();

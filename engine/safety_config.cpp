@@ -105,6 +105,7 @@ safety::SafetyParams LoadSafetyParams(const std::string& path) {
       {"k", integer(&p.k)},
       {"always_stop_distance", num(&p.always_stop_distance)},
       {"always_stop_min_proj", num(&p.always_stop_min_proj)},
+      {"always_stop_min_speed", num(&p.always_stop_min_speed)},
       {"grid_spacing", num(&p.grid_spacing)},
       {"grid_decel", num(&p.grid_decel)},
       {"grid_margin", num(&p.grid_margin)},

@@ -52,7 +52,9 @@ MonitorResult Monitor::Evaluate(const Eigen::Vector3d& p_W, const Eigen::Vector3
   double best = std::numeric_limits<double>::infinity();
   int best_i = -1;
   double best_dist = kNaN, best_angle = kNaN;
-  double always_d2 = params_.always_stop_distance * params_.always_stop_distance;
+  double always_d2 = speed >= params_.always_stop_min_speed
+                         ? params_.always_stop_distance * params_.always_stop_distance
+                         : 0.0;
   int always_i = -1;
   const double speed_term = params_.w2 * speed;
   for (const auto& [d2, i] : ahead_) {
@@ -80,7 +82,7 @@ MonitorResult Monitor::Evaluate(const Eigen::Vector3d& p_W, const Eigen::Vector3
   }
   // Points behind are outside the half-space the always-stop rule may also cover
   // (always_stop_min_proj < 0): scan them too in that case.
-  if (params_.always_stop_min_proj < 0.0) {
+  if (params_.always_stop_min_proj < 0.0 && always_d2 > 0.0) {
     for (int i = 0; i < static_cast<int>(points_.size()); ++i) {
       const Eigen::Vector3d r = points_[i] - p_W;
       const double d2 = r.squaredNorm();

@@ -46,6 +46,7 @@ std::string SafetyParams::Check() const {
       IntAtLeast("k", k, 0),
       NonNegative("always_stop_distance", always_stop_distance),
       InRange("always_stop_min_proj", always_stop_min_proj, -1.0, 1.0),
+      InRange("always_stop_min_speed", always_stop_min_speed, 0.0, 100.0),
       Positive("grid_spacing", grid_spacing),
       Positive("grid_decel", grid_decel),
       NonNegative("grid_margin", grid_margin),

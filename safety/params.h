@@ -29,6 +29,11 @@ struct SafetyParams {
   /// The always-stop rule only looks at points with proj >= this (0: the half-space ahead,
   /// -1: every direction). Points behind are being left and would trap a backing vehicle.
   double always_stop_min_proj = 0.0;
+  /// m/s; the always-stop rule needs at least this speed. Slow flight near obstacles is
+  /// left to C_stop (the paper: "the vehicle does not stop when it is near obstacles at low
+  /// velocity"); without it, a vehicle holding next to a wall drifts at a few mm/s and the
+  /// rule fires on the drift's direction, stop after stop.
+  double always_stop_min_speed = 0.0;
 
   // ---- Escape grid ----
   double grid_spacing = 0.3;  ///< m between grid points

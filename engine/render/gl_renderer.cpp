@@ -515,7 +515,7 @@ void GlRenderer::Init(GlProcLoader load, const GlRendererOptions& options) {
   gl.BindTexture(GL_TEXTURE_2D, I.shadow_tex);
   gl.TexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, I.opt.shadow_map_size, I.opt.shadow_map_size, 0,
                 GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, nullptr);
-  const GLint shadow_filter = std::getenv("SKYSTOP_SHADOW_NEAREST") ? GL_NEAREST : GL_LINEAR;
+  const GLint shadow_filter = GL_LINEAR;
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, shadow_filter);
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, shadow_filter);
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);

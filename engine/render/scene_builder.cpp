@@ -379,8 +379,7 @@ CameraMode ParseCameraMode(const std::string& s, const std::string& field) {
   if (s == "follow") return CameraMode::kFollow;
   if (s == "fpv") return CameraMode::kFpv;
   if (s == "top") return CameraMode::kTop;
-  throw InputError(InputMessage("", 0, field, "expected follow, fpv or top, got '" + s + "'")
-                       .substr(2));  // no file: drop the leading ": "
+  throw InputError(field + ": expected follow, fpv or top, got '" + s + "'");
 }
 
 FrameInput StartPose(const World& world) {
@@ -399,7 +398,9 @@ Camera MakeCamera(CameraMode mode, const FrameInput& in, float aspect) {
       const Eigen::Matrix3f R = in.q_WB.toRotationMatrix().cast<float>();
       const Vector3f p = in.p_W.cast<float>();
       Camera c;
-      c.eye = p + R * Vector3f(0.06f, 0, 0.02f);
+      // Just ahead of the front rotor tips, so that no part of the vehicle is in view.
+      const float ahead = static_cast<float>(in.arm_length * std::sqrt(0.5) + in.rotor_radius + 0.01);
+      c.eye = p + R * Vector3f(ahead, 0, 0.0f);
       c.target = c.eye + R * Vector3f::UnitX();
       c.up = R * Vector3f::UnitZ();
       c.fovy = static_cast<float>(75.0 * kPi / 180.0);

@@ -10,7 +10,8 @@ target_link_libraries(skystop_bench_map PRIVATE skystop_engine benchmark::benchm
 
 if(TARGET skystop_render AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_render.cpp)
   add_executable(skystop_bench_render bench_render.cpp)
-  target_link_libraries(skystop_bench_render PRIVATE skystop_render benchmark::benchmark_main)
+  target_link_libraries(skystop_bench_render PRIVATE skystop_render benchmark::benchmark)
+  target_include_directories(skystop_bench_render PRIVATE ${SKYSTOP_ROOT})
 endif()
 
 set_target_properties(skystop_bench_safety skystop_bench_map PROPERTIES

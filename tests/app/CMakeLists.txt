@@ -1,0 +1,3 @@
+# Tests of the real `skystop` binary: exit codes, messages, --json, --out, --help.
+skystop_add_test(app_tests SOURCES cli_test.cpp LIBS nlohmann_json::nlohmann_json)
+add_dependencies(app_tests skystop)

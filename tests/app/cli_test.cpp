@@ -1,0 +1,478 @@
+// The real `skystop` binary (interfaces.md section 1): every class of bad input exits 2 with
+// one useful line on stderr naming the file and field; `run --json` prints exactly one JSON
+// object with the contract's fields; the same seed gives the same output; `--out` writes
+// summary.json and trajectory.csv; --help works.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+class TempDir {
+ public:
+  TempDir() {
+    const char* base = std::getenv("TMPDIR");
+    std::string tmpl = std::string(base && *base ? base : "/tmp") + "/skystop_app_XXXXXX";
+    if (!mkdtemp(tmpl.data())) ADD_FAILURE() << "mkdtemp failed";
+    path_ = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const std::string& path() const { return path_; }
+  std::string Write(const std::string& name, const std::string& content) const {
+    const std::string f = path_ + "/" + name;
+    std::ofstream(f, std::ios::binary) << content;
+    return f;
+  }
+
+ private:
+  std::string path_;
+};
+
+std::string Slurp(const std::string& f) {
+  std::ifstream in(f, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string Quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+// Runs the binary with `args` (and optional environment assignments), capturing stdout and
+// stderr into files of a private temp dir.
+Result RunSkystop(const std::vector<std::string>& args, const std::vector<std::string>& env = {}) {
+  TempDir io;
+  std::string cmd;
+  for (const auto& e : env) cmd += e.substr(0, e.find('=') + 1) + Quote(e.substr(e.find('=') + 1)) + " ";
+  cmd += Quote(SKYSTOP_BINARY);
+  for (const auto& a : args) cmd += " " + Quote(a);
+  cmd += " >" + Quote(io.path() + "/out") + " 2>" + Quote(io.path() + "/err") + " </dev/null";
+  const int st = std::system(cmd.c_str());
+  Result r;
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
+  r.out = Slurp(io.path() + "/out");
+  r.err = Slurp(io.path() + "/err");
+  return r;
+}
+
+long Lines(const std::string& s) {
+  long n = 0;
+  std::istringstream in(s);
+  for (std::string l; std::getline(in, l);)
+    if (!l.empty()) ++n;
+  return n;
+}
+
+// Exit 2, stdout empty, exactly one non-empty stderr line holding every `needle`.
+void ExpectBadInput(const Result& r, const std::vector<std::string>& needles) {
+  EXPECT_EQ(r.code, 2) << "stderr: " << r.err;
+  EXPECT_EQ(Lines(r.err), 1) << "expected one line on stderr, got:\n" << r.err;
+  for (const auto& n : needles)
+    EXPECT_NE(r.err.find(n), std::string::npos) << "stderr does not mention '" << n << "':\n" << r.err;
+  EXPECT_TRUE(r.out.empty()) << "stdout: " << r.out;
+}
+
+const char* kWorld =
+    "name: hall\n"
+    "bounds: {min: [-10, -10, 0], max: [10, 10, 5]}\n"
+    "start: {position: [-6, 0, 1.5], yaw_deg: 0}\n"
+    "goal: {position: [8, 6, 1.5], radius: 1.0}\n"
+    "max_time: 4\n"
+    "obstacles:\n"
+    "  - {type: cylinder, base: [-2, 0, 0], radius: 0.3, height: 5, name: pillar}\n"
+    "  - {type: box, center: [4, -5, 1], size: [1, 2, 2], yaw_deg: 30}\n"
+    "  - {type: sphere, center: [2, 5, 2], radius: 0.5}\n";
+
+const char* kPushPilot =
+    "type: timeline\n"
+    "commands:\n"
+    "  - {t: 0.0}\n"
+    "  - {t: 0.5, forward: 2.0}\n";
+
+// Replaces the first occurrence of `from` in `s`.
+std::string Replace(std::string s, const std::string& from, const std::string& to) {
+  const size_t at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) s.replace(at, from.size(), to);
+  return s;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    world_ = dir_.Write("world.yaml", kWorld);
+    pilot_ = dir_.Write("pilot.yaml", kPushPilot);
+  }
+  Result RunWorld(const std::string& world_yaml, const std::string& name = "bad_world.yaml") {
+    const std::string w = dir_.Write(name, world_yaml);
+    return RunSkystop({"run", "--world", w, "--pilot", pilot_});
+  }
+  TempDir dir_;
+  std::string world_, pilot_;
+};
+
+// ---------------------------------------------------------------- bad input
+
+TEST_F(Cli, UnknownFlag) {
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--bogus-flag"}), {"--bogus-flag"});
+}
+
+TEST_F(Cli, UnknownSubcommand) {
+  const Result r = RunSkystop({"fly-to-the-moon"});
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("fly-to-the-moon"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, MissingWorldFile) {
+  const std::string missing = dir_.path() + "/no_such_world.yaml";
+  ExpectBadInput(RunSkystop({"run", "--world", missing, "--pilot", pilot_}), {missing});
+}
+
+TEST_F(Cli, UnknownWorldKeyNamesTheLine) {
+  // Line 6 holds the typo.
+  const std::string y = Replace(kWorld, "max_time: 4\n", "max_time: 4\ncolour: red\n");
+  const Result r = RunWorld(y);
+  ExpectBadInput(r, {"bad_world.yaml:6", "colour"});
+}
+
+TEST_F(Cli, UnknownObstacleKeyNamesTheLine) {
+  const Result r = RunWorld(Replace(kWorld, "radius: 0.5}", "radius: 0.5, colour: red}"));
+  ExpectBadInput(r, {"bad_world.yaml:9", "colour"});
+}
+
+TEST_F(Cli, WrongTypeNamesTheField) {
+  const Result r = RunWorld(Replace(kWorld, "radius: 0.3", "radius: abc"));
+  ExpectBadInput(r, {"bad_world.yaml", "radius", "abc"});
+}
+
+TEST_F(Cli, NegativeSizeNamesTheField) {
+  const Result r = RunWorld(Replace(kWorld, "size: [1, 2, 2]", "size: [1, -2, 2]"));
+  ExpectBadInput(r, {"bad_world.yaml", "size"});
+}
+
+TEST_F(Cli, NegativeRadiusNamesTheField) {
+  const Result r = RunWorld(Replace(kWorld, "radius: 0.5}", "radius: -0.5}"));
+  ExpectBadInput(r, {"bad_world.yaml", "radius"});
+}
+
+TEST_F(Cli, StartInsideAnObstacle) {
+  const Result r = RunWorld(Replace(kWorld, "position: [-6, 0, 1.5]", "position: [-2, 0, 1.5]"));
+  ExpectBadInput(r, {"bad_world.yaml", "start", "position"});
+}
+
+TEST_F(Cli, GoalOutsideTheBounds) {
+  const Result r = RunWorld(Replace(kWorld, "position: [8, 6, 1.5]", "position: [18, 6, 1.5]"));
+  ExpectBadInput(r, {"bad_world.yaml", "goal", "position"});
+}
+
+TEST_F(Cli, MissingRequiredWorldKey) {
+  const Result r = RunWorld(Replace(kWorld, "goal: {position: [8, 6, 1.5], radius: 1.0}\n", ""));
+  ExpectBadInput(r, {"bad_world.yaml", "goal"});
+}
+
+TEST_F(Cli, YamlSyntaxError) {
+  const Result r = RunWorld(Replace(kWorld, "max_time: 4\n", "max_time: [4\n"));
+  ExpectBadInput(r, {"bad_world.yaml"});
+}
+
+TEST_F(Cli, PilotWithUnknownType) {
+  const std::string p = dir_.Write("bad_pilot.yaml", "type: autopilot\nspeed: 2\n");
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", p}), {"bad_pilot.yaml", "type", "autopilot"});
+}
+
+TEST_F(Cli, TimelineWithDecreasingTimes) {
+  const std::string p = dir_.Write("bad_pilot.yaml",
+                                   "type: timeline\ncommands:\n  - {t: 0.0}\n  - {t: 2.0, forward: 1}\n"
+                                   "  - {t: 1.0, forward: 0}\n");
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", p}), {"bad_pilot.yaml:5", "t"});
+}
+
+TEST_F(Cli, MissingPilotFile) {
+  const std::string p = dir_.path() + "/no_pilot.yaml";
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", p}), {p});
+}
+
+TEST_F(Cli, BadSafetyValue) {
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--safety", "maybe"}),
+                 {"--safety", "maybe"});
+}
+
+TEST_F(Cli, SeedNotANumber) {
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--seed", "seven"}), {"--seed"});
+}
+
+TEST_F(Cli, NegativeMaxTime) {
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--max-time", "-3"}), {"--max-time"});
+}
+
+// A private copy of the assets with one line of safety.yaml changed.
+class BadAssets : public Cli {
+ protected:
+  std::string CopyAssetsWith(const std::string& from, const std::string& to) {
+    const std::string assets = dir_.path() + "/assets";
+    fs::copy(SKYSTOP_ASSETS_DIR, assets, fs::copy_options::recursive);
+    const std::string safety = assets + "/safety.yaml";
+    std::string text = Slurp(safety);
+    std::ofstream(safety, std::ios::binary) << Replace(text, from, to);
+    return assets;
+  }
+};
+
+TEST_F(BadAssets, UnmodifiedCopyRuns) {
+  // The harness itself: a faithful copy of the assets flies (so the failures below are the
+  // edits' doing).
+  const std::string assets = CopyAssetsWith("w1: 0.6 ", "w1: 0.6 ");
+  const Result r = RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--max-time", "1", "--json"},
+                       {"SKYSTOP_ASSETS=" + assets});
+  EXPECT_EQ(r.code, 0) << r.err;
+}
+
+TEST_F(BadAssets, NegativeWeightInTheSafetyFile) {
+  const std::string assets = CopyAssetsWith("w1: 0.6 ", "w1: -0.6 ");
+  const Result r = RunSkystop({"run", "--world", world_, "--pilot", pilot_}, {"SKYSTOP_ASSETS=" + assets});
+  ExpectBadInput(r, {"safety.yaml", "w1"});
+}
+
+TEST_F(BadAssets, NanBetaInTheSafetyFile) {
+  const std::string assets = CopyAssetsWith("beta: 0.3 ", "beta: .nan ");
+  const Result r = RunSkystop({"run", "--world", world_, "--pilot", pilot_}, {"SKYSTOP_ASSETS=" + assets});
+  ExpectBadInput(r, {"safety.yaml", "beta"});
+}
+
+TEST_F(Cli, OutIntoAnUnwritablePathCreatesNothing) {
+  ASSERT_FALSE(fs::exists("/proc/x"));
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--out", "/proc/x"}), {"/proc/x", "--out"});
+  EXPECT_FALSE(fs::exists("/proc/x"));
+  // Below a regular file: also bad input, and nothing appears.
+  const std::string file = dir_.Write("a_file", "x");
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--out", file + "/sub"}), {"--out"});
+  EXPECT_TRUE(fs::is_regular_file(file));
+  EXPECT_FALSE(fs::exists(file + "/sub"));
+}
+
+TEST_F(Cli, BadInputWithOutLeavesNoOutputBehind) {
+  const std::string out = dir_.path() + "/never";
+  const std::string bad = dir_.Write("bad.yaml", Replace(kWorld, "radius: 0.3", "radius: abc"));
+  ExpectBadInput(RunSkystop({"run", "--world", bad, "--pilot", pilot_, "--out", out}), {"radius"});
+  EXPECT_FALSE(fs::exists(out + "/summary.json"));
+  EXPECT_FALSE(fs::exists(out + "/trajectory.csv"));
+}
+
+// ---------------------------------------------------------------- the summary
+
+void ExpectNumber(const json& j, const char* key) {
+  ASSERT_TRUE(j.contains(key)) << key;
+  EXPECT_TRUE(j[key].is_number()) << key << " = " << j[key].dump();
+}
+
+void ExpectContractSummary(const json& j) {
+  ASSERT_TRUE(j.is_object());
+  for (const char* k : {"world", "pilot", "safety", "outcome"}) {
+    ASSERT_TRUE(j.contains(k)) << k;
+    EXPECT_TRUE(j[k].is_string()) << k;
+  }
+  ASSERT_TRUE(j.contains("seed"));
+  EXPECT_TRUE(j["seed"].is_number_integer());
+  const std::string outcome = j["outcome"];
+  EXPECT_TRUE(outcome == "success" || outcome == "collision" || outcome == "timeout" ||
+              outcome == "out_of_bounds")
+      << outcome;
+  ASSERT_TRUE(j.contains("collided"));
+  ASSERT_TRUE(j["collided"].is_boolean());
+  ASSERT_TRUE(j.contains("collision"));
+  if (j["collided"].get<bool>()) {
+    const json& c = j["collision"];
+    ASSERT_TRUE(c.is_object()) << c.dump();
+    ExpectNumber(c, "t");
+    ASSERT_TRUE(c["position"].is_array());
+    ASSERT_EQ(c["position"].size(), 3u);
+    for (const auto& x : c["position"]) EXPECT_TRUE(x.is_number());
+    EXPECT_TRUE(c["object"].is_string());
+    EXPECT_EQ(outcome, "collision");
+  } else {
+    EXPECT_TRUE(j["collision"].is_null()) << j["collision"].dump();
+  }
+  for (const char* k : {"time_s", "distance_flown_m", "mean_speed_mps", "max_speed_mps",
+                        "mean_obstacle_distance_m", "min_obstacle_distance_m"})
+    ExpectNumber(j, k);
+  ASSERT_TRUE(j.contains("stops_issued"));
+  ASSERT_TRUE(j["stops_issued"].is_number_integer());
+  ASSERT_TRUE(j.contains("stops"));
+  ASSERT_TRUE(j["stops"].is_array());
+  EXPECT_EQ(j["stops_issued"].get<size_t>(), j["stops"].size());
+  for (const json& s : j["stops"]) {
+    for (const char* k : {"t", "speed_mps", "obstacle_distance_m", "angle_deg", "c_stop"})
+      ExpectNumber(s, k);
+    ASSERT_TRUE(s["kind"].is_string());
+    EXPECT_TRUE(s["kind"] == "escape" || s["kind"] == "fallback") << s["kind"];
+    EXPECT_TRUE(s["candidates_tried"].is_number_integer());
+    EXPECT_TRUE(s["plan_time_us"].is_number_integer());
+  }
+}
+
+TEST_F(Cli, JsonPrintsExactlyOneObjectWithTheContractFields) {
+  // Safety on, pushing at the pillar: a stop, a timeout.
+  const Result on = RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--safety", "on", "--seed",
+                         "3", "--json"});
+  ASSERT_EQ(on.code, 0) << on.err;
+  json j;
+  ASSERT_NO_THROW(j = json::parse(on.out)) << "stdout is not one JSON object:\n" << on.out;
+  ExpectContractSummary(j);
+  EXPECT_EQ(j["world"], "hall");
+  EXPECT_EQ(j["pilot"], "timeline");
+  EXPECT_EQ(j["safety"], "on");
+  EXPECT_EQ(j["seed"], 3);
+  EXPECT_EQ(j["outcome"], "timeout");
+  EXPECT_GE(j["stops"].size(), 1u);
+  EXPECT_EQ(std::count(on.out.begin(), on.out.end(), '\n'), 1) << "one line of JSON expected";
+  // Safety off: a collision with the pillar, reported in the contract's shape.
+  const Result off = RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--safety", "off", "--json"});
+  ASSERT_EQ(off.code, 0) << "a trial that collides still exits 0: " << off.err;
+  ASSERT_NO_THROW(j = json::parse(off.out)) << off.out;
+  ExpectContractSummary(j);
+  EXPECT_EQ(j["outcome"], "collision");
+  EXPECT_EQ(j["collision"]["object"], "pillar");
+  EXPECT_EQ(j["seed"], 0) << "--seed defaults to 0";
+}
+
+TEST_F(Cli, SameSeedTwiceGivesTheSameStdoutButForPlanTime) {
+  const std::vector<std::string> args = {"run", "--world", "forest", "--pilot", "operator",
+                                         "--seed", "5", "--max-time", "6", "--json"};
+  const Result a = RunSkystop(args), b = RunSkystop(args);
+  ASSERT_EQ(a.code, 0) << a.err;
+  ASSERT_EQ(b.code, 0) << b.err;
+  const std::regex plan("\"plan_time_us\":[0-9]+");
+  EXPECT_EQ(std::regex_replace(a.out, plan, "\"plan_time_us\":0"),
+            std::regex_replace(b.out, plan, "\"plan_time_us\":0"));
+  // And the human-readable report (the default) is deterministic too, but for plan times.
+  const std::vector<std::string> human = {"run", "--world", world_, "--pilot", pilot_, "--seed", "2"};
+  const Result c = RunSkystop(human), d = RunSkystop(human);
+  ASSERT_EQ(c.code, 0) << c.err;
+  const std::regex plan_h("plan +[0-9]+ us");
+  EXPECT_EQ(std::regex_replace(c.out, plan_h, "plan us"), std::regex_replace(d.out, plan_h, "plan us"));
+  EXPECT_FALSE(c.out.empty());
+}
+
+std::vector<std::string> Split(const std::string& line) {
+  std::vector<std::string> f;
+  std::stringstream ss(line);
+  for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+  return f;
+}
+
+TEST_F(Cli, OutWritesSummaryAndTrajectory) {
+  const std::string out = dir_.path() + "/results/run1";  // not there yet
+  const Result r = RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--seed", "1", "--out", out, "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  // summary.json: the contract's summary, the same trial as stdout's.
+  json file, printed;
+  ASSERT_NO_THROW(file = json::parse(Slurp(out + "/summary.json")));
+  ASSERT_NO_THROW(printed = json::parse(r.out));
+  ExpectContractSummary(file);
+  for (auto* j : {&file, &printed})
+    for (auto& s : (*j)["stops"]) s.erase("plan_time_us");
+  EXPECT_EQ(file, printed);
+  // trajectory.csv: the contract's columns first, rows at most 0.02 s apart, to the end.
+  std::ifstream csv(out + "/trajectory.csv");
+  std::string line;
+  ASSERT_TRUE(std::getline(csv, line));
+  const std::vector<std::string> header = Split(line);
+  const std::vector<std::string> want = {"t", "x", "y", "z", "vx", "vy", "vz", "yaw",
+                                         "safety_state", "c_stop_min"};
+  ASSERT_GE(header.size(), want.size());
+  EXPECT_TRUE(std::equal(want.begin(), want.end(), header.begin())) << line;
+  double prev_t = -1, last_t = 0;
+  long rows = 0;
+  while (std::getline(csv, line)) {
+    const std::vector<std::string> f = Split(line);
+    ASSERT_EQ(f.size(), header.size()) << "row " << rows << ": " << line;
+    const double t = std::stod(f[0]);
+    if (prev_t >= 0) {
+      ASSERT_GT(t, prev_t) << "row " << rows;
+      ASSERT_LE(t - prev_t, 0.02 + 1e-6) << "row " << rows;
+    } else {
+      EXPECT_NEAR(t, 0.0, 1e-9) << "the first row is the start";
+    }
+    for (int k = 1; k < 8; ++k) ASSERT_NO_THROW((void)std::stod(f[k])) << f[k];
+    EXPECT_TRUE(f[8] == "monitoring" || f[8] == "stopping" || f[8] == "holding") << f[8];
+    prev_t = last_t = t;
+    ++rows;
+  }
+  EXPECT_GT(rows, 100);
+  EXPECT_NEAR(last_t, file["time_s"].get<double>(), 1e-3) << "the last row is the end";
+  // Nothing half-written is left behind.
+  for (const auto& e : fs::directory_iterator(out)) {
+    const std::string n = e.path().filename().string();
+    EXPECT_TRUE(n == "summary.json" || n == "trajectory.csv") << "stray file " << n;
+  }
+}
+
+// The shared contract's own world and pilot (SKYSTOP_CONTRACT_DIR): straight into the box
+// collides without safety and not with it, and both summaries have the contract's shape.
+TEST(ContractWorld, StraightIntoTheBoxCollidesOnlyWithoutSafety) {
+  const std::string world = std::string(SKYSTOP_CONTRACT_DIR) + "/worlds/box-hall.yaml";
+  const std::string pilot = std::string(SKYSTOP_CONTRACT_DIR) + "/pilots/straight.yaml";
+  if (!fs::exists(world) || !fs::exists(pilot)) GTEST_SKIP() << "no contract dir";
+  for (const std::string safety : {"off", "on"}) {
+    SCOPED_TRACE(safety);
+    const Result r = RunSkystop({"run", "--world", world, "--pilot", pilot, "--safety", safety,
+                                 "--seed", "4", "--json"});
+    ASSERT_EQ(r.code, 0) << r.err;
+    json j;
+    ASSERT_NO_THROW(j = json::parse(r.out)) << r.out;
+    ExpectContractSummary(j);
+    if (safety == "off") {
+      EXPECT_EQ(j["outcome"], "collision");
+    } else {
+      EXPECT_FALSE(j["collided"].get<bool>()) << j.dump();
+      EXPECT_GE(j["stops_issued"].get<int>(), 1);
+    }
+  }
+}
+
+// ---------------------------------------------------------------- help
+
+TEST(Help, TopLevelAndRunHelpExitZeroWithText) {
+  const Result top = RunSkystop({"--help"});
+  EXPECT_EQ(top.code, 0) << top.err;
+  EXPECT_NE(top.out.find("run"), std::string::npos) << top.out;
+  const Result run = RunSkystop({"run", "--help"});
+  EXPECT_EQ(run.code, 0) << run.err;
+  for (const char* flag : {"--world", "--pilot", "--safety", "--seed", "--max-time", "--out", "--json"})
+    EXPECT_NE(run.out.find(flag), std::string::npos) << flag << " missing from run --help";
+  const Result exp = RunSkystop({"experiment", "--help"});
+  EXPECT_EQ(exp.code, 0) << exp.err;
+  EXPECT_FALSE(exp.out.empty());
+}
+
+TEST(Help, NoSubcommandIsBadInput) {
+  const Result r = RunSkystop({});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_FALSE(r.err.empty());
+}
+
+}  // namespace

@@ -1,0 +1,152 @@
+// The abstract scene and the camera model, without GL.
+#include "engine/errors.h"
+#include "engine/render/scene_builder.h"
+#include "engine/render/video.h"
+#include "tests/render/test_worlds.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace skystop::render {
+namespace {
+
+TEST(CameraModel, TargetProjectsToTheImageCentre) {
+  for (int mode = 0; mode < 3; ++mode) {
+    const World w = test::SmallWorld();
+    FrameInput in = StartPose(w);
+    const Camera cam = MakeCamera(static_cast<CameraMode>(mode), in, 4.0f / 3.0f);
+    Eigen::Vector2f px;
+    ASSERT_TRUE(ProjectToPixel(cam, 640, 480, cam.target, &px)) << ToString(static_cast<CameraMode>(mode));
+    EXPECT_NEAR(px.x(), 320.0f, 1e-2f);
+    EXPECT_NEAR(px.y(), 240.0f, 1e-2f);
+  }
+}
+
+TEST(CameraModel, LeftIsLeftAndUpIsUp) {
+  Camera cam;
+  cam.eye = Eigen::Vector3f(0, 0, 1);
+  cam.target = Eigen::Vector3f(5, 0, 1);
+  Eigen::Vector2f left, up;
+  ASSERT_TRUE(ProjectToPixel(cam, 640, 480, Eigen::Vector3f(5, 1, 1), &left));
+  ASSERT_TRUE(ProjectToPixel(cam, 640, 480, Eigen::Vector3f(5, 0, 2), &up));
+  EXPECT_LT(left.x(), 320.0f);  // +y world is left when looking along +x
+  EXPECT_LT(up.y(), 240.0f);    // +z is up (pixel rows grow downwards)
+  Eigen::Vector2f behind;
+  EXPECT_FALSE(ProjectToPixel(cam, 640, 480, Eigen::Vector3f(-5, 0, 1), &behind));
+}
+
+TEST(CameraModel, TopViewShowsTheWholeArena) {
+  const World w = test::ForestWorld(40);
+  const FrameInput in = StartPose(w);
+  const Camera cam = MakeCamera(CameraMode::kTop, in, 16.0f / 9.0f);
+  for (const auto& c : {w.bounds_min, w.bounds_max}) {
+    Eigen::Vector2f px;
+    ASSERT_TRUE(ProjectToPixel(cam, 1280, 720, Eigen::Vector3f(c.x(), c.y(), 0), &px));
+    EXPECT_GE(px.x(), 0);
+    EXPECT_LE(px.x(), 1280);
+    EXPECT_GE(px.y(), 0);
+    EXPECT_LE(px.y(), 720);
+  }
+}
+
+TEST(CameraRig, FollowSmoothingRunsOnSimTimeAndIsDeterministic) {
+  const World w = test::SmallWorld();
+  auto run = [&](std::vector<Camera>* out) {
+    CameraRig rig(CameraMode::kFollow);
+    FrameInput in = StartPose(w);
+    for (int k = 0; k <= 60; ++k) {
+      in.t = k / 30.0;
+      in.p_W = w.start_W + Eigen::Vector3d(2.0 * in.t, 0, 0);  // 2 m/s along x
+      out->push_back(rig.Update(in, 1.5f));
+    }
+  };
+  std::vector<Camera> a, b;
+  run(&a);
+  run(&b);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].eye, b[i].eye);
+    EXPECT_EQ(a[i].target, b[i].target);
+  }
+  // First frame snaps to the goal pose; later frames lag behind the moving vehicle.
+  FrameInput in0 = StartPose(w);
+  EXPECT_TRUE(a[0].eye.isApprox(MakeCamera(CameraMode::kFollow, in0, 1.5f).eye));
+  FrameInput in_end = StartPose(w);
+  in_end.p_W = w.start_W + Eigen::Vector3d(4.0, 0, 0);
+  const Camera goal = MakeCamera(CameraMode::kFollow, in_end, 1.5f);
+  EXPECT_LT(a.back().eye.x(), goal.eye.x());
+  EXPECT_GT(a.back().eye.x(), goal.eye.x() - 1.0f);
+}
+
+TEST(SceneBuilder, OneInstancePerObstacleAndTheVehicle) {
+  const World w = test::SmallWorld();
+  FrameInput in = StartPose(w);
+  SceneOptions so;
+  Scene s;
+  BuildScene(in, MakeCamera(CameraMode::kFollow, in, 4.0f / 3.0f), so, &s);
+  int boxes = 0, trunks = 0, rotors = 0, goal = 0;
+  for (const Instance& i : s.instances) {
+    boxes += i.material == Material::kCardboard;
+    trunks += i.material == Material::kBark;
+    rotors += i.material == Material::kRotor;
+    goal += i.material == Material::kGoal;
+  }
+  EXPECT_EQ(boxes, 1);
+  EXPECT_EQ(trunks, 3);
+  EXPECT_EQ(rotors, 4);
+  EXPECT_EQ(goal, 1);
+  EXPECT_TRUE(s.minimap.enabled);
+  EXPECT_FALSE(s.texts.empty());
+
+  so.hud = false;
+  so.vehicle = false;
+  BuildScene(in, MakeCamera(CameraMode::kTop, in, 4.0f / 3.0f), so, &s);
+  EXPECT_TRUE(s.texts.empty());
+  EXPECT_FALSE(s.minimap.enabled);  // the main view is already the map
+  for (const Instance& i : s.instances) EXPECT_NE(i.material, Material::kRotor);
+}
+
+TEST(SceneBuilder, SafetyOverlayMarksEveryDiagnostic) {
+  const World w = test::SmallWorld();
+  FrameInput in = StartPose(w);
+  safety::Diagnostics d;
+  d.queried_W = {Eigen::Vector3d(3.6, 0, 1.5), Eigen::Vector3d(3.6, 0.2, 1.5)};
+  d.grid_W = {Eigen::Vector3d(1, 1, 1.5), Eigen::Vector3d(1, -1, 1.5), Eigen::Vector3d(1, 0, 2)};
+  d.grid_cost = {0.1, 0.5, 0.9};
+  d.sampled_W = {Eigen::Vector3d(1, 1, 1.5), Eigen::Vector3d(1, -1, 1.5)};
+  d.sampled_verdict = {3, 1};
+  d.stop_path_W = {Eigen::Vector3d(0, 0, 1.5), Eigen::Vector3d(0.5, 0.2, 1.5), Eigen::Vector3d(1, -1, 1.5)};
+  in.diag = &d;
+  in.has_safety = true;
+  Scene s;
+  SceneOptions so;
+  BuildScene(in, MakeCamera(CameraMode::kFollow, in, 4.0f / 3.0f), so, &s);
+  int crosses = 0, rings = 0, discs = 0;
+  for (const Point& p : s.points) {
+    if (!(p.layers & kLayerMain)) continue;
+    crosses += p.shape == PointShape::kCross;
+    rings += p.shape == PointShape::kRing;
+    discs += p.shape == PointShape::kDisc;
+  }
+  EXPECT_EQ(crosses, 1);  // the colliding candidate
+  EXPECT_EQ(rings, 2);    // the accepted candidate and the stop path's end
+  EXPECT_EQ(discs, 2 + 3);
+  bool thick = false;
+  for (const Polyline& l : s.lines) thick = thick || (l.points_W.size() == 3 && l.width_px >= 4);
+  EXPECT_TRUE(thick);
+}
+
+TEST(Parsing, CameraModeAndVideoSize) {
+  EXPECT_EQ(ParseCameraMode("fpv"), CameraMode::kFpv);
+  EXPECT_THROW(ParseCameraMode("chase"), InputError);
+  int w = 0, h = 0;
+  ParseVideoSize("1280x720", &w, &h);
+  EXPECT_EQ(w, 1280);
+  EXPECT_EQ(h, 720);
+  for (const char* bad : {"1280", "1281x720", "8x8", "8000x720", "axb", "640x480x2", "-640x480"})
+    EXPECT_THROW(ParseVideoSize(bad, &w, &h), InputError) << bad;
+}
+
+}  // namespace
+}  // namespace skystop::render
