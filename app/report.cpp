@@ -335,7 +335,8 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m) {
   md << "\nFailure modes: *collision while stopping* (the executed stop trajectory hit "
         "something: a map or tracking error), *collision during a fallback stop* (no safe "
         "escape was found), *collision in free flight* (the monitor did not trigger in time: "
-        "an unobserved obstacle, or one the trigger judged safe).\n";
+        "an unobserved obstacle, or one the trigger judged safe), *timeout while held* (the "
+        "operator kept asking for directions the hand-back rule refused), *timeout in flight*.\n";
 
   // Plots
   const std::string pd = dir + "/plots";
@@ -390,14 +391,14 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m) {
   gp << "set terminal pngcairo size 900,560 font 'DejaVu Sans,11'\nset grid\n";
   gp << "set output '" << pd << "/success_speed.png'\nset multiplot layout 1,2 title 'Success and speed per safety mode'\n"
      << "set style fill solid 0.7\nset boxwidth 0.6\nset xtics rotate by -35\nset yrange [0:105]\n"
-     << "set ylabel 'success (%)'\nplot '" << pd << "/data/modes.dat' using 0:2:xtic(1) with boxes lc rgb '#3a7' notitle\n"
+     << "set ylabel 'success (%)'\nplot '" << pd << "/data/modes.dat' using 0:2:xtic(1) with boxes lc rgb '#33aa77' notitle\n"
      << "set yrange [0:*]\nset ylabel 'mean speed (m/s)'\nplot '" << pd
-     << "/data/modes.dat' using 0:3:xtic(1) with boxes lc rgb '#37a' notitle, '' using 0:3:4 with yerrorbars lc rgb 'black' pt 0 notitle\n"
+     << "/data/modes.dat' using 0:3:xtic(1) with boxes lc rgb '#3377aa' notitle, '' using 0:3:4 with yerrorbars lc rgb 'black' pt 0 notitle\n"
      << "unset multiplot\nset xtics norotate\nset style fill empty\nset yrange [*:*]\nunset ylabel\n";
   gp << "set output '" << pd << "/stop_scatter.png'\nset title 'Stop / no-stop conditions (C_stop point distance vs angle)'\n"
      << "set xlabel 'obstacle distance (m)'\nset ylabel 'angle to velocity (deg)'\nset xrange [0:3.2]\nset yrange [0:90]\n"
      << "plot '" << pd << "/data/nostop.dat' with points pt 7 ps 0.3 lc rgb '#bbbbbb' title 'no stop', '"
-     << pd << "/data/stops.dat' with points pt 7 ps 0.9 lc rgb '#d22' title 'stop issued'\n"
+     << pd << "/data/stops.dat' with points pt 7 ps 0.9 lc rgb '#dd2222' title 'stop issued'\n"
      << "unset xrange\nunset yrange\n";
   // Per world: the top-down track and C_stop over time of the first trial with tracks.
   if (fs::is_directory(dir + "/tracks")) {
@@ -418,7 +419,7 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m) {
          << "set datafile separator ','\nset key outside bottom horizontal\nset style fill solid 0.6\n"
          << "plot '" << base << "-circles.dat' using 1:2:3 with circles lc rgb '#8b5a2b' notitle";
       gp << ", '" << base << "-boxes.dat' using 1:2 with lines lc rgb '#555555' notitle";
-      const char* colours[] = {"#d22", "#07c", "#e90", "#2a2"};
+      const char* colours[] = {"#dd2222", "#0077cc", "#ee9900", "#22aa22"};
       int ci = 0;
       for (const std::string& mode : m.modes) {
         const std::string tr = base + "-" + mode + "-traj.csv";
@@ -426,7 +427,7 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m) {
         gp << ", '" << tr << "' using 2:3 every ::1 with lines lw 2 lc rgb '" << colours[ci % 4] << "' title 'safety " << mode << "'";
         const std::string q = base + "-" + mode + "-queried.csv";
         if (mode == "on" && fs::exists(q))
-          gp << ", '" << q << "' using 1:2 every ::1 with points pt 7 ps 0.25 lc rgb '#f0a' title 'queried points (on)'";
+          gp << ", '" << q << "' using 1:2 every ::1 with points pt 7 ps 0.25 lc rgb '#ff00aa' title 'queried points (on)'";
         ++ci;
       }
       gp << ", '" << dir << "/stops.csv' using ((strcol(1) eq '" << w << "' && strcol(3) eq 'on' && strcol(4) eq '"
@@ -435,7 +436,7 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m) {
          << "set output '" << pd << "/cstop_" << w << ".png'\nset xlabel 't (s)'\nset ylabel 'C_stop (min over points ahead)'\nset yrange [-1:3]\n";
       const std::string on = base + "-on-traj.csv";
       if (fs::exists(on))
-        gp << "plot '" << on << "' using 1:10 every ::1 with lines lc rgb '#07c' title 'C_stop min', 0.3 with lines dt 2 lc rgb '#d22' title 'beta', '"
+        gp << "plot '" << on << "' using 1:10 every ::1 with lines lc rgb '#0077cc' title 'C_stop min', 0.3 with lines dt 2 lc rgb '#dd2222' title 'beta', '"
            << dir << "/stops.csv' using ((strcol(1) eq '" << w << "' && strcol(3) eq 'on' && strcol(4) eq '" << seed
            << "') ? $5 : NaN):9 every ::1 with points pt 7 ps 1.2 lc rgb 'black' title 'stops'\n";
       gp << "unset yrange\nset datafile separator whitespace\nset key default\nset style fill empty\n";

@@ -23,6 +23,8 @@ struct VideoCapture::Impl {
   render::CameraRig rig;
   render::Scene scene;
   std::vector<Eigen::Vector3d> track;
+  std::vector<Eigen::Vector3f> voxels;  ///< observed occupied cells above the floor
+  size_t voxels_seen = 0;
   double next_t = 0;
   long frames = 0;
   long expected = 0;
@@ -53,7 +55,8 @@ VideoCapture::~VideoCapture() = default;  // the writer aborts (and cleans up) u
 
 namespace {
 
-render::FrameInput Input(const Trial& trial, const std::vector<Eigen::Vector3d>* track) {
+render::FrameInput Input(const Trial& trial, const std::vector<Eigen::Vector3d>* track,
+                         const std::vector<Eigen::Vector3f>* voxels) {
   render::FrameInput in;
   in.world = &trial.world();
   in.p_W = trial.body().p_W;
@@ -71,7 +74,7 @@ render::FrameInput Input(const Trial& trial, const std::vector<Eigen::Vector3d>*
   in.beta = trial.config().safety.beta;
   in.stops_issued = static_cast<int>(trial.Summary().stops.size());
   in.safety_mode = MethodName(trial.config().method);
-  in.voxels_W = &trial.map().OccupiedCentres();
+  in.voxels_W = voxels;
   in.voxel_size = trial.map().Resolution();
   in.track_W = track;
   char line[160];
@@ -79,8 +82,7 @@ render::FrameInput Input(const Trial& trial, const std::vector<Eigen::Vector3d>*
   std::snprintf(line, sizeof line, "%s  seed %llu  t %.1f s", trial.world().name.c_str(),
                 static_cast<unsigned long long>(trial.config().seed), trial.t());
   in.hud_lines.push_back(line);
-  std::snprintf(line, sizeof line, "speed %.2f m/s  alt %.2f m  goal %.1f m", in.speed,
-                trial.body().p_W.z(), goal);
+  std::snprintf(line, sizeof line, "pilot %s  goal in %.1f m", trial.Summary().pilot.c_str(), goal);
   in.hud_lines.push_back(line);
   if (trial.Done()) in.hud_lines.push_back("outcome: " + trial.Summary().outcome);
   return in;
@@ -93,7 +95,11 @@ void VideoCapture::Frame(const Trial& trial) {
   if (trial.t() + 1e-9 < m.next_t) return;
   m.next_t += 1.0 / m.opt.fps;
   m.track.push_back(trial.body().p_W);
-  const render::FrameInput in = Input(trial, &m.track);
+  // The floor fills the map and hides the ground: draw what stands on it.
+  const std::vector<Eigen::Vector3f>& occ = trial.map().OccupiedCentres();
+  for (; m.voxels_seen < occ.size(); ++m.voxels_seen)
+    if (occ[m.voxels_seen].z() > 0.25f) m.voxels.push_back(occ[m.voxels_seen]);
+  const render::FrameInput in = Input(trial, &m.track, &m.voxels);
   const render::Camera cam = m.rig.Update(in, static_cast<float>(m.w) / static_cast<float>(m.h));
   render::SceneOptions so;
   so.width = m.w;

@@ -55,13 +55,13 @@ struct OperatorParams {
   double speed = 2.0;            ///< cruise speed (m/s), capped at full stick forward
   double altitude = 1.6;         ///< cruise altitude (m); NaN: keep the start altitude
   double reaction_time = 0.25;   ///< delay from what it sees to its stick (s)
-  double lookahead = 2.6;        ///< how far ahead it notices obstacles (m), mean
+  double lookahead = 2.2;        ///< how far ahead it notices obstacles (m), mean
   double lookahead_spread = 0.5; ///< per-trial variation of lookahead (m, uniform +-)
   double margin = 0.12;          ///< clearance it aims to keep from surfaces (m), mean
   double margin_spread = 0.1;    ///< per-trial variation of margin (m, uniform +-)
   double dodge_gain = 1.5;       ///< lateral stick (m/s) at full urgency
   double yaw_gain = 1.5;         ///< yaw rate per radian of heading error (1/s)
-  double stick_noise = 0.25;     ///< noise on the sticks (m/s, and rad/s scaled by 0.5)
+  double stick_noise = 0.55;     ///< noise on the sticks (m/s, and rad/s scaled by 0.5)
   double noise_time = 0.6;       ///< correlation time of the stick noise (s)
   double caution_after_stop = 0.8;  ///< speed factor for `caution_time` after a stop
   double caution_time = 4.0;     ///< s

@@ -56,13 +56,17 @@ TrialConfig MakeTrialConfig(const std::string& world, const std::string& pilot,
 }
 
 Trial::Trial(const TrialConfig& config, std::function<long()> clock_us)
+    : Trial(config, MakePilot(config.pilot, config.seed, config.vehicle), std::move(clock_us)) {}
+
+Trial::Trial(const TrialConfig& config, std::unique_ptr<Pilot> pilot, std::function<long()> clock_us)
     : config_(config),
       clock_us_(std::move(clock_us)),
       dt_(config.vehicle.Dt()),
       index_(config_.world, 1.0),
       physics_(config_.world, config_.vehicle),
       sensor_(config_.sensor, config_.seed) {
-  pilot_ = MakePilot(config_.pilot, config_.seed, config_.vehicle);
+  pilot_ = std::move(pilot);
+  SKYSTOP_CHECK(pilot_ != nullptr);
   if (config_.max_time <= 0) config_.max_time = config_.world.max_time;
   log_every_ = std::max(1, static_cast<int>(std::floor(0.02 / dt_ + 1e-9)));
   physics_.Reset(config_.world.start_W, config_.world.start_yaw, &rotors_);
@@ -109,8 +113,8 @@ void Trial::Step() {
   view.world = &config_.world;
   view.index = &index_;
   view.safety_state = supervisor_->state();
-  const StickCommand stick = pilot_->Command(view);
-  pilot_cmd_ = ToWorld(stick, vstate_.yaw);
+  stick_ = pilot_->Command(view);
+  pilot_cmd_ = ToWorld(stick_, vstate_.yaw);
 
   const long t0 = clock_us_ ? clock_us_() : 0;
   const safety::SupervisorOutput out =
@@ -176,6 +180,9 @@ void Trial::Step() {
   } else if ((body_.p_W - config_.world.goal_W).norm() <= config_.world.goal_radius) {
     Finish("success");
   } else if (t_ >= config_.max_time - 1e-9) {
+    summary_.failure_mode = supervisor_->state() == safety::SupervisorState::kMonitoring
+                                ? "timeout in flight"
+                                : "timeout while held by the safety module";
     Finish("timeout");
   }
   if (done_ || step_ % log_every_ == 0) Log();

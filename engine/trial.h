@@ -69,8 +69,9 @@ struct TrialSummary {
   double mean_obstacle_distance_m = 0, min_obstacle_distance_m = 0;
   bool has_obstacles = false;
   std::vector<StopEvent> stops;
-  /// How a stop-enabled trial failed, for the experiment report: "" when it did not, else
-  /// "collision while stopping", "collision after a fallback stop", "collision in free flight".
+  /// How a trial failed, for the experiment report: "" when it did not, else "collision"
+  /// (safety off or limiter), "collision while stopping", "collision during a fallback stop",
+  /// "collision in free flight", "timeout in flight", "timeout while held by the safety module".
   std::string failure_mode;
 };
 
@@ -89,6 +90,9 @@ class Trial {
  public:
   /// `clock_us` (may be empty) returns wall-clock microseconds; used for plan_time_us only.
   explicit Trial(const TrialConfig& config, std::function<long()> clock_us = {});
+  /// Same, with a pilot supplied by the caller (a live gamepad, a replay); config.pilot is
+  /// then only a label.
+  Trial(const TrialConfig& config, std::unique_ptr<Pilot> pilot, std::function<long()> clock_us = {});
   ~Trial();
 
   void Step();
@@ -106,6 +110,10 @@ class Trial {
   const safety::Supervisor& supervisor() const { return *supervisor_; }
   const safety::VelocityCommand& pilot_command() const { return pilot_cmd_; }
   const TrialSummary& Summary() const { return summary_; }
+  /// The stick command the pilot gave at the last Step() (heading frame).
+  const StickCommand& last_stick() const { return stick_; }
+  /// Ends the trial now with the given outcome (a player quitting: "timeout").
+  void Abort(const std::string& outcome) { if (!done_) Finish(outcome); }
   /// Rows logged so far (one every 0.02 s of sim time, and the last state).
   const std::vector<TrajectoryRow>& Trajectory() const { return rows_; }
 
@@ -133,6 +141,7 @@ class Trial {
   double next_scan_ = 0;
   std::unique_ptr<safety::Supervisor> supervisor_;
   safety::VelocityCommand pilot_cmd_;
+  StickCommand stick_;
   bool last_tracking_ = false;
   double obstacle_distance_ = 0;
   double dist_sum_ = 0;
