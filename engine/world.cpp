@@ -358,6 +358,8 @@ World LoadWorld(const std::string& name_or_path, uint64_t seed) {
 WorldIndex::WorldIndex(const World& world, double cell) : world_(&world), cell_(cell) {
   lo_ = world.bounds_min.head<2>() - Eigen::Vector2d(1, 1);
   const Eigen::Vector2d hi = world.bounds_max.head<2>() + Eigen::Vector2d(1, 1);
+  // Huge arenas get coarser buckets: at most about a million of them.
+  cell_ = std::max(cell_, std::sqrt((hi.x() - lo_.x()) * (hi.y() - lo_.y()) / 1e6));
   nx_ = std::max(1, static_cast<int>(std::ceil((hi.x() - lo_.x()) / cell_)));
   ny_ = std::max(1, static_cast<int>(std::ceil((hi.y() - lo_.y()) / cell_)));
   buckets_.assign(static_cast<size_t>(nx_) * ny_, {});

@@ -2,6 +2,8 @@
 // one useful line on stderr naming the file and field; `run --json` prints exactly one JSON
 // object with the contract's fields; the same seed gives the same output; `--out` writes
 // summary.json and trajectory.csv; --help works.
+#include "cli_util.h"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -18,83 +20,8 @@
 
 namespace {
 
-namespace fs = std::filesystem;
+using namespace skystop_test;
 using nlohmann::json;
-
-class TempDir {
- public:
-  TempDir() {
-    const char* base = std::getenv("TMPDIR");
-    std::string tmpl = std::string(base && *base ? base : "/tmp") + "/skystop_app_XXXXXX";
-    if (!mkdtemp(tmpl.data())) ADD_FAILURE() << "mkdtemp failed";
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const std::string& path() const { return path_; }
-  std::string Write(const std::string& name, const std::string& content) const {
-    const std::string f = path_ + "/" + name;
-    std::ofstream(f, std::ios::binary) << content;
-    return f;
-  }
-
- private:
-  std::string path_;
-};
-
-std::string Slurp(const std::string& f) {
-  std::ifstream in(f, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += (c == '\'') ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-// Runs the binary with `args` (and optional environment assignments), capturing stdout and
-// stderr into files of a private temp dir.
-Result RunSkystop(const std::vector<std::string>& args, const std::vector<std::string>& env = {}) {
-  TempDir io;
-  std::string cmd;
-  for (const auto& e : env) cmd += e.substr(0, e.find('=') + 1) + Quote(e.substr(e.find('=') + 1)) + " ";
-  cmd += Quote(SKYSTOP_BINARY);
-  for (const auto& a : args) cmd += " " + Quote(a);
-  cmd += " >" + Quote(io.path() + "/out") + " 2>" + Quote(io.path() + "/err") + " </dev/null";
-  const int st = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
-  r.out = Slurp(io.path() + "/out");
-  r.err = Slurp(io.path() + "/err");
-  return r;
-}
-
-long Lines(const std::string& s) {
-  long n = 0;
-  std::istringstream in(s);
-  for (std::string l; std::getline(in, l);)
-    if (!l.empty()) ++n;
-  return n;
-}
-
-// Exit 2, stdout empty, exactly one non-empty stderr line holding every `needle`.
-void ExpectBadInput(const Result& r, const std::vector<std::string>& needles) {
-  EXPECT_EQ(r.code, 2) << "stderr: " << r.err;
-  EXPECT_EQ(Lines(r.err), 1) << "expected one line on stderr, got:\n" << r.err;
-  for (const auto& n : needles)
-    EXPECT_NE(r.err.find(n), std::string::npos) << "stderr does not mention '" << n << "':\n" << r.err;
-  EXPECT_TRUE(r.out.empty()) << "stdout: " << r.out;
-}
 
 const char* kWorld =
     "name: hall\n"

@@ -1,0 +1,94 @@
+#pragma once
+// Helpers for tests that run the real `skystop` binary: a private temp dir, a runner that
+// captures exit code, stdout and stderr, and the bad-input expectation of interfaces.md.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace skystop_test {
+
+namespace fs = std::filesystem;
+
+class TempDir {
+ public:
+  TempDir() {
+    const char* base = std::getenv("TMPDIR");
+    std::string tmpl = std::string(base && *base ? base : "/tmp") + "/skystop_app_XXXXXX";
+    if (!mkdtemp(tmpl.data())) ADD_FAILURE() << "mkdtemp failed";
+    path_ = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const std::string& path() const { return path_; }
+  std::string Write(const std::string& name, const std::string& content) const {
+    const std::string f = path_ + "/" + name;
+    std::ofstream(f, std::ios::binary) << content;
+    return f;
+  }
+
+ private:
+  std::string path_;
+};
+
+inline std::string Slurp(const std::string& f) {
+  std::ifstream in(f, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+inline std::string Quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+// Runs the binary with `args` (and optional environment assignments), capturing stdout and
+// stderr into files of a private temp dir.
+inline Result RunSkystop(const std::vector<std::string>& args, const std::vector<std::string>& env = {}) {
+  TempDir io;
+  std::string cmd;
+  for (const auto& e : env) cmd += e.substr(0, e.find('=') + 1) + Quote(e.substr(e.find('=') + 1)) + " ";
+  cmd += Quote(SKYSTOP_BINARY);
+  for (const auto& a : args) cmd += " " + Quote(a);
+  cmd += " >" + Quote(io.path() + "/out") + " 2>" + Quote(io.path() + "/err") + " </dev/null";
+  const int st = std::system(cmd.c_str());
+  Result r;
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
+  r.out = Slurp(io.path() + "/out");
+  r.err = Slurp(io.path() + "/err");
+  return r;
+}
+
+inline long Lines(const std::string& s) {
+  long n = 0;
+  std::istringstream in(s);
+  for (std::string l; std::getline(in, l);)
+    if (!l.empty()) ++n;
+  return n;
+}
+
+// Exit 2, stdout empty, exactly one non-empty stderr line holding every `needle`.
+inline void ExpectBadInput(const Result& r, const std::vector<std::string>& needles) {
+  EXPECT_EQ(r.code, 2) << "stderr: " << r.err;
+  EXPECT_EQ(Lines(r.err), 1) << "expected one line on stderr, got:\n" << r.err;
+  for (const auto& n : needles)
+    EXPECT_NE(r.err.find(n), std::string::npos) << "stderr does not mention '" << n << "':\n" << r.err;
+  EXPECT_TRUE(r.out.empty()) << "stdout: " << r.out;
+}
+
+}  // namespace skystop_test

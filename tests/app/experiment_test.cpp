@@ -1,0 +1,183 @@
+// `skystop experiment` and `skystop report` end to end with the real binary (interfaces.md
+// section 5): the files are there and add up, a sharded run merged by `report` equals the
+// unsharded run, and bad arguments exit 2 leaving nothing behind.
+#include "cli_util.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <set>
+
+namespace {
+
+using namespace skystop_test;
+
+// A small arena (short trials) with one pillar in the way of a pushing timeline.
+const char* kWorld =
+    "name: lane\n"
+    "bounds: {min: [-6, -4, 0], max: [6, 4, 4]}\n"
+    "start: {position: [-4, 0, 1.5], yaw_deg: 0}\n"
+    "goal: {position: [4.5, 0, 1.5], radius: 0.8}\n"
+    "max_time: 8\n"
+    "obstacles:\n"
+    "  - {type: cylinder, base: [0.5, 0, 0], radius: 0.3, height: 4}\n"
+    "generators:\n"
+    "  - {type: forest, seed: 3, region: {min: [-2, -3], max: [3, 3]}, count: 4, radius: [0.15, 0.25],\n"
+    "     height: 4, min_gap: 1.0, keep_clear: {points: [[-4, 0], [4.5, 0]], radius: 1.5}}\n";
+
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  int Col(const std::string& n) const {
+    for (size_t i = 0; i < header.size(); ++i)
+      if (header[i] == n) return static_cast<int>(i);
+    return -1;
+  }
+};
+
+Csv ReadCsv(const std::string& path) {
+  Csv c;
+  std::istringstream in(Slurp(path));
+  std::string line;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> f;
+    std::string cur;
+    for (char ch : l) {
+      if (ch == ',') {
+        f.push_back(cur);
+        cur.clear();
+      } else {
+        cur += ch;
+      }
+    }
+    f.push_back(cur);
+    return f;
+  };
+  if (std::getline(in, line)) c.header = split(line);
+  while (std::getline(in, line))
+    if (!line.empty()) c.rows.push_back(split(line));
+  return c;
+}
+
+/// stops.csv without the one wall-clock column.
+std::string StopsWithoutClock(const std::string& path) {
+  const Csv c = ReadCsv(path);
+  const int p = c.Col("plan_time_us");
+  std::string out;
+  for (auto r : c.rows) {
+    if (p >= 0) r.erase(r.begin() + p);
+    for (const auto& f : r) out += f + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+TEST(Experiment, TwoTrialsEndToEndFilesPresentTablesParseCountsAddUp) {
+  TempDir d;
+  const std::string world = d.Write("lane.yaml", kWorld);
+  const std::string pilot = d.Write("push.yaml", "type: timeline\ncommands:\n  - {t: 0.3, forward: 2.0}\n");
+  const std::string out = d.path() + "/exp";
+  const Result r = RunSkystop({"experiment", "--worlds", world, "--trials", "2", "--safety", "off,on",
+                               "--pilot", pilot, "--seed", "5", "--jobs", "2", "--out", out});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"trials.csv", "stops.csv", "report.md", "experiment.json",
+                        "plots/success_speed.png", "plots/stop_scatter.png", "plots/track_lane.png",
+                        "plots/cstop_lane.png"})
+    EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
+
+  const Csv trials = ReadCsv(out + "/trials.csv");
+  for (const char* col : {"world", "pilot", "safety", "seed", "outcome", "collided", "time_s",
+                          "mean_speed_mps", "mean_obstacle_distance_m", "min_obstacle_distance_m",
+                          "stops_issued"})
+    EXPECT_GE(trials.Col(col), 0) << "trials.csv lacks " << col;
+  ASSERT_EQ(trials.rows.size(), 4u);  // 1 world x 2 trials x 2 modes
+  // Paired: both modes fly seeds 5 and 6.
+  std::map<std::string, std::set<std::string>> seeds;
+  for (const auto& row : trials.rows) seeds[row[trials.Col("safety")]].insert(row[trials.Col("seed")]);
+  EXPECT_EQ(seeds["off"], (std::set<std::string>{"5", "6"}));
+  EXPECT_EQ(seeds["on"], (std::set<std::string>{"5", "6"}));
+  // The pushing timeline hits the pillar without safety and is stopped with it.
+  int stops_in_trials = 0;
+  for (const auto& row : trials.rows) {
+    const std::string mode = row[trials.Col("safety")];
+    if (mode == "off") {
+      EXPECT_EQ(row[trials.Col("outcome")], "collision");
+    } else {
+      EXPECT_EQ(row[trials.Col("collided")], "false");
+    }
+    stops_in_trials += std::stoi(row[trials.Col("stops_issued")]);
+  }
+  const Csv stops = ReadCsv(out + "/stops.csv");
+  for (const char* col : {"world", "pilot", "safety", "seed", "t", "speed_mps", "obstacle_distance_m",
+                          "angle_deg", "c_stop", "kind", "plan_time_us"})
+    EXPECT_GE(stops.Col(col), 0) << "stops.csv lacks " << col;
+  EXPECT_EQ(static_cast<int>(stops.rows.size()), stops_in_trials);
+  EXPECT_GE(stops_in_trials, 2);
+
+  // The report's tables are there, with the paper's rows and our counts.
+  const std::string md = Slurp(out + "/report.md");
+  EXPECT_NE(md.find("## Table I"), std::string::npos);
+  EXPECT_NE(md.find("## Table II"), std::string::npos);
+  EXPECT_NE(md.find("| off (no safety) | 0 % |"), std::string::npos) << md;
+  EXPECT_NE(md.find("on (the paper's method)"), std::string::npos);
+}
+
+TEST(Experiment, ShardedRunMergedByReportEqualsTheUnshardedRun) {
+  TempDir d;
+  const std::string world = d.Write("lane.yaml", kWorld);
+  const std::vector<std::string> common = {"--worlds", world, "--trials", "3", "--safety", "all",
+                                           "--pilot", "operator", "--seed", "11", "--jobs", "2", "--quiet"};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> a = {"experiment"};
+    a.insert(a.end(), common.begin(), common.end());
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  ASSERT_EQ(RunSkystop(with({"--out", d.path() + "/whole"})).code, 0);
+  ASSERT_EQ(RunSkystop(with({"--shard", "0/2", "--out", d.path() + "/s0"})).code, 0);
+  ASSERT_EQ(RunSkystop(with({"--shard", "1/2", "--out", d.path() + "/s1"})).code, 0);
+  const Result m = RunSkystop({"report", d.path() + "/s1", d.path() + "/s0", "--out", d.path() + "/merged"});
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_EQ(Slurp(d.path() + "/merged/trials.csv"), Slurp(d.path() + "/whole/trials.csv"));
+  EXPECT_EQ(StopsWithoutClock(d.path() + "/merged/stops.csv"), StopsWithoutClock(d.path() + "/whole/stops.csv"));
+  EXPECT_EQ(ReadCsv(d.path() + "/s0/trials.csv").rows.size() + ReadCsv(d.path() + "/s1/trials.csv").rows.size(),
+            ReadCsv(d.path() + "/whole/trials.csv").rows.size());
+  // Merging the same shard twice is refused.
+  const Result dup = RunSkystop({"report", d.path() + "/s0", d.path() + "/s0", "--out", d.path() + "/dup"});
+  EXPECT_EQ(dup.code, 2);
+  EXPECT_FALSE(fs::exists(d.path() + "/dup"));
+}
+
+TEST(Experiment, BadArgumentsExitTwoAndLeaveNothingBehind) {
+  TempDir d;
+  const std::string out = d.path() + "/never";
+  const std::vector<std::vector<std::string>> cases = {
+      {"--trials", "0"},
+      {"--shard", "3/2"},
+      {"--shard", "x"},
+      {"--safety", "off,sometimes"},
+      {"--worlds", d.path() + "/missing.yaml"},
+      {"--pilot", d.path() + "/missing.yaml"},
+  };
+  for (const auto& c : cases) {
+    std::vector<std::string> a = {"experiment", "--trials", "1", "--out", out};
+    a.insert(a.end(), c.begin(), c.end());
+    const Result r = RunSkystop(a);
+    EXPECT_EQ(r.code, 2) << c[0] << " " << c[1] << ": " << r.err;
+    EXPECT_EQ(Lines(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find(c[0] == "--worlds" || c[0] == "--pilot" ? "missing.yaml" : c[0]), std::string::npos)
+        << r.err;
+    EXPECT_FALSE(fs::exists(out)) << "left " << out << " behind for " << c[0];
+  }
+  // An unwritable --out.
+  const Result r = RunSkystop({"experiment", "--trials", "1", "--out", "/proc/skystop-no/such"});
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
+  // report of a directory that is no experiment.
+  const Result rep = RunSkystop({"report", d.path(), "--out", d.path() + "/m"});
+  EXPECT_EQ(rep.code, 2);
+  EXPECT_NE(rep.err.find("experiment.json"), std::string::npos) << rep.err;
+  EXPECT_FALSE(fs::exists(d.path() + "/m"));
+}
+
+}  // namespace
