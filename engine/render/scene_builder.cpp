@@ -471,7 +471,23 @@ Camera CameraRig::Update(const FrameInput& in, float aspect) {
   }
   has_state_ = true;
   t_ = in.t;
-  return FollowCamera(focus_W_, yaw_);
+  Camera cam = FollowCamera(focus_W_, yaw_);
+  // Keep the vehicle in sight: pull the eye in front of any obstacle between it and the
+  // vehicle (a follow camera otherwise ends up inside a trunk after a stop beside it).
+  if (in.world) {
+    const Eigen::Vector3d target = cam.target.cast<double>(), eye = cam.eye.cast<double>();
+    const double len = (eye - target).norm();
+    if (len > 1e-6) {
+      const Eigen::Vector3d dir = (eye - target) / len;
+      double best = len;
+      for (const Obstacle& o : in.world->obstacles) {
+        double t;
+        if (o.Raycast(target, dir, best, &t) && t < best) best = t;
+      }
+      if (best < len) cam.eye = (target + dir * std::max(0.3, best - 0.25)).cast<float>();
+    }
+  }
+  return cam;
 }
 
 void BuildScene(const FrameInput& in, const Camera& camera, const SceneOptions& opts, Scene* s) {
@@ -543,7 +559,10 @@ void BuildScene(const FrameInput& in, const Camera& camera, const SceneOptions& 
   // Observed map and track.
   if (in.voxels_W) {
     const float vs = static_cast<float>(in.voxel_size) * 0.92f;
+    const Vector3f near_W = in.p_W.cast<float>();
     for (const auto& v : *in.voxels_W) {
+      // Only the map around the vehicle, where the safety module reasons; the rest clutters.
+      if ((v - near_W).squaredNorm() > 25.0f) continue;
       Instance vi;
       vi.mesh = kMeshCube;
       vi.model_W = Translate(v) * Scale(Vector3f::Constant(vs));

@@ -51,7 +51,9 @@ TEST(CameraModel, TopViewShowsTheWholeArena) {
 }
 
 TEST(CameraRig, FollowSmoothingRunsOnSimTimeAndIsDeterministic) {
-  const World w = test::SmallWorld();
+  // An empty arena: this is about the smoothing, not about obstacles in the view.
+  World w = test::SmallWorld();
+  w.obstacles.clear();
   auto run = [&](std::vector<Camera>* out) {
     CameraRig rig(CameraMode::kFollow);
     FrameInput in = StartPose(w);
@@ -77,6 +79,33 @@ TEST(CameraRig, FollowSmoothingRunsOnSimTimeAndIsDeterministic) {
   const Camera goal = MakeCamera(CameraMode::kFollow, in_end, 1.5f);
   EXPECT_LT(a.back().eye.x(), goal.eye.x());
   EXPECT_GT(a.back().eye.x(), goal.eye.x() - 1.0f);
+}
+
+TEST(CameraRig, FollowCameraPullsInFrontOfAnObstacleBetweenItAndTheVehicle) {
+  World w = test::SmallWorld();
+  w.obstacles.clear();
+  FrameInput in = StartPose(w);
+  in.world = &w;
+  CameraRig free_rig(CameraMode::kFollow);
+  const Camera free_cam = free_rig.Update(in, 1.5f);
+  // A wall across the line of sight, halfway between the free eye and the vehicle.
+  const Eigen::Vector3d eye = free_cam.eye.cast<double>(), target = free_cam.target.cast<double>();
+  Obstacle wall;
+  wall.type = Obstacle::Type::kBox;
+  wall.origin_W = 0.5 * (eye + target);
+  wall.size = Eigen::Vector3d(0.2, 0.2, 0.2) + 3.0 * Eigen::Vector3d::Ones();
+  wall.size.x() = 0.2;
+  wall.yaw = std::atan2((target - eye).y(), (target - eye).x());
+  wall.name = "wall";
+  w.obstacles.push_back(wall);
+  CameraRig rig(CameraMode::kFollow);
+  const Camera cam = rig.Update(in, 1.5f);
+  const Eigen::Vector3d e = cam.eye.cast<double>();
+  const double len = (target - e).norm();
+  double t;
+  EXPECT_FALSE(wall.Raycast(e, (target - e) / len, len, &t)) << "the wall still hides the vehicle";
+  EXPECT_LT((e - target).norm(), (eye - target).norm());
+  EXPECT_GT(wall.SignedDistance(e), 0.0) << "the eye is inside the wall";
 }
 
 TEST(SceneBuilder, OneInstancePerObstacleAndTheVehicle) {
