@@ -1,4 +1,8 @@
+add_subdirectory(game)
 add_executable(skystop main.cpp io.cpp cmd_run.cpp cmd_bench.cpp cmd_experiment.cpp report.cpp
-  video_capture.cpp cmd_shot.cpp)
+  video_capture.cpp cmd_shot.cpp
+  cmd_play.cpp
+  cmd_sessions.cpp)
 target_include_directories(skystop PRIVATE ${SKYSTOP_ROOT})
 target_link_libraries(skystop PRIVATE skystop_engine skystop_render CLI11::CLI11 Threads::Threads)
+target_link_libraries(skystop PRIVATE skystop_game)

@@ -19,5 +19,8 @@ void RegisterRun(CLI::App& root, std::vector<Command>* commands);
 void RegisterShot(CLI::App& root, std::vector<Command>* commands);
 void RegisterBench(CLI::App& root, std::vector<Command>* commands);
 void RegisterExperiment(CLI::App& root, std::vector<Command>* commands);
+void RegisterPlay(CLI::App& root, std::vector<Command>* commands);
+void RegisterReplay(CLI::App& root, std::vector<Command>* commands);
+void RegisterSessions(CLI::App& root, std::vector<Command>* commands);
 
 }  // namespace skystop::app

@@ -16,6 +16,9 @@ int main(int argc, char** argv) {
   skystop::app::RegisterExperiment(root, &commands);
   skystop::app::RegisterShot(root, &commands);
   skystop::app::RegisterBench(root, &commands);
+  skystop::app::RegisterPlay(root, &commands);
+  skystop::app::RegisterReplay(root, &commands);
+  skystop::app::RegisterSessions(root, &commands);
   try {
     root.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

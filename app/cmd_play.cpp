@@ -1,0 +1,221 @@
+// `skystop play`: the interactive teleop game in an SDL2 window. A raylib-style loop:
+//   init; while (running) { events -> input; game.Update(input, frame time); draw; swap; }
+// The physics advances in whole fixed steps from an accumulator of wall time (capped), so it
+// does not depend on the frame rate; with --script the frame time is exactly 1/60 s and the
+// run is deterministic. Wall clock and real devices are read here and in app/game only.
+#include "app/commands.h"
+#include "app/game/game.h"
+#include "app/game/input.h"
+#include "app/game/session.h"
+#include "app/io.h"
+#include "engine/errors.h"
+#include "engine/render/image_io.h"
+#include "engine/render/sdl_window.h"
+
+#include <SDL.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <ctime>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace skystop::app {
+namespace {
+
+struct PlayOptions {
+  std::string world = "forest", safety = "on", input = "auto", op = "player", size = "1280x720",
+              script, gamepad, screenshot;
+  bool fullscreen = false, bench = false, no_record = false;
+  uint64_t seed = 1;
+  double max_speed = 2.0;
+  long frames = 0;
+};
+
+void ParseSize(const std::string& s, int* w, int* h) {
+  int a = 0, b = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(s.c_str(), "%d%c%d%c", &a, &x, &b, &extra) != 3 || (x != 'x' && x != 'X') || a < 16 || b < 16 ||
+      a > 7680 || b > 4320)
+    throw InputError("--size: expected WxH (16..7680 x 16..4320), got '" + s + "'");
+  *w = a;
+  *h = b;
+}
+
+std::string Stamp(const char* fmt) {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&now, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof buf, fmt, &tm);
+  return buf;
+}
+
+bool ValidOperator(const std::string& s) {
+  if (s.empty() || s.size() > 64 || s[0] == '.') return false;
+  for (char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) return false;
+  return true;
+}
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5));
+  return v[i];
+}
+
+int Play(const PlayOptions& o) {
+  try {
+    int w = 0, h = 0;
+    ParseSize(o.size, &w, &h);
+    if (!ValidOperator(o.op))
+      throw InputError("--operator: expected a name of letters, digits, '-', '_' or '.', got '" + o.op + "'");
+    if (o.frames < 0) throw InputError("--frames: expected a number of frames >= 0");
+    const game::InputMode mode = game::ParseInputMode(o.input);
+    const std::string pad_file = o.gamepad.empty() ? std::string(SKYSTOP_ASSETS_DIR) + "/gamepad.yaml" : o.gamepad;
+    const game::GamepadConfig pad = game::LoadGamepadConfig(pad_file);
+    std::unique_ptr<game::ScriptInput> script;
+    if (!o.script.empty()) script = std::make_unique<game::ScriptInput>(o.script);
+
+    game::GameOptions go;
+    if (o.world == "forest" || o.world == "warehouse") {
+      go.arena = o.world == "forest" ? 0 : 1;
+    } else {
+      go.arenas = {o.world, "forest", "warehouse"};
+      go.arena = 0;
+    }
+    go.safety = o.safety;
+    go.max_speed = o.max_speed;
+    go.seed = o.seed;
+    go.operator_name = o.op;
+    if (!o.no_record && !o.bench) go.sessions_root = game::SessionsRoot();
+    go.stamp = [] { return Stamp("%Y%m%d-%H%M%S"); };
+    go.started = [] { return Stamp("%Y-%m-%d %H:%M:%S"); };
+    if (o.bench) go.countdown = 0;
+    game::Game game(go);  // loads the arena: a bad --world fails here, before any window
+
+    if (SDL_InitSubSystem(SDL_INIT_GAMECONTROLLER | SDL_INIT_EVENTS) != 0)
+      throw std::runtime_error(std::string("SDL init failed: ") + SDL_GetError());
+    struct SdlQuit {
+      ~SdlQuit() { SDL_QuitSubSystem(SDL_INIT_GAMECONTROLLER | SDL_INIT_EVENTS); }
+    } sdl_quit;
+    std::unique_ptr<render::SdlWindow> win;
+    try {
+      win = std::make_unique<render::SdlWindow>("skystop play", w, h, render::GlRendererOptions{}, true);
+    } catch (const std::runtime_error& e) {
+      std::fprintf(stderr, "skystop play: %s (no display? try SDL_VIDEODRIVER=offscreen)\n", e.what());
+      return 1;
+    }
+    if (o.fullscreen) SDL_SetWindowFullscreen(win->window(), SDL_WINDOW_FULLSCREEN_DESKTOP);
+    // Vsync paces the live game; scripted and benchmark runs go as fast as they can.
+    SDL_GL_SetSwapInterval(script || o.bench ? 0 : 1);
+    std::unique_ptr<game::DeviceInput> dev;
+    if (!script && !o.bench) dev = std::make_unique<game::DeviceInput>(pad, mode);
+    std::fprintf(stderr, "skystop play: %s, %s\n", win->Description().c_str(),
+                 script ? "scripted input" : o.bench ? "benchmark" : dev->has_controller() ? "gamepad" : "keyboard");
+
+    render::Scene scene;
+    const double kScriptFrame = 1.0 / 60.0;
+    long frame = 0;
+    double script_clock = 0;
+    long last_us = WallMicros();
+    std::vector<double> frame_ms, delay_us;
+    long bench_frames = o.frames > 0 ? o.frames : 600;
+    while (game.phase() != game::Phase::kQuit) {
+      // Input: every pending event, then one sample for this frame.
+      SDL_Event e;
+      bool quit = false;
+      while (SDL_PollEvent(&e)) {
+        if (e.type == SDL_QUIT) quit = true;
+        if (dev) dev->HandleEvent(e);
+      }
+      const long t0 = WallMicros();
+      game::InputFrame in;
+      double frame_dt;
+      if (script) {
+        in = script->Frame(script_clock);
+        frame_dt = kScriptFrame;
+        script_clock += kScriptFrame;
+      } else if (o.bench) {
+        if (frame == 0) in.actions.push_back(game::Action::kConfirm);
+        in.sticks[game::Axis::kForward] = 0.6;
+        in.sticks[game::Axis::kYaw] = 0.1;
+        in.source = "bench";
+        frame_dt = std::min(0.25, (t0 - last_us) * 1e-6);
+      } else {
+        in = dev->Sample();
+        frame_dt = std::min(0.25, (t0 - last_us) * 1e-6);  // a stall (window drag) is not simulated
+      }
+      last_us = t0;
+      if (quit) in.actions.push_back(game::Action::kQuit);
+      game.Update(in, frame_dt);
+      const long t1 = WallMicros();
+      if (o.bench && game.last_steps() > 0) delay_us.push_back(static_cast<double>(t1 - t0));
+      if (game.phase() == game::Phase::kQuit) break;
+      int dw = 0, dh = 0;
+      win->Size(&dw, &dh);
+      game.BuildFrame(dw, dh, &scene);
+      const bool last = o.frames > 0 && frame + 1 >= o.frames;
+      std::vector<uint8_t> rgb;
+      win->Draw(scene, last && !o.screenshot.empty() ? &rgb : nullptr);
+      if (!rgb.empty() && !render::WritePng(o.screenshot, dw, dh, rgb.data()))
+        std::fprintf(stderr, "skystop play: cannot write %s\n", o.screenshot.c_str());
+      win->Swap();
+      ++frame;
+      if (o.bench) {
+        frame_ms.push_back((WallMicros() - t0) * 1e-3);
+        if (frame >= bench_frames || game.phase() == game::Phase::kResult) break;
+      }
+      if (o.frames > 0 && frame >= o.frames) {
+        game.Quit();
+        break;
+      }
+    }
+    if (game.phase() != game::Phase::kQuit) game.Quit();
+    if (o.bench) {
+      int dw = 0, dh = 0;
+      win->Size(&dw, &dh);
+      std::printf("frames %zu at %dx%d: frame time median %.2f ms, p99 %.2f ms; "
+                  "input sample to physics step done median %.0f us, p99 %.0f us\n",
+                  frame_ms.size(), dw, dh, Percentile(frame_ms, 0.5), Percentile(frame_ms, 0.99),
+                  Percentile(delay_us, 0.5), Percentile(delay_us, 0.99));
+      std::printf("(input is sampled once per frame and applied to every physics step of that frame: "
+                  "the stick reaches the physics within the same frame)\n");
+    }
+    for (const std::string& s : game.sessions()) std::printf("session recorded: %s\n", s.c_str());
+    std::printf("frames %ld, phases:", frame);
+    for (game::Phase p : game.history()) std::printf(" %s", game::PhaseName(p));
+    std::printf("\n");
+    return 0;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "skystop play: %s\n", e.what());
+    return 2;
+  }
+}
+
+}  // namespace
+
+void RegisterPlay(CLI::App& root, std::vector<Command>* commands) {
+  auto o = std::make_shared<PlayOptions>();
+  CLI::App* sub = root.add_subcommand("play", "Fly the quadrotor yourself in a window (gamepad or keyboard)");
+  sub->add_option("--world", o->world, "forest | warehouse | a world file")->capture_default_str();
+  sub->add_option("--safety", o->safety, "off | on | brake | limiter")->capture_default_str();
+  sub->add_option("--input", o->input, "auto | gamepad | keyboard")->capture_default_str();
+  sub->add_option("--operator", o->op, "your name: sessions are recorded under it")->capture_default_str();
+  sub->add_option("--size", o->size, "window size WxH")->capture_default_str();
+  sub->add_flag("--fullscreen", o->fullscreen, "full-screen window");
+  sub->add_option("--seed", o->seed, "arena and sensor seed")->capture_default_str();
+  sub->add_option("--max-speed", o->max_speed, "full-stick forward/sideways speed (m/s)")->capture_default_str();
+  sub->add_option("--gamepad", o->gamepad, "gamepad settings file (default assets/gamepad.yaml)");
+  sub->add_option("--script", o->script, "timed synthetic input events (CSV t,input,value or YAML) instead of devices");
+  sub->add_option("--frames", o->frames, "quit after N frames");
+  sub->add_option("--screenshot", o->screenshot, "with --frames: save the last frame as this PNG");
+  sub->add_flag("--no-record", o->no_record, "do not record the flights as training sessions");
+  sub->add_flag("--bench", o->bench, "measure frame time and input-to-physics delay on a scripted flight");
+  commands->push_back({sub, [o] { return Play(*o); }});
+}
+
+}  // namespace skystop::app

@@ -1,0 +1,389 @@
+#include "app/game/game.h"
+
+#include "engine/errors.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+
+namespace skystop::game {
+namespace {
+
+constexpr const char* kMethods[] = {"off", "on", "brake", "limiter"};
+constexpr double kPi = 3.14159265358979323846;
+
+std::string Fmt(const char* f, ...) __attribute__((format(printf, 1, 2)));
+std::string Fmt(const char* f, ...) {
+  char buf[256];
+  va_list ap;
+  va_start(ap, f);
+  std::vsnprintf(buf, sizeof buf, f, ap);
+  va_end(ap);
+  return buf;
+}
+
+double WrapDeg(double deg) {
+  deg = std::fmod(deg, 360.0);
+  return deg < 0 ? deg + 360.0 : deg;
+}
+
+}  // namespace
+
+const char* PhaseName(Phase p) {
+  switch (p) {
+    case Phase::kStart: return "start";
+    case Phase::kCountdown: return "countdown";
+    case Phase::kFlight: return "flight";
+    case Phase::kPaused: return "paused";
+    case Phase::kResult: return "result";
+    case Phase::kQuit: return "quit";
+  }
+  return "?";
+}
+
+StickCommand ScaleSticks(const Sticks& s, const TeleopParams& teleop, double max_speed) {
+  StickCommand c;
+  c.forward = s[Axis::kForward] * max_speed;
+  c.left = s[Axis::kLeft] * max_speed;
+  c.up = s[Axis::kUp] * teleop.vertical_speed;
+  c.yaw_rate = s[Axis::kYaw] * teleop.yaw_rate;
+  return c;
+}
+
+long Score(const TrialSummary& s, double max_time) {
+  const bool ok = s.outcome == "success";
+  double v = 200.0 * s.mean_speed_mps - 750.0 * (s.collided ? 1 : 0) - 150.0 * static_cast<double>(s.stops.size());
+  if (ok) v += 1000.0 + 10.0 * std::max(0.0, max_time - s.time_s);
+  return std::max(0L, std::lround(v));
+}
+
+Game::Game(GameOptions options) : opt_(std::move(options)) {
+  if (opt_.arenas.empty()) throw InputError("--world: no arena");
+  safety::Method m;
+  if (!ParseMethod(opt_.safety, &m))
+    throw InputError("--safety: expected off, on, brake or limiter, got '" + opt_.safety + "'");
+  if (!(opt_.max_speed > 0) || opt_.max_speed > 10)
+    throw InputError("--max-speed: expected a speed in (0, 10] m/s, got " + std::to_string(opt_.max_speed));
+  opt_.arena = std::clamp(opt_.arena, 0, static_cast<int>(opt_.arenas.size()) - 1);
+  LoadArena();
+  history_.push_back(phase_);
+}
+
+Game::~Game() = default;
+
+void Game::Enter(Phase p) {
+  phase_ = p;
+  history_.push_back(p);
+}
+
+void Game::LoadArena() {
+  world_ = LoadWorld(opt_.arenas[opt_.arena], opt_.seed);
+  rig_.Reset();
+}
+
+void Game::Quit() {
+  if (phase_ == Phase::kFlight || phase_ == Phase::kPaused) EndFlight(true);
+  Enter(Phase::kQuit);
+}
+
+void Game::StartCountdown() {
+  countdown_left_ = opt_.countdown;
+  trial_.reset();
+  pilot_ = nullptr;
+  rig_.Reset();
+  Enter(Phase::kCountdown);
+}
+
+void Game::StartFlight() {
+  safety::Method method;
+  ParseMethod(opt_.safety, &method);
+  config_ = MakeTrialConfig(opt_.arenas[opt_.arena], "player", method, opt_.seed, opt_.max_time);
+  config_.vehicle.teleop.forward_speed = opt_.max_speed;
+  config_.vehicle.teleop.lateral_speed = opt_.max_speed;
+  auto pilot = std::make_unique<LivePilot>();
+  pilot_ = pilot.get();
+  trial_ = std::make_unique<Trial>(config_, std::move(pilot));
+  inputs_.clear();
+  acc_ = 0;
+  track_.clear();
+  voxels_.clear();
+  voxels_seen_ = 0;
+  next_track_t_ = 0;
+  last_state_ = safety::SupervisorState::kMonitoring;
+  returned_until_ = -1;
+  prev_p_ = trial_->body().p_W;
+  prev_q_ = trial_->body().q_WB;
+  Enter(Phase::kFlight);
+}
+
+void Game::EndFlight(bool aborted) {
+  if (!trial_) return;
+  if (!trial_->Done()) trial_->Abort("timeout");
+  const TrialSummary& s = trial_->Summary();
+  const double max_time = trial_->config().max_time;
+  result_lines_.clear();
+  std::string outcome = s.outcome;
+  if (aborted) outcome += " (ended by the player)";
+  result_lines_.push_back("RESULT: " + outcome);
+  result_lines_.push_back(Fmt("time %.2f s   collisions %d   stops %zu", s.time_s, s.collided ? 1 : 0, s.stops.size()));
+  if (std::isfinite(s.min_obstacle_distance_m))
+    result_lines_.push_back(Fmt("closest approach %.2f m   mean speed %.2f m/s", s.min_obstacle_distance_m, s.mean_speed_mps));
+  else
+    result_lines_.push_back(Fmt("closest approach --   mean speed %.2f m/s", s.mean_speed_mps));
+  result_lines_.push_back(Fmt("SCORE %ld", Score(s, max_time)));
+  result_lines_.push_back("score = 1000 if success + 10/s under the limit + 200 x mean speed");
+  result_lines_.push_back("        - 750 per collision - 150 per safety stop");
+  if (!opt_.sessions_root.empty()) {
+    SessionInfo info = DescribeTrial(trial_->config(), opt_.arenas[opt_.arena], opt_.operator_name, opt_.max_speed);
+    info.steps = static_cast<long>(inputs_.size());
+    info.aborted = aborted;
+    info.input = input_source_;
+    info.started = opt_.started ? opt_.started() : "";
+    try {
+      sessions_.push_back(WriteSession(opt_.sessions_root, opt_.stamp ? opt_.stamp() : "session", info, inputs_, *trial_));
+      result_lines_.push_back("recorded: " + sessions_.back());
+    } catch (const std::exception& e) {
+      result_lines_.push_back(std::string("NOT recorded: ") + e.what());
+    }
+  }
+  result_lines_.push_back("Enter/A: fly again   N/RB: next arena   Esc/B: menu");
+  Enter(Phase::kResult);
+}
+
+void Game::MenuInput(const InputFrame& in) {
+  for (Action a : in.actions) {
+    int dir = 0;
+    switch (a) {
+      case Action::kMenuUp: menu_row_ = (menu_row_ + 3) % 4; break;
+      case Action::kMenuDown: menu_row_ = (menu_row_ + 1) % 4; break;
+      case Action::kMenuLeft: dir = -1; break;
+      case Action::kMenuRight: dir = 1; break;
+      case Action::kNext: dir = 1; menu_row_ = 0; break;
+      case Action::kSafety: dir = 1; menu_row_ = 1; break;
+      case Action::kCamera: {
+        const int m = (static_cast<int>(rig_.mode()) + 1) % 3;
+        rig_.set_mode(static_cast<render::CameraMode>(m));
+        break;
+      }
+      case Action::kConfirm: StartCountdown(); return;
+      case Action::kCancel:
+      case Action::kQuit: Enter(Phase::kQuit); return;
+      default: break;
+    }
+    if (dir == 0) continue;
+    if (menu_row_ == 0) {
+      const int n = static_cast<int>(opt_.arenas.size());
+      opt_.arena = (opt_.arena + dir + n) % n;
+      LoadArena();
+    } else if (menu_row_ == 1) {
+      int k = 0;
+      for (int i = 0; i < 4; ++i)
+        if (opt_.safety == kMethods[i]) k = i;
+      opt_.safety = kMethods[(k + dir + 4) % 4];
+    } else if (menu_row_ == 2) {
+      opt_.max_speed = std::clamp(opt_.max_speed + 0.5 * dir, 0.5, 6.0);
+    } else {
+      if (dir > 0 || opt_.seed > 0) opt_.seed += dir;
+      LoadArena();
+    }
+  }
+}
+
+void Game::FlightStep(const InputFrame& in, double frame_dt) {
+  // The stick state of this frame holds for every step it covers.
+  const StickCommand cmd = in.sticks_valid ? ScaleSticks(in.sticks, config_.vehicle.teleop, opt_.max_speed)
+                                           : StickCommand{};  // safe hover
+  pilot_->Set(cmd);
+  input_source_ = in.source;
+  acc_ += frame_dt;
+  const double dt = trial_->dt();
+  int n = 0;
+  while (acc_ >= dt && !trial_->Done()) {
+    if (n >= opt_.max_steps_per_frame) {  // cap the catch-up: the sim slows, it does not spiral
+      acc_ = 0;
+      break;
+    }
+    prev_p_ = trial_->body().p_W;
+    prev_q_ = trial_->body().q_WB;
+    trial_->Step();
+    inputs_.push_back(trial_->last_stick());
+    acc_ -= dt;
+    ++n;
+    const safety::SupervisorState st = trial_->supervisor().state();
+    if (last_state_ != safety::SupervisorState::kMonitoring && st == safety::SupervisorState::kMonitoring)
+      returned_until_ = trial_->t() + 2.0;
+    last_state_ = st;
+    if (trial_->t() + 1e-9 >= next_track_t_) {
+      track_.push_back(trial_->body().p_W);
+      next_track_t_ += 0.1;
+    }
+  }
+  last_steps_ = n;
+  if (trial_->Done()) EndFlight(false);
+}
+
+void Game::Update(const InputFrame& in, double frame_dt) {
+  clock_ += frame_dt;
+  last_steps_ = 0;
+  input_message_ = in.message;
+  if (in.Has(Action::kQuit)) {
+    Quit();
+    return;
+  }
+  switch (phase_) {
+    case Phase::kStart:
+      MenuInput(in);
+      break;
+    case Phase::kCountdown:
+      if (in.Has(Action::kCancel)) {
+        Enter(Phase::kStart);
+        break;
+      }
+      if (in.Has(Action::kCamera)) rig_.set_mode(static_cast<render::CameraMode>((static_cast<int>(rig_.mode()) + 1) % 3));
+      countdown_left_ -= frame_dt;
+      if (countdown_left_ <= 1e-9) StartFlight();
+      break;
+    case Phase::kFlight:
+    case Phase::kPaused: {
+      bool step = phase_ == Phase::kFlight;
+      for (Action a : in.actions) {
+        if (a == Action::kPause) {
+          Enter(phase_ == Phase::kFlight ? Phase::kPaused : Phase::kFlight);
+          step = false;  // resume on the next frame with a fresh accumulator
+          acc_ = 0;
+        } else if (a == Action::kCamera) {
+          rig_.set_mode(static_cast<render::CameraMode>((static_cast<int>(rig_.mode()) + 1) % 3));
+        } else if (a == Action::kRestart) {
+          EndFlight(true);
+          StartCountdown();
+          return;
+        } else if (a == Action::kCancel) {
+          EndFlight(true);
+          return;
+        } else if (a == Action::kSafety) {
+          int k = 0;
+          for (int i = 0; i < 4; ++i)
+            if (opt_.safety == kMethods[i]) k = i;
+          opt_.safety = kMethods[(k + 1) % 4];
+          notice_ = "safety " + opt_.safety + " from the next flight";
+          notice_until_ = clock_ + 2.5;
+        }
+      }
+      if (step) FlightStep(in, frame_dt);
+      break;
+    }
+    case Phase::kResult:
+      for (Action a : in.actions) {
+        if (a == Action::kConfirm || a == Action::kRestart) {
+          StartCountdown();
+          return;
+        }
+        if (a == Action::kNext) {
+          opt_.arena = (opt_.arena + 1) % static_cast<int>(opt_.arenas.size());
+          LoadArena();
+          StartCountdown();
+          return;
+        }
+        if (a == Action::kCancel) {
+          trial_.reset();
+          pilot_ = nullptr;
+          LoadArena();
+          Enter(Phase::kStart);
+          return;
+        }
+      }
+      break;
+    case Phase::kQuit:
+      break;
+  }
+}
+
+std::vector<std::string> Game::FlightHud() const {
+  std::vector<std::string> h;
+  const Trial& t = *trial_;
+  const double yaw = t.vehicle_state().yaw;
+  const Eigen::Vector3d d = t.world().goal_W - t.body().p_W;
+  const double bearing = std::atan2(d.y(), d.x());
+  double rel = std::remainder(bearing - yaw, 2 * kPi) * 180.0 / kPi;  // + : goal to the left
+  h.push_back(Fmt("heading %03.0f deg   goal %.1f m, bearing %03.0f deg (%.0f deg %s)", WrapDeg(yaw * 180 / kPi),
+                  d.norm(), WrapDeg(bearing * 180 / kPi), std::abs(rel), rel >= 0 ? "left" : "right"));
+  h.push_back(Fmt("elapsed %.1f s of %.0f s   max speed %.1f m/s   input %s", t.t(), t.config().max_time,
+                  opt_.max_speed, input_source_.c_str()));
+  const safety::SupervisorState st = t.supervisor().state();
+  if (st != safety::SupervisorState::kMonitoring)
+    h.push_back(">>> SAFETY STOP - control taken <<<");
+  else if (t.t() < returned_until_)
+    h.push_back(">>> control returned <<<");
+  if (!input_message_.empty()) h.push_back("!!! " + input_message_);
+  if (clock_ < notice_until_) h.push_back(notice_);
+  if (phase_ == Phase::kPaused) h.push_back("PAUSED - Space/Start to resume, R restart, Esc end");
+  return h;
+}
+
+void Game::BuildFrame(int width, int height, render::Scene* scene) {
+  render::FrameInput in;
+  hud_.clear();
+  if (trial_) {
+    const Trial& t = *trial_;
+    // Interpolate between the last two steps by the fraction of a step not yet simulated.
+    const double alpha = phase_ == Phase::kFlight ? std::clamp(acc_ / t.dt(), 0.0, 1.0) : 1.0;
+    in.world = &t.world();
+    in.p_W = prev_p_ + alpha * (t.body().p_W - prev_p_);
+    in.q_WB = prev_q_.slerp(alpha, t.body().q_WB);
+    in.rotor_angle = t.rotors().angle;
+    in.arm_length = t.config().vehicle.arm_length;
+    in.rotor_radius = t.config().vehicle.rotor_radius;
+    in.speed = t.body().v_W.norm();
+    in.t = t.t();
+    const safety::Supervisor& sup = t.supervisor();
+    in.has_safety = t.config().method != safety::Method::kOff;
+    in.diag = &sup.diagnostics();
+    in.state = sup.state();
+    in.c_stop_min = sup.diagnostics().c_stop_min;
+    in.beta = t.config().safety.beta;
+    in.stops_issued = static_cast<int>(t.Summary().stops.size());
+    in.safety_mode = MethodName(t.config().method);
+    const std::vector<Eigen::Vector3f>& occ = t.map().OccupiedCentres();
+    for (; voxels_seen_ < occ.size(); ++voxels_seen_)
+      if (occ[voxels_seen_].z() > 0.25f) voxels_.push_back(occ[voxels_seen_]);
+    in.voxels_W = &voxels_;
+    in.voxel_size = t.map().Resolution();
+    in.track_W = &track_;
+    hud_ = FlightHud();
+  } else {
+    in = render::StartPose(world_);
+  }
+  switch (phase_) {
+    case Phase::kStart: {
+      hud_.push_back("SKYSTOP - fly to the goal; the safety module may stop you");
+      const std::string rows[4] = {
+          "arena      " + world_.name + "  (" + opt_.arenas[opt_.arena] + ")",
+          "safety     " + opt_.safety, Fmt("max speed  %.1f m/s", opt_.max_speed),
+          Fmt("seed       %llu", static_cast<unsigned long long>(opt_.seed))};
+      for (int i = 0; i < 4; ++i) hud_.push_back(std::string(i == menu_row_ ? "> " : "  ") + rows[i]);
+      hud_.push_back("up/down: choose   left/right: change   Enter/A: fly   Esc: quit");
+      hud_.push_back("fly: W/S fwd  A/D side  arrows climb/yaw (Q/E)  Tab camera  Space pause");
+      hud_.push_back("operator " + opt_.operator_name);
+      if (!input_message_.empty()) hud_.push_back("!!! " + input_message_);
+      break;
+    }
+    case Phase::kCountdown:
+      hud_.push_back(Fmt("          %d", std::max(1, static_cast<int>(std::ceil(countdown_left_ - 1e-9)))));
+      hud_.push_back("get ready: " + world_.name + ", safety " + opt_.safety);
+      break;
+    case Phase::kResult:
+      hud_.insert(hud_.end(), result_lines_.begin(), result_lines_.end());
+      break;
+    default:
+      break;
+  }
+  render::SceneOptions so;
+  so.width = width;
+  so.height = height;
+  const render::Camera cam = rig_.Update(in, static_cast<float>(width) / static_cast<float>(std::max(1, height)));
+  in.hud_lines = hud_;
+  render::BuildScene(in, cam, so, scene);
+}
+
+}  // namespace skystop::game

@@ -1,0 +1,134 @@
+#pragma once
+// The game of `skystop play`, without the window: a start screen, a 3-2-1 countdown, the
+// flight, a result screen, pause, restart and next arena. Update() takes one frame's input
+// and the frame's duration (wall time live, exactly 1/60 s under a script) and advances the
+// fixed-step Trial by whole steps from an accumulator; BuildFrame() fills the abstract scene
+// (vehicle pose interpolated between the last two steps) with the HUD.
+//
+// Score (result screen; documented here and shown on screen):
+//   score = max(0, round( 1000 [success]
+//                       + 10 * (time limit - time) [success]   faster is better
+//                       + 200 * mean speed (m/s)
+//                       - 750 * collisions
+//                       - 150 * safety stops ))
+
+#include "app/game/input.h"
+#include "app/game/session.h"
+#include "engine/render/scene.h"
+#include "engine/render/scene_builder.h"
+#include "engine/trial.h"
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace skystop::game {
+
+/// Constant settings of a game.
+struct GameOptions {
+  std::vector<std::string> arenas = {"forest", "warehouse"};  ///< cycled by "next arena"
+  int arena = 0;                 ///< index into arenas
+  std::string safety = "on";     ///< off | on | brake | limiter
+  double max_speed = 2.0;        ///< full-stick forward / lateral speed (m/s)
+  uint64_t seed = 1;
+  std::string operator_name = "player";
+  std::string sessions_root;     ///< "" : do not record
+  std::function<std::string()> stamp;  ///< "YYYYmmdd-HHMMSS" for session names (wall clock)
+  std::function<std::string()> started;  ///< "YYYY-mm-dd HH:MM:SS"
+  int max_steps_per_frame = 25;  ///< catch-up cap (0.1 s of sim per frame)
+  double countdown = 3.0;        ///< s
+  double max_time = 0;           ///< flight time limit (s); 0: the world's
+};
+
+/// The phases of the game.
+enum class Phase { kStart, kCountdown, kFlight, kPaused, kResult, kQuit };
+const char* PhaseName(Phase p);
+
+/// The live pilot: the latest stick state, scaled to the full-stick speeds.
+class LivePilot : public Pilot {
+ public:
+  std::string Kind() const override { return "player"; }
+  StickCommand Command(const PilotView&) override { return cmd_; }
+  void Set(const StickCommand& c) { cmd_ = c; }
+
+ private:
+  StickCommand cmd_;
+};
+
+/// Sticks in [-1, 1] to a StickCommand: forward/lateral at max_speed, the rest at teleop's.
+StickCommand ScaleSticks(const Sticks& s, const TeleopParams& teleop, double max_speed);
+
+/// The score of a finished flight (see the file comment).
+long Score(const TrialSummary& s, double max_time);
+
+class Game {
+ public:
+  /// Loads the first arena; throws InputError for a bad arena file or option.
+  explicit Game(GameOptions options);
+  ~Game();
+
+  /// One frame: handles the actions, then advances the sim by frame_dt (flight only).
+  void Update(const InputFrame& in, double frame_dt);
+  /// Fills *scene for a width x height frame.
+  void BuildFrame(int width, int height, render::Scene* scene);
+
+  Phase phase() const { return phase_; }
+  const Trial* trial() const { return trial_.get(); }
+  /// Every phase entered so far, in order (for tests and logs).
+  const std::vector<Phase>& history() const { return history_; }
+  /// Session directories written so far.
+  const std::vector<std::string>& sessions() const { return sessions_; }
+  /// The HUD lines of the last BuildFrame.
+  const std::vector<std::string>& hud() const { return hud_; }
+  render::CameraMode camera() const { return rig_.mode(); }
+  const GameOptions& options() const { return opt_; }
+  /// Steps taken in the last Update.
+  int last_steps() const { return last_steps_; }
+  /// Ends any flight (recording it) and quits.
+  void Quit();
+
+ private:
+  void Enter(Phase p);
+  void LoadArena();
+  void StartCountdown();
+  void StartFlight();
+  void EndFlight(bool aborted);
+  void MenuInput(const InputFrame& in);
+  void FlightStep(const InputFrame& in, double frame_dt);
+  std::vector<std::string> FlightHud() const;
+
+  GameOptions opt_;
+  Phase phase_ = Phase::kStart;
+  std::vector<Phase> history_;
+  World world_;               ///< the arena on the start screen
+  TrialConfig config_;
+  std::unique_ptr<Trial> trial_;
+  LivePilot* pilot_ = nullptr;  ///< owned by trial_
+  std::vector<StickCommand> inputs_;
+  std::string input_source_;
+  double acc_ = 0;            ///< wall (or scripted) time not yet simulated
+  double countdown_left_ = 0;
+  int menu_row_ = 0;
+  int last_steps_ = 0;
+  std::string notice_;        ///< transient message
+  double notice_until_ = 0;   ///< in game clock
+  double clock_ = 0;          ///< game clock (sum of frame_dt)
+  std::string input_message_;
+  bool last_valid_ = true;
+  safety::SupervisorState last_state_ = safety::SupervisorState::kMonitoring;
+  double returned_until_ = -1;  ///< sim time until which "control returned" shows
+  // Interpolation between the last two steps.
+  Eigen::Vector3d prev_p_ = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond prev_q_ = Eigen::Quaterniond::Identity();
+  render::CameraRig rig_;
+  std::vector<Eigen::Vector3d> track_;
+  std::vector<Eigen::Vector3f> voxels_;
+  size_t voxels_seen_ = 0;
+  double next_track_t_ = 0;
+  std::vector<std::string> result_lines_;
+  std::vector<std::string> hud_;
+  std::vector<std::string> sessions_;
+};
+
+}  // namespace skystop::game

@@ -1,0 +1,352 @@
+#include "app/game/session.h"
+
+#include "engine/errors.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+#ifndef SKYSTOP_VERSION
+#define SKYSTOP_VERSION "unknown"
+#endif
+
+namespace skystop::game {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string AssetFile(const std::string& name) {
+  const char* env = std::getenv("SKYSTOP_ASSETS");
+  return std::string(env ? env : SKYSTOP_ASSETS_DIR) + "/" + name;
+}
+
+void WriteAtomic(const std::string& path, const std::string& content) {
+  const std::string tmp = path + ".tmp." + std::to_string(getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << content;
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error("cannot write " + path);
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot write " + path);
+  }
+}
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open (missing from the session?)");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+int LineOf(const std::string& text, size_t byte) {
+  byte = std::min(byte, text.size());
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(byte), '\n'));
+}
+
+json ParseJsonFile(const std::string& path, std::string* text) {
+  *text = ReadAll(path);
+  try {
+    return json::parse(*text);
+  } catch (const json::parse_error& e) {
+    throw InputError(path + ":" + std::to_string(LineOf(*text, e.byte > 0 ? e.byte - 1 : 0)) +
+                     ": corrupt or truncated JSON (" + e.what() + ")");
+  }
+}
+
+/// The line on which `key` first appears (for messages), or 1.
+int KeyLine(const std::string& text, const std::string& key) {
+  const size_t p = text.find("\"" + key + "\"");
+  return p == std::string::npos ? 1 : LineOf(text, p);
+}
+
+template <typename T>
+T Get(const json& j, const std::string& text, const std::string& path, const char* key) {
+  if (!j.is_object() || !j.contains(key))
+    throw InputError(path + ":" + std::to_string(LineOf(text, text.size())) + ": field '" + key + "' is missing");
+  try {
+    return j.at(key).get<T>();
+  } catch (const json::exception&) {
+    throw InputError(path + ":" + std::to_string(KeyLine(text, key)) + ": field '" + key + "' has the wrong type");
+  }
+}
+
+}  // namespace
+
+const char* Version() { return SKYSTOP_VERSION; }
+
+std::string SessionsRoot() {
+  const char* xdg = std::getenv("XDG_DATA_HOME");
+  if (xdg && *xdg) return std::string(xdg) + "/skystop/sessions";
+  const char* home = std::getenv("HOME");
+  return std::string(home && *home ? home : ".") + "/.local/share/skystop/sessions";
+}
+
+std::string FileHash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "";
+  uint64_t h = 1469598103934665603ull;
+  char buf[65536];
+  while (in) {
+    in.read(buf, sizeof buf);
+    for (std::streamsize i = 0; i < in.gcount(); ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= 1099511628211ull;
+    }
+  }
+  char out[17];
+  std::snprintf(out, sizeof out, "%016" PRIx64, h);
+  return out;
+}
+
+SessionInfo DescribeTrial(const TrialConfig& c, const std::string& world_arg,
+                          const std::string& operator_name, double max_speed) {
+  SessionInfo s;
+  s.version = Version();
+  s.operator_name = operator_name;
+  s.world = world_arg;
+  s.world_name = c.world.name;
+  s.world_file = c.world.source;
+  s.world_hash = FileHash(c.world.source);
+  for (const char* f : {"vehicle.yaml", "sensor.yaml", "safety.yaml"}) s.assets.push_back({f, FileHash(AssetFile(f))});
+  s.safety = MethodName(c.method);
+  s.seed = c.seed;
+  s.max_speed = max_speed;
+  s.max_time = c.max_time > 0 ? c.max_time : c.world.max_time;
+  s.dt = c.vehicle.Dt();
+  return s;
+}
+
+std::string WriteSession(const std::string& root, const std::string& stamp, const SessionInfo& info,
+                         const std::vector<StickCommand>& inputs, const Trial& trial) {
+  const fs::path base = fs::path(root) / info.operator_name;
+  std::error_code ec;
+  fs::create_directories(base, ec);
+  if (ec) throw std::runtime_error("cannot create " + base.string() + ": " + ec.message());
+  const std::string name = stamp + "-" + std::to_string(info.seed);
+  fs::path dir = base / name;
+  for (int k = 2; fs::exists(dir); ++k) dir = base / (name + "-" + std::to_string(k));
+  // Written into a hidden temporary directory and renamed: a session appears whole or not at all.
+  const fs::path tmp = base / ("." + dir.filename().string() + ".tmp");
+  fs::remove_all(tmp, ec);
+  fs::create_directories(tmp, ec);
+  if (ec) throw std::runtime_error("cannot create " + tmp.string() + ": " + ec.message());
+
+  json j;
+  j["format"] = info.format;
+  j["skystop_version"] = info.version;
+  j["operator"] = info.operator_name;
+  j["world"] = info.world;
+  j["world_name"] = info.world_name;
+  j["world_file"] = info.world_file;
+  j["world_hash"] = info.world_hash;
+  json assets = json::object();
+  for (const auto& a : info.assets) assets[a.first] = a.second;
+  j["assets"] = assets;
+  j["safety"] = info.safety;
+  j["seed"] = info.seed;
+  j["max_speed"] = info.max_speed;
+  j["max_time"] = info.max_time;
+  j["dt"] = info.dt;
+  j["steps"] = info.steps;
+  j["aborted"] = info.aborted;
+  j["input"] = info.input;
+  j["started"] = info.started;
+  WriteAtomic((tmp / "session.json").string(), j.dump(2) + "\n");
+
+  std::string csv = "step,forward,left,up,yaw_rate\n";
+  char row[160];
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    const StickCommand& c = inputs[i];
+    std::snprintf(row, sizeof row, "%zu,%.17g,%.17g,%.17g,%.17g\n", i, c.forward, c.left, c.up, c.yaw_rate);
+    csv += row;
+  }
+  WriteAtomic((tmp / "inputs.csv").string(), csv);
+  std::ostringstream st;
+  WriteTrajectoryCsv(trial.Trajectory(), st);
+  WriteAtomic((tmp / "state.csv").string(), st.str());
+  WriteAtomic((tmp / "summary.json").string(), SummaryJson(trial.Summary(), 2) + "\n");
+  fs::rename(tmp, dir, ec);
+  if (ec) throw std::runtime_error("cannot create " + dir.string() + ": " + ec.message());
+  return dir.string();
+}
+
+Session LoadSession(const std::string& dir, bool with_inputs) {
+  Session s;
+  s.dir = dir;
+  if (!fs::is_directory(dir)) throw InputError(dir + ": not a session directory");
+  const std::string sp = (fs::path(dir) / "session.json").string();
+  std::string text;
+  const json j = ParseJsonFile(sp, &text);
+  if (!j.is_object()) throw InputError(sp + ":1: expected a JSON object");
+  SessionInfo& i = s.info;
+  i.format = Get<std::string>(j, text, sp, "format");
+  if (i.format != "skystop-session/1")
+    throw InputError(sp + ":" + std::to_string(KeyLine(text, "format")) + ": unknown format '" + i.format + "'");
+  i.version = Get<std::string>(j, text, sp, "skystop_version");
+  i.operator_name = Get<std::string>(j, text, sp, "operator");
+  i.world = Get<std::string>(j, text, sp, "world");
+  i.world_name = Get<std::string>(j, text, sp, "world_name");
+  i.world_file = Get<std::string>(j, text, sp, "world_file");
+  i.world_hash = Get<std::string>(j, text, sp, "world_hash");
+  const json assets = Get<json>(j, text, sp, "assets");
+  if (assets.is_object())
+    for (auto it = assets.begin(); it != assets.end(); ++it)
+      if (it.value().is_string()) i.assets.push_back({it.key(), it.value().get<std::string>()});
+  i.safety = Get<std::string>(j, text, sp, "safety");
+  i.seed = Get<uint64_t>(j, text, sp, "seed");
+  i.max_speed = Get<double>(j, text, sp, "max_speed");
+  i.max_time = Get<double>(j, text, sp, "max_time");
+  i.dt = Get<double>(j, text, sp, "dt");
+  i.steps = Get<long>(j, text, sp, "steps");
+  i.aborted = Get<bool>(j, text, sp, "aborted");
+  i.input = Get<std::string>(j, text, sp, "input");
+  i.started = Get<std::string>(j, text, sp, "started");
+  if (i.steps < 0) throw InputError(sp + ":" + std::to_string(KeyLine(text, "steps")) + ": field 'steps' is negative");
+
+  const std::string mp = (fs::path(dir) / "summary.json").string();
+  const json m = ParseJsonFile(mp, &s.summary_json);
+  s.outcome = Get<std::string>(m, s.summary_json, mp, "outcome");
+  s.time_s = Get<double>(m, s.summary_json, mp, "time_s");
+  s.mean_speed_mps = Get<double>(m, s.summary_json, mp, "mean_speed_mps");
+  s.collided = Get<bool>(m, s.summary_json, mp, "collided");
+  s.stops = Get<int>(m, s.summary_json, mp, "stops_issued");
+  if (m.contains("min_obstacle_distance_m") && m["min_obstacle_distance_m"].is_number())
+    s.min_obstacle_distance_m = m["min_obstacle_distance_m"].get<double>();
+  else
+    s.min_obstacle_distance_m = std::numeric_limits<double>::quiet_NaN();
+
+  if (with_inputs) {
+    const std::string ip = (fs::path(dir) / "inputs.csv").string();
+    std::ifstream in(ip);
+    if (!in) throw InputError(ip + ": cannot open (missing from the session?)");
+    std::string line;
+    int n = 0;
+    while (std::getline(in, line)) {
+      ++n;
+      if (n == 1) {
+        if (line != "step,forward,left,up,yaw_rate")
+          throw InputError(ip + ":1: expected the header 'step,forward,left,up,yaw_rate'");
+        continue;
+      }
+      if (line.empty()) throw InputError(ip + ":" + std::to_string(n) + ": empty line");
+      double v[5];
+      const char* p = line.c_str();
+      for (int k = 0; k < 5; ++k) {
+        char* end = nullptr;
+        v[k] = std::strtod(p, &end);
+        if (end == p || !std::isfinite(v[k]) || (k < 4 ? *end != ',' : *end != '\0'))
+          throw InputError(ip + ":" + std::to_string(n) + ": expected 5 numbers 'step,forward,left,up,yaw_rate', got '" + line + "'");
+        p = end + 1;
+      }
+      if (v[0] != static_cast<double>(s.inputs.size()))
+        throw InputError(ip + ":" + std::to_string(n) + ": expected step " + std::to_string(s.inputs.size()));
+      s.inputs.push_back({v[1], v[2], v[3], v[4]});
+    }
+    if (static_cast<long>(s.inputs.size()) != i.steps)
+      throw InputError(ip + ":" + std::to_string(n + 1) + ": truncated: " + std::to_string(s.inputs.size()) +
+                       " rows, session.json says " + std::to_string(i.steps) + " steps");
+  }
+  return s;
+}
+
+std::vector<Session> ListSessions(const std::string& root, const std::string& operator_name) {
+  std::vector<Session> out;
+  if (!fs::is_directory(root)) return out;
+  std::vector<fs::path> ops;
+  if (!operator_name.empty()) {
+    if (fs::is_directory(fs::path(root) / operator_name)) ops.push_back(fs::path(root) / operator_name);
+  } else {
+    for (const auto& e : fs::directory_iterator(root))
+      if (e.is_directory() && e.path().filename().string()[0] != '.') ops.push_back(e.path());
+  }
+  for (const fs::path& op : ops)
+    for (const auto& e : fs::directory_iterator(op))
+      if (e.is_directory() && e.path().filename().string()[0] != '.')
+        out.push_back(LoadSession(e.path().string(), false));
+  std::sort(out.begin(), out.end(), [](const Session& a, const Session& b) {
+    const std::string ka = a.info.started + fs::path(a.dir).filename().string();
+    const std::string kb = b.info.started + fs::path(b.dir).filename().string();
+    return ka < kb;
+  });
+  return out;
+}
+
+std::unique_ptr<Trial> ReplaySession(const Session& s, std::function<void(const Trial&)> on_step) {
+  safety::Method method;
+  if (!ParseMethod(s.info.safety, &method))
+    throw InputError(s.dir + "/session.json: unknown safety '" + s.info.safety + "'");
+  const std::string world = fs::exists(s.info.world_file) ? s.info.world_file : s.info.world;
+  TrialConfig cfg = MakeTrialConfig(world, "player", method, s.info.seed, s.info.max_time);
+  cfg.vehicle.teleop.forward_speed = s.info.max_speed;
+  cfg.vehicle.teleop.lateral_speed = s.info.max_speed;
+  auto trial = std::make_unique<Trial>(cfg, std::make_unique<ReplayPilot>(s.inputs));
+  if (on_step) on_step(*trial);
+  for (long k = 0; k < s.info.steps && !trial->Done(); ++k) {
+    trial->Step();
+    if (on_step) on_step(*trial);
+  }
+  if (!trial->Done()) trial->Abort("timeout");
+  return trial;
+}
+
+namespace {
+
+void StripPlanTimes(json* j) {
+  if (j->contains("stops") && (*j)["stops"].is_array())
+    for (json& s : (*j)["stops"]) s.erase("plan_time_us");
+}
+
+std::string FirstDiff(const json& a, const json& b, const std::string& path) {
+  if (a.type() != b.type() && !(a.is_number() && b.is_number()))
+    return "field " + path + " recorded " + a.dump() + ", replayed " + b.dump();
+  if (a.is_object()) {
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      const std::string p = path.empty() ? it.key() : path + "." + it.key();
+      if (!b.contains(it.key())) return "field " + p + " recorded " + it.value().dump() + ", replayed (missing)";
+      const std::string d = FirstDiff(it.value(), b.at(it.key()), p);
+      if (!d.empty()) return d;
+    }
+    for (auto it = b.begin(); it != b.end(); ++it)
+      if (!a.contains(it.key()))
+        return "field " + (path.empty() ? it.key() : path + "." + it.key()) + " recorded (missing), replayed " +
+               it.value().dump();
+    return "";
+  }
+  if (a.is_array()) {
+    if (a.size() != b.size())
+      return "field " + path + " recorded " + std::to_string(a.size()) + " entries, replayed " + std::to_string(b.size());
+    for (size_t i = 0; i < a.size(); ++i) {
+      const std::string d = FirstDiff(a[i], b[i], path + "[" + std::to_string(i) + "]");
+      if (!d.empty()) return d;
+    }
+    return "";
+  }
+  if (a != b) return "field " + path + " recorded " + a.dump() + ", replayed " + b.dump();
+  return "";
+}
+
+}  // namespace
+
+std::string CompareSummaries(const std::string& recorded, const std::string& replayed) {
+  json a = json::parse(recorded), b = json::parse(replayed);
+  StripPlanTimes(&a);
+  StripPlanTimes(&b);
+  return FirstDiff(a, b, "");
+}
+
+}  // namespace skystop::game

@@ -1,0 +1,103 @@
+#pragma once
+// Training sessions: every flight of `skystop play` is recorded under
+// $XDG_DATA_HOME/skystop/sessions/<operator>/<YYYYmmdd-HHMMSS-seed>/ (default
+// ~/.local/share/skystop/sessions/...):
+//   session.json  what was flown: world, seed, safety, operator, max speed, steps, the
+//                 skystop version and FNV-1a hashes of the world and asset files
+//   inputs.csv    one row per physics step: step,forward,left,up,yaw_rate (the exact
+//                 StickCommand given to the Trial, %.17g so it reads back bit for bit)
+//   state.csv     the trajectory at 50 Hz (WriteTrajectoryCsv)
+//   summary.json  the trial summary (SummaryJson)
+// Replays re-fly inputs.csv through a ReplayPilot; the same build gives the same summary.
+
+#include "engine/pilots.h"
+#include "engine/trial.h"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace skystop::game {
+
+/// session.json.
+struct SessionInfo {
+  std::string format = "skystop-session/1";
+  std::string version;     ///< skystop version that recorded it
+  std::string operator_name;
+  std::string world;       ///< as given to LoadWorld (name or path)
+  std::string world_name;  ///< World::name
+  std::string world_file;  ///< the resolved file
+  std::string world_hash;  ///< FNV-1a 64 of the world file, hex
+  std::vector<std::pair<std::string, std::string>> assets;  ///< (file name, hash)
+  std::string safety = "on";
+  uint64_t seed = 0;
+  double max_speed = 2.0;  ///< full-stick forward/lateral speed (m/s)
+  double max_time = 0;     ///< the trial's time limit (s)
+  double dt = 0;           ///< physics step (s)
+  long steps = 0;          ///< physics steps flown
+  bool aborted = false;    ///< ended by the player (restart / quit) rather than by the trial
+  std::string input;       ///< "keyboard", "gamepad (...)", "script"
+  std::string started;     ///< local time, "YYYY-mm-dd HH:MM:SS"
+};
+
+/// A loaded session directory.
+struct Session {
+  std::string dir;
+  SessionInfo info;
+  std::vector<StickCommand> inputs;  ///< empty unless loaded with inputs
+  std::string summary_json;          ///< summary.json as stored
+  // Figures from summary.json:
+  std::string outcome;
+  double time_s = 0, mean_speed_mps = 0, min_obstacle_distance_m = 0;
+  int stops = 0;
+  bool collided = false;
+};
+
+/// The sessions root: $XDG_DATA_HOME/skystop/sessions or ~/.local/share/skystop/sessions.
+std::string SessionsRoot();
+/// FNV-1a 64 of a file's bytes as 16 hex digits ("" if unreadable).
+std::string FileHash(const std::string& path);
+/// skystop's version string.
+const char* Version();
+
+/// Fills the world/asset/version fields of a SessionInfo for a trial config.
+SessionInfo DescribeTrial(const TrialConfig& config, const std::string& world_arg,
+                          const std::string& operator_name, double max_speed);
+
+/// Writes a session directory under root/<operator>/<stamp>-<seed>[-k]/ and returns its path.
+/// `stamp` is "YYYYmmdd-HHMMSS" (the caller owns the clock). Throws on I/O failure.
+std::string WriteSession(const std::string& root, const std::string& stamp, const SessionInfo& info,
+                         const std::vector<StickCommand>& inputs, const Trial& trial);
+
+/// Loads a session directory; throws InputError naming the file and line on a corrupt or
+/// truncated file. `with_inputs`: also reads inputs.csv (and checks it has `steps` rows).
+Session LoadSession(const std::string& dir, bool with_inputs);
+
+/// All sessions under root (one operator, or all when empty), oldest first. Throws InputError
+/// on a corrupt session.
+std::vector<Session> ListSessions(const std::string& root, const std::string& operator_name);
+
+/// Plays recorded stick commands back, one per step (zero after the end).
+class ReplayPilot : public Pilot {
+ public:
+  explicit ReplayPilot(std::vector<StickCommand> inputs) : inputs_(std::move(inputs)) {}
+  std::string Kind() const override { return "player"; }
+  StickCommand Command(const PilotView&) override {
+    return next_ < inputs_.size() ? inputs_[next_++] : StickCommand{};
+  }
+
+ private:
+  std::vector<StickCommand> inputs_;
+  size_t next_ = 0;
+};
+
+/// Re-flies a session: the same config, its inputs, aborted at the recorded step if it was.
+/// Returns the trial (finished). Throws InputError for a bad session.
+std::unique_ptr<Trial> ReplaySession(const Session& s, std::function<void(const Trial&)> on_step = {});
+
+/// Compares two summary JSON texts ignoring stops[*].plan_time_us. Returns "" when equal,
+/// else "field X recorded A, replayed B" for the first difference.
+std::string CompareSummaries(const std::string& recorded, const std::string& replayed);
+
+}  // namespace skystop::game

@@ -1,0 +1,29 @@
+# Gamepad settings for `skystop play` (app/game/input.h). Mode 2: the left stick climbs
+# (vertical) and yaws (horizontal); the right stick flies forward (vertical) and sideways
+# (horizontal). Axis names are SDL GameController names (leftx, lefty, rightx, righty,
+# lefttrigger, righttrigger); a leading '-' inverts (SDL's y axes grow downwards, and a
+# push to the right means "left" negative and yaw negative).
+deadzone: 0.08   # fraction of full travel ignored around the centre (0..0.9)
+expo: 0.35       # 0 linear .. 1 cubic: out = (1 - expo) x + expo x^3, after the dead zone
+axes:
+  forward: -righty
+  left: -rightx
+  up: -lefty
+  yaw: -leftx
+# SDL GameController button names: a b x y back guide start leftstick rightstick
+# leftshoulder rightshoulder dpup dpdown dpleft dpright.
+buttons:
+  camera: y
+  pause: start
+  restart: back
+  safety: x
+  confirm: a
+  cancel: b
+  next: rightshoulder
+  menu_up: dpup
+  menu_down: dpdown
+  menu_left: dpleft
+  menu_right: dpright
+# Optional: a gamecontrollerdb.txt to load with SDL_GameControllerAddMappingsFromFile
+# (relative to this file). SDL also reads the SDL_GAMECONTROLLERCONFIG variable itself.
+# mappings: gamecontrollerdb.txt

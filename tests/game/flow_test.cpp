@@ -1,0 +1,190 @@
+// A scripted game under SDL_VIDEODRIVER=offscreen (EGL, no X): the flow goes start,
+// countdown, flight, finish; the window's frames are not blank; the HUD says what it must;
+// the recorded session replays to the same summary; pause freezes the sim.
+#include "app/game/game.h"
+#include "app/game/input.h"
+#include "app/game/session.h"
+#include "engine/render/sdl_window.h"
+#include "tests/app/cli_util.h"
+
+#include <SDL.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <memory>
+#include <set>
+
+namespace skystop::game {
+namespace {
+
+using skystop_test::TempDir;
+
+// Distinct colours in a frame (a blank or single-colour frame has one or two).
+size_t Colours(const std::vector<uint8_t>& rgb) {
+  std::set<uint32_t> c;
+  for (size_t i = 0; i + 2 < rgb.size(); i += 3 * 7)
+    c.insert((uint32_t(rgb[i]) << 16) | (uint32_t(rgb[i + 1]) << 8) | rgb[i + 2]);
+  return c.size();
+}
+
+bool HudHas(const Game& g, const std::string& s) {
+  for (const std::string& l : g.hud())
+    if (l.find(s) != std::string::npos) return true;
+  return false;
+}
+
+class Flow : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ::setenv("SDL_VIDEODRIVER", "offscreen", 1);  // EGL, no X
+    try {
+      win_ = std::make_unique<render::SdlWindow>("skystop test", 256, 144, render::GlRendererOptions{}, false);
+    } catch (const std::runtime_error& e) {
+      GTEST_SKIP() << "no SDL GL window here: " << e.what();
+    }
+  }
+  std::unique_ptr<render::SdlWindow> win_;
+};
+
+TEST_F(Flow, ScriptedSessionGoesStartCountdownFlightFinishAndReplays) {
+  TempDir dir;
+  // Confirm on the start screen, fly sideways at a warehouse wall at full stick (the
+  // safety module has to stop it), let go, fly on along the aisle, pause, and let the trial
+  // finish by its time limit.
+  const std::string script = dir.Write("script.csv",
+                                       "t,input,value\n"
+                                       "0.2,menu_down,1\n"   // to the safety row
+                                       "0.3,menu_left,1\n"   // on -> off
+                                       "0.4,menu_right,1\n"  // back to on
+                                       "0.5,confirm,1\n"
+                                       "3.6,left,-1\n"     // sideways to the right, at the wall 2.7 m away
+                                       "8.5,left,0\n"      // held by the safety module: let go
+                                       "9.0,left,1\n"      // and back away: control returned
+                                       "9.8,left,0\n"
+                                       "10.5,pause,1\n"
+                                       "11.0,pause,1\n");
+  ScriptInput in(script);
+  GameOptions go;
+  go.sessions_root = dir.path() + "/sessions";
+  go.max_time = 12;
+  go.arena = 1;  // warehouse
+  go.stamp = [] { return std::string("20260101-000000"); };
+  go.started = [] { return std::string("2026-01-01 00:00:00"); };
+  Game game(go);
+  render::Scene scene;
+  std::vector<uint8_t> rgb;
+  const double frame = 1.0 / 60;
+  double clock = 0;
+  bool countdown_digits = false, stop_cue = false, returned_cue = false;
+  double t_pause = -1;
+  size_t colours_start = 0, colours_flight = 0;
+  for (int f = 0; f < 60 * 40 && game.phase() != Phase::kResult; ++f) {
+    const InputFrame fr = in.Frame(clock);
+    clock += frame;
+    game.Update(fr, frame);
+    const bool draw = f % 45 == 0;
+    if (draw || game.phase() == Phase::kCountdown || (game.trial() && game.trial()->supervisor().state() != safety::SupervisorState::kMonitoring) || f % 10 == 0) {
+      game.BuildFrame(256, 144, &scene);
+      countdown_digits |= game.phase() == Phase::kCountdown && HudHas(game, "3");
+      stop_cue |= HudHas(game, "SAFETY STOP - control taken");
+      returned_cue |= HudHas(game, "control returned");
+      if (draw) {
+        win_->Draw(scene, &rgb);
+        win_->Swap();
+        if (game.phase() == Phase::kStart) colours_start = std::max(colours_start, Colours(rgb));
+        if (game.phase() == Phase::kFlight) colours_flight = std::max(colours_flight, Colours(rgb));
+      }
+    }
+    if (game.phase() == Phase::kPaused) {
+      if (t_pause < 0) t_pause = game.trial()->t();
+      EXPECT_EQ(game.trial()->t(), t_pause);  // paused: the sim does not advance
+      EXPECT_EQ(game.last_steps(), 0);
+    }
+  }
+  const std::vector<Phase> want = {Phase::kStart, Phase::kCountdown, Phase::kFlight, Phase::kPaused,
+                                   Phase::kFlight, Phase::kResult};
+  EXPECT_EQ(game.history(), want);
+  EXPECT_TRUE(countdown_digits);
+  EXPECT_GT(colours_start, 20u);   // the arena behind the menu, not a blank frame
+  EXPECT_GT(colours_flight, 20u);
+  ASSERT_NE(game.trial(), nullptr);
+  const TrialSummary& s = game.trial()->Summary();
+  EXPECT_EQ(s.safety, "on");
+  EXPECT_EQ(s.pilot, "player");
+  // Full stick at the wall: the safety module steps in, and says so on screen; after the
+  // sticks are let go it hands control back, and says that too.
+  EXPECT_FALSE(s.collided);
+  EXPECT_GE(s.stops.size(), 1u);
+  EXPECT_TRUE(stop_cue);
+  EXPECT_TRUE(returned_cue);
+  game.BuildFrame(256, 144, &scene);
+  EXPECT_TRUE(HudHas(game, "RESULT")) << game.hud().front();
+  EXPECT_TRUE(HudHas(game, "SCORE"));
+  EXPECT_EQ(Phase::kResult, game.phase());
+  std::printf("outcome %s after %.2f s, %zu stops, stop cue %d, returned cue %d\n", s.outcome.c_str(), s.time_s,
+              s.stops.size(), stop_cue, returned_cue);
+
+  // Recorded, and the replay gives the same summary.
+  ASSERT_EQ(game.sessions().size(), 1u);
+  const Session rec = LoadSession(game.sessions()[0], true);
+  EXPECT_EQ(rec.info.steps, std::lround(s.time_s / game.trial()->dt()));
+  EXPECT_FALSE(rec.info.aborted);
+  EXPECT_EQ(rec.info.input, "script");
+  const std::unique_ptr<Trial> re = ReplaySession(rec);
+  EXPECT_EQ(CompareSummaries(rec.summary_json, SummaryJson(re->Summary(), 2)), "");
+  EXPECT_EQ(re->Trajectory().size(), game.trial()->Trajectory().size());
+  EXPECT_EQ(re->body().p_W, game.trial()->body().p_W);  // bit for bit
+
+  // Fly again from the result screen: a second session, next to the first.
+  game.Update(InputFrame{{}, true, {Action::kConfirm}, "script", ""}, frame);
+  EXPECT_EQ(game.phase(), Phase::kCountdown);
+  for (int i = 0; i < 200 && game.phase() != Phase::kFlight; ++i) game.Update(InputFrame{}, frame);
+  game.Update(InputFrame{{}, true, {Action::kCancel}, "script", ""}, frame);  // end it at once
+  EXPECT_EQ(game.phase(), Phase::kResult);
+  ASSERT_EQ(game.sessions().size(), 2u);
+  EXPECT_NE(game.sessions()[0], game.sessions()[1]);
+  const Session second = LoadSession(game.sessions()[1], true);
+  EXPECT_TRUE(second.info.aborted);
+  EXPECT_EQ(CompareSummaries(second.summary_json, SummaryJson(ReplaySession(second)->Summary(), 2)), "");
+}
+
+TEST(Steps, FixedStepsFollowTheFrameTimeNotTheFrameCount) {
+  // The same 2 s of flight at 30, 60 and 144 frames per second take the same number of
+  // physics steps (+-1), and a long stall is capped.
+  for (double fps : {30.0, 60.0, 144.0}) {
+    GameOptions go;
+    go.countdown = 0;
+    Game g(go);
+    g.Update(InputFrame{{}, true, {Action::kConfirm}, "t", ""}, 1 / fps);
+    g.Update(InputFrame{}, 1 / fps);
+    ASSERT_EQ(g.phase(), Phase::kFlight);
+    const int frames = static_cast<int>(std::lround(2.0 * fps));
+    for (int i = 0; i < frames; ++i) g.Update(InputFrame{}, 1 / fps);
+    EXPECT_NEAR(g.trial()->t(), 2.0, 0.0041) << fps;
+    g.Update(InputFrame{}, 5.0);  // a 5 s stall
+    EXPECT_EQ(g.last_steps(), go.max_steps_per_frame);
+  }
+}
+
+TEST(ScoreFormula, RewardsSpeedPunishesCollisionsAndStops) {
+  TrialSummary s;
+  s.outcome = "success";
+  s.time_s = 40;
+  s.mean_speed_mps = 1.5;
+  EXPECT_EQ(Score(s, 120), 1000 + 800 + 300);
+  TrialSummary faster = s;
+  faster.time_s = 30;
+  faster.mean_speed_mps = 2.0;
+  EXPECT_GT(Score(faster, 120), Score(s, 120));
+  TrialSummary stopped = s;
+  stopped.stops.resize(2);
+  EXPECT_EQ(Score(stopped, 120), Score(s, 120) - 300);
+  TrialSummary crashed = s;
+  crashed.outcome = "collision";
+  crashed.collided = true;
+  EXPECT_EQ(Score(crashed, 120), 0);
+}
+
+}  // namespace
+}  // namespace skystop::game

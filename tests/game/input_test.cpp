@@ -1,0 +1,262 @@
+// Real SDL input through SDL's virtual joystick (no hardware, no display): the Mode-2 axes
+// reach the right StickCommand fields, the dead zone and expo behave, buttons give actions,
+// and a controller pulled out mid-flight hovers the vehicle until it is back and centred.
+#include "app/game/game.h"
+#include "app/game/input.h"
+
+#include <SDL.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+
+namespace skystop::game {
+namespace {
+
+class VirtualPad : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_EQ(SDL_Init(SDL_INIT_GAMECONTROLLER | SDL_INIT_EVENTS), 0) << SDL_GetError();
+  }
+  void TearDown() override {
+    Detach();
+    SDL_Quit();
+  }
+  void Attach() {
+    index_ = SDL_JoystickAttachVirtual(SDL_JOYSTICK_TYPE_GAMECONTROLLER, SDL_CONTROLLER_AXIS_MAX,
+                                       SDL_CONTROLLER_BUTTON_MAX, 0);
+    ASSERT_GE(index_, 0) << SDL_GetError();
+    joy_ = SDL_JoystickOpen(index_);
+    ASSERT_NE(joy_, nullptr) << SDL_GetError();
+  }
+  void Detach() {
+    if (!joy_) return;
+    const SDL_JoystickID id = SDL_JoystickInstanceID(joy_);
+    SDL_JoystickClose(joy_);
+    joy_ = nullptr;
+    for (int i = 0; i < SDL_NumJoysticks(); ++i)
+      if (SDL_JoystickGetDeviceInstanceID(i) == id) SDL_JoystickDetachVirtual(i);
+  }
+  // Sets an SDL axis to a fraction of full travel (+1 = 32767).
+  void SetAxis(SDL_GameControllerAxis a, double v) {
+    SDL_JoystickSetVirtualAxis(joy_, a, static_cast<Sint16>(std::lround(std::clamp(v, -1.0, 1.0) * 32767)));
+  }
+  void Centre() {
+    for (int a = 0; a < SDL_CONTROLLER_AXIS_MAX; ++a) SetAxis(static_cast<SDL_GameControllerAxis>(a), 0);
+  }
+  void Press(SDL_GameControllerButton b, DeviceInput* dev) {
+    SDL_JoystickSetVirtualButton(joy_, b, 1);
+    Pump(dev);
+    SDL_JoystickSetVirtualButton(joy_, b, 0);
+    Pump(dev);
+  }
+  void Pump(DeviceInput* dev) {
+    SDL_JoystickUpdate();
+    SDL_Event e;
+    while (SDL_PollEvent(&e)) dev->HandleEvent(e);
+  }
+  InputFrame Sample(DeviceInput* dev) {
+    Pump(dev);
+    return dev->Sample();
+  }
+
+  int index_ = -1;
+  SDL_Joystick* joy_ = nullptr;
+};
+
+TEST(Shape, DeadZoneExpoOddMonotonicAndFullScale) {
+  for (double dz : {0.0, 0.08, 0.2})
+    for (double ex : {0.0, 0.35, 1.0}) {
+      EXPECT_DOUBLE_EQ(Shape(1.0, dz, ex), 1.0);
+      EXPECT_DOUBLE_EQ(Shape(-1.0, dz, ex), -1.0);
+      EXPECT_EQ(Shape(0.999 * dz, dz, ex), 0.0);
+      double prev = -2;
+      for (int i = -100; i <= 100; ++i) {
+        const double x = i / 100.0;
+        const double y = Shape(x, dz, ex);
+        EXPECT_GE(y, prev);
+        EXPECT_DOUBLE_EQ(y, -Shape(-x, dz, ex));
+        EXPECT_LE(std::abs(y), std::abs(x) + 1e-12);  // never amplifies
+        prev = y;
+      }
+    }
+  // Expo softens the centre: half stick gives less than half command.
+  EXPECT_NEAR(Shape(0.5, 0.0, 0.0), 0.5, 1e-12);
+  EXPECT_NEAR(Shape(0.5, 0.0, 1.0), 0.125, 1e-12);
+  EXPECT_NEAR(Shape(0.54, 0.08, 0.0), 0.5, 1e-12);  // the rest of the travel is rescaled
+}
+
+TEST(GamepadConfig, AssetFileLoadsAndBadValuesNameTheField) {
+  const GamepadConfig c = LoadGamepadConfig(std::string(SKYSTOP_ASSETS_DIR) + "/gamepad.yaml");
+  EXPECT_NEAR(c.deadzone, 0.08, 1e-12);
+  EXPECT_EQ(c.axes[static_cast<int>(Axis::kForward)].axis, SDL_CONTROLLER_AXIS_RIGHTY);
+  EXPECT_TRUE(c.axes[static_cast<int>(Axis::kForward)].invert);
+  EXPECT_EQ(c.buttons.at(SDL_CONTROLLER_BUTTON_Y), Action::kCamera);
+  const std::string bad = ::testing::TempDir() + "/bad_gamepad.yaml";
+  std::ofstream(bad) << "deadzone: 0.1\naxes:\n  forward: -rightz\n";
+  try {
+    LoadGamepadConfig(bad);
+    FAIL() << "expected an InputError";
+  } catch (const std::exception& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("bad_gamepad.yaml:3"), std::string::npos) << m;
+    EXPECT_NE(m.find("forward"), std::string::npos) << m;
+  }
+}
+
+TEST_F(VirtualPad, Mode2AxesMapToTheRightCommands) {
+  Attach();
+  GamepadConfig cfg = DefaultGamepadConfig();
+  cfg.expo = 0;
+  DeviceInput dev(cfg, InputMode::kAuto);
+  Pump(&dev);
+  ASSERT_TRUE(dev.has_controller());
+  TeleopParams tp;
+  struct Case {
+    SDL_GameControllerAxis axis;
+    double raw;
+    double forward, left, up, yaw;
+  } cases[] = {
+      {SDL_CONTROLLER_AXIS_RIGHTY, -1, 3.0, 0, 0, 0},  // right stick pushed away: forward
+      {SDL_CONTROLLER_AXIS_RIGHTY, 1, -3.0, 0, 0, 0},
+      {SDL_CONTROLLER_AXIS_RIGHTX, 1, 0, -3.0, 0, 0},  // right stick to the right: move right
+      {SDL_CONTROLLER_AXIS_LEFTY, -1, 0, 0, tp.vertical_speed, 0},  // left stick up: climb
+      {SDL_CONTROLLER_AXIS_LEFTX, 1, 0, 0, 0, -tp.yaw_rate},        // left stick right: yaw right
+      {SDL_CONTROLLER_AXIS_LEFTX, -1, 0, 0, 0, tp.yaw_rate},
+  };
+  for (const Case& c : cases) {
+    Centre();
+    SetAxis(c.axis, c.raw);
+    const InputFrame f = Sample(&dev);
+    ASSERT_TRUE(f.sticks_valid);
+    EXPECT_NE(f.source.find("gamepad"), std::string::npos);
+    const StickCommand s = ScaleSticks(f.sticks, tp, 3.0);
+    EXPECT_NEAR(s.forward, c.forward, 1e-3) << SDL_GameControllerGetStringForAxis(c.axis) << " " << c.raw;
+    EXPECT_NEAR(s.left, c.left, 1e-3) << SDL_GameControllerGetStringForAxis(c.axis) << " " << c.raw;
+    EXPECT_NEAR(s.up, c.up, 1e-3) << SDL_GameControllerGetStringForAxis(c.axis) << " " << c.raw;
+    EXPECT_NEAR(s.yaw_rate, c.yaw, 1e-3) << SDL_GameControllerGetStringForAxis(c.axis) << " " << c.raw;
+  }
+}
+
+TEST_F(VirtualPad, DeadZoneAndExpoThroughTheDevice) {
+  Attach();
+  GamepadConfig cfg = DefaultGamepadConfig();
+  cfg.deadzone = 0.1;
+  cfg.expo = 0.5;
+  DeviceInput dev(cfg, InputMode::kGamepad);
+  Centre();
+  SetAxis(SDL_CONTROLLER_AXIS_RIGHTY, -0.09);  // inside the dead zone
+  EXPECT_EQ(Sample(&dev).sticks[Axis::kForward], 0.0);
+  for (double raw : {0.2, 0.5, 0.8, 1.0}) {
+    SetAxis(SDL_CONTROLLER_AXIS_RIGHTY, -raw);
+    const double got = Sample(&dev).sticks[Axis::kForward];
+    EXPECT_NEAR(got, Shape(std::lround(raw * 32767) / 32767.0, 0.1, 0.5), 1e-9) << raw;
+    EXPECT_LT(got, raw + 1e-9);
+  }
+}
+
+TEST_F(VirtualPad, ButtonsGiveActions) {
+  Attach();
+  DeviceInput dev(DefaultGamepadConfig(), InputMode::kAuto);
+  Pump(&dev);
+  Press(SDL_CONTROLLER_BUTTON_Y, &dev);
+  Press(SDL_CONTROLLER_BUTTON_START, &dev);
+  const InputFrame f = dev.Sample();
+  ASSERT_EQ(f.actions.size(), 2u);
+  EXPECT_EQ(f.actions[0], Action::kCamera);
+  EXPECT_EQ(f.actions[1], Action::kPause);
+  EXPECT_TRUE(dev.Sample().actions.empty());
+}
+
+TEST_F(VirtualPad, PulledOutMidFlightHoversThenRecoversAfterCentring) {
+  GameOptions go;
+  go.countdown = 0.5;
+  Game game(go);
+  Attach();
+  DeviceInput dev(DefaultGamepadConfig(), InputMode::kAuto);
+  Pump(&dev);
+  Press(SDL_CONTROLLER_BUTTON_A, &dev);  // start
+  const double frame = 1.0 / 60;
+  game.Update(Sample(&dev), frame);
+  ASSERT_EQ(game.phase(), Phase::kCountdown);
+  for (int i = 0; i < 40 && game.phase() != Phase::kFlight; ++i) game.Update(Sample(&dev), frame);
+  ASSERT_EQ(game.phase(), Phase::kFlight);
+  // Fly forward at full stick for 1 s.
+  SetAxis(SDL_CONTROLLER_AXIS_RIGHTY, -1);
+  for (int i = 0; i < 60; ++i) game.Update(Sample(&dev), frame);
+  ASSERT_EQ(game.phase(), Phase::kFlight);
+  EXPECT_NEAR(game.trial()->last_stick().forward, go.max_speed, 1e-9);
+  EXPECT_GT(game.trial()->body().v_W.norm(), 1.0);
+
+  // Pull it out: zero command (hover) and a message, for as long as it is gone.
+  Detach();
+  InputFrame f;
+  for (int i = 0; i < 150; ++i) {
+    f = Sample(&dev);
+    game.Update(f, frame);
+  }
+  ASSERT_EQ(game.phase(), Phase::kFlight);
+  EXPECT_FALSE(f.sticks_valid);
+  EXPECT_NE(f.message.find("DISCONNECTED"), std::string::npos);
+  const StickCommand& hover = game.trial()->last_stick();
+  EXPECT_EQ(hover.forward, 0.0);
+  EXPECT_EQ(hover.left, 0.0);
+  EXPECT_EQ(hover.up, 0.0);
+  EXPECT_EQ(hover.yaw_rate, 0.0);
+  EXPECT_LT(game.trial()->body().v_W.norm(), 0.3);  // it has come (nearly) to rest
+  render::Scene scene;
+  game.BuildFrame(320, 180, &scene);
+  bool shown = false;
+  for (const std::string& l : game.hud()) shown |= l.find("DISCONNECTED") != std::string::npos;
+  EXPECT_TRUE(shown);
+
+  // Plugged back with the stick still pushed: not yet (no lurch), until it is centred.
+  Attach();
+  SetAxis(SDL_CONTROLLER_AXIS_RIGHTY, -1);
+  f = Sample(&dev);
+  game.Update(f, frame);
+  EXPECT_FALSE(f.sticks_valid);
+  EXPECT_EQ(game.trial()->last_stick().forward, 0.0);
+  Centre();
+  f = Sample(&dev);
+  game.Update(f, frame);
+  EXPECT_TRUE(f.sticks_valid);
+  SetAxis(SDL_CONTROLLER_AXIS_RIGHTY, -1);
+  for (int i = 0; i < 30; ++i) game.Update(Sample(&dev), frame);
+  EXPECT_NEAR(game.trial()->last_stick().forward, go.max_speed, 1e-9);
+  EXPECT_TRUE(Sample(&dev).message.empty());
+}
+
+TEST(Keyboard, KeysFlyWhenNoControllerIsInUse) {
+  ASSERT_EQ(SDL_Init(SDL_INIT_GAMECONTROLLER | SDL_INIT_EVENTS), 0);
+  DeviceInput dev(DefaultGamepadConfig(), InputMode::kKeyboard);
+  auto key = [&](SDL_Scancode sc, bool down) {
+    SDL_Event e{};
+    e.type = down ? SDL_KEYDOWN : SDL_KEYUP;
+    e.key.keysym.scancode = sc;
+    dev.HandleEvent(e);
+  };
+  key(SDL_SCANCODE_W, true);
+  key(SDL_SCANCODE_D, true);
+  key(SDL_SCANCODE_UP, true);
+  key(SDL_SCANCODE_Q, true);
+  key(SDL_SCANCODE_TAB, true);
+  InputFrame f = dev.Sample();
+  EXPECT_EQ(f.source, "keyboard");
+  EXPECT_EQ(f.sticks[Axis::kForward], 1.0);
+  EXPECT_EQ(f.sticks[Axis::kLeft], -1.0);
+  EXPECT_EQ(f.sticks[Axis::kUp], 1.0);
+  EXPECT_EQ(f.sticks[Axis::kYaw], 1.0);
+  EXPECT_TRUE(f.Has(Action::kCamera));
+  EXPECT_TRUE(f.Has(Action::kMenuUp));
+  key(SDL_SCANCODE_W, false);
+  key(SDL_SCANCODE_S, true);
+  f = dev.Sample();
+  EXPECT_EQ(f.sticks[Axis::kForward], -1.0);
+  EXPECT_TRUE(f.actions.empty());
+  SDL_Quit();
+}
+
+}  // namespace
+}  // namespace skystop::game

@@ -1,0 +1,136 @@
+// The real binary: `skystop play --script` records a session, `skystop replay` says it
+// matches (and names the field when it does not), `skystop sessions` lists it with the
+// trend and best times, and corrupt or truncated session files exit 2 naming file and line.
+#include "tests/app/cli_util.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <string>
+
+namespace {
+
+using namespace skystop_test;
+
+std::string Env(const TempDir& d) { return "XDG_DATA_HOME=" + d.path() + "/xdg"; }
+
+// One short scripted flight through the binary (offscreen window), recorded under d.
+std::string Record(const TempDir& d, Result* r) {
+  const std::string script = d.Write("s.csv",
+                                     "0.1,confirm\n"
+                                     "3.2,forward,0.8\n"
+                                     "3.2,left,0.2\n"
+                                     "5.0,cancel\n"
+                                     "5.1,quit\n");
+  *r = RunSkystop({"play", "--script", script, "--size", "128x72", "--operator", "ana", "--world", "warehouse",
+                   "--seed", "3"},
+                  {Env(d), "SDL_VIDEODRIVER=offscreen"});
+  const std::string root = d.path() + "/xdg/skystop/sessions/ana";
+  if (!fs::is_directory(root)) return "";
+  for (const auto& e : fs::directory_iterator(root)) return e.path().string();
+  return "";
+}
+
+class Sessions : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    Result r;
+    session_ = Record(dir_, &r);
+    if (r.code == 1 && r.err.find("window") != std::string::npos) GTEST_SKIP() << "no GL window: " << r.err;
+    ASSERT_EQ(r.code, 0) << r.err;
+    ASSERT_FALSE(session_.empty()) << r.out << r.err;
+    EXPECT_NE(r.out.find("phases: start countdown flight result quit"), std::string::npos) << r.out;
+  }
+  TempDir dir_;
+  std::string session_;
+};
+
+TEST_F(Sessions, RecordedFlightReplaysAndLists) {
+  for (const char* f : {"session.json", "inputs.csv", "state.csv", "summary.json"})
+    EXPECT_TRUE(fs::exists(session_ + "/" + f)) << f;
+  EXPECT_TRUE(std::regex_search(fs::path(session_).filename().string(), std::regex("^\\d{8}-\\d{6}-3$")))
+      << session_;
+  Result r = RunSkystop({"replay", session_});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("replay matches"), std::string::npos) << r.out << r.err;
+  EXPECT_EQ(r.err, "");
+
+  r = RunSkystop({"sessions", "--operator", "ana"}, {Env(dir_)});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("warehouse"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("interventions/min"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("best times per arena"), std::string::npos) << r.out;
+  r = RunSkystop({"sessions", "--operator", "nobody"}, {Env(dir_)});
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("no sessions"), std::string::npos);
+}
+
+TEST_F(Sessions, TamperedSummaryIsReportedAsDivergence) {
+  std::string s = Slurp(session_ + "/summary.json");
+  const std::regex re("\"distance_flown_m\": [0-9.]+");
+  s = std::regex_replace(s, re, "\"distance_flown_m\": 1234.5");
+  std::ofstream(session_ + "/summary.json") << s;
+  const Result r = RunSkystop({"replay", session_});
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.err.find("replay DIVERGED: field distance_flown_m recorded 1234.5, replayed"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(Lines(r.err), 1);
+}
+
+TEST_F(Sessions, TruncatedOrCorruptFilesExit2NamingFileAndLine) {
+  // inputs.csv cut short: the replay refuses, naming the file and the line where it ends.
+  std::string in = Slurp(session_ + "/inputs.csv");
+  const size_t cut = in.find('\n', in.size() / 2);
+  std::ofstream(session_ + "/inputs.csv") << in.substr(0, cut + 1);
+  Result r = RunSkystop({"replay", session_});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(std::regex_search(r.err, std::regex("inputs\\.csv:\\d+: truncated"))) << r.err;
+  EXPECT_EQ(Lines(r.err), 1);
+
+  // A garbled row.
+  std::ofstream(session_ + "/inputs.csv") << "step,forward,left,up,yaw_rate\n0,0,0,0,0\n1,0,x,0,0\n";
+  r = RunSkystop({"replay", session_});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("inputs.csv:3:"), std::string::npos) << r.err;
+
+  // summary.json cut in the middle: both commands refuse, naming it and a line.
+  const std::string sum = Slurp(session_ + "/summary.json");
+  std::ofstream(session_ + "/summary.json") << sum.substr(0, sum.size() / 2);
+  r = RunSkystop({"sessions"}, {Env(dir_)});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(std::regex_search(r.err, std::regex("summary\\.json:\\d+: corrupt or truncated"))) << r.err;
+  EXPECT_EQ(Lines(r.err), 1);
+  r = RunSkystop({"replay", session_});
+  EXPECT_EQ(r.code, 2);
+
+  // session.json with a field of the wrong type.
+  std::string sj = Slurp(session_ + "/session.json");
+  sj = std::regex_replace(sj, std::regex("\"seed\": 3"), "\"seed\": \"three\"");
+  std::ofstream(session_ + "/session.json") << sj;
+  r = RunSkystop({"replay", session_});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(std::regex_search(r.err, std::regex("session\\.json:\\d+: field 'seed'"))) << r.err;
+
+  r = RunSkystop({"replay", dir_.path() + "/nope"});
+  EXPECT_EQ(r.code, 2);
+}
+
+TEST(PlayFlags, BadInputExits2) {
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"play", "--safety", "maybe"}, {"play", "--input", "mouse"},
+        {"play", "--size", "big"}, {"play", "--world", "/no/such/world.yaml"}, {"play", "--script", "/no/such.csv"},
+        {"play", "--max-speed", "-1"}, {"play", "--operator", "../x"}}) {
+    const Result r = RunSkystop(args, {"SDL_VIDEODRIVER=offscreen"});
+    EXPECT_EQ(r.code, 2) << args[1] << " " << r.err;
+    EXPECT_EQ(Lines(r.err), 1) << r.err;
+  }
+  TempDir d;
+  const std::string bad = d.Write("bad.csv", "0.5,confirm\n1.0,jump,1\n");
+  const Result r = RunSkystop({"play", "--script", bad}, {"SDL_VIDEODRIVER=offscreen"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("bad.csv:2: unknown input 'jump'"), std::string::npos) << r.err;
+}
+
+}  // namespace
