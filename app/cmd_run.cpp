@@ -8,13 +8,14 @@
 #include <cstdio>
 #include <memory>
 #include <sstream>
+#include <unistd.h>
 
 namespace skystop::app {
 namespace {
 
 struct RunOptions {
   std::string world, pilot, safety = "on", out, video, video_size = "1280x720", camera = "follow",
-                               frames;
+                               frames, map_out;
   uint64_t seed = 0;
   double max_time = 0;
   double fps = 30;
@@ -62,6 +63,14 @@ int Run(const RunOptions& o) {
       video = std::make_unique<VideoCapture>(vo, trial);  // validates before any work
     }
     if (!o.out.empty()) PrepareOutputDir(o.out, "--out");
+    if (!o.map_out.empty()) {
+      const std::string dir = o.map_out.find('/') == std::string::npos
+                                  ? "." : o.map_out.substr(0, o.map_out.rfind('/') + 1);
+      if (o.map_out.size() < 4 || o.map_out.substr(o.map_out.size() - 3) != ".bt")
+        throw InputError("--map-out: expected an OctoMap file name ending in .bt, got '" + o.map_out + "'");
+      if (access(dir.c_str(), W_OK) != 0)
+        throw InputError("--map-out " + o.map_out + ": the directory is missing or not writable");
+    }
     if (video) video->Frame(trial);
     while (!trial.Done()) {
       trial.Step();
@@ -74,6 +83,13 @@ int Run(const RunOptions& o) {
       std::ostringstream csv;
       WriteTrajectoryCsv(trial.Trajectory(), csv);
       WriteFileAtomic(o.out + "/trajectory.csv", csv.str());
+    }
+    if (!o.map_out.empty()) {
+      const std::string tmp = o.map_out + ".part";
+      if (!trial.map().WriteTree(tmp) || std::rename(tmp.c_str(), o.map_out.c_str()) != 0) {
+        std::remove(tmp.c_str());
+        throw std::runtime_error("cannot write " + o.map_out);
+      }
     }
     if (o.json)
       std::printf("%s\n", SummaryJson(s).c_str());
@@ -99,6 +115,7 @@ void RegisterRun(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--max-time", o->max_time, "time limit in seconds (default: the world's)");
   sub->add_option("--out", o->out, "write DIR/summary.json and DIR/trajectory.csv");
   sub->add_flag("--json", o->json, "print the summary as one JSON object on stdout");
+  sub->add_option("--map-out", o->map_out, "write the observed map as an OctoMap .bt file (octovis reads it)");
   sub->add_option("--video", o->video, "render the trial offscreen to this MP4 file");
   sub->add_option("--frames", o->frames, "render the trial to PNG frames in this directory");
   sub->add_option("--video-size", o->video_size, "video size WxH")->capture_default_str();

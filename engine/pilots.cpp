@@ -235,7 +235,7 @@ class OperatorPilot final : public Pilot {
     // Humans ease off for sharp turns and near the goal.
     speed *= std::max(0.35, std::cos(std::min(std::fabs(err), M_PI / 2)));
     const double to_goal = (v.world->goal_W - v.body.p_W).norm();
-    speed = std::min(speed, 0.8 + to_goal);
+    speed = std::min(speed, 0.3 + 0.8 * to_goal);  // slow into the goal to hit it
     // A turn coming up at the next route point: ease off as a person would, late.
     if (route_i_ + 1 <= v.world->route.size()) {
       const std::vector<Eigen::Vector3d>& route = v.world->route;
@@ -248,9 +248,16 @@ class OperatorPilot final : public Pilot {
         speed = std::min(speed, std::max(0.5, p_.speed * (1.0 - 0.6 * turn / (M_PI / 2))));
       }
     }
-    c.forward = speed + 0.5 * noise_[0];
-    c.left = std::clamp(c.left + noise_[1], -tp.lateral_speed, tp.lateral_speed);
-    c.yaw_rate = std::clamp(c.yaw_rate + 0.5 * noise_[2], -tp.yaw_rate, tp.yaw_rate);
+    // Homing in on the goal: a person steadies the sticks and cancels sideways drift.
+    const double focus = std::clamp(to_goal / 3.0, 0.0, 1.0);
+    if (focus < 1.0) {
+      const Eigen::Vector3d los = (v.world->goal_W - v.body.p_W).normalized();
+      const Eigen::Vector3d drift = v.body.v_W - v.body.v_W.dot(los) * los;
+      c.left -= (1.0 - focus) * 1.2 * left_dir.dot(drift);
+    }
+    c.forward = speed + 0.5 * focus * noise_[0];
+    c.left = std::clamp(c.left + focus * noise_[1], -tp.lateral_speed, tp.lateral_speed);
+    c.yaw_rate = std::clamp(c.yaw_rate + 0.5 * focus * noise_[2], -tp.yaw_rate, tp.yaw_rate);
     c.forward = std::clamp(c.forward, -tp.forward_speed, std::max(tp.forward_speed, p_.speed));
     return c;
   }

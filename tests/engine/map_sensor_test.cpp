@@ -11,7 +11,11 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstdio>
+#include <string>
 #include <cmath>
 #include <set>
 #include <tuple>
@@ -213,6 +217,37 @@ TEST(ObservedMap, LazyAndEagerOctreesAgreeWithTheCellCache) {
   eager.Insert(more);
   ExpectTreeAgrees(lazy, lo, hi, "lazy after a second scan");
   ExpectTreeAgrees(eager, lo, hi, "eager after a second scan");
+}
+
+TEST(ObservedMap, WrittenOctoMapFileReadsBackWithTheSameCells) {
+  const HandScene s;
+  ObservedMap map = MakeMap(false);
+  map.Insert(s.scan);
+  char tmpl[] = "/tmp/skystop_bt_XXXXXX";
+  ASSERT_NE(mkdtemp(tmpl), nullptr);
+  const std::string file = std::string(tmpl) + "/map.bt";
+  ASSERT_TRUE(map.WriteTree(file));
+  octomap::OcTree back(0.1);
+  ASSERT_TRUE(back.readBinary(file));
+  const Eigen::Vector3i lo(-20, -20, 0), hi(25, 20, 48);
+  long checked = 0;
+  for (int x = lo.x(); x <= hi.x(); ++x)
+    for (int y = lo.y(); y <= hi.y(); ++y)
+      for (int z = lo.z(); z <= hi.z(); ++z) {
+        const Eigen::Vector3d c = Centre(x, y, z);
+        const Occupancy o = map.OccupancyAt(c);
+        const octomap::OcTreeNode* n = back.search(c.x(), c.y(), c.z());
+        if (o == Occupancy::kUnknown) {
+          ASSERT_EQ(n, nullptr);
+          continue;
+        }
+        ASSERT_NE(n, nullptr);
+        ASSERT_EQ(back.isNodeOccupied(n), o == Occupancy::kOccupied);
+        ++checked;
+      }
+  EXPECT_GT(checked, 0);
+  std::remove(file.c_str());
+  rmdir(tmpl);
 }
 
 // ---------------------------------------------------------------- the sensor
