@@ -31,6 +31,7 @@ struct PlayOptions {
   bool fullscreen = false, bench = false, no_record = false;
   uint64_t seed = 1;
   double max_speed = 2.0;
+  double render_scale = 0.75;
   long frames = 0;
 };
 
@@ -74,6 +75,8 @@ int Play(const PlayOptions& o) {
     if (!ValidOperator(o.op))
       throw InputError("--operator: expected a name of letters, digits, '-', '_' or '.', got '" + o.op + "'");
     if (o.frames < 0) throw InputError("--frames: expected a number of frames >= 0");
+    if (!(o.render_scale >= 0.25 && o.render_scale <= 1.0))
+      throw InputError("--render-scale: expected a number in [0.25, 1], got " + std::to_string(o.render_scale));
     const game::InputMode mode = game::ParseInputMode(o.input);
     const std::string pad_file = o.gamepad.empty() ? std::string(SKYSTOP_ASSETS_DIR) + "/gamepad.yaml" : o.gamepad;
     const game::GamepadConfig pad = game::LoadGamepadConfig(pad_file);
@@ -104,7 +107,9 @@ int Play(const PlayOptions& o) {
     } sdl_quit;
     std::unique_ptr<render::SdlWindow> win;
     try {
-      win = std::make_unique<render::SdlWindow>("skystop play", w, h, render::GlRendererOptions{}, true);
+      render::GlRendererOptions ro;
+      ro.render_scale = static_cast<float>(o.render_scale);
+      win = std::make_unique<render::SdlWindow>("skystop play", w, h, ro, true);
     } catch (const std::runtime_error& e) {
       std::fprintf(stderr, "skystop play: %s (no display? try SDL_VIDEODRIVER=offscreen)\n", e.what());
       return 1;
@@ -214,6 +219,9 @@ void RegisterPlay(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--frames", o->frames, "quit after N frames");
   sub->add_option("--screenshot", o->screenshot, "with --frames: save the last frame as this PNG");
   sub->add_flag("--no-record", o->no_record, "do not record the flights as training sessions");
+  sub->add_option("--render-scale", o->render_scale,
+                  "resolution of the 3-D view relative to the window (0.25..1; the HUD stays sharp)")
+      ->capture_default_str();
   sub->add_flag("--bench", o->bench, "measure frame time and input-to-physics delay on a scripted flight");
   commands->push_back({sub, [o] { return Play(*o); }});
 }

@@ -132,6 +132,8 @@ struct GlRenderer::Impl {
   GLuint shadow_fbo = 0, shadow_tex = 0;
   GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
   int msaa_w = 0, msaa_h = 0;
+  GLuint scaled_fbo = 0, scaled_color = 0, scaled_depth = 0;
+  int scaled_w = 0, scaled_h = 0;
   uint64_t shadow_key = 0;  // hash of the light matrix and the casters the map holds (0: none)
   GLuint font_tex = 0, noise_tex = 0;
   FontAtlas font;
@@ -284,6 +286,26 @@ struct GlRenderer::Impl {
       throw std::runtime_error("renderer: multisample framebuffer incomplete");
     msaa_w = w;
     msaa_h = h;
+  }
+
+  void EnsureScaled(int w, int h) {
+    if (scaled_fbo && scaled_w == w && scaled_h == h) return;
+    if (!scaled_fbo) {
+      gl.GenFramebuffers(1, &scaled_fbo);
+      gl.GenRenderbuffers(1, &scaled_color);
+      gl.GenRenderbuffers(1, &scaled_depth);
+    }
+    gl.BindRenderbuffer(GL_RENDERBUFFER, scaled_color);
+    gl.RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
+    gl.BindRenderbuffer(GL_RENDERBUFFER, scaled_depth);
+    gl.RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, scaled_fbo);
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, scaled_color);
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, scaled_depth);
+    if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      throw std::runtime_error("renderer: scaled framebuffer incomplete");
+    scaled_w = w;
+    scaled_h = h;
   }
 
   void DrawView(const Scene& scene, const Camera& cam, int vx, int vy, int vw, int vh, uint8_t layer,
@@ -619,23 +641,30 @@ void GlRenderer::Render(const Scene& scene, int width, int height, unsigned fbo)
     }
   }
 
-  // 2. Main view (into the multisample buffer when enabled), minimap, overlay.
-  const bool msaa = I.opt.samples > 1;
+  // 2. Main view (into the multisample or the scaled buffer when enabled), minimap, overlay.
+  const float scale = std::clamp(I.opt.render_scale, 0.25f, 1.0f);
+  const bool scaled = scale < 0.999f;
+  const bool msaa = !scaled && I.opt.samples > 1;
+  const int vw_full = width, vh_full = height;
+  const int sw = scaled ? std::max(1, static_cast<int>(std::lround(width * scale))) : width;
+  const int sh = scaled ? std::max(1, static_cast<int>(std::lround(height * scale))) : height;
   if (msaa) I.EnsureMsaa(width, height);
-  gl.BindFramebuffer(GL_FRAMEBUFFER, msaa ? I.msaa_fbo : fbo);
-  gl.Viewport(0, 0, width, height);
+  if (scaled) I.EnsureScaled(sw, sh);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, msaa ? I.msaa_fbo : (scaled ? I.scaled_fbo : fbo));
+  gl.Viewport(0, 0, sw, sh);
   gl.Disable(GL_SCISSOR_TEST);
   gl.ClearColor(scene.clear_rgba.x(), scene.clear_rgba.y(), scene.clear_rgba.z(), scene.clear_rgba.w());
   gl.DepthMask(GL_TRUE);
   gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  I.DrawView(scene, scene.camera, 0, 0, width, height, kLayerMain, scene.sky, scene.lighting.fog_density,
+  I.DrawView(scene, scene.camera, 0, 0, sw, sh, kLayerMain, scene.sky, scene.lighting.fog_density,
              scene.lighting.shadows, light_vp);
 
   if (scene.minimap.enabled) {
-    const Rect& r = scene.minimap.rect;
-    const int vx = static_cast<int>(std::lround(r.x)), vw = static_cast<int>(std::lround(r.w));
-    const int vh = static_cast<int>(std::lround(r.h));
-    const int vy = height - static_cast<int>(std::lround(r.y)) - vh;
+    const Rect& r = scene.minimap.rect;  // in full-resolution pixels
+    const float k = static_cast<float>(sw) / static_cast<float>(vw_full);
+    const int vx = static_cast<int>(std::lround(r.x * k)), vw = static_cast<int>(std::lround(r.w * k));
+    const int vh = static_cast<int>(std::lround(r.h * k));
+    const int vy = sh - static_cast<int>(std::lround(r.y * k)) - vh;
     if (vw > 0 && vh > 0) {
       gl.Enable(GL_SCISSOR_TEST);
       gl.Scissor(vx, vy, vw, vh);
@@ -644,6 +673,14 @@ void GlRenderer::Render(const Scene& scene, int width, int height, unsigned fbo)
       I.DrawView(scene, scene.minimap.camera, vx, vy, vw, vh, kLayerMinimap, false, 0.0f, false, light_vp);
       gl.Disable(GL_SCISSOR_TEST);
     }
+  }
+  if (scaled) {
+    // Stretch the world to the target, then the HUD at full resolution.
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, I.scaled_fbo);
+    gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
+    gl.BlitFramebuffer(0, 0, sw, sh, 0, 0, vw_full, vh_full, GL_COLOR_BUFFER_BIT, GL_LINEAR);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
+    gl.Viewport(0, 0, width, height);
   }
   I.DrawOverlay(scene, width, height);
 
@@ -696,6 +733,11 @@ void GlRenderer::Shutdown() {
   if (I.msaa_fbo) {
     gl.DeleteFramebuffers(1, &I.msaa_fbo);
     const GLuint rbs[] = {I.msaa_color, I.msaa_depth};
+    gl.DeleteRenderbuffers(2, rbs);
+  }
+  if (I.scaled_fbo) {
+    gl.DeleteFramebuffers(1, &I.scaled_fbo);
+    const GLuint rbs[] = {I.scaled_color, I.scaled_depth};
     gl.DeleteRenderbuffers(2, rbs);
   }
   I.ready = false;

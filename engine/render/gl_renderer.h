@@ -24,6 +24,10 @@ struct GlRendererOptions {
   std::string font_path;    ///< empty: DefaultFontPath()
   int shadow_map_size = 2048;
   int samples = 0;          ///< MSAA samples (0 or 1: none; 4 looks smoother, ~3x slower on llvmpipe)
+  /// Scale of the 3-D views' resolution (0.25..1). Below 1 the world is drawn into a smaller
+  /// buffer and stretched to the target with linear filtering, and the HUD is drawn at full
+  /// resolution on top: the way to interactive frame rates on software GL. MSAA is off then.
+  float render_scale = 1.0f;
 };
 
 /// Draws Scenes with the GL context that was current at Init (make it current before Render).
