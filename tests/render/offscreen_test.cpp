@@ -1,5 +1,6 @@
 // Offscreen rendering (OSMesa): pictures agree with the camera model, match a small golden
 // image, and are identical for identical inputs.
+#include "engine/render/gl_renderer.h"
 #include "engine/render/image_io.h"
 #include "engine/render/offscreen.h"
 #include "engine/render/scene_builder.h"
@@ -123,6 +124,33 @@ TEST(Offscreen, SameInputGivesIdenticalFrames) {
   const std::vector<uint8_t> b = r2.Render(s2);
   EXPECT_TRUE(a == a2);
   EXPECT_TRUE(a == b);
+}
+
+TEST(Offscreen, ReducedRenderScaleKeepsThePictureAndTheHudSharp) {
+  const World w = test::ForestWorld(60);
+  FrameInput in = StartPose(w);
+  in.hud_lines = {"HUD LINE FOR THE TEST"};
+  SceneOptions so;
+  so.width = 320;
+  so.height = 240;
+  so.minimap = false;
+  Scene s;
+  BuildScene(in, MakeCamera(CameraMode::kFollow, in, 320.0f / 240.0f), so, &s);
+  GlRendererOptions half;
+  half.render_scale = 0.5f;
+  OffscreenRenderer full_r(320, 240), half_r(320, 240, half);
+  const std::vector<uint8_t> full = full_r.Render(s);
+  const std::vector<uint8_t> low = half_r.Render(s);
+  ASSERT_EQ(full.size(), low.size());
+  // The same picture, softer: a small mean difference, but not the identical image.
+  double sum = 0;
+  for (size_t i = 0; i < full.size(); ++i) sum += std::abs(int(full[i]) - int(low[i]));
+  const double mad = sum / full.size();
+  EXPECT_GT(mad, 0.2) << "the reduced scale changed nothing";
+  EXPECT_LT(mad, 12.0) << "the reduced-scale picture is not the same picture";
+  // The HUD text is drawn at full resolution: the text rows are identical where the HUD is.
+  const Stats hud_full = Mean(full, 320, 240, 40, 14, 6), hud_low = Mean(low, 320, 240, 40, 14, 6);
+  EXPECT_LT(Dist(hud_full, hud_low), 6.0);
 }
 
 TEST(Offscreen, CamerasAndOverlayChangeThePicture) {
