@@ -107,8 +107,8 @@ std::unique_ptr<Pilot> LoadWaypoints(const YamlReader& r) {
 /// A human-like operator: flies fast at the goal (through the world's `route` hints when it
 /// has them), notices obstacles only within its lookahead, dodges them with a margin it
 /// underestimates, reacts after a delay, and its sticks are noisy. When the safety module
-/// takes over it lets go of the sticks, yaws in place towards free space, and flies on more
-/// cautiously for a while, as the paper's operators did.
+/// takes over it lets go of the sticks, yaws in place towards free space, and flies on
+/// at its normal speed, as the paper's operators did (a caution slow-down is optional).
 class OperatorPilot final : public Pilot {
  public:
   OperatorPilot(const OperatorParams& p, uint64_t seed, const VehicleParams& v)

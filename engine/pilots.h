@@ -63,7 +63,7 @@ struct OperatorParams {
   double yaw_gain = 1.5;         ///< yaw rate per radian of heading error (1/s)
   double stick_noise = 0.55;     ///< noise on the sticks (m/s, and rad/s scaled by 0.5)
   double noise_time = 0.6;       ///< correlation time of the stick noise (s)
-  double caution_after_stop = 0.8;  ///< speed factor for `caution_time` after a stop
+  double caution_after_stop = 1.0;  ///< speed factor for `caution_time` after a stop (1: none)
   double caution_time = 4.0;     ///< s
   double commit_time = 1.5;      ///< s it keeps its escape heading after a hand-back
   double turn_anticipation = 2.5;///< m before a route point where it slows for the turn

@@ -14,7 +14,7 @@ dodge_gain: 1.5         # lateral stick at full urgency, m/s
 yaw_gain: 1.5           # yaw rate per radian of heading error, 1/s
 stick_noise: 0.55       # m/s (0.5 x that in rad/s on yaw), correlated noise
 noise_time: 0.6         # s, correlation time of the noise
-caution_after_stop: 0.8 # speed factor for a while after the safety module stepped in
+caution_after_stop: 1.0 # speed factor for a while after a stop (1: none; the paper: "normal flight is resumed")
 caution_time: 4.0       # s
 commit_time: 1.5        # s it keeps its escape heading after a hand-back
 turn_anticipation: 2.5  # m before a route point where it slows for the turn
