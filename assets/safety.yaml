@@ -11,6 +11,7 @@ search_radius: 3.0          # m; cap on the monitor's query radius (exact trigge
 k: 0                        # max points evaluated, nearest first; 0 = all (floor would crowd k)
 always_stop_distance: 0.5   # m; a point ahead closer than this always stops
 always_stop_min_speed: 0.3  # m/s; below it the always-stop rule rests (slow flight near obstacles is C_stop's call)
+always_stop_on_path_only: true  # only points on the swept path (within radius + margin of the velocity line)
 always_stop_min_proj: 0.5   # covers points within 60 deg of the motion (cos 60); abeam is no collision course
 
 # --- Escape grid ---

@@ -106,6 +106,10 @@ safety::SafetyParams LoadSafetyParams(const std::string& path) {
       {"always_stop_distance", num(&p.always_stop_distance)},
       {"always_stop_min_proj", num(&p.always_stop_min_proj)},
       {"always_stop_min_speed", num(&p.always_stop_min_speed)},
+      {"always_stop_on_path_only",
+       [&](const YAML::Node& n, const std::string& k) {
+         p.always_stop_on_path_only = Scalar<bool>(path, n, k, "true or false");
+       }},
       {"grid_spacing", num(&p.grid_spacing)},
       {"grid_decel", num(&p.grid_decel)},
       {"grid_margin", num(&p.grid_margin)},

@@ -63,8 +63,13 @@ MonitorResult Monitor::Evaluate(const Eigen::Vector3d& p_W, const Eigen::Vector3
     const double proj = std::min(1.0, u.dot(r) / dist);
     if (evaluated_W) evaluated_W->push_back(points_[i]);
     if (d2 < always_d2 && proj >= params_.always_stop_min_proj) {
-      always_d2 = d2;
-      always_i = i;
+      const double along = u.dot(r);
+      const double off2 = std::max(0.0, d2 - along * along);  // squared distance to the line
+      const double path = params_.vehicle_radius + params_.collision_margin;
+      if (!params_.always_stop_on_path_only || off2 < path * path) {
+        always_d2 = d2;
+        always_i = i;
+      }
     }
     // acos is concave on [0, 1], so acos(proj) >= (pi/2)(1 - proj): a cheap exact bound
     // that skips the acos for points that cannot beat the running minimum.

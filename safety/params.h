@@ -34,6 +34,11 @@ struct SafetyParams {
   /// velocity"); without it, a vehicle holding next to a wall drifts at a few mm/s and the
   /// rule fires on the drift's direction, stop after stop.
   double always_stop_min_speed = 0.0;
+  /// When true the always-stop rule only counts points on the vehicle's swept path: within
+  /// vehicle_radius + collision_margin of the velocity line. A vehicle hovering 0.3 m above a
+  /// pallet otherwise sees surface points within 0.5 m in every horizontal direction and can
+  /// never be handed back (seen: a warehouse trial held for 90 s).
+  bool always_stop_on_path_only = false;
 
   // ---- Escape grid ----
   double grid_spacing = 0.3;  ///< m between grid points

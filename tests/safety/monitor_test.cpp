@@ -127,6 +127,29 @@ TEST(Monitor, AlwaysStopDistanceAppliesAheadOnly) {
   EXPECT_TRUE(all.Evaluate({0, 0, 1.5}, {2, 0, 0}, back).stop);
 }
 
+TEST(Monitor, AlwaysStopOnPathOnlyIgnoresASurfaceBelowButNotOneAhead) {
+  // Hovering 0.3 m over a flat pallet top and flying level at 0.5 m/s: surface points lie
+  // within 0.5 m in front (at 37 deg below the motion) but off the swept path.
+  SafetyParams p;
+  p.always_stop_min_proj = 0.5;
+  p.always_stop_min_speed = 0.3;
+  PointMap pallet;
+  for (double x = -0.6; x <= 0.61; x += 0.1)
+    for (double y = -0.6; y <= 0.61; y += 0.1) pallet.Add({x, y, 1.2});
+  const Eigen::Vector3d p_W(0, 0, 1.5), v_W(0.5, 0, 0);
+  EXPECT_TRUE(Monitor(p).Evaluate(p_W, v_W, pallet).always_stop) << "the plain rule fires";
+  p.always_stop_on_path_only = true;
+  const MonitorResult r = Monitor(p).Evaluate(p_W, v_W, pallet);
+  EXPECT_FALSE(r.always_stop);
+  EXPECT_FALSE(r.stop) << "C_stop itself stays above beta: " << r.c_stop_min;
+  // A point on the path within 0.5 m still stops.
+  PointMap post = pallet;
+  post.Add({0.4, 0.05, 1.5});
+  const MonitorResult q = Monitor(p).Evaluate(p_W, v_W, post);
+  EXPECT_TRUE(q.always_stop);
+  EXPECT_NEAR(q.trigger_distance, std::hypot(0.4, 0.05), 0.06);
+}
+
 TEST(Monitor, FloorDoesNotHideATrunkAhead) {
   // Floor cells under a vehicle at 1.5 m and a trunk 1.6 m dead ahead.
   TestMap map(0.1);
