@@ -17,6 +17,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
+
+#include <sys/resource.h>
 #include <ctime>
 #include <memory>
 #include <string>
@@ -31,7 +33,7 @@ struct PlayOptions {
   bool fullscreen = false, bench = false, no_record = false;
   uint64_t seed = 1;
   double max_speed = 2.0;
-  double render_scale = 0.75;
+  double render_scale = 1.0;
   long frames = 0;
 };
 
@@ -128,6 +130,13 @@ int Play(const PlayOptions& o) {
     double script_clock = 0;
     long last_us = WallMicros();
     std::vector<double> frame_ms, delay_us;
+    std::vector<double> update_ms, build_ms, draw_ms, swap_ms;  // where a frame's time goes
+    auto cpu_ms = [] {  // this process, all threads (llvmpipe's rasterisers included)
+      rusage u{};
+      getrusage(RUSAGE_SELF, &u);
+      return (u.ru_utime.tv_sec + u.ru_stime.tv_sec) * 1e3 + (u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-3;
+    };
+    double cpu0 = 0;
     long bench_frames = o.frames > 0 ? o.frames : 600;
     while (game.phase() != game::Phase::kQuit) {
       // Input: every pending event, then one sample for this frame.
@@ -149,7 +158,7 @@ int Play(const PlayOptions& o) {
         in.sticks[game::Axis::kForward] = 0.6;
         in.sticks[game::Axis::kYaw] = 0.1;
         in.source = "bench";
-        frame_dt = std::min(0.25, (t0 - last_us) * 1e-6);
+        frame_dt = kScriptFrame;  // 60 Hz of flight per frame: every run draws the same frames
       } else {
         in = dev->Sample();
         frame_dt = std::min(0.25, (t0 - last_us) * 1e-6);  // a stall (window drag) is not simulated
@@ -163,15 +172,23 @@ int Play(const PlayOptions& o) {
       int dw = 0, dh = 0;
       win->Size(&dw, &dh);
       game.BuildFrame(dw, dh, &scene);
+      const long t2 = WallMicros();
       const bool last = o.frames > 0 && frame + 1 >= o.frames;
       std::vector<uint8_t> rgb;
       win->Draw(scene, last && !o.screenshot.empty() ? &rgb : nullptr);
       if (!rgb.empty() && !render::WritePng(o.screenshot, dw, dh, rgb.data()))
         std::fprintf(stderr, "skystop play: cannot write %s\n", o.screenshot.c_str());
+      const long t3 = WallMicros();
       win->Swap();
       ++frame;
       if (o.bench) {
-        frame_ms.push_back((WallMicros() - t0) * 1e-3);
+        const long t4 = WallMicros();
+        if (frame == 1) cpu0 = cpu_ms();
+        frame_ms.push_back((t4 - t0) * 1e-3);
+        update_ms.push_back((t1 - t0) * 1e-3);
+        build_ms.push_back((t2 - t1) * 1e-3);
+        draw_ms.push_back((t3 - t2) * 1e-3);
+        swap_ms.push_back((t4 - t3) * 1e-3);
         if (frame >= bench_frames || game.phase() == game::Phase::kResult) break;
       }
       if (o.frames > 0 && frame >= o.frames) {
@@ -187,6 +204,12 @@ int Play(const PlayOptions& o) {
                   "input sample to physics step done median %.0f us, p99 %.0f us\n",
                   frame_ms.size(), dw, dh, Percentile(frame_ms, 0.5), Percentile(frame_ms, 0.99),
                   Percentile(delay_us, 0.5), Percentile(delay_us, 0.99));
+      std::printf("cpu time per frame (all threads): %.2f ms\n",
+                  (cpu_ms() - cpu0) / static_cast<double>(std::max<size_t>(frame_ms.size() - 1, 1)));
+      std::printf("median per phase: simulation %.2f ms, scene %.2f ms, GL submit %.2f ms, "
+                  "swap (rasterise and present) %.2f ms\n",
+                  Percentile(update_ms, 0.5), Percentile(build_ms, 0.5), Percentile(draw_ms, 0.5),
+                  Percentile(swap_ms, 0.5));
       std::printf("(input is sampled once per frame and applied to every physics step of that frame: "
                   "the stick reaches the physics within the same frame)\n");
     }

@@ -9,6 +9,10 @@ in vec3 v_nrm;
 in vec3 v_local;
 in vec4 v_rgba;
 flat in int v_mat;
+in vec3 v_light;  // light-space position in [0,1]^3 (orthographic sun: affine, so exact)
+in vec3 v_amb;
+in float v_ndl;
+in float v_fog;
 
 uniform vec3 u_eye;
 uniform vec3 u_sun_dir;
@@ -35,6 +39,23 @@ const int kMat = MATERIAL;
 #define SHADOWS 0
 #endif
 
+#ifndef FOG
+#define FOG 1
+#endif
+// Lit per vertex (closed meshes whose faces are flat or gently curved, with no highlight
+// worth a per-pixel Blinn term): trunks, matte parts, shelves, walls and pillars, boxes.
+// Fog per vertex for meshes small next to the fog's scale (not walls, shelves or the ground).
+#if defined(MATERIAL) && (MATERIAL == 0 || MATERIAL == 1 || MATERIAL == 2 || MATERIAL == 3 || MATERIAL == 4)
+#define VERTEX_LIT 1
+#else
+#define VERTEX_LIT 0
+#endif
+#if defined(MATERIAL) && (MATERIAL == 0 || MATERIAL == 1 || MATERIAL == 4 || MATERIAL == 5 || MATERIAL == 7 || MATERIAL == 10)
+#define VERTEX_FOG 1
+#else
+#define VERTEX_FOG 0
+#endif
+
 out vec4 o_rgba;
 
 const int kMatte = 0, kBark = 1, kWood = 2, kConcrete = 3, kCardboard = 4, kPlastic = 5,
@@ -53,31 +74,51 @@ float Grid(vec2 p, float s, float w) {
   return l * (1.0 - smoothstep(0.15, 0.5, max(fw.x, fw.y) * w));
 }
 
+// Grid() with the screen-space derivative of p given (q = p / s, fw = fwidth(q)); k = 1/s.
+float Grid2(vec2 q, vec2 fw, float w, float k) {
+  vec2 d = abs(fract(q - 0.5) - 0.5) / fw;
+  float l = 1.0 - min(min(d.x, d.y) / w, 1.0);
+  return l * (1.0 - smoothstep(0.15, 0.5, max(fw.x, fw.y) * w));
+}
+
+// Triangle wave with period 1 in [-1, 1].
+float Tri(float x) { return abs(fract(x) - 0.5) * 4.0 - 1.0; }
+
 // Sun visibility: one hardware-filtered (bilinear PCF) lookup; compiled out when the
 // variant has no shadows (a software rasteriser would run it anyway).
-float Shadow(vec3 p, vec3 n) {
+float Shadow(float ndl) {
 #if SHADOWS
-  float ndl = dot(n, u_sun_dir);
-  vec4 lp = u_light_vp * vec4(p + n * 0.03, 1.0);
-  vec3 c = lp.xyz / lp.w * 0.5 + 0.5;
+  vec3 c = v_light;
   float bias = 0.0008 + 0.0015 * (1.0 - clamp(ndl, 0.0, 1.0));
   float s = texture(u_shadow, vec3(c.xy, c.z - bias));
-  // Outside the shadow map's square: lit, fading in at its border.
-  vec2 e = min(c.xy, 1.0 - c.xy);
-  return mix(1.0, s, clamp(min(e.x, e.y) * 20.0, 0.0, 1.0));
+  return s;  // outside the map's square: its border depth (1) leaves it lit
 #else
   return 1.0;
 #endif
 }
 
 vec3 Fog(vec3 col) {
-  float d = length(v_pos - u_eye) * u_fog_density;
-  return mix(col, u_fog_rgb, 1.0 - exp(-d * d));
+#if !FOG
+  return col;
+#elif VERTEX_FOG
+  return mix(col, u_fog_rgb, v_fog);
+#else
+  vec3 e = v_pos - u_eye;
+  return mix(col, u_fog_rgb, 1.0 - exp(-dot(e, e) * (u_fog_density * u_fog_density)));
+#endif
 }
 
 void main() {
+#if defined(MATERIAL) && MATERIAL == 6
+  const vec3 n = vec3(0.0, 0.0, 1.0);  // the ground is flat
+#elif VERTEX_LIT
+  const vec3 n = vec3(0.0, 0.0, 1.0);  // unused: lit per vertex
+#else
   vec3 n = normalize(v_nrm);
+#endif
+#if !defined(MATERIAL) || (MATERIAL != 6 && !VERTEX_LIT)
   if (!gl_FrontFacing) n = -n;
+#endif
   vec3 V = normalize(u_eye - v_pos);
   vec3 albedo = v_rgba.rgb;
   float alpha = v_rgba.a;
@@ -100,34 +141,29 @@ void main() {
   }
 
   if (v_mat == kBark) {
-    if (abs(v_local.z - 1.0) < 1e-4 && n.z > 0.9) {
-      float r = length(v_local.xy);
-      albedo = vec3(0.66, 0.52, 0.35) * (0.85 + 0.15 * sin(r * 40.0));
-    } else {
-      // One texture period around the trunk, so the pattern has no seam.
-      float u = (atan(v_local.y, v_local.x) / 6.2831853 + 0.5);
-      float f = texture(u_noise, vec2(u * 0.125, v_pos.z * 1.2 / 256.0 + 0.31)).r;
-      albedo *= 0.55 + 0.6 * smoothstep(0.2, 0.8, f);
-      shin = 6.0;
-      spec = 0.02;
-    }
+    // Furrows from the direction around the trunk (periodic, so no seam), wandering with height.
+    float f = sin(13.0 * v_local.x + 2.5 * sin(7.0 * v_local.y + 1.3 * v_pos.z));
+    albedo *= 0.62 + 0.3 * f;
+    albedo = mix(albedo, vec3(0.66, 0.52, 0.35), step(0.9999, v_local.z));  // the cut top
+    spec = 0.0;
     contact = mix(0.55, 1.0, clamp(v_pos.z / 0.9, 0.0, 1.0));
   } else if (v_mat == kWood) {
     float h = fract(v_pos.z * 2.5);
     float seam = smoothstep(0.0, 0.04, h) * smoothstep(1.0, 0.96, h);
-    float grain = Noise(vec2((v_pos.x + v_pos.y) * 1.5, v_pos.z * 40.0));
+    // Grain: streaks along the planks that wander a little (no texture tap: see Tri).
+    float grain = 0.5 + 0.5 * Tri(v_pos.z * 23.0 + 0.7 * Tri((v_pos.x + v_pos.y) * 0.37));
     albedo *= (0.7 + 0.3 * seam) * (0.9 + 0.2 * grain);
     contact = mix(0.6, 1.0, clamp(v_pos.z / 0.8, 0.0, 1.0));
   } else if (v_mat == kConcrete) {
-    vec2 q = abs(n.z) > 0.5 ? v_pos.xy : vec2(v_pos.x + v_pos.y, v_pos.z);
+    vec2 q = abs(v_nrm.z) > 0.5 * length(v_nrm) ? v_pos.xy : vec2(v_pos.x + v_pos.y, v_pos.z);
     float panel = Grid(q, 2.0, 1.2);
-    float speck = Noise(q * 7.0);
-    albedo *= (0.9 + 0.15 * speck) * (1.0 - 0.25 * panel);
+    float speck = 0.5 + 0.5 * Tri(q.x * 3.1 + 0.6 * Tri(q.y * 2.3)) * Tri(q.y * 2.9 - 0.5 * Tri(q.x * 1.7));
+    albedo *= (0.93 + 0.09 * speck) * (1.0 - 0.25 * panel);
     contact = mix(0.6, 1.0, clamp(v_pos.z / 0.8, 0.0, 1.0));
   } else if (v_mat == kCardboard) {
     vec3 a = abs(v_local);
-    float tape = (v_local.z > 0.499 || abs(n.z) < 0.5) && a.x < 0.07 ? 1.0 : 0.0;
-    if (abs(n.x) > 0.5) tape = 0.0;
+    // Tape across the top and down the y faces (mesh frame: the box is [-0.5, 0.5]^3).
+    float tape = a.x < 0.07 && v_local.z > -0.499 ? 1.0 : 0.0;
     albedo = mix(albedo, vec3(0.86, 0.78, 0.62), 0.7 * tape);
     float edge = max(max(min(a.x, a.y), min(a.y, a.z)), min(a.x, a.z));
     albedo *= 1.0 - 0.25 * smoothstep(0.46, 0.5, edge);
@@ -137,10 +173,12 @@ void main() {
     shin = 40.0;
   } else if (v_mat == kGround) {
     vec2 p = v_pos.xy;
-    // Low-frequency mottling from a few sines (cheaper than a texture tap on llvmpipe).
-    float nz = sin(p.x * 0.61 + sin(p.y * 0.37)) * sin(p.y * 0.53 + sin(p.x * 0.29));
+    // Low-frequency mottling from two crossed triangle waves (a sine costs a range reduction
+    // and a polynomial per pixel on llvmpipe; a texture tap more).
+    float nz = Tri(p.x * 0.097 + 0.35 * Tri(p.y * 0.068)) * Tri(p.y * 0.083 - 0.3 * Tri(p.x * 0.051));
     albedo *= 0.93 + 0.1 * nz;
-    float g1 = Grid(p, 1.0, 1.0), g5 = Grid(p, 5.0, 1.6);
+    vec2 fw = max(fwidth(p), vec2(1e-5));
+    float g1 = Grid2(p, fw, 1.0, 1.0), g5 = Grid2(p * 0.2, fw * 0.2, 1.6, 0.2);
     albedo = mix(albedo, vec3(0.80, 0.82, 0.78), max(0.28 * g1, 0.55 * g5));
     spec = 0.0;
   } else if (v_mat == kRotor) {
@@ -149,11 +187,18 @@ void main() {
     spec = 0.3;
   }
 
+#if VERTEX_LIT
+  float ndl = v_ndl;
+  float sh = Shadow(ndl);
+  vec3 amb = v_amb * contact;
+  float sp = 0.0;
+#else
   float ndl = max(dot(n, u_sun_dir), 0.0);
-  float sh = Shadow(v_pos, n);
+  float sh = Shadow(ndl);
   vec3 amb = mix(u_ground_amb, u_sky_amb, 0.5 + 0.5 * n.z) * contact;
   vec3 H = normalize(u_sun_dir + V);
   float sp = spec * pow(max(dot(n, H), 0.0), shin) * sh;
+#endif
   vec3 col = albedo * (amb + u_sun_rgb * ndl * sh) + u_sun_rgb * sp;
   o_rgba = vec4(Fog(col), alpha);
 }

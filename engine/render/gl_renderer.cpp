@@ -75,8 +75,8 @@ struct GlRenderer::Impl {
       return l;
     }
   };
-  Program shadow, sky, line, point, overlay;
-  std::unordered_map<int, Program> mesh_variants;  // per (material, shadows), linked on first use
+  Program shadow, sky, sky_dome, line, point, point_square, overlay;
+  std::unordered_map<int, Program> mesh_variants;  // per (material, shadows, fog), linked on first use
 
   // Per-view state the mesh programs need (set on each program switch).
   struct ViewUniforms {
@@ -86,18 +86,18 @@ struct GlRenderer::Impl {
     bool shadows = false;
   } view;
 
-  Program& MeshProgram(int material, bool shadows) {
-    const int key = 2 * material + (shadows ? 1 : 0);
+  Program& MeshProgram(int material, bool shadows, bool fog) {
+    const int key = 4 * material + (shadows ? 1 : 0) + (fog ? 2 : 0);
     auto it = mesh_variants.find(key);
     if (it != mesh_variants.end()) return it->second;
     Program p = Link("mesh.vert", "mesh.frag", "",
                      "#define MATERIAL " + std::to_string(material) + "\n#define SHADOWS " +
-                         (shadows ? "1" : "0") + "\n");
+                         (shadows ? "1" : "0") + "\n#define FOG " + (fog ? "1" : "0") + "\n");
     return mesh_variants.emplace(key, std::move(p)).first->second;
   }
 
   void UseMeshProgram(int material, const Lighting& L) {
-    Program& m = MeshProgram(material, view.shadows);
+    Program& m = MeshProgram(material, view.shadows, view.fog > 0.0f);
     gl.UseProgram(m.id);
     const Vector3f sun = L.sun_dir_W.normalized();
     gl.UniformMatrix4fv(m.U("u_viewproj"), 1, GL_FALSE, view.vp.data());
@@ -111,6 +111,8 @@ struct GlRenderer::Impl {
     gl.UniformMatrix4fv(m.U("u_light_vp"), 1, GL_FALSE, view.light_vp.data());
     gl.Uniform1i(m.U("u_shadow"), 0);
     gl.Uniform1i(m.U("u_noise"), 2);
+    gl.Uniform1i(m.U("u_shadow_raw"), 3);
+    gl.Uniform1f(m.U("u_shadow_size"), static_cast<float>(opt.shadow_map_size));
   }
 
   // Draws `items` run by run of equal material, each with its program variant.
@@ -129,7 +131,7 @@ struct GlRenderer::Impl {
 
   GLuint instance_vbo = 0, line_vao = 0, line_vbo = 0, point_vao = 0, point_vbo = 0;
   GLuint overlay_vao = 0, overlay_vbo = 0, empty_vao = 0;
-  GLuint shadow_fbo = 0, shadow_tex = 0;
+  GLuint shadow_fbo = 0, shadow_tex = 0, shadow_raw_sampler = 0;
   GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
   int msaa_w = 0, msaa_h = 0;
   GLuint scaled_fbo = 0, scaled_color = 0, scaled_depth = 0;
@@ -140,6 +142,49 @@ struct GlRenderer::Impl {
   std::unordered_map<const Mesh*, GpuMesh> meshes;
   std::vector<float> buf;
   std::vector<const Instance*> list;
+  std::unordered_map<const Mesh*, Eigen::Vector4f> bounds;  // mesh-frame bounding sphere (centre, radius)
+
+  // The mesh's bounding sphere (box centre, farthest vertex), cached per mesh.
+  const Eigen::Vector4f& MeshBounds(const Mesh* m) {
+    auto it = bounds.find(m);
+    if (it != bounds.end()) return it->second;
+    Vector3f lo = Vector3f::Constant(1e30f), hi = Vector3f::Constant(-1e30f);
+    for (const Vector3f& p : m->positions) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    const Vector3f c = m->positions.empty() ? Vector3f::Zero() : Vector3f(0.5f * (lo + hi));
+    float r = 0;
+    for (const Vector3f& p : m->positions) r = std::max(r, (p - c).norm());
+    return bounds.emplace(m, Eigen::Vector4f(c.x(), c.y(), c.z(), r)).first->second;
+  }
+
+  // Frustum culling: the six clip planes of VP (Gribb-Hartmann), normalised, tested against
+  // each instance's bounding sphere. llvmpipe transforms every vertex it is given on the
+  // calling thread, so what is not in view is not sent.
+  struct Frustum {
+    Eigen::Vector4f plane[6];
+    explicit Frustum(const Matrix4f& VP) {
+      for (int i = 0; i < 3; ++i) {
+        plane[2 * i] = VP.row(3).transpose() + VP.row(i).transpose();
+        plane[2 * i + 1] = VP.row(3).transpose() - VP.row(i).transpose();
+      }
+      for (auto& p : plane) p /= std::max(p.head<3>().norm(), 1e-12f);
+    }
+    bool Visible(const Vector3f& c, float r) const {
+      for (const auto& p : plane)
+        if (p.head<3>().dot(c) + p.w() < -r) return false;
+      return true;
+    }
+  };
+
+  bool InView(const Scene& scene, const Frustum& f, const Instance& in) {
+    if (in.mesh < 0 || in.mesh >= static_cast<int>(scene.meshes.size()) || !scene.meshes[in.mesh]) return false;
+    const Eigen::Vector4f& b = MeshBounds(scene.meshes[in.mesh].get());
+    const Vector3f c = (in.model_W * Eigen::Vector4f(b.x(), b.y(), b.z(), 1.0f)).head<3>();
+    const float scale = in.model_W.block<3, 3>(0, 0).colwise().norm().maxCoeff();
+    return f.Visible(c, b.w() * scale);
+  }
 
   GLuint Compile(GLenum type, const std::string& file, const std::string& defines = "") {
     std::string src = ReadText(opt.assets_dir + "/shaders/" + file);
@@ -328,13 +373,17 @@ struct GlRenderer::Impl {
     view.eye = cam.eye;
     view.fog = fog;
     view.shadows = shadows;
+    gl.ActiveTexture(GL_TEXTURE3);
+    gl.BindTexture(GL_TEXTURE_2D, shadow_tex);
+    gl.BindSampler(3, shadow_raw_sampler);
     gl.ActiveTexture(GL_TEXTURE2);
     gl.BindTexture(GL_TEXTURE_2D, noise_tex);
     gl.ActiveTexture(GL_TEXTURE0);
     gl.BindTexture(GL_TEXTURE_2D, shadow_tex);
+    const Frustum frustum(VP);
     list.clear();
     for (const Instance& in : scene.instances)
-      if ((in.layers & layer) && in.rgba.w() >= 0.999f) list.push_back(&in);
+      if ((in.layers & layer) && in.rgba.w() >= 0.999f && InView(scene, frustum, in)) list.push_back(&in);
     // Within a group, near to far: early depth rejection skips hidden fragments.
     auto dist2 = [&](const Instance* in) { return (in->model_W.block<3, 1>(0, 3) - cam.eye).squaredNorm(); };
     std::sort(list.begin(), list.end(), [&](const Instance* a, const Instance* b) {
@@ -348,19 +397,31 @@ struct GlRenderer::Impl {
     DrawByMaterial(scene, list);
     gl.Disable(GL_CULL_FACE);
 
+    // Opaque square sprites (map voxels) with a shader that never discards, so that they
+    // are depth-tested early and hide what is behind them like the meshes do.
+    buf.clear();
+    for (const Point& p : scene.points)
+      if ((p.layers & layer) && p.shape == PointShape::kSquare) AppendPoint(p);
+    DrawPoints(point_square, VP, P, vh);
+
     // Sky behind everything.
     if (draw_sky) {
       gl.Enable(GL_DEPTH_TEST);  // only where no geometry was drawn (depth still 1)
       gl.DepthMask(GL_FALSE);
-      gl.UseProgram(sky.id);
-      const Matrix4f inv = VP.inverse();
-      gl.UniformMatrix4fv(sky.U("u_inv_viewproj"), 1, GL_FALSE, inv.data());
-      gl.Uniform3fv(sky.U("u_zenith"), 1, L.sky_zenith.data());
-      gl.Uniform3fv(sky.U("u_horizon"), 1, L.sky_horizon.data());
-      gl.Uniform3fv(sky.U("u_sun_dir"), 1, sun.data());
-      gl.Uniform3fv(sky.U("u_sun_rgb"), 1, L.sun_rgb.data());
+      Program& p = cam.ortho ? sky : sky_dome;
+      gl.UseProgram(p.id);
+      if (cam.ortho) {
+        const Matrix4f inv = VP.inverse();
+        gl.UniformMatrix4fv(p.U("u_inv_viewproj"), 1, GL_FALSE, inv.data());
+      } else {
+        gl.UniformMatrix4fv(p.U("u_viewproj"), 1, GL_FALSE, VP.data());
+      }
+      gl.Uniform3fv(p.U("u_zenith"), 1, L.sky_zenith.data());
+      gl.Uniform3fv(p.U("u_horizon"), 1, L.sky_horizon.data());
+      gl.Uniform3fv(p.U("u_sun_dir"), 1, sun.data());
+      gl.Uniform3fv(p.U("u_sun_rgb"), 1, L.sun_rgb.data());
       gl.BindVertexArray(empty_vao);
-      gl.DrawArrays(GL_TRIANGLES, 0, 3);
+      gl.DrawArrays(GL_TRIANGLES, 0, cam.ortho ? 3 : 7 * 32 * 6);
       gl.DepthMask(GL_TRUE);
     }
 
@@ -394,27 +455,16 @@ struct GlRenderer::Impl {
       gl.Enable(GL_DEPTH_TEST);
     }
 
-    // Points.
+    // Marker points (blended, shaped by discarding).
     buf.clear();
-    for (const Point& p : scene.points) {
-      if (!(p.layers & layer)) continue;
-      buf.insert(buf.end(), {p.p_W.x(), p.p_W.y(), p.p_W.z(), p.rgba.x(), p.rgba.y(), p.rgba.z(), p.rgba.w(),
-                             p.size_m, static_cast<float>(p.shape)});
-    }
-    if (!buf.empty()) {
-      gl.UseProgram(point.id);
-      gl.UniformMatrix4fv(point.U("u_viewproj"), 1, GL_FALSE, VP.data());
-      gl.Uniform1f(point.U("u_focal_px"), P(1, 1) * 0.5f * static_cast<float>(vh));
-      gl.BindVertexArray(point_vao);
-      gl.BindBuffer(GL_ARRAY_BUFFER, point_vbo);
-      gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(buf.size() * sizeof(float)), buf.data(), GL_STREAM_DRAW);
-      gl.DrawArrays(GL_POINTS, 0, static_cast<GLsizei>(buf.size() / 9));
-    }
+    for (const Point& p : scene.points)
+      if ((p.layers & layer) && p.shape != PointShape::kSquare) AppendPoint(p);
+    DrawPoints(point, VP, P, vh);
 
     // Transparent meshes, back to front, without depth writes.
     list.clear();
     for (const Instance& in : scene.instances)
-      if ((in.layers & layer) && in.rgba.w() < 0.999f) list.push_back(&in);
+      if ((in.layers & layer) && in.rgba.w() < 0.999f && InView(scene, frustum, in)) list.push_back(&in);
     if (!list.empty()) {
       auto depth = [&](const Instance* in) {
         return (in->model_W.block<3, 1>(0, 3) - cam.eye).squaredNorm();
@@ -425,6 +475,23 @@ struct GlRenderer::Impl {
       gl.DepthMask(GL_TRUE);
     }
     gl.Disable(GL_BLEND);
+  }
+
+  void AppendPoint(const Point& p) {
+    buf.insert(buf.end(), {p.p_W.x(), p.p_W.y(), p.p_W.z(), p.rgba.x(), p.rgba.y(), p.rgba.z(), p.rgba.w(),
+                           p.size_m, static_cast<float>(p.shape)});
+  }
+
+  // Draws the points appended to buf with program `prog`.
+  void DrawPoints(Program& prog, const Matrix4f& VP, const Matrix4f& P, int vh) {
+    if (buf.empty()) return;
+    gl.UseProgram(prog.id);
+    gl.UniformMatrix4fv(prog.U("u_viewproj"), 1, GL_FALSE, VP.data());
+    gl.Uniform1f(prog.U("u_focal_px"), P(1, 1) * 0.5f * static_cast<float>(vh));
+    gl.BindVertexArray(point_vao);
+    gl.BindBuffer(GL_ARRAY_BUFFER, point_vbo);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(buf.size() * sizeof(float)), buf.data(), GL_STREAM_DRAW);
+    gl.DrawArrays(GL_POINTS, 0, static_cast<GLsizei>(buf.size() / 9));
   }
 
   void DrawOverlay(const Scene& scene, int w, int h) {
@@ -488,13 +555,14 @@ void GlRenderer::Init(GlProcLoader load, const GlRendererOptions& options) {
   GladGLContext& gl = I.gl;
 
   for (int m = 0; m <= static_cast<int>(Material::kRotor); ++m) {
-    I.MeshProgram(m, false);
-    I.MeshProgram(m, true);
+    for (int v = 0; v < 4; ++v) I.MeshProgram(m, v & 1, v & 2);
   }
   I.shadow = I.Link("shadow.vert", "shadow.frag");
   I.sky = I.Link("sky.vert", "sky.frag");
+  I.sky_dome = I.Link("sky_dome.vert", "sky.frag");
   I.line = I.Link("line.vert", "line.frag", "line.geom");
   I.point = I.Link("point.vert", "point.frag");
+  I.point_square = I.Link("point.vert", "point.frag", "", "#define SQUARE 1\n");
   I.overlay = I.Link("overlay.vert", "overlay.frag");
 
   gl.GenBuffers(1, &I.instance_vbo);
@@ -540,10 +608,19 @@ void GlRenderer::Init(GlProcLoader load, const GlRendererOptions& options) {
   const GLint shadow_filter = GL_LINEAR;
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, shadow_filter);
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, shadow_filter);
-  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  // Outside the map's square the border depth (the far plane) leaves every receiver lit.
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_BORDER);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_BORDER);
+  const float border[4] = {1.0f, 1.0f, 1.0f, 1.0f};
+  gl.TexParameterfv(GL_TEXTURE_2D, GL_TEXTURE_BORDER_COLOR, border);
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
+  // The same depth texture read raw (texelFetch, compare done in the shader): on llvmpipe a
+  // filtered comparison lookup costs as much as all the rest of the ground's shading.
+  gl.GenSamplers(1, &I.shadow_raw_sampler);
+  gl.SamplerParameteri(I.shadow_raw_sampler, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  gl.SamplerParameteri(I.shadow_raw_sampler, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  gl.SamplerParameteri(I.shadow_raw_sampler, GL_TEXTURE_COMPARE_MODE, GL_NONE);
   gl.GenFramebuffers(1, &I.shadow_fbo);
   gl.BindFramebuffer(GL_FRAMEBUFFER, I.shadow_fbo);
   gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, I.shadow_tex, 0);

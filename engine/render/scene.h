@@ -72,7 +72,12 @@ struct Polyline {
 };
 
 /// Point marker shapes.
-enum class PointShape : int { kDisc = 0, kCross = 1, kRing = 2 };
+enum class PointShape : int {
+  kDisc = 0,
+  kCross = 1,
+  kRing = 2,
+  kSquare = 3,  ///< a filled square with a dark edge (observed-map voxels; drawn first, depth-written)
+};
 
 /// A world-space marker, sized in metres (clamped to a few pixels minimum).
 struct Point {

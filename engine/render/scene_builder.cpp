@@ -558,18 +558,23 @@ void BuildScene(const FrameInput& in, const Camera& camera, const SceneOptions& 
 
   // Observed map and track.
   if (in.voxels_W) {
-    const float vs = static_cast<float>(in.voxel_size) * 0.92f;
+    // Voxels as one square sprite each (a wall seen from an aisle is ~10k of them: as cubes they
+    // were 24 vertices each, most of a software renderer's frame).
+    const float vs = static_cast<float>(in.voxel_size);
     const Vector3f near_W = in.p_W.cast<float>();
+    const Vector3f eye = camera.eye;
     for (const auto& v : *in.voxels_W) {
       // Only the map around the vehicle, where the safety module reasons; the rest clutters.
       if ((v - near_W).squaredNorm() > 25.0f) continue;
-      Instance vi;
-      vi.mesh = kMeshCube;
-      vi.model_W = Translate(v) * Scale(Vector3f::Constant(vs));
-      vi.rgba = HeightColour(v.z());
-      vi.material = Material::kMatte;
-      vi.cast_shadow = false;
-      s->instances.push_back(vi);
+      // Nor the ones at the camera: they would fill the picture.
+      if (!camera.ortho && (v - eye).squaredNorm() < 0.36f) continue;
+      Point p;
+      p.p_W = v;
+      p.rgba = HeightColour(v.z());
+      p.size_m = vs;
+      p.shape = PointShape::kSquare;
+      p.layers = kLayerAll;
+      s->points.push_back(p);
     }
   }
   if (in.track_W && in.track_W->size() >= 2) {

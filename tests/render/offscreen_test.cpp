@@ -177,6 +177,75 @@ TEST(Offscreen, CamerasAndOverlayChangeThePicture) {
                  Mean(frames[0], 640, 480, int(px.x()), int(px.y()), 1)), 40.0);
 }
 
+// Frustum culling must be conservative: a long wall whose centre is far outside the view but
+// which crosses it is still drawn; a box wholly behind the camera changes nothing.
+TEST(Offscreen, CullingKeepsWhatCrossesTheViewAndDropsWhatIsBehind) {
+  const int W = 640, H = 480;
+  World base = test::SmallWorld();
+  base.obstacles.clear();
+  base.goal_W = Eigen::Vector3d(-4, 0, 1.5);
+  const FrameInput in0 = StartPose(base);
+  const Camera cam = MakeCamera(CameraMode::kFollow, in0, static_cast<float>(W) / H);
+  Scene s;
+  BuildScene(in0, cam, Bare(W, H), &s);
+  const std::vector<uint8_t> empty = Renderer640().Render(s);
+
+  // A 40 m wall across the view, 5 m ahead, centred 18 m to the side.
+  World wall = base;
+  Obstacle o;
+  o.type = Obstacle::Type::kBox;
+  o.origin_W = in0.p_W + Eigen::Vector3d(5, 18, 0);
+  o.size = Eigen::Vector3d(0.3, 40, 3);
+  o.tag = "wall";
+  wall.obstacles = {o};
+  FrameInput in1 = StartPose(wall);
+  BuildScene(in1, cam, Bare(W, H), &s);
+  const std::vector<uint8_t> with_wall = Renderer640().Render(s);
+  Eigen::Vector2f px;
+  ASSERT_TRUE(ProjectToPixel(cam, W, H, (in0.p_W + Eigen::Vector3d(5, 0, 0.3)).cast<float>(), &px));
+  EXPECT_GT(Dist(Mean(with_wall, W, H, int(px.x()), int(px.y()), 3), Mean(empty, W, H, int(px.x()), int(px.y()), 3)),
+            40.0)
+      << "the wall crossing the view was culled";
+
+  // A box 10 m behind the camera.
+  World behind = base;
+  // (small and low, so that its shadow stays behind the camera too)
+  o.origin_W = cam.eye.cast<double>() - 10.0 * (cam.target - cam.eye).normalized().cast<double>();
+  o.origin_W.z() = 0.15;
+  o.size = Eigen::Vector3d(0.3, 0.3, 0.3);
+  behind.obstacles = {o};
+  FrameInput in2 = StartPose(behind);
+  BuildScene(in2, cam, Bare(W, H), &s);
+  EXPECT_TRUE(Renderer640().Render(s) == empty);
+}
+
+// The observed map is drawn as opaque squares where its voxels project, coloured by height,
+// and hides what is behind it.
+TEST(Offscreen, ObservedVoxelsShowWhereTheyProject) {
+  const int W = 640, H = 480;
+  World w = test::SmallWorld();
+  w.obstacles.clear();
+  w.goal_W = Eigen::Vector3d(-4, 0, 1.5);
+  FrameInput in = StartPose(w);
+  const Camera cam = MakeCamera(CameraMode::kFollow, in, static_cast<float>(W) / H);
+  Scene s;
+  BuildScene(in, cam, Bare(W, H), &s);
+  const std::vector<uint8_t> none = Renderer640().Render(s);
+  // A 1 m x 1 m patch of 0.1 m voxels 3 m ahead of the vehicle.
+  std::vector<Eigen::Vector3f> vox;
+  const Eigen::Vector3f c = (in.p_W + Eigen::Vector3d(3, 0, 0)).cast<float>();
+  for (int i = -5; i <= 5; ++i)
+    for (int k = -5; k <= 5; ++k) vox.push_back(c + Eigen::Vector3f(0, 0.1f * i, 0.1f * k));
+  in.voxels_W = &vox;
+  in.voxel_size = 0.1;
+  BuildScene(in, cam, Bare(W, H), &s);
+  const std::vector<uint8_t> with = Renderer640().Render(s);
+  Eigen::Vector2f px;
+  ASSERT_TRUE(ProjectToPixel(cam, W, H, c, &px));
+  EXPECT_GT(Dist(Mean(with, W, H, int(px.x()), int(px.y()), 4), Mean(none, W, H, int(px.x()), int(px.y()), 4)), 40.0);
+  EXPECT_TRUE(Renderer640().Render(s) == with);
+}
+
 // A 160x120 picture of the small world with HUD and minimap against a stored PNG.
 // Regenerate (after an intended change, and look at it!) with SKYSTOP_UPDATE_GOLDEN=1.
 TEST(Offscreen, MatchesTheGoldenImage) {
