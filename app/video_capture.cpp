@@ -67,13 +67,13 @@ render::FrameInput Input(const Trial& trial, const std::vector<Eigen::Vector3d>*
   in.speed = trial.body().v_W.norm();
   in.t = trial.t();
   const safety::Supervisor& sup = trial.supervisor();
-  in.has_safety = trial.config().method != safety::Method::kOff;
+  in.has_safety = trial.method() != safety::Method::kOff;
   in.diag = &sup.diagnostics();
   in.state = sup.state();
   in.c_stop_min = sup.diagnostics().c_stop_min;
   in.beta = trial.config().safety.beta;
   in.stops_issued = static_cast<int>(trial.Summary().stops.size());
-  in.safety_mode = MethodName(trial.config().method);
+  in.safety_mode = MethodName(trial.method());
   in.voxels_W = voxels;
   in.voxel_size = trial.map().Resolution();
   in.track_W = track;

@@ -75,7 +75,8 @@ Trial::Trial(const TrialConfig& config, std::unique_ptr<Pilot> pilot, std::funct
   map_ = std::make_unique<ObservedMap>(config_.sensor.map_resolution, config_.world.bounds_min,
                                        config_.world.bounds_max, config_.sensor.eager_octree,
                                        config_.sensor.carve_range);
-  supervisor_ = std::make_unique<safety::Supervisor>(config_.method, config_.safety);
+  method_ = pending_method_ = config_.method;
+  supervisor_ = std::make_unique<safety::Supervisor>(method_, config_.safety);
   supervisor_->SetBounds(config_.world.bounds_min, config_.world.bounds_max);
   summary_.world = config_.world.name;
   summary_.pilot = pilot_->Kind();
@@ -95,8 +96,16 @@ Trial::Trial(const TrialConfig& config, std::unique_ptr<Pilot> pilot, std::funct
 
 Trial::~Trial() = default;
 
+void Trial::RequestMethod(safety::Method m) { pending_method_ = m; }
+
 void Trial::Step() {
   if (done_) return;
+  if (pending_method_ != method_ && supervisor_->state() == safety::SupervisorState::kMonitoring) {
+    method_ = pending_method_;
+    supervisor_ = std::make_unique<safety::Supervisor>(method_, config_.safety);
+    supervisor_->SetBounds(config_.world.bounds_min, config_.world.bounds_max);
+    summary_.safety_changes.emplace_back(t_, MethodName(method_));
+  }
   // Sense at the sensor's rate, from where the vehicle is now.
   bool map_updated = false;
   if (config_.sensing && t_ + 1e-9 >= next_scan_) {
@@ -165,7 +174,7 @@ void Trial::Step() {
   if (c.touching) {
     summary_.collided = true;
     summary_.collision = {t_, c.p_W, c.object};
-    if (config_.method == safety::Method::kOn || config_.method == safety::Method::kBrake) {
+    if (method_ == safety::Method::kOn || method_ == safety::Method::kBrake) {
       if (supervisor_->state() == safety::SupervisorState::kStopping)
         summary_.failure_mode = last_stop_fallback_ ? "collision during a fallback stop"
                                                     : "collision while stopping";
@@ -244,6 +253,11 @@ std::string SummaryJson(const TrialSummary& s, int indent) {
   j["mean_obstacle_distance_m"] = R(s.mean_obstacle_distance_m);
   j["min_obstacle_distance_m"] = R(s.min_obstacle_distance_m);
   j["has_obstacles"] = s.has_obstacles;
+  if (!s.safety_changes.empty()) {
+    ordered_json ch = ordered_json::array();
+    for (const auto& c : s.safety_changes) ch.push_back({{"t", R(c.first)}, {"safety", c.second}});
+    j["safety_changes"] = ch;
+  }
   j["stops_issued"] = s.stops.size();
   ordered_json stops = ordered_json::array();
   for (const StopEvent& e : s.stops) {

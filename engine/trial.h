@@ -73,6 +73,10 @@ struct TrialSummary {
   /// (safety off or limiter), "collision while stopping", "collision during a fallback stop",
   /// "collision in free flight", "timeout in flight", "timeout while held by the safety module".
   std::string failure_mode;
+  /// Mid-flight changes of the safety method (the game's toggle), as (sim time, method), in
+  /// order; `safety` is the method the trial started with. Extension: in the JSON only when
+  /// not empty.
+  std::vector<std::pair<double, std::string>> safety_changes;
 };
 
 /// One row of trajectory.csv.
@@ -112,6 +116,15 @@ class Trial {
   const TrialSummary& Summary() const { return summary_; }
   /// The stick command the pilot gave at the last Step() (heading frame).
   const StickCommand& last_stick() const { return stick_; }
+  /// Asks for another safety method mid-flight (the game's toggle). It takes effect at the
+  /// start of the first Step() at which the supervisor is monitoring (a stop in progress is
+  /// flown to its end first) with a fresh supervisor, and is listed in the summary's
+  /// safety_changes. A later request replaces a pending one.
+  void RequestMethod(safety::Method m);
+  /// The safety method in force now (config().method is the one the trial started with).
+  safety::Method method() const { return method_; }
+  /// True while a requested method waits for the current stop to end.
+  bool method_pending() const { return pending_method_ != method_; }
   /// Ends the trial now with the given outcome (a player quitting: "timeout").
   void Abort(const std::string& outcome) { if (!done_) Finish(outcome); }
   /// Rows logged so far (one every 0.02 s of sim time, and the last state).
@@ -149,6 +162,7 @@ class Trial {
   TrialSummary summary_;
   std::vector<TrajectoryRow> rows_;
   bool last_stop_fallback_ = false;
+  safety::Method method_ = safety::Method::kOn, pending_method_ = safety::Method::kOn;
 };
 
 /// Writes the summary as one JSON object (deterministic byte for byte for the same inputs,

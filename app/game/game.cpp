@@ -105,6 +105,7 @@ void Game::StartFlight() {
   pilot_ = pilot.get();
   trial_ = std::make_unique<Trial>(config_, std::move(pilot));
   inputs_.clear();
+  safety_changes_.clear();
   acc_ = 0;
   track_.clear();
   voxels_.clear();
@@ -137,6 +138,7 @@ void Game::EndFlight(bool aborted) {
   if (!opt_.sessions_root.empty()) {
     SessionInfo info = DescribeTrial(trial_->config(), opt_.arenas[opt_.arena], opt_.operator_name, opt_.max_speed);
     info.steps = static_cast<long>(inputs_.size());
+    info.safety_changes = safety_changes_;
     info.aborted = aborted;
     info.input = input_source_;
     info.started = opt_.started ? opt_.started() : "";
@@ -266,7 +268,15 @@ void Game::Update(const InputFrame& in, double frame_dt) {
           for (int i = 0; i < 4; ++i)
             if (opt_.safety == kMethods[i]) k = i;
           opt_.safety = kMethods[(k + 1) % 4];
-          notice_ = "safety " + opt_.safety + " from the next flight";
+          // Now, in this flight (after a stop in progress has ended), and recorded so that
+          // the replay toggles at the same step; the next flight starts with it too.
+          safety::Method m;
+          ParseMethod(opt_.safety, &m);
+          trial_->RequestMethod(m);
+          safety_changes_.emplace_back(static_cast<long>(inputs_.size()), opt_.safety);
+          notice_ = trial_->method_pending() && trial_->supervisor().state() != safety::SupervisorState::kMonitoring
+                        ? "safety " + opt_.safety + " when this stop ends"
+                        : "safety " + opt_.safety + " now";
           notice_until_ = clock_ + 2.5;
         }
       }
@@ -315,6 +325,7 @@ std::vector<std::string> Game::FlightHud() const {
     h.push_back(">>> SAFETY STOP - control taken <<<");
   else if (t.t() < returned_until_)
     h.push_back(">>> control returned <<<");
+  if (t.method_pending()) h.push_back("safety " + opt_.safety + " requested: it takes over when this stop ends");
   if (!input_message_.empty()) h.push_back("!!! " + input_message_);
   if (clock_ < notice_until_) h.push_back(notice_);
   if (phase_ == Phase::kPaused) h.push_back("PAUSED - Space/Start to resume, R restart, Esc end");
@@ -337,13 +348,13 @@ void Game::BuildFrame(int width, int height, render::Scene* scene) {
     in.speed = t.body().v_W.norm();
     in.t = t.t();
     const safety::Supervisor& sup = t.supervisor();
-    in.has_safety = t.config().method != safety::Method::kOff;
+    in.has_safety = t.method() != safety::Method::kOff;
     in.diag = &sup.diagnostics();
     in.state = sup.state();
     in.c_stop_min = sup.diagnostics().c_stop_min;
     in.beta = t.config().safety.beta;
     in.stops_issued = static_cast<int>(t.Summary().stops.size());
-    in.safety_mode = MethodName(t.config().method);
+    in.safety_mode = MethodName(t.method());
     const std::vector<Eigen::Vector3f>& occ = t.map().OccupiedCentres();
     for (; voxels_seen_ < occ.size(); ++voxels_seen_)
       if (occ[voxels_seen_].z() > 0.25f) voxels_.push_back(occ[voxels_seen_]);

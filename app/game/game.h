@@ -106,6 +106,7 @@ class Game {
   std::unique_ptr<Trial> trial_;
   LivePilot* pilot_ = nullptr;  ///< owned by trial_
   std::vector<StickCommand> inputs_;
+  std::vector<std::pair<long, std::string>> safety_changes_;  ///< mid-flight toggles of this flight
   std::string input_source_;
   double acc_ = 0;            ///< wall (or scripted) time not yet simulated
   double countdown_left_ = 0;

@@ -166,6 +166,9 @@ std::string WriteSession(const std::string& root, const std::string& stamp, cons
   j["aborted"] = info.aborted;
   j["input"] = info.input;
   j["started"] = info.started;
+  json changes = json::array();
+  for (const auto& c : info.safety_changes) changes.push_back({{"step", c.first}, {"safety", c.second}});
+  j["safety_changes"] = changes;
   WriteAtomic((tmp / "session.json").string(), j.dump(2) + "\n");
 
   std::string csv = "step,forward,left,up,yaw_rate\n";
@@ -217,6 +220,27 @@ Session LoadSession(const std::string& dir, bool with_inputs) {
   i.input = Get<std::string>(j, text, sp, "input");
   i.started = Get<std::string>(j, text, sp, "started");
   if (i.steps < 0) throw InputError(sp + ":" + std::to_string(KeyLine(text, "steps")) + ": field 'steps' is negative");
+  if (j.contains("safety_changes")) {  // optional: sessions recorded before the toggle had none
+    const std::string where = sp + ":" + std::to_string(KeyLine(text, "safety_changes")) + ": field 'safety_changes'";
+    const json& ch = j["safety_changes"];
+    if (!ch.is_array()) throw InputError(where + ": expected a list of {step, safety}");
+    long last = 0;
+    for (const json& c : ch) {
+      safety::Method m;
+      if (!c.is_object() || !c.contains("step") || !c["step"].is_number_integer() || !c.contains("safety") ||
+          !c["safety"].is_string())
+        throw InputError(where + ": expected entries {\"step\": integer, \"safety\": off|on|brake|limiter}, got " +
+                         c.dump());
+      const long k = c["step"].get<long>();
+      if (k < last || k > i.steps)
+        throw InputError(where + ": step " + std::to_string(k) + " out of order or beyond the " +
+                         std::to_string(i.steps) + " steps flown");
+      if (!ParseMethod(c["safety"].get<std::string>(), &m))
+        throw InputError(where + ": expected safety off, on, brake or limiter, got '" + c["safety"].get<std::string>() + "'");
+      i.safety_changes.emplace_back(k, c["safety"].get<std::string>());
+      last = k;
+    }
+  }
 
   const std::string mp = (fs::path(dir) / "summary.json").string();
   const json m = ParseJsonFile(mp, &s.summary_json);
@@ -296,7 +320,13 @@ std::unique_ptr<Trial> ReplaySession(const Session& s, std::function<void(const 
   cfg.vehicle.teleop.lateral_speed = s.info.max_speed;
   auto trial = std::make_unique<Trial>(cfg, std::make_unique<ReplayPilot>(s.inputs));
   if (on_step) on_step(*trial);
+  size_t next_change = 0;
   for (long k = 0; k < s.info.steps && !trial->Done(); ++k) {
+    for (; next_change < s.info.safety_changes.size() && s.info.safety_changes[next_change].first == k; ++next_change) {
+      safety::Method m;
+      ParseMethod(s.info.safety_changes[next_change].second, &m);  // checked by LoadSession
+      trial->RequestMethod(m);
+    }
     trial->Step();
     if (on_step) on_step(*trial);
   }

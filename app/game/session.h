@@ -3,7 +3,9 @@
 // $XDG_DATA_HOME/skystop/sessions/<operator>/<YYYYmmdd-HHMMSS-seed>/ (default
 // ~/.local/share/skystop/sessions/...):
 //   session.json  what was flown: world, seed, safety, operator, max speed, steps, the
-//                 skystop version and FNV-1a hashes of the world and asset files
+//                 skystop version and FNV-1a hashes of the world and asset files, and
+//                 safety_changes: [{"step": k, "safety": m}] for each mid-flight toggle
+//                 (requested before physics step k; absent in older sessions: none)
 //   inputs.csv    one row per physics step: step,forward,left,up,yaw_rate (the exact
 //                 StickCommand given to the Trial, %.17g so it reads back bit for bit)
 //   state.csv     the trajectory at 50 Hz (WriteTrajectoryCsv)
@@ -39,6 +41,8 @@ struct SessionInfo {
   bool aborted = false;    ///< ended by the player (restart / quit) rather than by the trial
   std::string input;       ///< "keyboard", "gamepad (...)", "script"
   std::string started;     ///< local time, "YYYY-mm-dd HH:MM:SS"
+  /// Mid-flight safety toggles: (steps flown when requested, method), in order.
+  std::vector<std::pair<long, std::string>> safety_changes;
 };
 
 /// A loaded session directory.

@@ -149,6 +149,86 @@ TEST_F(Flow, ScriptedSessionGoesStartCountdownFlightFinishAndReplays) {
   EXPECT_EQ(CompareSummaries(second.summary_json, SummaryJson(ReplaySession(second)->Summary(), 2)), "");
 }
 
+// The safety toggle (F1 / gamepad X) acts in the flight where it is pressed: on -> off
+// mid-flight, full stick at a warehouse wall then crashes (it would have been stopped), the
+// summary lists the change, the session records it, and the replay toggles at the same step.
+TEST(SafetyToggle, ActsMidFlightIsRecordedAndReplays) {
+  TempDir dir;
+  GameOptions go;
+  go.sessions_root = dir.path() + "/sessions";
+  go.countdown = 0;
+  go.max_time = 15;
+  go.arena = 1;  // warehouse
+  go.stamp = [] { return std::string("20260101-000000"); };
+  Game g(go);
+  const double frame = 1.0 / 60;
+  g.Update(InputFrame{{}, true, {Action::kConfirm}, "script", ""}, frame);
+  g.Update(InputFrame{}, frame);
+  ASSERT_EQ(g.phase(), Phase::kFlight);
+  for (int i = 0; i < 60; ++i) g.Update(InputFrame{{}, true, {}, "script", ""}, frame);  // 1 s of hover: map built
+  EXPECT_EQ(g.trial()->method(), safety::Method::kOn);
+  // on -> brake -> limiter -> off, pressed three times in one frame.
+  g.Update(InputFrame{{}, true, {Action::kSafety, Action::kSafety, Action::kSafety}, "script", ""}, frame);
+  EXPECT_EQ(g.trial()->method(), safety::Method::kOff);
+  render::Scene scene;
+  g.BuildFrame(256, 144, &scene);
+  EXPECT_TRUE(HudHas(g, "safety off now"));
+  Sticks right{};
+  right[Axis::kLeft] = -1;  // full stick sideways at the wall 2.7 m to the right
+  for (int i = 0; i < 60 * 8 && g.phase() == Phase::kFlight; ++i) g.Update(InputFrame{right, true, {}, "script", ""}, frame);
+  ASSERT_EQ(g.phase(), Phase::kResult);
+  const TrialSummary& s = g.trial()->Summary();
+  EXPECT_EQ(s.safety, "on");
+  EXPECT_TRUE(s.collided) << "with the safety off, full stick at the wall must crash";
+  EXPECT_TRUE(s.stops.empty());
+  ASSERT_EQ(s.safety_changes.size(), 1u);
+  EXPECT_EQ(s.safety_changes[0].second, "off");
+  EXPECT_NEAR(s.safety_changes[0].first, 1.0, 0.05);
+  ASSERT_EQ(g.sessions().size(), 1u);
+  const Session rec = LoadSession(g.sessions()[0], true);
+  ASSERT_EQ(rec.info.safety_changes.size(), 3u);  // every press, at the same step
+  EXPECT_EQ(rec.info.safety_changes[2].second, "off");
+  EXPECT_EQ(CompareSummaries(rec.summary_json, SummaryJson(ReplaySession(rec)->Summary(), 2)), "");
+  EXPECT_NE(rec.summary_json.find("safety_changes"), std::string::npos);
+}
+
+// Pressed during a stop, the toggle waits for the stop to end (a stop is never abandoned
+// half-way), says so, and then takes over.
+TEST(SafetyToggle, DuringAStopWaitsForTheStopToEnd) {
+  GameOptions go;
+  go.countdown = 0;
+  go.max_time = 20;
+  go.arena = 1;  // warehouse
+  Game g(go);
+  const double frame = 1.0 / 60;
+  g.Update(InputFrame{{}, true, {Action::kConfirm}, "script", ""}, frame);
+  g.Update(InputFrame{}, frame);
+  for (int i = 0; i < 60; ++i) g.Update(InputFrame{{}, true, {}, "script", ""}, frame);
+  Sticks right{};
+  right[Axis::kLeft] = -1;
+  int f = 0;
+  for (; f < 60 * 8 && g.trial()->supervisor().state() == safety::SupervisorState::kMonitoring; ++f)
+    g.Update(InputFrame{right, true, {}, "script", ""}, frame);
+  ASSERT_NE(g.trial()->supervisor().state(), safety::SupervisorState::kMonitoring) << "no stop at the wall";
+  g.Update(InputFrame{right, true, {Action::kSafety}, "script", ""}, frame);  // on -> brake
+  EXPECT_EQ(g.trial()->method(), safety::Method::kOn);
+  EXPECT_TRUE(g.trial()->method_pending());
+  render::Scene scene;
+  g.BuildFrame(256, 144, &scene);
+  EXPECT_TRUE(HudHas(g, "safety brake when this stop ends"));
+  EXPECT_TRUE(HudHas(g, "takes over when this stop ends"));
+  // Let go, then steer away from the wall: the stop ends, control returns, brake is in force.
+  Sticks away{};
+  away[Axis::kLeft] = 0.5;
+  for (int i = 0; i < 60 * 6 && g.trial()->method_pending(); ++i)
+    g.Update(InputFrame{i < 60 ? Sticks{} : away, true, {}, "script", ""}, frame);
+  EXPECT_FALSE(g.trial()->method_pending());
+  EXPECT_EQ(g.trial()->method(), safety::Method::kBrake);
+  ASSERT_EQ(g.trial()->Summary().safety_changes.size(), 1u);
+  EXPECT_EQ(g.trial()->Summary().safety_changes[0].second, "brake");
+  EXPECT_FALSE(g.trial()->Summary().collided);
+}
+
 TEST(Steps, FixedStepsFollowTheFrameTimeNotTheFrameCount) {
   // The same 2 s of flight at 30, 60 and 144 frames per second take the same number of
   // physics steps (+-1), and a long stall is capped.

@@ -113,6 +113,18 @@ TEST_F(Sessions, TruncatedOrCorruptFilesExit2NamingFileAndLine) {
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(std::regex_search(r.err, std::regex("session\\.json:\\d+: field 'seed'"))) << r.err;
 
+  // A safety toggle naming an unknown method, or a step beyond the flight.
+  sj = Slurp(session_ + "/session.json");
+  sj = std::regex_replace(sj, std::regex("\"seed\": \"three\""), "\"seed\": 3");
+  for (const char* bad : {"[{\"step\": 1, \"safety\": \"maybe\"}]", "[{\"step\": 99999999, \"safety\": \"off\"}]"}) {
+    std::ofstream(session_ + "/session.json")
+        << std::regex_replace(sj, std::regex("\"safety_changes\": \\[\\]"), std::string("\"safety_changes\": ") + bad);
+    r = RunSkystop({"replay", session_});
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_TRUE(std::regex_search(r.err, std::regex("session\\.json:\\d+: field 'safety_changes'"))) << r.err;
+    EXPECT_EQ(Lines(r.err), 1);
+  }
+
   r = RunSkystop({"replay", dir_.path() + "/nope"});
   EXPECT_EQ(r.code, 2);
 }
