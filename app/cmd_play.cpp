@@ -118,7 +118,10 @@ int Play(const PlayOptions& o) {
     }
     if (o.fullscreen) SDL_SetWindowFullscreen(win->window(), SDL_WINDOW_FULLSCREEN_DESKTOP);
     // Vsync paces the live game; scripted and benchmark runs go as fast as they can.
-    SDL_GL_SetSwapInterval(script || o.bench ? 0 : 1);
+    // Live: adaptive vsync where the driver has it (a frame that misses the refresh is shown
+    // at once instead of waiting a whole refresh, which would halve the rate), else vsync.
+    if (script || o.bench) SDL_GL_SetSwapInterval(0);
+    else if (SDL_GL_SetSwapInterval(-1) != 0) SDL_GL_SetSwapInterval(1);
     std::unique_ptr<game::DeviceInput> dev;
     if (!script && !o.bench) dev = std::make_unique<game::DeviceInput>(pad, mode);
     std::fprintf(stderr, "skystop play: %s, %s\n", win->Description().c_str(),
