@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <unordered_map>
 #include <cmath>
 #include <cstdio>
 
@@ -560,22 +561,44 @@ void BuildScene(const FrameInput& in, const Camera& camera, const SceneOptions& 
   if (in.voxels_W) {
     // Voxels as one square sprite each (a wall seen from an aisle is ~10k of them: as cubes they
     // were 24 vertices each, most of a software renderer's frame).
-    const float vs = static_cast<float>(in.voxel_size);
+    // Slightly smaller than a cell, so that neighbours stay apart and overlap less.
+    const float vs = 0.9f * static_cast<float>(in.voxel_size);
     const Vector3f near_W = in.p_W.cast<float>();
     const Vector3f eye = camera.eye;
+    std::vector<std::pair<float, const Eigen::Vector3f*>> near;
     for (const auto& v : *in.voxels_W) {
-      // Only the map around the vehicle, where the safety module reasons; the rest clutters.
-      if ((v - near_W).squaredNorm() > 25.0f) continue;
+      // Only the map around the vehicle, where the safety module reasons (its trigger bound is
+      // under 2 m, escape points within 4 m); the rest clutters.
+      if ((v - near_W).squaredNorm() > 16.0f) continue;
       // Nor the ones at the camera: they would fill the picture.
-      if (!camera.ortho && (v - eye).squaredNorm() < 0.36f) continue;
+      const float d2 = camera.ortho ? 0.0f : (v - eye).squaredNorm();
+      if (!camera.ortho && d2 < 0.36f) continue;
+      near.emplace_back(d2, &v);
+    }
+    // Near to far, so that the depth test rejects the hidden ones before they are shaded.
+    std::sort(near.begin(), near.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    // Seen from above (the minimap, the top camera) only the highest voxel of each column
+    // shows: a 3 m wall is 30 voxels deep there, drawn 30 times over for one.
+    std::unordered_map<int64_t, const Eigen::Vector3f*> top;
+    const float inv = 1.0f / static_cast<float>(in.voxel_size);
+    for (const auto& e : near) {
+      const int64_t key = (static_cast<int64_t>(std::lround(e.second->x() * inv)) << 32) ^
+                          static_cast<int64_t>(static_cast<uint32_t>(std::lround(e.second->y() * inv)));
+      auto [it, fresh] = top.emplace(key, e.second);
+      if (!fresh && e.second->z() > it->second->z()) it->second = e.second;
+    }
+    auto add = [&](const Eigen::Vector3f& v, uint8_t layers) {
       Point p;
       p.p_W = v;
       p.rgba = HeightColour(v.z());
       p.size_m = vs;
       p.shape = PointShape::kSquare;
-      p.layers = kLayerAll;
+      p.layers = layers;
       s->points.push_back(p);
-    }
+    };
+    if (!camera.ortho)
+      for (const auto& e : near) add(*e.second, kLayerMain);
+    for (const auto& kv : top) add(*kv.second, camera.ortho ? kLayerAll : kLayerMinimap);
   }
   if (in.track_W && in.track_W->size() >= 2) {
     Polyline t;
