@@ -33,6 +33,7 @@ struct PlayOptions {
   bool fullscreen = false, bench = false, no_record = false;
   uint64_t seed = 1;
   double max_speed = 2.0;
+  double forest_density = 1.0;
   double render_scale = 1.0;
   long frames = 0;
 };
@@ -94,6 +95,7 @@ int Play(const PlayOptions& o) {
     }
     go.safety = o.safety;
     go.max_speed = o.max_speed;
+    go.forest_density = o.forest_density;
     go.seed = o.seed;
     go.operator_name = o.op;
     if (!o.no_record && !o.bench) go.sessions_root = game::SessionsRoot();
@@ -240,6 +242,9 @@ void RegisterPlay(CLI::App& root, std::vector<Command>* commands) {
   sub->add_flag("--fullscreen", o->fullscreen, "full-screen window");
   sub->add_option("--seed", o->seed, "arena and sensor seed")->capture_default_str();
   sub->add_option("--max-speed", o->max_speed, "full-stick forward/sideways speed (m/s)")->capture_default_str();
+  sub->add_option("--forest-density", o->forest_density,
+                  "scale on a forest arena's number of trunks (0.25..2; also on the start screen)")
+      ->capture_default_str();
   sub->add_option("--gamepad", o->gamepad, "gamepad settings file (default assets/gamepad.yaml)");
   sub->add_option("--script", o->script, "timed synthetic input events (CSV t,input,value or YAML) instead of devices");
   sub->add_option("--frames", o->frames, "quit after N frames");

@@ -87,8 +87,12 @@ int Sessions(const SessionsOptions& o) {
     std::map<std::string, Best> best_by_arena;
     for (const game::Session& s : all) {
       const std::string outcome = s.outcome + (s.info.aborted ? " (ended)" : "");
+      // A thinned or thickened forest is another arena as far as times go.
+      char dens[24] = "";
+      if (s.info.forest_density != 1.0) std::snprintf(dens, sizeof dens, " x%.2f", s.info.forest_density);
+      const std::string arena = s.info.world_name + dens;
       std::printf("%-19s  %-10s  %-12s  %-7s  %-24s  %7.2f  %5d  %4d\n", s.info.started.c_str(),
-                  s.info.operator_name.c_str(), s.info.world_name.c_str(), s.info.safety.c_str(), outcome.c_str(),
+                  s.info.operator_name.c_str(), arena.c_str(), s.info.safety.c_str(), outcome.c_str(),
                   s.time_s, s.stops, s.collided ? 1 : 0);
       flight_s += s.time_s;
       hits += s.collided ? 1 : 0;
@@ -96,10 +100,10 @@ int Sessions(const SessionsOptions& o) {
       if (s.outcome == "success") {
         ++ok;
         best = std::min(best, s.time_s);
-        Best& b = best_by_arena[s.info.world_name];
+        Best& b = best_by_arena[arena];
         if (s.time_s < b.t) b = {s.time_s, s.info.operator_name, s.info.started, s.info.safety};
       } else {
-        best_by_arena.emplace(s.info.world_name, Best{});
+        best_by_arena.emplace(arena, Best{});
       }
     }
     const double n = static_cast<double>(all.size());

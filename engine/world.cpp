@@ -199,7 +199,7 @@ Obstacle ReadObstacle(const YamlReader& r, int index) {
 }
 
 /// Procedural forest: trunks placed by seeded rejection sampling with a minimum gap.
-void GenerateForest(const YamlReader& r, uint64_t trial_seed, const World& w,
+void GenerateForest(const YamlReader& r, uint64_t trial_seed, double density_scale, const World& w,
                     std::vector<Obstacle>* out) {
   r.RequireKeys({"type", "seed", "fixed", "region", "density", "radius", "height", "min_gap",
                  "keep_clear", "count", "base_z"});
@@ -219,6 +219,7 @@ void GenerateForest(const YamlReader& r, uint64_t trial_seed, const World& w,
     if (density < 0) r.Fail("density", "expected trunks per square metre >= 0");
     count = std::llround(density * area);
   }
+  count = std::llround(static_cast<double>(count) * density_scale);
   if (count > 100000) r.Fail("count", "expected at most 100000 trunks");
   double rmin = 0.15, rmax = 0.35;
   if (r.Has("radius")) {
@@ -291,7 +292,13 @@ void GenerateForest(const YamlReader& r, uint64_t trial_seed, const World& w,
 
 }  // namespace
 
-World LoadWorld(const std::string& name_or_path, uint64_t seed) {
+World LoadWorld(const std::string& name_or_path, uint64_t seed) { return LoadWorld(name_or_path, seed, {}); }
+
+bool HasForestGenerator(const World& w) { return w.forest_generators > 0; }
+
+World LoadWorld(const std::string& name_or_path, uint64_t seed, const WorldOptions& options) {
+  if (!(options.forest_density >= 0.0 && options.forest_density <= 10.0))
+    throw InputError("forest density: expected a scale in [0, 10], got " + std::to_string(options.forest_density));
   const std::string file = ResolveWorldPath(name_or_path);
   const YamlReader r(YamlReader::LoadFile(file), file);
   r.RequireKeys({"name", "bounds", "start", "goal", "max_time", "obstacles", "generators",
@@ -336,8 +343,10 @@ World LoadWorld(const std::string& name_or_path, uint64_t seed) {
     for (size_t i = 0; i < gens.Size(); ++i) {
       const YamlReader gr = gens.At(i);
       const std::string type = gr.String("type");
-      if (type == "forest")
-        GenerateForest(gr, seed, w, &w.obstacles);
+      if (type == "forest") {
+        GenerateForest(gr, seed, options.forest_density, w, &w.obstacles);
+        ++w.forest_generators;
+      }
       else
         gr.Fail("type", "expected a generator type: forest, got '" + type + "'");
     }

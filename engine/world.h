@@ -47,6 +47,7 @@ struct World {
   /// Optional hints for the operator model: points a person would fly through on the way to
   /// the goal (a warehouse's aisles). Extension of the contract's format (key `route`).
   std::vector<Eigen::Vector3d> route;
+  int forest_generators = 0;  ///< forest generators the file has
 
   bool InBounds(const Eigen::Vector3d& p_W) const;
 };
@@ -54,9 +55,19 @@ struct World {
 /// Resolves a built-in world name ("forest", "warehouse") or returns the path as given.
 std::string ResolveWorldPath(const std::string& name_or_path);
 
+/// Settings applied while a world is loaded (the game's start screen).
+struct WorldOptions {
+  /// Scales the number of trunks every forest generator places (1: as the file says).
+  double forest_density = 1.0;
+};
+
 /// Loads and validates a world file; `seed` is mixed into generators that are not `fixed`.
 /// Throws InputError naming file, line and field.
 World LoadWorld(const std::string& name_or_path, uint64_t seed);
+World LoadWorld(const std::string& name_or_path, uint64_t seed, const WorldOptions& options);
+
+/// True if the world file has a forest generator (the density setting applies to it).
+bool HasForestGenerator(const World& w);
 
 /// Fast ground-truth queries over a world's obstacles (uniform x-y grid of buckets).
 class WorldIndex {

@@ -63,6 +63,8 @@ Game::Game(GameOptions options) : opt_(std::move(options)) {
   safety::Method m;
   if (!ParseMethod(opt_.safety, &m))
     throw InputError("--safety: expected off, on, brake or limiter, got '" + opt_.safety + "'");
+  if (!(opt_.forest_density >= 0.25 && opt_.forest_density <= 2.0))
+    throw InputError("--forest-density: expected a scale in [0.25, 2], got " + std::to_string(opt_.forest_density));
   if (!(opt_.max_speed > 0) || opt_.max_speed > 10)
     throw InputError("--max-speed: expected a speed in (0, 10] m/s, got " + std::to_string(opt_.max_speed));
   opt_.arena = std::clamp(opt_.arena, 0, static_cast<int>(opt_.arenas.size()) - 1);
@@ -78,7 +80,9 @@ void Game::Enter(Phase p) {
 }
 
 void Game::LoadArena() {
-  world_ = LoadWorld(opt_.arenas[opt_.arena], opt_.seed);
+  WorldOptions wo;
+  wo.forest_density = opt_.forest_density;
+  world_ = LoadWorld(opt_.arenas[opt_.arena], opt_.seed, wo);
   rig_.Reset();
 }
 
@@ -99,6 +103,7 @@ void Game::StartFlight() {
   safety::Method method;
   ParseMethod(opt_.safety, &method);
   config_ = MakeTrialConfig(opt_.arenas[opt_.arena], "player", method, opt_.seed, opt_.max_time);
+  config_.world = world_;  // with the start screen's forest density
   config_.vehicle.teleop.forward_speed = opt_.max_speed;
   config_.vehicle.teleop.lateral_speed = opt_.max_speed;
   auto pilot = std::make_unique<LivePilot>();
@@ -139,6 +144,7 @@ void Game::EndFlight(bool aborted) {
     SessionInfo info = DescribeTrial(trial_->config(), opt_.arenas[opt_.arena], opt_.operator_name, opt_.max_speed);
     info.steps = static_cast<long>(inputs_.size());
     info.safety_changes = safety_changes_;
+    info.forest_density = HasForestGenerator(world_) ? opt_.forest_density : 1.0;
     info.aborted = aborted;
     info.input = input_source_;
     info.started = opt_.started ? opt_.started() : "";
@@ -157,8 +163,8 @@ void Game::MenuInput(const InputFrame& in) {
   for (Action a : in.actions) {
     int dir = 0;
     switch (a) {
-      case Action::kMenuUp: menu_row_ = (menu_row_ + 3) % 4; break;
-      case Action::kMenuDown: menu_row_ = (menu_row_ + 1) % 4; break;
+      case Action::kMenuUp: menu_row_ = (menu_row_ + 4) % 5; break;
+      case Action::kMenuDown: menu_row_ = (menu_row_ + 1) % 5; break;
       case Action::kMenuLeft: dir = -1; break;
       case Action::kMenuRight: dir = 1; break;
       case Action::kNext: dir = 1; menu_row_ = 0; break;
@@ -185,6 +191,12 @@ void Game::MenuInput(const InputFrame& in) {
       opt_.safety = kMethods[(k + dir + 4) % 4];
     } else if (menu_row_ == 2) {
       opt_.max_speed = std::clamp(opt_.max_speed + 0.5 * dir, 0.5, 6.0);
+    } else if (menu_row_ == 3) {
+      const double d = std::clamp(opt_.forest_density + 0.25 * dir, 0.25, 2.0);
+      if (d != opt_.forest_density && HasForestGenerator(world_)) {
+        opt_.forest_density = d;
+        LoadArena();
+      }
     } else {
       if (dir > 0 || opt_.seed > 0) opt_.seed += dir;
       LoadArena();
@@ -368,11 +380,14 @@ void Game::BuildFrame(int width, int height, render::Scene* scene) {
   switch (phase_) {
     case Phase::kStart: {
       hud_.push_back("SKYSTOP - fly to the goal; the safety module may stop you");
-      const std::string rows[4] = {
+      const std::string rows[5] = {
           "arena      " + world_.name + "  (" + opt_.arenas[opt_.arena] + ")",
           "safety     " + opt_.safety, Fmt("max speed  %.1f m/s", opt_.max_speed),
+          HasForestGenerator(world_)
+              ? Fmt("density    x%.2f  (%zu trunks)", opt_.forest_density, world_.obstacles.size())
+              : std::string("density    -- (no forest in this arena)"),
           Fmt("seed       %llu", static_cast<unsigned long long>(opt_.seed))};
-      for (int i = 0; i < 4; ++i) hud_.push_back(std::string(i == menu_row_ ? "> " : "  ") + rows[i]);
+      for (int i = 0; i < 5; ++i) hud_.push_back(std::string(i == menu_row_ ? "> " : "  ") + rows[i]);
       hud_.push_back("up/down: choose   left/right: change   Enter/A: fly   Esc: quit");
       hud_.push_back("fly: W/S fwd  A/D side  arrows climb/yaw (Q/E)  Tab camera  Space pause");
       hud_.push_back("operator " + opt_.operator_name);

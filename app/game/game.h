@@ -31,6 +31,7 @@ struct GameOptions {
   int arena = 0;                 ///< index into arenas
   std::string safety = "on";     ///< off | on | brake | limiter
   double max_speed = 2.0;        ///< full-stick forward / lateral speed (m/s)
+  double forest_density = 1.0;   ///< scale on a forest arena's trunk count (0.25 .. 2)
   uint64_t seed = 1;
   std::string operator_name = "player";
   std::string sessions_root;     ///< "" : do not record

@@ -166,6 +166,7 @@ std::string WriteSession(const std::string& root, const std::string& stamp, cons
   j["aborted"] = info.aborted;
   j["input"] = info.input;
   j["started"] = info.started;
+  j["forest_density"] = info.forest_density;
   json changes = json::array();
   for (const auto& c : info.safety_changes) changes.push_back({{"step", c.first}, {"safety", c.second}});
   j["safety_changes"] = changes;
@@ -220,6 +221,12 @@ Session LoadSession(const std::string& dir, bool with_inputs) {
   i.input = Get<std::string>(j, text, sp, "input");
   i.started = Get<std::string>(j, text, sp, "started");
   if (i.steps < 0) throw InputError(sp + ":" + std::to_string(KeyLine(text, "steps")) + ": field 'steps' is negative");
+  if (j.contains("forest_density")) {  // optional: older sessions flew the file's density
+    i.forest_density = Get<double>(j, text, sp, "forest_density");
+    if (!(i.forest_density >= 0.25 && i.forest_density <= 2.0))
+      throw InputError(sp + ":" + std::to_string(KeyLine(text, "forest_density")) +
+                       ": field 'forest_density': expected a scale in [0.25, 2]");
+  }
   if (j.contains("safety_changes")) {  // optional: sessions recorded before the toggle had none
     const std::string where = sp + ":" + std::to_string(KeyLine(text, "safety_changes")) + ": field 'safety_changes'";
     const json& ch = j["safety_changes"];
@@ -316,6 +323,11 @@ std::unique_ptr<Trial> ReplaySession(const Session& s, std::function<void(const 
     throw InputError(s.dir + "/session.json: unknown safety '" + s.info.safety + "'");
   const std::string world = fs::exists(s.info.world_file) ? s.info.world_file : s.info.world;
   TrialConfig cfg = MakeTrialConfig(world, "player", method, s.info.seed, s.info.max_time);
+  if (s.info.forest_density != 1.0) {
+    WorldOptions wo;
+    wo.forest_density = s.info.forest_density;
+    cfg.world = LoadWorld(world, s.info.seed, wo);
+  }
   cfg.vehicle.teleop.forward_speed = s.info.max_speed;
   cfg.vehicle.teleop.lateral_speed = s.info.max_speed;
   auto trial = std::make_unique<Trial>(cfg, std::make_unique<ReplayPilot>(s.inputs));

@@ -41,6 +41,7 @@ struct SessionInfo {
   bool aborted = false;    ///< ended by the player (restart / quit) rather than by the trial
   std::string input;       ///< "keyboard", "gamepad (...)", "script"
   std::string started;     ///< local time, "YYYY-mm-dd HH:MM:SS"
+  double forest_density = 1.0;  ///< the start screen's scale on the trunk count
   /// Mid-flight safety toggles: (steps flown when requested, method), in order.
   std::vector<std::pair<long, std::string>> safety_changes;
 };

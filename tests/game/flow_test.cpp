@@ -229,6 +229,46 @@ TEST(SafetyToggle, DuringAStopWaitsForTheStopToEnd) {
   EXPECT_FALSE(g.trial()->Summary().collided);
 }
 
+// The start screen's forest density thins or thickens the forest the flight is flown in; the
+// session records it and the replay flies the same forest.
+TEST(StartScreen, ForestDensityChangesTheForestAndReplays) {
+  TempDir dir;
+  GameOptions go;
+  go.sessions_root = dir.path() + "/sessions";
+  go.countdown = 0;
+  go.max_time = 3;
+  go.stamp = [] { return std::string("20260101-000000"); };
+  Game g(go);
+  const double frame = 1.0 / 60;
+  render::Scene scene;
+  g.BuildFrame(256, 144, &scene);
+  EXPECT_TRUE(HudHas(g, "density    x1.00  (120 trunks)")) << g.hud()[4];
+  // Down three rows to the density, two steps left: x0.50.
+  g.Update(InputFrame{{}, true, {Action::kMenuDown, Action::kMenuDown, Action::kMenuDown, Action::kMenuLeft,
+                                 Action::kMenuLeft}, "script", ""}, frame);
+  g.BuildFrame(256, 144, &scene);
+  EXPECT_TRUE(HudHas(g, "density    x0.50  (60 trunks)")) << g.hud()[4];
+  g.Update(InputFrame{{}, true, {Action::kConfirm}, "script", ""}, frame);
+  g.Update(InputFrame{}, frame);
+  ASSERT_EQ(g.phase(), Phase::kFlight);
+  EXPECT_EQ(g.trial()->world().obstacles.size(), 60u);
+  Sticks fwd{};
+  fwd[Axis::kForward] = 1;
+  for (int i = 0; i < 60 * 4 && g.phase() == Phase::kFlight; ++i) g.Update(InputFrame{fwd, true, {}, "script", ""}, frame);
+  ASSERT_EQ(g.sessions().size(), 1u);
+  const Session rec = LoadSession(g.sessions()[0], true);
+  EXPECT_EQ(rec.info.forest_density, 0.5);
+  const std::unique_ptr<Trial> re = ReplaySession(rec);
+  EXPECT_EQ(re->world().obstacles.size(), 60u);
+  EXPECT_EQ(CompareSummaries(rec.summary_json, SummaryJson(re->Summary(), 2)), "");
+  // The warehouse has no forest: the row says so and the setting does not apply.
+  GameOptions gw;
+  gw.arena = 1;
+  Game w(gw);
+  w.BuildFrame(256, 144, &scene);
+  EXPECT_TRUE(HudHas(w, "no forest in this arena"));
+}
+
 TEST(Steps, FixedStepsFollowTheFrameTimeNotTheFrameCount) {
   // The same 2 s of flight at 30, 60 and 144 frames per second take the same number of
   // physics steps (+-1), and a long stall is capped.

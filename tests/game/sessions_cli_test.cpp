@@ -133,7 +133,7 @@ TEST(PlayFlags, BadInputExits2) {
   for (const std::vector<std::string>& args :
        {std::vector<std::string>{"play", "--safety", "maybe"}, {"play", "--input", "mouse"},
         {"play", "--size", "big"}, {"play", "--world", "/no/such/world.yaml"}, {"play", "--script", "/no/such.csv"},
-        {"play", "--max-speed", "-1"}, {"play", "--operator", "../x"}}) {
+        {"play", "--max-speed", "-1"}, {"play", "--operator", "../x"}, {"play", "--forest-density", "5"}}) {
     const Result r = RunSkystop(args, {"SDL_VIDEODRIVER=offscreen"});
     EXPECT_EQ(r.code, 2) << args[1] << " " << r.err;
     EXPECT_EQ(Lines(r.err), 1) << r.err;
