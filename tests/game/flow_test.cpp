@@ -47,6 +47,23 @@ class Flow : public ::testing::Test {
   std::unique_ptr<render::SdlWindow> win_;
 };
 
+// A game with no countdown that records its sessions under dir.
+GameOptions Recorded(const TempDir& dir, int arena, double max_time) {
+  GameOptions go;
+  go.sessions_root = dir.path() + "/sessions";
+  go.countdown = 0;
+  go.max_time = max_time;
+  go.arena = arena;
+  go.stamp = [] { return std::string("20260101-000000"); };
+  return go;
+}
+
+// From the start screen into the flight (the countdown is 0).
+void StartFlying(Game* g) {
+  g->Update(InputFrame{{}, true, {Action::kConfirm}, "script", ""}, 1.0 / 60);
+  g->Update(InputFrame{}, 1.0 / 60);
+}
+
 TEST_F(Flow, ScriptedSessionGoesStartCountdownFlightFinishAndReplays) {
   TempDir dir;
   // Confirm on the start screen, fly sideways at a warehouse wall at full stick (the
@@ -154,16 +171,9 @@ TEST_F(Flow, ScriptedSessionGoesStartCountdownFlightFinishAndReplays) {
 // summary lists the change, the session records it, and the replay toggles at the same step.
 TEST(SafetyToggle, ActsMidFlightIsRecordedAndReplays) {
   TempDir dir;
-  GameOptions go;
-  go.sessions_root = dir.path() + "/sessions";
-  go.countdown = 0;
-  go.max_time = 15;
-  go.arena = 1;  // warehouse
-  go.stamp = [] { return std::string("20260101-000000"); };
-  Game g(go);
+  Game g(Recorded(dir, 1, 15));  // warehouse
   const double frame = 1.0 / 60;
-  g.Update(InputFrame{{}, true, {Action::kConfirm}, "script", ""}, frame);
-  g.Update(InputFrame{}, frame);
+  StartFlying(&g);
   ASSERT_EQ(g.phase(), Phase::kFlight);
   for (int i = 0; i < 60; ++i) g.Update(InputFrame{{}, true, {}, "script", ""}, frame);  // 1 s of hover: map built
   EXPECT_EQ(g.trial()->method(), safety::Method::kOn);
@@ -195,14 +205,10 @@ TEST(SafetyToggle, ActsMidFlightIsRecordedAndReplays) {
 // Pressed during a stop, the toggle waits for the stop to end (a stop is never abandoned
 // half-way), says so, and then takes over.
 TEST(SafetyToggle, DuringAStopWaitsForTheStopToEnd) {
-  GameOptions go;
-  go.countdown = 0;
-  go.max_time = 20;
-  go.arena = 1;  // warehouse
-  Game g(go);
+  TempDir dir;
+  Game g(Recorded(dir, 1, 20));  // warehouse
   const double frame = 1.0 / 60;
-  g.Update(InputFrame{{}, true, {Action::kConfirm}, "script", ""}, frame);
-  g.Update(InputFrame{}, frame);
+  StartFlying(&g);
   for (int i = 0; i < 60; ++i) g.Update(InputFrame{{}, true, {}, "script", ""}, frame);
   Sticks right{};
   right[Axis::kLeft] = -1;
@@ -233,12 +239,7 @@ TEST(SafetyToggle, DuringAStopWaitsForTheStopToEnd) {
 // session records it and the replay flies the same forest.
 TEST(StartScreen, ForestDensityChangesTheForestAndReplays) {
   TempDir dir;
-  GameOptions go;
-  go.sessions_root = dir.path() + "/sessions";
-  go.countdown = 0;
-  go.max_time = 3;
-  go.stamp = [] { return std::string("20260101-000000"); };
-  Game g(go);
+  Game g(Recorded(dir, 0, 3));  // forest
   const double frame = 1.0 / 60;
   render::Scene scene;
   g.BuildFrame(256, 144, &scene);
@@ -248,8 +249,7 @@ TEST(StartScreen, ForestDensityChangesTheForestAndReplays) {
                                  Action::kMenuLeft}, "script", ""}, frame);
   g.BuildFrame(256, 144, &scene);
   EXPECT_TRUE(HudHas(g, "density    x0.50  (60 trunks)")) << g.hud()[4];
-  g.Update(InputFrame{{}, true, {Action::kConfirm}, "script", ""}, frame);
-  g.Update(InputFrame{}, frame);
+  StartFlying(&g);
   ASSERT_EQ(g.phase(), Phase::kFlight);
   EXPECT_EQ(g.trial()->world().obstacles.size(), 60u);
   Sticks fwd{};
