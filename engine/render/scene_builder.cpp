@@ -508,12 +508,22 @@ void BuildScene(const FrameInput& in, const Camera& camera, const SceneOptions& 
     L.fog_density = 0.0f;
     L.shadows = false;  // a map reads better without long shadows
   } else {
-    // Centred ahead of the camera, snapped to a 4 m grid so that the renderer can keep its
-    // shadow map for many frames while the camera moves.
-    const Vector3f f = (camera.target - camera.eye).normalized();
-    const Vector3f c = camera.eye + 12.0f * Vector3f(f.x(), f.y(), 0);
-    L.shadow_center_W = Vector3f(4.0f * std::round(c.x() / 4.0f), 4.0f * std::round(c.y() / 4.0f), 2.0f);
-    L.shadow_radius = 26.0f;
+    const Vector3f lo = w.bounds_min.cast<float>(), hi = w.bounds_max.cast<float>();
+    const float half_diag = 0.5f * (hi - lo).head<2>().norm();
+    if (half_diag <= 45.0f) {
+      // The whole arena in one shadow map that never moves: the casters are static, so the
+      // renderer draws it once (a map that follows the camera is redrawn whenever it moves,
+      // a 10 ms hitch on llvmpipe every few seconds of flight).
+      L.shadow_center_W = Vector3f(0.5f * (lo.x() + hi.x()), 0.5f * (lo.y() + hi.y()), 2.0f);
+      L.shadow_radius = half_diag;
+    } else {
+      // A large arena: centred ahead of the camera, snapped to a 4 m grid so that the renderer
+      // can keep its shadow map for many frames while the camera moves.
+      const Vector3f f = (camera.target - camera.eye).normalized();
+      const Vector3f c = camera.eye + 12.0f * Vector3f(f.x(), f.y(), 0);
+      L.shadow_center_W = Vector3f(4.0f * std::round(c.x() / 4.0f), 4.0f * std::round(c.y() / 4.0f), 2.0f);
+      L.shadow_radius = 26.0f;
+    }
   }
 
   // Ground, bounds, start and goal.

@@ -166,6 +166,31 @@ TEST(SceneBuilder, SafetyOverlayMarksEveryDiagnostic) {
   EXPECT_TRUE(thick);
 }
 
+// An arena of ordinary size has one shadow map over all of it, the same from wherever the
+// camera looks (so the renderer never redraws it: that was a 10 ms hitch every few seconds);
+// a large one gets a map that follows the camera.
+TEST(SceneBuilder, ShadowMapCoversTheArenaAndStaysPutWhileTheCameraMoves) {
+  for (const bool large : {false, true}) {
+    World w = test::ForestWorld(40);
+    if (large) w.bounds_max.x() = 400;
+    FrameInput a = StartPose(w), b = StartPose(w);
+    b.p_W += Eigen::Vector3d(20, 4, 0.5);
+    Scene sa, sb;
+    BuildScene(a, MakeCamera(CameraMode::kFollow, a, 1.5f), SceneOptions{}, &sa);
+    BuildScene(b, MakeCamera(CameraMode::kFollow, b, 1.5f), SceneOptions{}, &sb);
+    if (!large) {
+      EXPECT_EQ(sa.lighting.shadow_center_W, sb.lighting.shadow_center_W);
+      EXPECT_EQ(sa.lighting.shadow_radius, sb.lighting.shadow_radius);
+      // Every obstacle is inside the map's radius.
+      for (const Obstacle& o : w.obstacles)
+        EXPECT_LE((o.origin_W.head<2>().cast<float>() - sa.lighting.shadow_center_W.head<2>()).norm(),
+                  sa.lighting.shadow_radius);
+    } else {
+      EXPECT_NE(sa.lighting.shadow_center_W, sb.lighting.shadow_center_W);
+    }
+  }
+}
+
 TEST(Parsing, CameraModeAndVideoSize) {
   EXPECT_EQ(ParseCameraMode("fpv"), CameraMode::kFpv);
   EXPECT_THROW(ParseCameraMode("chase"), InputError);
