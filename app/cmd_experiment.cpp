@@ -42,7 +42,8 @@ std::string F(double x, int prec = 4) {
 const std::vector<std::string> kTrialColumns = {
     "world", "pilot", "safety", "seed", "outcome", "collided", "time_s", "mean_speed_mps",
     "mean_obstacle_distance_m", "min_obstacle_distance_m", "stops_issued", "distance_flown_m",
-    "max_speed_mps", "fallback_stops", "collision_object", "failure_mode"};
+    "max_speed_mps", "fallback_stops", "collision_object", "failure_mode", "intervention_time_s",
+    "controlled_mean_speed_mps"};
 const std::vector<std::string> kStopColumns = {
     "world", "pilot", "safety", "seed", "t", "speed_mps", "obstacle_distance_m", "angle_deg",
     "c_stop", "kind", "plan_time_us", "candidates_tried", "x", "y", "z"};
@@ -116,7 +117,7 @@ std::vector<std::string> TrialRow(const TrialSummary& s) {
           s.collided ? "true" : "false", F(s.time_s, 3), F(s.mean_speed_mps), F(s.mean_obstacle_distance_m),
           F(s.min_obstacle_distance_m), std::to_string(s.stops.size()), F(s.distance_flown_m, 3),
           F(s.max_speed_mps), std::to_string(fallback), s.collided ? s.collision.object : "",
-          s.failure_mode};
+          s.failure_mode, F(s.intervention_time_s, 3), F(s.controlled_mean_speed_mps)};
 }
 
 struct ExperimentOptions {

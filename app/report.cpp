@@ -308,6 +308,37 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m) {
     }
   }
 
+  // Where the speed goes: the mean speed over a whole trial counts the time the vehicle was
+  // being stopped or held; the speed under the pilot's control does not.
+  const int ci = trials.Col("intervention_time_s"), cc = trials.Col("controlled_mean_speed_mps");
+  if (ci >= 0 && cc >= 0) {
+    md << "\n## Where the speed goes\n\n";
+    md << "Mean speed over the whole trial against the mean speed while the pilot's commands "
+          "flew the vehicle, and the time per trial the controller flew a stop or a hold "
+          "instead. The paper does not say which speed its tables give.\n\n";
+    md << "| world | mode | mean speed (m/s) | speed under the pilot's control (m/s) | time stopping or held per trial (s) | share of the trial |\n";
+    md << "|---|---|---|---|---|---|\n";
+    for (const std::string& w : m.world_names) {
+      for (const std::string& mode : m.modes) {
+        std::vector<double> v, vc, ti;
+        double t_all = 0, t_int = 0;
+        for (const auto& r : trials.rows) {
+          if (r[cw] != w || r[cs] != mode) continue;
+          v.push_back(std::stod(r[cv]));
+          vc.push_back(std::stod(r[cc]));
+          ti.push_back(std::stod(r[ci]));
+          t_all += std::stod(r[ct]);
+          t_int += std::stod(r[ci]);
+        }
+        if (v.empty()) continue;
+        char share[32];
+        std::snprintf(share, sizeof share, "%.0f %%", t_all > 0 ? 100.0 * t_int / t_all : 0.0);
+        md << "| " << w << " | " << mode << " | " << Fmt(MeanSd(v)) << " | " << Fmt(MeanSd(vc)) << " | "
+           << Fmt(MeanSd(ti), 1) << " | " << share << " |\n";
+      }
+    }
+  }
+
   // Outcomes and failure modes
   md << "\n## Outcomes and how trials failed\n\n";
   md << "| world | mode | success | collision | timeout | out of bounds | failure modes | mean time (s) |\n";

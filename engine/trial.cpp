@@ -161,7 +161,14 @@ void Trial::Step() {
 
   // Metrics from the true world.
   const double speed = body_.v_W.norm();
-  summary_.distance_flown_m += (body_.p_W - p_prev).norm();
+  const double step_distance = (body_.p_W - p_prev).norm();
+  summary_.distance_flown_m += step_distance;
+  if (!out.track) {  // the pilot's (possibly limited) command flew this step
+    controlled_time_ += dt_;
+    controlled_distance_ += step_distance;
+  } else {
+    summary_.intervention_time_s += dt_;
+  }
   summary_.max_speed_mps = std::max(summary_.max_speed_mps, speed);
   obstacle_distance_ = index_.NearestDistance(body_.p_W);
   if (std::isfinite(obstacle_distance_)) {
@@ -221,6 +228,7 @@ void Trial::Finish(const std::string& outcome) {
   summary_.outcome = outcome;
   summary_.time_s = t_;
   summary_.mean_speed_mps = t_ > 0 ? summary_.distance_flown_m / t_ : 0;
+  summary_.controlled_mean_speed_mps = controlled_time_ > 0 ? controlled_distance_ / controlled_time_ : 0;
   summary_.mean_obstacle_distance_m = dist_n_ ? dist_sum_ / dist_n_ : 0;
   if (!std::isfinite(summary_.min_obstacle_distance_m)) summary_.min_obstacle_distance_m = 0;
 }
@@ -275,6 +283,8 @@ std::string SummaryJson(const TrialSummary& s, int indent) {
   }
   j["stops"] = stops;
   j["failure_mode"] = s.failure_mode;
+  j["intervention_time_s"] = R(s.intervention_time_s);
+  j["controlled_mean_speed_mps"] = R(s.controlled_mean_speed_mps);
   return j.dump(indent);
 }
 

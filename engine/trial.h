@@ -77,6 +77,9 @@ struct TrialSummary {
   /// order; `safety` is the method the trial started with. Extension: in the JSON only when
   /// not empty.
   std::vector<std::pair<double, std::string>> safety_changes;
+  /// Where the speed goes (extensions): time the controller flew the supervisor's stop or
+  /// hold instead of the pilot's command, and the mean speed over the rest of the trial.
+  double intervention_time_s = 0, controlled_mean_speed_mps = 0;
 };
 
 /// One row of trajectory.csv.
@@ -162,6 +165,7 @@ class Trial {
   TrialSummary summary_;
   std::vector<TrajectoryRow> rows_;
   bool last_stop_fallback_ = false;
+  double controlled_time_ = 0, controlled_distance_ = 0;
   safety::Method method_ = safety::Method::kOn, pending_method_ = safety::Method::kOn;
 };
 

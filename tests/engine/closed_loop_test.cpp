@@ -90,6 +90,9 @@ TEST_P(PushingTimeline, SafetyOffCollidesWithTheObstacle) {
   EXPECT_TRUE(s.collided);
   EXPECT_EQ(s.collision.object, GetParam().hit);
   EXPECT_TRUE(s.stops.empty()) << "safety off must not stop";
+  // Nothing intervened: the pilot's speed is the trial's.
+  EXPECT_EQ(s.intervention_time_s, 0.0);
+  EXPECT_NEAR(s.controlled_mean_speed_mps, s.mean_speed_mps, 1e-9);
 }
 
 TEST_P(PushingTimeline, SafetyOnStopsAndHoldsUntilTheTimeout) {
@@ -103,6 +106,11 @@ TEST_P(PushingTimeline, SafetyOnStopsAndHoldsUntilTheTimeout) {
     for (const StopEvent& e : s.stops) {
       EXPECT_TRUE(e.record.kind == "escape" || e.record.kind == "fallback") << e.record.kind;
     }
+    // Held at the obstacle until the timeout: most of the trial is intervention, and the
+    // speed under the pilot's control (the approach) is above the whole trial's.
+    EXPECT_GT(s.intervention_time_s, 0.5 * s.time_s);
+    EXPECT_LT(s.intervention_time_s, s.time_s);
+    EXPECT_GT(s.controlled_mean_speed_mps, s.mean_speed_mps);
   }
 }
 
