@@ -388,6 +388,11 @@ std::string CompareSummaries(const std::string& recorded, const std::string& rep
   json a = json::parse(recorded), b = json::parse(replayed);
   StripPlanTimes(&a);
   StripPlanTimes(&b);
+  // Fields a newer build adds to the summary (extensions) are not in an older recording:
+  // compare what was recorded.
+  if (a.is_object() && b.is_object())
+    for (auto it = b.begin(); it != b.end();)
+      it = a.contains(it.key()) || it.key() == "safety_changes" ? std::next(it) : b.erase(it);
   return FirstDiff(a, b, "");
 }
 

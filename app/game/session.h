@@ -101,8 +101,9 @@ class ReplayPilot : public Pilot {
 /// Returns the trial (finished). Throws InputError for a bad session.
 std::unique_ptr<Trial> ReplaySession(const Session& s, std::function<void(const Trial&)> on_step = {});
 
-/// Compares two summary JSON texts ignoring stops[*].plan_time_us. Returns "" when equal,
-/// else "field X recorded A, replayed B" for the first difference.
+/// Compares two summary JSON texts ignoring stops[*].plan_time_us and top-level fields the
+/// recording does not have (added by a newer build; safety_changes excepted). Returns ""
+/// when equal, else "field X recorded A, replayed B" for the first difference.
 std::string CompareSummaries(const std::string& recorded, const std::string& replayed);
 
 }  // namespace skystop::game

@@ -79,6 +79,19 @@ TEST_F(Sessions, TamperedSummaryIsReportedAsDivergence) {
   EXPECT_EQ(Lines(r.err), 1);
 }
 
+// A session recorded by an older build lacks the summary fields added since: its replay
+// still matches on every field it has.
+TEST_F(Sessions, OlderSummaryWithoutNewerFieldsStillMatches) {
+  std::string s = Slurp(session_ + "/summary.json");
+  s = std::regex_replace(s, std::regex(",\\s*\"intervention_time_s\": [0-9.]+"), "");
+  s = std::regex_replace(s, std::regex(",\\s*\"controlled_mean_speed_mps\": [0-9.]+"), "");
+  ASSERT_EQ(s.find("intervention_time_s"), std::string::npos);
+  std::ofstream(session_ + "/summary.json") << s;
+  const Result r = RunSkystop({"replay", session_});
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("replay matches"), std::string::npos) << r.out << r.err;
+}
+
 TEST_F(Sessions, TruncatedOrCorruptFilesExit2NamingFileAndLine) {
   // inputs.csv cut short: the replay refuses, naming the file and the line where it ends.
   std::string in = Slurp(session_ + "/inputs.csv");
