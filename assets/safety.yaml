@@ -14,6 +14,16 @@ always_stop_min_speed: 0.3  # m/s; below it the always-stop rule rests (slow fli
 always_stop_on_path_only: true  # only points on the swept path (within radius + margin of the velocity line)
 always_stop_min_proj: 0.5   # covers points within 60 deg of the motion (cos 60); abeam is no collision course
 
+# --- Swept-path trigger (ours, beside C_stop; safety/README.md) ---
+path_trigger: true          # stop when the hull swept along v for the stopping distance would come within radius + margin of an observed point
+path_decel: 5.0             # m/s^2; stopping distance = path_reaction v + v^2 / (2 path_decel) + path_buffer
+path_reaction: 0.1          # s
+path_buffer: 0.1            # m, or path_buffer_time x speed when less (drift sweeps what it travels)
+path_buffer_time: 1.0       # s
+path_approach: 0.02         # m; a point counts only when the path passes it this much closer than it is now
+handback_horizon: 0.5       # s of commanded motion swept beyond its stopping distance before control is returned
+envelope_range: 5.0         # m; commanded speed capped so stopping distance + radius + margin fits (the sensor's carve_range)
+
 # --- Escape grid ---
 grid_spacing: 0.3           # m between grid points
 grid_decel: 5.0             # m/s^2; half-extent = v^2 / (2 grid_decel) + grid_margin
@@ -21,6 +31,7 @@ grid_margin: 1.0            # m added to that nominal stopping distance
 grid_extent_max: 4.0        # m; cap on the horizontal half-extent
 grid_z_half_extent: 1.0     # m; vertical half-extent
 grid_discard_behind: true   # drop grid points behind the vehicle
+grid_behind_min_speed: 0.5  # m/s; below it nothing is dropped for being behind
 escape_q_weight: 0.7        # C_escape = 0.7 q - 0.3 min(d, d_ref): q = distance to velocity line
 escape_d_weight: 0.3        # weight of the clearance d (lowers the cost)
 escape_d_reference: 1.0     # m; clearance beyond this earns nothing more

@@ -110,6 +110,18 @@ safety::SafetyParams LoadSafetyParams(const std::string& path) {
        [&](const YAML::Node& n, const std::string& k) {
          p.always_stop_on_path_only = Scalar<bool>(path, n, k, "true or false");
        }},
+      {"path_trigger",
+       [&](const YAML::Node& n, const std::string& k) {
+         p.path_trigger = Scalar<bool>(path, n, k, "true or false");
+       }},
+      {"path_decel", num(&p.path_decel)},
+      {"path_reaction", num(&p.path_reaction)},
+      {"path_buffer", num(&p.path_buffer)},
+      {"path_buffer_time", num(&p.path_buffer_time)},
+      {"grid_behind_min_speed", num(&p.grid_behind_min_speed)},
+      {"path_approach", num(&p.path_approach)},
+      {"handback_horizon", num(&p.handback_horizon)},
+      {"envelope_range", num(&p.envelope_range)},
       {"grid_spacing", num(&p.grid_spacing)},
       {"grid_decel", num(&p.grid_decel)},
       {"grid_margin", num(&p.grid_margin)},

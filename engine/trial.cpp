@@ -49,9 +49,12 @@ TrialConfig MakeTrialConfig(const std::string& world, const std::string& pilot,
   c.vehicle = LoadVehicleParams(AssetPath("vehicle.yaml"));
   c.sensor = LoadSensorParams(AssetPath("sensor.yaml"));
   c.safety = LoadSafetyParams(AssetPath("safety.yaml"));
-  // The safety module knows the vehicle it protects.
+  // The safety module knows the vehicle it protects (derived here, the one place: the
+  // controller's limits with feedback headroom, as safety/README.md states).
   c.safety.vehicle_radius = c.vehicle.Radius();
   c.safety.max_thrust_accel = 0.9 * c.vehicle.MaxThrust() / c.vehicle.mass;
+  c.safety.min_thrust_accel = 0.3 * c.safety.gravity;  // the controller floors it at 0.2 g
+  c.safety.max_tilt = 0.9 * c.vehicle.control.max_tilt;
   return c;
 }
 

@@ -44,6 +44,7 @@ void BuildEscapeGrid(const SafetyParams& params, const Eigen::Vector3d& p_W,
   const double L = GridHalfExtent(params, speed);
   const double inset = params.vehicle_radius + params.collision_margin;
   const int nxy = static_cast<int>(std::floor(L / h));
+  const bool discard_behind = params.grid_discard_behind && speed >= params.grid_behind_min_speed;
   const int nz = static_cast<int>(std::floor(params.grid_z_half_extent / h));
   // Snap the grid to multiples of the spacing.
   const Eigen::Vector3d base = (p_W / h).array().round().matrix() * h;
@@ -53,7 +54,7 @@ void BuildEscapeGrid(const SafetyParams& params, const Eigen::Vector3d& p_W,
         const Eigen::Vector3d e = base + h * Eigen::Vector3d(i, j, k);
         const Eigen::Vector3d r = e - p_W;
         const double along = r.dot(u);
-        if (params.grid_discard_behind && along < 0.0) continue;
+        if (discard_behind && along < 0.0) continue;
         if (!bounds.Contains(e, inset)) continue;
         if (map.OccupancyAt(e) != Occupancy::kFree) continue;
         const double cap = std::max(params.escape_d_reference, inset);

@@ -10,7 +10,7 @@
 // A point is KEPT only if it is
 //   - ahead: (e - x) . v/|v| >= 0 when grid_discard_behind (the paper samples "along the
 //     direction of motion"; behind the vehicle q is small too, but reaching it means
-//     reversing),
+//     reversing), at speeds of grid_behind_min_speed or more (slower, every direction),
 //   - inside the bounds shrunk by vehicle_radius + collision_margin,
 //   - observed FREE (unknown space is not safe),
 //   - at clearance d >= vehicle_radius + collision_margin from every occupied cell centre.

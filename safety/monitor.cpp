@@ -17,14 +17,35 @@ double CStop(const SafetyParams& params, const Eigen::Vector3d& r_W,
          params.w3 * std::acos(std::min(1.0, proj));
 }
 
-double MonitorRadius(const SafetyParams& params, double speed) {
+double StoppingDistance(const SafetyParams& params, double speed) {
+  return params.path_reaction * speed + speed * speed / (2.0 * params.path_decel) +
+         std::min(params.path_buffer, params.path_buffer_time * speed);
+}
+
+double MonitorRadius(const SafetyParams& params, double speed, double extra_horizon) {
   const double bound = (params.beta + params.w2 * speed) / params.w1;
-  return std::min(params.search_radius, std::max(bound, params.always_stop_distance)) + 1e-3;
+  double r = std::min(params.search_radius, std::max(bound, params.always_stop_distance));
+  if (params.path_trigger) {
+    r = std::max(r, StoppingDistance(params, speed) + extra_horizon + params.vehicle_radius +
+                        params.collision_margin);
+  }
+  return r + 1e-3;
+}
+
+double EnvelopeSpeed(const SafetyParams& params) {
+  if (!(params.envelope_range > 0.0)) return std::numeric_limits<double>::infinity();
+  // Solve reaction v + v^2 / (2 decel) + buffer + R = range for v >= 0.
+  const double c = params.envelope_range - params.path_buffer - params.vehicle_radius -
+                   params.collision_margin;
+  if (c <= 0.0) return 0.0;
+  const double a = 1.0 / (2.0 * params.path_decel), b = params.path_reaction;
+  return (-b + std::sqrt(b * b + 4.0 * a * c)) / (2.0 * a);
 }
 
 MonitorResult Monitor::Evaluate(const Eigen::Vector3d& p_W, const Eigen::Vector3d& v_W,
                                 const MapQuery& map,
-                                std::vector<Eigen::Vector3d>* evaluated_W) {
+                                std::vector<Eigen::Vector3d>* evaluated_W,
+                                double extra_horizon) {
   MonitorResult out;
   if (evaluated_W) evaluated_W->clear();
   const double speed = v_W.norm();
@@ -32,7 +53,7 @@ MonitorResult Monitor::Evaluate(const Eigen::Vector3d& p_W, const Eigen::Vector3
   const Eigen::Vector3d u = v_W / speed;
 
   points_.clear();
-  map.OccupiedWithin(p_W, MonitorRadius(params_, speed), &points_);
+  map.OccupiedWithin(p_W, MonitorRadius(params_, speed, extra_horizon), &points_);
 
   // Keep the points ahead (proj >= 0 <=> u.r >= 0, no square root needed).
   ahead_.clear();
@@ -57,11 +78,33 @@ MonitorResult Monitor::Evaluate(const Eigen::Vector3d& p_W, const Eigen::Vector3
                          : 0.0;
   int always_i = -1;
   const double speed_term = params_.w2 * speed;
+  // Swept-path trigger (header comment): the point whose tube entry comes first along u.
+  const double tube = params_.vehicle_radius + params_.collision_margin;
+  const double tube2 = tube * tube;
+  const double horizon = StoppingDistance(params_, speed) + extra_horizon;
+  double path_entry = std::numeric_limits<double>::infinity();
+  int path_i = -1;
   for (const auto& [d2, i] : ahead_) {
     const Eigen::Vector3d r = points_[i] - p_W;
     const double dist = std::sqrt(d2);
-    const double proj = std::min(1.0, u.dot(r) / dist);
+    const double along = u.dot(r);
+    const double proj = std::min(1.0, along / dist);
     if (evaluated_W) evaluated_W->push_back(points_[i]);
+    if (params_.path_trigger && along > 0.0) {
+      const double s = std::min(along, horizon);
+      const double dc2 = std::max(0.0, d2 - 2.0 * s * along + s * s);  // |r - s u|^2
+      if (dc2 < tube2) {
+        const double dc = std::sqrt(dc2);
+        if (dist - dc > params_.path_approach) {
+          const double off2 = std::max(0.0, d2 - along * along);
+          const double entry = along - std::sqrt(std::max(0.0, tube2 - off2));
+          if (entry < path_entry) {
+            path_entry = entry;
+            path_i = i;
+          }
+        }
+      }
+    }
     if (d2 < always_d2 && proj >= params_.always_stop_min_proj) {
       const double along = u.dot(r);
       const double off2 = std::max(0.0, d2 - along * along);  // squared distance to the line
@@ -111,8 +154,14 @@ MonitorResult Monitor::Evaluate(const Eigen::Vector3d& p_W, const Eigen::Vector3
     out.trigger_angle = best_angle;
     out.trigger_c_stop = best;
   }
-  if (always_i >= 0) {
+  if (always_i < 0 && path_i >= 0) {
+    out.path_stop = true;
+    always_i = path_i;  // reported like the always-stop rule's point
+  } else if (always_i >= 0) {
     out.always_stop = true;
+    out.path_stop = path_i >= 0;
+  }
+  if (always_i >= 0) {
     if (!out.stop) {
       out.stop = true;
       const Eigen::Vector3d r = points_[always_i] - p_W;

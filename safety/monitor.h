@@ -20,6 +20,19 @@
 //
 // The triggering point reported is the one with the minimum C_stop when C_stop < beta;
 // when only the always-stop rule fired, the nearest point ahead within always_stop_distance.
+//
+// SWEPT-PATH TRIGGER (ours, `path_trigger`; safety/README.md). C_stop weighs distance, speed
+// and angle; it does not know the hull. At 0.2 m/s a pole point 20 deg off the velocity at
+// 0.5 m scores C_stop = 0.3 - 0.08 + 0.42 = 0.64 > beta, yet the hull clips the pole. So,
+// beside C_stop: sweep the hull straight along u = v/|v| for the stopping distance
+//   H(v) = path_reaction |v| + |v|^2 / (2 path_decel) + min(path_buffer, path_buffer_time |v|)
+// and stop when some observed point p with along = u.(p - x) > 0 comes within
+// R = vehicle_radius + collision_margin of the swept segment [x, x + H u] (its closest
+// approach d_c < R) AND the sweep passes it at least path_approach closer than it is now
+// (|p - x| - d_c > path_approach). The second condition is what "approaching" means: flying
+// directly away from, or along, a wall one is already near is not a collision course, so a
+// vehicle stopped close to a wall can leave it. No speed floor but speed_floor; the query
+// radius covers H + R at every speed (the search radius does not cap it: at 6 m/s H is 4.3 m).
 
 #include "safety/map_query.h"
 #include "safety/params.h"
@@ -35,6 +48,7 @@ namespace skystop::safety {
 struct MonitorResult {
   bool stop = false;          ///< a stop is due
   bool always_stop = false;   ///< the always-stop distance rule fired
+  bool path_stop = false;     ///< the swept-path trigger fired
   double c_stop_min = kNaN;   ///< min C_stop over the evaluated points (NaN: none ahead)
   int evaluated = 0;          ///< points ahead that were evaluated
   double min_distance = kNaN; ///< |r| of the point with c_stop_min (m)
@@ -50,8 +64,16 @@ struct MonitorResult {
 double CStop(const SafetyParams& params, const Eigen::Vector3d& r_W,
              const Eigen::Vector3d& v_W);
 
-/// The query radius the monitor uses at speed `speed` (see the header comment).
-double MonitorRadius(const SafetyParams& params, double speed);
+/// The stopping distance H(v) the swept-path trigger sweeps (m; see the header comment).
+double StoppingDistance(const SafetyParams& params, double speed);
+
+/// The query radius the monitor uses at speed `speed` (see the header comment);
+/// `extra_horizon` (m) lengthens the swept path (the hand-back's look ahead).
+double MonitorRadius(const SafetyParams& params, double speed, double extra_horizon = 0.0);
+
+/// The largest speed whose stopping distance plus vehicle_radius + collision_margin fits in
+/// params.envelope_range (infinity when envelope_range is 0).
+double EnvelopeSpeed(const SafetyParams& params);
 
 /// Evaluates the monitor; reuses its point buffers (no allocation once warm).
 class Monitor {
@@ -59,10 +81,12 @@ class Monitor {
   explicit Monitor(const SafetyParams& params) : params_(params) {}
 
   /// Monitor verdict at position p_W moving with v_W. When evaluated_W is non-null it
-  /// receives the points ahead that were evaluated.
+  /// receives the points ahead that were evaluated. `extra_horizon` (m) lengthens the
+  /// swept path beyond the stopping distance (0 for the monitor itself).
   MonitorResult Evaluate(const Eigen::Vector3d& p_W, const Eigen::Vector3d& v_W,
                          const MapQuery& map,
-                         std::vector<Eigen::Vector3d>* evaluated_W = nullptr);
+                         std::vector<Eigen::Vector3d>* evaluated_W = nullptr,
+                         double extra_horizon = 0.0);
 
  private:
   SafetyParams params_;

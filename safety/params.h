@@ -40,6 +40,34 @@ struct SafetyParams {
   /// never be handed back (seen: a warehouse trial held for 90 s).
   bool always_stop_on_path_only = false;
 
+  // ---- Swept-path trigger (ours, beside C_stop; see monitor.h) ----
+  /// Stop when the vehicle's hull, swept straight along the velocity for the stopping
+  /// distance, would come within vehicle_radius + collision_margin of an observed point it
+  /// is approaching. No speed floor but speed_floor. Closes the slow grazes that C_stop's
+  /// angle term lets through (at 0.2 m/s a point 20 deg off the velocity at 0.5 m scores
+  /// C_stop 0.64 > beta while the hull clips it).
+  bool path_trigger = true;
+  /// m/s^2; the deceleration the stopping distance assumes: half of a_max, since a smooth
+  /// degree-7 stop needs about twice the constant-deceleration distance.
+  double path_decel = 5.0;
+  double path_reaction = 0.1;  ///< s; distance lost before a stop bites = this x speed
+  /// m added to the stopping distance, or path_buffer_time x speed when that is less: a
+  /// hovering vehicle's drift of a centimetre per second sweeps a centimetre, not 0.1 m
+  /// (with the full buffer, drift right after a hand-back near a wall re-stopped at once).
+  double path_buffer = 0.1;
+  double path_buffer_time = 1.0;  ///< s (see path_buffer)
+  /// m; a point counts only when the swept path passes it at least this much closer than
+  /// it is now (moving along or away from a wall one is already near is no approach).
+  double path_approach = 0.02;
+  /// s; the hand-back also sweeps this much of the commanded motion beyond its stopping
+  /// distance, so that control is not returned only to be taken again at once.
+  double handback_horizon = 0.5;
+  /// m; the speed envelope: in free flight the pilot's commanded speed is capped so that
+  /// its stopping distance plus vehicle_radius + collision_margin fits within this range
+  /// (the range the map carves free, where escape points and stop paths can be certified).
+  /// 0: no envelope.
+  double envelope_range = 0.0;
+
   // ---- Escape grid ----
   double grid_spacing = 0.3;  ///< m between grid points
   /// m/s^2; the nominal deceleration that sizes the grid: its horizontal half-extent is
@@ -51,6 +79,9 @@ struct SafetyParams {
   /// Drop grid points behind the vehicle (along-track coordinate < 0). The paper samples
   /// "along the direction of motion"; behind points have q = 0 on the velocity line too.
   bool grid_discard_behind = true;
+  /// m/s; below this speed no point is discarded for being behind: a slow vehicle's
+  /// direction says little, and reversing from 0.3 m/s costs nothing.
+  double grid_behind_min_speed = 0.5;
   // C_escape = escape_q_weight q - escape_d_weight min(d, escape_d_reference)
   double escape_q_weight = 0.7;    ///< weight of q, the distance to the velocity line
   double escape_d_weight = 0.3;    ///< weight of the clearance d (lowers the cost)
@@ -66,6 +97,10 @@ struct SafetyParams {
   /// m/s^2, bound on |a + g e_z| (collective thrust / mass): 2.5 g thrust-to-weight x 0.9.
   double max_thrust_accel = 2.5 * 9.81 * 0.9;
   double gravity = 9.81;           ///< m/s^2
+  /// m/s^2, the controller's floor on the vertical thrust component (it floors the
+  /// collective at 0.2 g): a plan needing less cannot be flown.
+  double min_thrust_accel = 0.2 * 9.81;
+  double max_tilt = 55.0 * 3.14159265358979323846 / 180.0;  ///< rad, the controller's tilt limit
   double vehicle_radius = 0.155;   ///< m (the vehicle is 0.31 m across)
   double collision_margin = 0.1;   ///< m added to vehicle_radius for every clearance check
   double check_spacing = 0.05;     ///< m of arc length between collision-check samples
@@ -77,7 +112,7 @@ struct SafetyParams {
   int duration_steps = 8;
   double duration_min = 0.2;  ///< s
   double duration_max = 5.0;  ///< s
-  // Fallback (no goal): geometric ladder of fallback_steps durations over
+  // Fallback (no goal): the straight brake and a geometric ladder of fallback_steps durations over
   // [fallback_duration_min, fallback_duration_max]; the shortest feasible one.
   double fallback_duration_min = 0.2;  ///< s
   double fallback_duration_max = 3.0;  ///< s

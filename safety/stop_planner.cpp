@@ -44,10 +44,17 @@ TrackingReference StopTrajectory::At(double t) const {
   return ref;
 }
 
+bool ThrustFeasible(const SafetyParams& params, const Eigen::Vector3d& a_W) {
+  if (a_W.squaredNorm() > params.a_max * params.a_max) return false;
+  Eigen::Vector3d f = a_W;
+  f.z() += params.gravity;
+  if (f.squaredNorm() > params.max_thrust_accel * params.max_thrust_accel) return false;
+  if (f.z() < params.min_thrust_accel) return false;
+  return f.head<2>().norm() <= f.z() * std::tan(params.max_tilt);
+}
+
 bool Feasible(const SafetyParams& params, const StopTrajectory& traj, double* peak_speed) {
   const int n = params.feasibility_samples;
-  const double a2 = params.a_max * params.a_max;
-  const double t2 = params.max_thrust_accel * params.max_thrust_accel;
   // Derivative polynomials once, then plain Horner per sample.
   std::array<Polynomial, 3> vel, acc;
   for (int i = 0; i < 3; ++i) {
@@ -63,10 +70,8 @@ bool Feasible(const SafetyParams& params, const StopTrajectory& traj, double* pe
     const int step = (stride == top) ? stride : 2 * stride;
     for (int s = first; s < n; s += step) {
       const double tau = traj.duration * s / (n - 1);
-      Eigen::Vector3d a(acc[0].Eval(tau), acc[1].Eval(tau), acc[2].Eval(tau));
-      if (a.squaredNorm() > a2) return false;
-      a.z() += params.gravity;
-      if (a.squaredNorm() > t2) return false;
+      const Eigen::Vector3d a(acc[0].Eval(tau), acc[1].Eval(tau), acc[2].Eval(tau));
+      if (!ThrustFeasible(params, a)) return false;
     }
   }
   double peak2 = 0.0;
@@ -88,6 +93,14 @@ void StopPlanner::Gather(const VehicleState& state, const MapQuery& map) {
       std::sqrt(2.0 * L * L + params_.grid_z_half_extent * params_.grid_z_half_extent) +
       cap + params_.grid_spacing;
   obstacles_.Build(map, state.p_W, radius, BucketCell(params_));
+  // A start already near the inset (a stop issued near an obstacle) may not get much
+  // closer, rather than must be clear by the inset: every candidate would fail its first
+  // samples otherwise. The slack is what the stop unavoidably travels towards it.
+  const double inset = Inset(params_);
+  const double v = state.v_W.norm();
+  const double slack = params_.path_approach + v * v / params_.a_max;
+  const double c0 = obstacles_.Clearance(state.p_W, inset + slack);
+  required_clearance_ = std::clamp(c0 - slack, 0.0, inset);
 }
 
 bool StopPlanner::Solve(double t0, const VehicleState& state, const Eigen::Vector3d& e_W,
@@ -137,7 +150,7 @@ bool StopPlanner::CollisionFree(const StopTrajectory& traj, const MapQuery& map,
   for (int s = 0; s < n; ++s) {
     const Eigen::Vector3d p = traj.Position(T * s / (n - 1));
     if (!bounds_.Contains(p, inset)) return false;
-    if (obstacles_.AnyWithin(p, inset)) return false;
+    if (obstacles_.AnyWithin(p, required_clearance_)) return false;
     if ((p - start).squaredNorm() <= exempt2) continue;
     // One free-space query per map cell visited (cells are aligned to multiples of res).
     const Eigen::Vector3d cell = (p / res).array().floor().matrix();
@@ -184,35 +197,66 @@ bool StopPlanner::Plan(double t0, const VehicleState& state, const MapQuery& map
 StopTrajectory StopPlanner::Fallback(double t0, const VehicleState& state,
                                      const MapQuery& map, bool gather) {
   if (gather) Gather(state, map);
-  StopTrajectory best_feasible, longest;
-  bool have_feasible = false;
+  // Candidates: the free-end ladder (shortest first), then the straight brake. The first
+  // feasible and collision-free one wins; when none is, the feasible one whose path keeps
+  // the largest clearance from the observed points (the least bad), else the brake.
+  std::vector<StopTrajectory> feasible;
+  std::vector<double> peaks;
   const int n = params_.fallback_steps;
   const double lo = params_.fallback_duration_min, hi = params_.fallback_duration_max;
-  for (int i = 0; i < n; ++i) {
-    const double T = (n == 1) ? lo : lo * std::pow(hi / lo, static_cast<double>(i) / (n - 1));
+  for (int i = 0; i <= n; ++i) {
     StopTrajectory traj;
-    traj.t0 = t0;
-    traj.duration = T;
-    traj.yaw_duration = T;
-    for (int a = 0; a < 3; ++a) {
-      const double xf = Polynomial::FreeStopEnd(state.p_W[a], state.v_W[a], state.a_W[a],
-                                                state.j_W[a], T);
-      traj.axis[a] =
-          Polynomial::Stop(state.p_W[a], state.v_W[a], state.a_W[a], state.j_W[a], xf, T);
+    if (i == n) {
+      traj = Brake(t0, state);
+    } else {
+      const double T =
+          (n == 1) ? lo : lo * std::pow(hi / lo, static_cast<double>(i) / (n - 1));
+      traj.t0 = t0;
+      traj.duration = T;
+      traj.yaw_duration = T;
+      for (int a = 0; a < 3; ++a) {
+        const double xf = Polynomial::FreeStopEnd(state.p_W[a], state.v_W[a], state.a_W[a],
+                                                  state.j_W[a], T);
+        traj.axis[a] =
+            Polynomial::Stop(state.p_W[a], state.v_W[a], state.a_W[a], state.j_W[a], xf, T);
+      }
+      traj.yaw = Polynomial::Stop(
+          state.yaw, state.yaw_rate, 0.0, 0.0,
+          Polynomial::FreeStopEnd(state.yaw, state.yaw_rate, 0, 0, T), T);
     }
-    traj.yaw = Polynomial::Stop(state.yaw, state.yaw_rate, 0.0, 0.0,
-                                Polynomial::FreeStopEnd(state.yaw, state.yaw_rate, 0, 0, T),
-                                T);
-    longest = traj;
     double peak = 0.0;
-    if (!Feasible(params_, traj, &peak)) continue;
-    if (!have_feasible) {
-      best_feasible = traj;
-      have_feasible = true;
-    }
+    // The brake's acceleration steps at its start: checked on its own terms (Brake()
+    // already respects the limits), the ladder by Feasible().
+    if (i < n && !Feasible(params_, traj, &peak)) continue;
+    if (i == n) peak = state.v_W.norm();
     if (CollisionFree(traj, map, peak)) return traj;
+    feasible.push_back(traj);
+    peaks.push_back(peak);
   }
-  return have_feasible ? best_feasible : longest;
+  int best = static_cast<int>(feasible.size()) - 1;  // the brake
+  double best_clear = -1.0;
+  for (int i = 0; i < static_cast<int>(feasible.size()); ++i) {
+    const double c = PathClearance(feasible[i], peaks[i]);
+    if (c > best_clear) {
+      best_clear = c;
+      best = i;
+    }
+  }
+  return feasible[best];
+}
+
+double StopPlanner::PathClearance(const StopTrajectory& traj, double peak_speed) const {
+  const double cap = Inset(params_);
+  const double T = traj.duration;
+  const double speed = std::max(peak_speed * 1.05, 1e-6);
+  const int n = std::clamp(static_cast<int>(std::ceil(speed * T / params_.check_spacing)) + 1,
+                           2, 20000);
+  double worst = cap;
+  for (int s = 0; s < n; ++s) {
+    const Eigen::Vector3d p = traj.Position(T * s / (n - 1));
+    worst = std::min(worst, obstacles_.Clearance(p, cap));
+  }
+  return worst;
 }
 
 StopTrajectory StopPlanner::Brake(double t0, const VehicleState& state) const {
@@ -221,11 +265,18 @@ StopTrajectory StopPlanner::Brake(double t0, const VehicleState& state) const {
   const double speed = state.v_W.norm();
   const Eigen::Vector3d u = speed > 0.0 ? Eigen::Vector3d(state.v_W / speed)
                                         : Eigen::Vector3d::Zero();
-  // Largest deceleration a along -u with |g e_z - a u| <= max_thrust_accel, capped at a_max.
-  const double g = params_.gravity, tmax = params_.max_thrust_accel;
-  const double disc = g * g * u.z() * u.z() - g * g + tmax * tmax;
-  const double a_thrust = disc >= 0.0 ? g * u.z() + std::sqrt(disc) : params_.a_max;
-  const double a = std::max(1e-3, std::min(params_.a_max, a_thrust));
+  // Largest deceleration a <= a_max along -u that the vehicle can fly (ThrustFeasible: thrust
+  // range and tilt), by bisection (the feasible set of a is an interval from 0).
+  double a = params_.a_max;
+  if (!ThrustFeasible(params_, -a * u)) {
+    double lo = 0.0, hi = params_.a_max;
+    for (int it = 0; it < 50; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (ThrustFeasible(params_, -mid * u) ? lo : hi) = mid;
+    }
+    a = lo;
+  }
+  a = std::max(1e-3, a);
   const double T = speed / a;
   for (int i = 0; i < 3; ++i) {
     Polynomial::Coefficients c{};

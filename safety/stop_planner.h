@@ -13,8 +13,9 @@
 // only that one is collision checked.
 //
 // FEASIBILITY over the WHOLE trajectory (the prototype only checked its first tenth, per
-// axis): at feasibility_samples uniform instants including both ends, |a| <= a_max (the norm)
-// and |a + g e_z| <= max_thrust_accel.
+// axis): at feasibility_samples uniform instants including both ends, |a| <= a_max (the norm),
+// |a + g e_z| <= max_thrust_accel, and what the controller can fly: the vertical thrust
+// component >= min_thrust_accel and the thrust tilt <= max_tilt (ThrustFeasible).
 //
 // COLLISION against the observed map: samples no more than check_spacing apart in arc length
 // (the time step is check_spacing / peak sampled speed); every sample must lie inside the
@@ -25,11 +26,18 @@
 //
 // FALLBACK (no goal position): the same degree-7 stop with each axis' end position left free
 // and set to its minimum-integrated-acceleration value, over a geometric ladder of
-// fallback_steps durations in [fallback_duration_min, fallback_duration_max]: the shortest
-// one that is feasible and collision free, else the shortest feasible one, else the longest.
+// fallback_steps durations in [fallback_duration_min, fallback_duration_max], then the
+// straight brake: the first that is feasible and collision free; when none is, the feasible
+// one whose path keeps the largest clearance from the observed points.
 //
-// BRAKE (the kBrake baseline): straight-line constant deceleration along -v/|v| at a_max
-// (lowered if the thrust limit requires it) until rest; no escape points, no map check.
+// CLOSE STARTS: a stop issued near vehicle_radius + collision_margin of an observed point
+// (the swept-path trigger fires there at low speed) checks its samples against
+// min(inset, start clearance - path_approach - |v|^2 / a_max) instead: clearance may not
+// decrease but for the unavoidable travel of the stop itself (required_clearance()).
+//
+// BRAKE (the kBrake baseline, and the fallback's last candidate): straight-line constant
+// deceleration along -v/|v| at a_max (lowered to what ThrustFeasible allows) until rest; as
+// the baseline no escape points and no map check.
 
 #include "safety/escape.h"
 #include "safety/local_obstacles.h"
@@ -67,7 +75,12 @@ struct StopTrajectory {
 /// Candidate verdicts (Diagnostics::sampled_verdict).
 enum Verdict : int { kUntried = 0, kAccepted = 1, kInfeasible = 2, kCollides = 3 };
 
-/// True when |a| <= a_max and |a + g e_z| <= max_thrust_accel at every sampled instant.
+/// True when the vehicle can fly acceleration a_W: |a| <= a_max, |a + g e_z| <=
+/// max_thrust_accel, its vertical part >= min_thrust_accel (the controller's collective
+/// floor) and its tilt from vertical <= max_tilt.
+bool ThrustFeasible(const SafetyParams& params, const Eigen::Vector3d& a_W);
+
+/// True when ThrustFeasible holds at every sampled instant.
 /// *peak_speed (optional) receives the largest sampled speed.
 bool Feasible(const SafetyParams& params, const StopTrajectory& traj,
               double* peak_speed = nullptr);
@@ -100,6 +113,11 @@ class StopPlanner {
                      double peak_speed) const;
   /// Gathers the occupied points around state for one plan.
   void Gather(const VehicleState& state, const MapQuery& map);
+  /// Smallest clearance from the gathered points along the trajectory (capped at the inset).
+  double PathClearance(const StopTrajectory& traj, double peak_speed) const;
+  /// The clearance every collision-check sample must keep: vehicle_radius +
+  /// collision_margin, or, from a start already closer, a little less than the start's.
+  double required_clearance() const { return required_clearance_; }
 
   // Results of the last Plan():
   int candidates_tried() const { return tried_; }
@@ -117,6 +135,7 @@ class StopPlanner {
   std::vector<double> cost_;
   std::vector<int> samples_, verdicts_;
   int tried_ = 0;
+  double required_clearance_ = 0.0;
 };
 
 }  // namespace skystop::safety

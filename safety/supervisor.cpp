@@ -138,6 +138,12 @@ SupervisorOutput Supervisor::Step(double t, const VehicleState& state,
     case Method::kBrake:
       break;
   }
+  {
+    // The speed envelope: never faster than can be stopped within the certified range.
+    const double cap = EnvelopeSpeed(m.params);
+    const double cmd = out.velocity.v_W.norm();
+    if (cmd > cap) out.velocity.v_W *= cap / cmd;
+  }
 
   if (m.state == SupervisorState::kMonitoring) {
     if (!verdict.stop) return out;  // the pilot flies
@@ -160,8 +166,12 @@ SupervisorOutput Supervisor::Step(double t, const VehicleState& state,
   if (neutral) {
     m.neutral_seen = true;
   } else if (m.neutral_seen) {
+    // The commanded motion, swept from the hold point for its stopping distance plus
+    // handback_horizon seconds of it, must not trigger the monitor (C_stop, always-stop,
+    // swept path): control is returned only into motion that is safe for a while.
+    const double look = m.params.handback_horizon * out.velocity.v_W.norm();
     const MonitorResult would =
-        m.handback_monitor.Evaluate(m.hold_p_W, pilot.v_W, map, nullptr);
+        m.handback_monitor.Evaluate(m.hold_p_W, out.velocity.v_W, map, nullptr, look);
     if (!would.stop) {
       m.state = SupervisorState::kMonitoring;
       return out;  // track = false: the pilot's command, the controller ramps to it

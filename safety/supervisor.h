@@ -71,8 +71,12 @@ struct Diagnostics {
 /// HAND-BACK RULE: translational commands reach the vehicle again only when (1) the pilot's
 /// translational command has been neutral (|v_cmd| < neutral_threshold) at least once since
 /// the stop trajectory ended, and then (2) the pilot commands a velocity that would not
-/// immediately trigger the monitor: C_stop (and the always-stop rule) evaluated at the hold
-/// point with the commanded velocity. Otherwise the vehicle keeps holding. So a pilot that
+/// trigger the monitor: C_stop, the always-stop rule and the swept-path trigger evaluated at
+/// the hold point with the commanded velocity, the path swept for its stopping distance plus
+/// handback_horizon seconds of the command (so a creep towards the obstacle is refused, and
+/// control is not returned only to be taken again at once). Otherwise the vehicle keeps
+/// holding. SPEED ENVELOPE (kOn, kBrake): the pilot's commanded speed is capped at
+/// EnvelopeSpeed() (monitor.h), what can be stopped within envelope_range. So a pilot that
 /// keeps pushing into an obstacle is held for ever (the trial times out; it cannot collide);
 /// neutral sticks keep the position hold. On hand-back the output is the pilot's velocity
 /// command (track = false) and the controller ramps to it. No replanning during a stop.

@@ -6,3 +6,6 @@ skystop_add_test(engine_tests
 skystop_add_test(engine_closed_loop_tests
   SOURCES closed_loop_test.cpp
   LIBS skystop_engine)
+skystop_add_test(engine_safety_net_tests
+  SOURCES safety_net_test.cpp
+  LIBS skystop_engine)

@@ -174,10 +174,107 @@ TEST(Monitor, QueryRadiusIsTheExactTriggerBound) {
   SafetyParams p;
   EXPECT_NEAR(MonitorRadius(p, 2.0), (0.3 + 0.8) / 0.6 + 1e-3, 1e-12);
   EXPECT_NEAR(MonitorRadius(p, 0.0), 0.5 + 1e-3, 1e-12);  // the always-stop distance
-  EXPECT_NEAR(MonitorRadius(p, 10.0), 3.0 + 1e-3, 1e-12);  // capped by search_radius
+  // Without the swept-path trigger, capped by search_radius; with it, never below the
+  // stopping distance plus the hull's tube (the cap made fast stops fire late).
+  SafetyParams paper = p;
+  paper.path_trigger = false;
+  EXPECT_NEAR(MonitorRadius(paper, 10.0), 3.0 + 1e-3, 1e-12);
+  EXPECT_NEAR(MonitorRadius(p, 10.0),
+              StoppingDistance(p, 10.0) + p.vehicle_radius + p.collision_margin + 1e-3, 1e-12);
+  EXPECT_GT(MonitorRadius(p, 10.0), 10.0);
   // A point just beyond the bound, dead ahead, has C_stop >= beta.
   const double R = (0.3 + 0.8) / 0.6;
   EXPECT_GE(CStop(p, {R + 1e-6, 0, 0}, {2, 0, 0}), p.beta);
+}
+
+
+// ---- The swept-path trigger ----------------------------------------------------------
+
+// The always-stop rule as assets/safety.yaml sets it (0.3 m/s, 60 deg, on the path only),
+// so that these tests see the swept-path trigger and not the prototype's 0.5 m sphere.
+SafetyParams Product() {
+  SafetyParams p;
+  p.always_stop_min_speed = 0.3;
+  p.always_stop_min_proj = 0.5;
+  p.always_stop_on_path_only = true;
+  return p;
+}
+
+TEST(PathTrigger, ASlowGrazeTheAngleTermLetsThroughStops) {
+  // 0.2 m/s, a point 0.5 m away 20 deg off the velocity: C_stop = 0.3 - 0.08 + 1.2 * 0.349
+  // = 0.64 > beta, but the point is 0.17 m from the velocity line: inside the hull's tube
+  // (0.255 m) once the vehicle is within the stopping distance of it.
+  SafetyParams p = Product();
+  PointMap map;
+  map.Add(AtAngle(0.5, 20 * kDeg));
+  const Eigen::Vector3d v(0.2, 0, 0);
+  EXPECT_GT(CStop(p, AtAngle(0.5, 20 * kDeg), v), p.beta);
+  SafetyParams paper = p;
+  paper.path_trigger = false;
+  EXPECT_FALSE(Monitor(paper).Evaluate({0, 0, 0}, v, map).stop) << "the paper's rule alone";
+  // Far from it: the stopping distance at 0.2 m/s is 0.02 + 0.004 + 0.1 m; the tube entry
+  // is at along = 0.47 - sqrt(0.255^2 - 0.171^2) = 0.28 m: not yet.
+  EXPECT_FALSE(Monitor(p).Evaluate({0, 0, 0}, v, map).stop);
+  // 0.2 m closer along the line: the entry is 0.08 m ahead, within H = 0.124 m.
+  const MonitorResult r = Monitor(p).Evaluate({0.2, 0, 0}, v, map);
+  EXPECT_TRUE(r.stop);
+  EXPECT_TRUE(r.path_stop);
+  EXPECT_FALSE(r.always_stop);
+  EXPECT_NEAR(r.trigger_W.x(), map.pts[0].x(), 1e-12);
+}
+
+TEST(PathTrigger, LeavingOrFlyingAlongAWallOneIsNearIsNoApproach) {
+  // A wall of points along y = 0.2 (x from -2 to 2, every 0.1 m); the vehicle at the origin
+  // is 0.2 m from it, inside the tube.
+  SafetyParams p = Product();
+  PointMap map;
+  for (double x = -2.0; x <= 2.0 + 1e-9; x += 0.1) map.Add({x, 0.2, 0.0});
+  Monitor m(p);
+  EXPECT_FALSE(m.Evaluate({0, 0, 0}, {0, -0.3, 0}, map).stop) << "straight away";
+  EXPECT_FALSE(m.Evaluate({0, 0, 0}, {0.15, -0.26, 0}, map).stop) << "away at 60 deg";
+  EXPECT_TRUE(m.Evaluate({0, 0, 0}, {0.3, 0.0, 0}, map).stop) << "along it within the margin";
+  EXPECT_TRUE(m.Evaluate({0, 0, 0}, {0.2, 0.05, 0}, map).stop) << "towards it";
+  // 0.4 m from the wall, along it: clear of the tube.
+  EXPECT_FALSE(m.Evaluate({0, -0.2, 0}, {0.3, 0.0, 0}, map).stop);
+}
+
+TEST(PathTrigger, DriftOfACentimetrePerSecondSweepsACentimetre) {
+  // A vehicle 0.2 m from a wall drifting along it at 1.1 cm/s must not be re-stopped: the
+  // buffer is 1 s of the speed below 0.1 m/s, less than the 2 cm approach. (Drift *at* a
+  // wall within 0.5 m is C_stop's call: 0.6 |r| < beta there at any speed above the floor.)
+  SafetyParams p = Product();
+  PointMap map;
+  for (double x = -2.0; x <= 2.0 + 1e-9; x += 0.1) map.Add({x, 0.2, 0.0});
+  EXPECT_NEAR(StoppingDistance(p, 0.011), 0.0011 + 0.011 + 0.011 * 0.011 / 10.0, 1e-12);
+  EXPECT_FALSE(Monitor(p).Evaluate({0, 0, 0}, {0.011, 0.0, 0}, map).stop);
+  // Along it at 5 cm/s, within the margin, does stop (H = 0.055 m > the 2 cm approach).
+  const MonitorResult r = Monitor(p).Evaluate({0, 0, 0}, {0.05, 0.0, 0}, map);
+  EXPECT_TRUE(r.stop);
+  EXPECT_TRUE(r.path_stop);
+}
+
+TEST(PathTrigger, FastFlightSeesPastTheSearchRadius) {
+  // 6 m/s head-on at a point 4.3 m ahead: C_stop = 2.58 - 2.4 = 0.18 < beta, but the 3 m
+  // search radius hid it; the swept path covers H(6) + 0.255 = 4.56 m.
+  SafetyParams p = Product();
+  PointMap map;
+  map.Add({4.3, 0, 0});
+  SafetyParams paper = p;
+  paper.path_trigger = false;
+  EXPECT_FALSE(Monitor(paper).Evaluate({0, 0, 0}, {6, 0, 0}, map).stop);
+  const MonitorResult r = Monitor(p).Evaluate({0, 0, 0}, {6, 0, 0}, map);
+  EXPECT_TRUE(r.stop);
+  EXPECT_LT(r.trigger_c_stop, p.beta) << "its C_stop is below beta: it was only out of reach";
+}
+
+TEST(PathTrigger, EnvelopeSpeedStopsWithinTheRange) {
+  SafetyParams p = Product();
+  EXPECT_TRUE(std::isinf(EnvelopeSpeed(p)));  // no envelope by default in the struct
+  p.envelope_range = 5.0;
+  const double v = EnvelopeSpeed(p);
+  EXPECT_NEAR(StoppingDistance(p, v) + p.vehicle_radius + p.collision_margin, 5.0, 1e-9);
+  EXPECT_GT(v, 6.0);
+  EXPECT_LT(v, 6.5);
 }
 
 }  // namespace

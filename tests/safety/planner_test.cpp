@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 namespace skystop::safety {
 namespace {
 
@@ -65,9 +67,30 @@ TEST(Feasible, ThrustLimit) {
   p.max_thrust_accel = 15.0;
   EXPECT_FALSE(Feasible(p, up));
   StopTrajectory down = up;
-  c[2] = -0.5 * 9.0;  // a_z = -9: thrust 0.81
+  c[2] = -0.5 * 7.0;  // a_z = -7: thrust 2.81 m/s^2, above the controller's floor
   down.axis[2] = Polynomial(c);
   EXPECT_TRUE(Feasible(p, down));
+  c[2] = -0.5 * 9.0;  // a_z = -9: thrust 0.81 m/s^2, below the 0.2 g floor: cannot be flown
+  down.axis[2] = Polynomial(c);
+  EXPECT_FALSE(Feasible(p, down));
+}
+
+TEST(Feasible, TiltLimit) {
+  // 9 m/s^2 sideways while descending at 6 m/s^2: |a| 10.8 > a_max; 8 sideways and 5 down:
+  // |a| 9.4 fine, thrust (8, 0, 4.81) is 59 deg from vertical > the 55 deg limit.
+  SafetyParams p;
+  StopTrajectory t;
+  t.duration = 1.0;
+  Polynomial::Coefficients cx{}, cz{};
+  cx[2] = 0.5 * 8.0;
+  cz[2] = -0.5 * 5.0;
+  t.axis[0] = Polynomial(cx);
+  t.axis[2] = Polynomial(cz);
+  EXPECT_FALSE(Feasible(p, t));
+  EXPECT_FALSE(ThrustFeasible(p, {8.0, 0.0, -5.0}));
+  EXPECT_TRUE(ThrustFeasible(p, {8.0, 0.0, -2.0}));  // 51 deg
+  p.max_tilt = 1.2;  // 69 deg
+  EXPECT_TRUE(Feasible(p, t));
 }
 
 TEST(CollisionFree, UnknownSpaceOnThePathRejects) {
@@ -187,6 +210,63 @@ TEST(Brake, StopsStraightAtMaximumDeceleration) {
   const TrackingReference end = t.At(3.0 + t.duration + 0.1);
   EXPECT_LT(end.v_W.norm(), 1e-12);
   EXPECT_NEAR((end.p_W - s.p_W).norm(), s.v_W.squaredNorm() / (2 * p.a_max), 1e-9);
+}
+
+
+TEST(ClosePlan, AStopIssuedWithinTheMarginStillFindsAnEscapeThatGetsNoCloser) {
+  // A wall of cells at x = 1.05 (faces at 1.0); the vehicle at x = 0.81, 0.245 m from the
+  // cell centres (inside the 0.255 m margin), sliding towards it at 0.25 m/s, 7 deg.
+  SafetyParams p;
+  TestMap map(0.1);
+  map.AddFree({-5, -5, 0}, {0.999, 5, 5});
+  map.AddBox({1.0, -3.0, 0.0}, {1.1, 3.0, 3.0});
+  StopPlanner planner(p);
+  const VehicleState s = Moving({0.81, 0.0, 1.5}, {0.25 * std::sin(0.122), 0.25 * std::cos(0.122), 0});
+  StopTrajectory t;
+  const bool escaped = planner.Plan(0.0, s, map, 7, &t);
+  int infeasible = 0, collides = 0;
+  for (int v : planner.verdicts()) (v == kInfeasible ? infeasible : collides) += v >= 2;
+  ASSERT_TRUE(escaped) << "every candidate was rejected: " << planner.grid().size() << " grid, "
+                       << infeasible << " infeasible, " << collides << " collide";
+  const double c0 = map.Clearance(s.p_W, 10);
+  ASSERT_LT(c0, p.vehicle_radius + p.collision_margin);
+  EXPECT_LT(planner.required_clearance(), c0);
+  EXPECT_GT(planner.required_clearance(), c0 - 0.03);
+  // Just outside the margin the same holds (the rule is continuous at the margin).
+  for (double tau = 0; tau <= t.duration; tau += 0.01)
+    EXPECT_GE(map.Clearance(t.Position(tau), 10), planner.required_clearance() - 1e-9)
+        << "at tau " << tau;
+  EXPECT_GE(map.Clearance(t.EndPosition(), 10), p.vehicle_radius + p.collision_margin);
+}
+
+TEST(ClosePlan, TheFallbackTakesTheCollisionFreeBrakeOverAFreeEndThatCollides) {
+  // 6 m/s at a wall 3 m ahead, escapes unreachable (a grid of one point): the free-end
+  // ladder's feasible stops run 2.6 m and more, into the wall's margin; the brake at 10 m/s^2
+  // stops in 1.8 m. The fallback must fly a stop the map says is clear.
+  SafetyParams p;
+  p.grid_extent_max = 0.01;
+  TestMap map(0.1);
+  map.AddFree({-5, -5, 0}, {2.999, 5, 5});
+  map.AddBox({3.0, -3.0, 0.0}, {3.1, 3.0, 3.0});
+  StopPlanner planner(p);
+  const VehicleState s = Moving({0.0, 0.0, 1.5}, {6.0, 0.0, 0.0});
+  StopTrajectory t;
+  EXPECT_FALSE(planner.Plan(0.0, s, map, 7, &t));  // no escape: the fallback
+  double least = 1e9;
+  for (double tau = 0; tau <= t.duration; tau += 0.005)
+    least = std::min(least, map.Clearance(t.Position(tau), 10));
+  EXPECT_GE(least, p.vehicle_radius + p.collision_margin);
+  EXPECT_LT(t.EndPosition().x(), 3.0 - p.vehicle_radius - p.collision_margin);
+}
+
+TEST(Brake, RespectsTheTiltLimitWhileDescending) {
+  // Descending steeply: a straight brake at a_max would tilt the thrust past the limit.
+  SafetyParams p;
+  StopPlanner planner(p);
+  const VehicleState s = Moving({0, 0, 3}, {3.0, 0.0, -3.0});
+  const StopTrajectory t = planner.Brake(0.0, s);
+  for (double tau = 0; tau < t.duration; tau += 0.01)
+    EXPECT_TRUE(ThrustFeasible(p, t.Derivative(tau, 2))) << "at tau " << tau;
 }
 
 }  // namespace

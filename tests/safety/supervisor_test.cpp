@@ -244,5 +244,29 @@ TEST(ToString, NamesTheStates) {
   EXPECT_STREQ(ToString(SupervisorState::kHolding), "holding");
 }
 
+
+TEST(Supervisor, AfterAStopACreepTowardsTheWallIsRefusedAndAwayIsHandedBack) {
+  // The hand-back sweeps the commanded motion (stopping distance + 0.5 s of it): a creep
+  // at 0.15 m/s that C_stop and the always-stop rule let through is refused.
+  TestMap map = WallMap();
+  SafetyParams p;
+  Supervisor sup(Method::kOn, p);
+  Sim sim;
+  sim.Fly(sup, Forward(2.0), map, 4.0);
+  ASSERT_EQ(sup.stops_issued(), 1);
+  ASSERT_EQ(sup.state(), SupervisorState::kHolding);
+  sim.Fly(sup, Forward(0.0), map, 0.5);  // sticks neutral
+  // A creep at the wall, below the always-stop rule's 0.3 m/s and with C_stop above beta
+  // all the way in: refused at the hold point, or handed back and stopped again.
+  const double creep = 0.15;
+  const double least = sim.Fly(sup, Forward(creep), map, 20.0);
+  EXPECT_GT(least, p.vehicle_radius) << "the creep reached the wall";
+  EXPECT_NE(sup.state(), SupervisorState::kMonitoring) << "held or stopped again";
+  // Away from the wall: handed back at once.
+  sim.Fly(sup, Forward(0.0), map, 0.2);
+  sim.Step(sup, Forward(-0.5), map);
+  EXPECT_EQ(sup.state(), SupervisorState::kMonitoring);
+}
+
 }  // namespace
 }  // namespace skystop::safety
