@@ -1,5 +1,5 @@
 add_subdirectory(game)
-add_executable(skystop main.cpp io.cpp cmd_run.cpp cmd_bench.cpp cmd_experiment.cpp report.cpp
+add_executable(skystop main.cpp io.cpp campaign.cpp cmd_run.cpp cmd_bench.cpp cmd_experiment.cpp report.cpp
   video_capture.cpp cmd_shot.cpp
   cmd_play.cpp
   cmd_sessions.cpp)

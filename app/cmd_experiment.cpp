@@ -1,5 +1,6 @@
 // `skystop experiment` and `skystop report` (interfaces.md section 5): many paired trials,
 // in parallel, sharded across machines, with the paper's tables and plots.
+#include "app/campaign.h"
 #include "app/commands.h"
 #include "app/io.h"
 #include "app/report.h"
@@ -13,31 +14,13 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <mutex>
 #include <set>
 #include <sstream>
 #include <thread>
-#include <unistd.h>
 
 namespace skystop::app {
 namespace fs = std::filesystem;
 namespace {
-
-std::vector<std::string> SplitList(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
-std::string F(double x, int prec = 4) {
-  if (!std::isfinite(x)) return "nan";
-  char b[48];
-  std::snprintf(b, sizeof b, "%.*f", prec, x);
-  return b;
-}
 
 const std::vector<std::string> kTrialColumns = {
     "world", "pilot", "safety", "seed", "outcome", "collided", "time_s", "mean_speed_mps",
@@ -78,7 +61,7 @@ void RunJob(const Job& job, const std::string& pilot, Result* res) {
         if (p.z() < 0.25) continue;  // the floor: every step queries it; it hides the rest
         const auto key = std::make_tuple(int(std::floor(p.x() * 10)), int(std::floor(p.y() * 10)),
                                          int(std::floor(p.z() * 10)));
-        if (queried.insert(key).second) q << F(p.x(), 2) << "," << F(p.y(), 2) << "," << F(p.z(), 2) << "\n";
+        if (queried.insert(key).second) q << Fixed(p.x(), 2) << "," << Fixed(p.y(), 2) << "," << Fixed(p.z(), 2) << "\n";
       }
     }
   }
@@ -93,15 +76,15 @@ void RunJob(const Job& job, const std::string& pilot, Result* res) {
     b << "# box outlines, one block per box\n";
     for (const Obstacle& o : cfg.world.obstacles) {
       if (o.type != Obstacle::Type::kBox) {
-        c << F(o.origin_W.x(), 3) << "," << F(o.origin_W.y(), 3) << "," << F(o.radius, 3) << "\n";
+        c << Fixed(o.origin_W.x(), 3) << "," << Fixed(o.origin_W.y(), 3) << "," << Fixed(o.radius, 3) << "\n";
         continue;
       }
       const double cy = std::cos(o.yaw), sy = std::sin(o.yaw);
       const double hx = 0.5 * o.size.x(), hy = 0.5 * o.size.y();
       const double corners[5][2] = {{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}, {-hx, -hy}};
       for (const auto& k : corners)
-        b << F(o.origin_W.x() + cy * k[0] - sy * k[1], 3) << ","
-          << F(o.origin_W.y() + sy * k[0] + cy * k[1], 3) << "\n";
+        b << Fixed(o.origin_W.x() + cy * k[0] - sy * k[1], 3) << ","
+          << Fixed(o.origin_W.y() + sy * k[0] + cy * k[1], 3) << "\n";
       b << "\n";
     }
     res->circles = c.str();
@@ -114,10 +97,10 @@ std::vector<std::string> TrialRow(const TrialSummary& s) {
   int fallback = 0;
   for (const StopEvent& e : s.stops) fallback += e.record.kind == "fallback";
   return {s.world, s.pilot, s.safety, std::to_string(s.seed), s.outcome,
-          s.collided ? "true" : "false", F(s.time_s, 3), F(s.mean_speed_mps), F(s.mean_obstacle_distance_m),
-          F(s.min_obstacle_distance_m), std::to_string(s.stops.size()), F(s.distance_flown_m, 3),
-          F(s.max_speed_mps), std::to_string(fallback), s.collided ? s.collision.object : "",
-          s.failure_mode, F(s.intervention_time_s, 3), F(s.controlled_mean_speed_mps)};
+          s.collided ? "true" : "false", Fixed(s.time_s, 3), Fixed(s.mean_speed_mps), Fixed(s.mean_obstacle_distance_m),
+          Fixed(s.min_obstacle_distance_m), std::to_string(s.stops.size()), Fixed(s.distance_flown_m, 3),
+          Fixed(s.max_speed_mps), std::to_string(fallback), s.collided ? s.collision.object : "",
+          s.failure_mode, Fixed(s.intervention_time_s, 3), Fixed(s.controlled_mean_speed_mps)};
 }
 
 struct ExperimentOptions {
@@ -128,37 +111,14 @@ struct ExperimentOptions {
   bool quiet = false;
 };
 
-void Progress(int done, int total, int success, double elapsed, bool final) {
-  const int width = 30;
-  const int fill = total ? width * done / total : width;
-  const double eta = done ? elapsed / done * (total - done) : 0;
-  std::fprintf(stderr, "\r[%s%s] %d/%d trials, %.0f %% success so far, %.0f s elapsed, ~%.0f s left ",
-               std::string(fill, '#').c_str(), std::string(width - fill, '-').c_str(), done, total,
-               done ? 100.0 * success / done : 0.0, elapsed, eta);
-  if (final) std::fprintf(stderr, "\n");
-  std::fflush(stderr);
-}
-
 int Experiment(const ExperimentOptions& o, const std::string& command) {
   try {
     // Validate everything before any work or any file.
     if (o.trials < 1) throw InputError("--trials: expected at least 1, got " + std::to_string(o.trials));
     if (o.out.empty()) throw InputError("--out: required");
-    int shard_i = 0, shard_n = 1;
-    if (!o.shard.empty()) {
-      char extra;
-      if (std::sscanf(o.shard.c_str(), "%d/%d%c", &shard_i, &shard_n, &extra) != 2 || shard_n < 1 ||
-          shard_i < 0 || shard_i >= shard_n)
-        throw InputError("--shard: expected I/N with 0 <= I < N, got '" + o.shard + "'");
-    }
-    std::vector<std::string> modes = o.safety == "all" ? std::vector<std::string>{"off", "on", "brake", "limiter"}
-                                                       : SplitList(o.safety);
-    if (modes.empty()) throw InputError("--safety: expected a list of off, on, brake, limiter, or all");
-    for (const std::string& m : modes) {
-      safety::Method tmp;
-      if (!ParseMethod(m, &tmp))
-        throw InputError("--safety: unknown safety mode '" + m + "' (expected off, on, brake, limiter or all)");
-    }
+    const Shard shard = ParseShard(o.shard, "--shard");
+    const int shard_i = shard.index, shard_n = shard.count;
+    const std::vector<std::string> modes = ParseModes(o.safety, "--safety");
     const std::vector<std::string> worlds = SplitList(o.worlds);
     if (worlds.empty()) throw InputError("--worlds: expected a comma-separated list of worlds");
     ExperimentMeta meta;
@@ -167,7 +127,7 @@ int Experiment(const ExperimentOptions& o, const std::string& command) {
     meta.pilot = o.pilot;
     meta.seed = o.seed;
     meta.trials = o.trials;
-    meta.shards = {std::to_string(shard_i) + "/" + std::to_string(shard_n)};
+    meta.shards = {shard.Text()};
     meta.command = command;
     for (const std::string& w : worlds) {
       const TrialConfig cfg = MakeTrialConfig(w, o.pilot, safety::Method::kOn, o.seed, 0);
@@ -187,38 +147,20 @@ int Experiment(const ExperimentOptions& o, const std::string& command) {
         for (const std::string& m : modes) work.push_back({w, m, o.seed + i, i == shard_i});
       }
     std::vector<Result> results(work.size());
-    std::atomic<size_t> next{0};
-    std::atomic<int> done{0}, success{0};
-    std::mutex error_mu;
-    std::string error;
+    std::atomic<int> success{0}, finished{0};
     const long t0 = WallMicros();
-    auto worker = [&] {
-      for (size_t k; (k = next.fetch_add(1)) < work.size();) {
-        try {
-          RunJob(work[k], o.pilot, &results[k]);
-          success += results[k].summary.outcome == "success";
-        } catch (const std::exception& e) {
-          std::lock_guard<std::mutex> lock(error_mu);
-          error = e.what();
-        }
-        ++done;
-      }
+    auto status = [&] {
+      const int d = finished;
+      char b[64];
+      std::snprintf(b, sizeof b, "%.0f %% success so far", d ? 100.0 * success / d : 0.0);
+      return std::string(b);
     };
-    std::vector<std::thread> pool;
-    for (int j = 0; j < std::min<int>(jobs, static_cast<int>(work.size())); ++j) pool.emplace_back(worker);
-    const bool tty = isatty(2);
-    int last_shown = -1;
-    while (done < static_cast<int>(work.size())) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(200));
-      const int d = done;
-      if (!o.quiet && (tty || d * 10 / std::max<size_t>(1, work.size()) != last_shown * 10 / std::max<size_t>(1, work.size()))) {
-        Progress(d, static_cast<int>(work.size()), success, (WallMicros() - t0) * 1e-6, !tty);
-        last_shown = d;
-      }
-    }
-    for (auto& t : pool) t.join();
-    if (!o.quiet) Progress(done, static_cast<int>(work.size()), success, (WallMicros() - t0) * 1e-6, true);
-    if (!error.empty()) throw std::runtime_error("a trial failed: " + error);
+    RunParallel(work.size(), jobs, [&](size_t k) {
+      RunJob(work[k], o.pilot, &results[k]);
+      success += results[k].summary.outcome == "success";
+      ++finished;
+    }, o.quiet, status, t0);
+    if (!o.quiet) FinishProgress(work.size(), work.size(), status(), t0);
     meta.wall_s = (WallMicros() - t0) * 1e-6;
 
     CsvTable trials{kTrialColumns, {}}, stops{kStopColumns, {}};
@@ -228,10 +170,10 @@ int Experiment(const ExperimentOptions& o, const std::string& command) {
       trials.rows.push_back(TrialRow(s));
       for (const StopEvent& e : s.stops) {
         const safety::StopRecord& r = e.record;
-        stops.rows.push_back({s.world, s.pilot, s.safety, std::to_string(s.seed), F(r.t, 3),
-                              F(r.speed_mps), F(r.obstacle_distance_m), F(r.angle_deg, 2), F(r.c_stop),
+        stops.rows.push_back({s.world, s.pilot, s.safety, std::to_string(s.seed), Fixed(r.t, 3),
+                              Fixed(r.speed_mps), Fixed(r.obstacle_distance_m), Fixed(r.angle_deg, 2), Fixed(r.c_stop),
                               r.kind, std::to_string(e.plan_time_us), std::to_string(r.candidates_tried),
-                              F(r.p_W.x(), 3), F(r.p_W.y(), 3), F(r.p_W.z(), 3)});
+                              Fixed(r.p_W.x(), 3), Fixed(r.p_W.y(), 3), Fixed(r.p_W.z(), 3)});
       }
       if (work[k].keep_track) {
         const std::string base = o.out + "/tracks/" + s.world + "-" + std::to_string(s.seed);
@@ -332,7 +274,6 @@ int Report(const ReportOptions& o) {
 
 void RegisterExperiment(CLI::App& root, std::vector<Command>* commands) {
   auto o = std::make_shared<ExperimentOptions>();
-  auto cmdline = std::make_shared<std::string>();
   CLI::App* sub = root.add_subcommand("experiment", "Fly many paired trials and write the paper's tables");
   sub->add_option("--worlds", o->worlds, "comma-separated built-in worlds or world files")->capture_default_str();
   sub->add_option("--trials", o->trials, "trials per world and safety mode")->capture_default_str();
@@ -343,15 +284,7 @@ void RegisterExperiment(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--shard", o->shard, "I/N: run only trials i with i mod N == I");
   sub->add_option("--out", o->out, "output directory")->required();
   sub->add_flag("--quiet", o->quiet, "no progress bar");
-  commands->push_back({sub, [o, sub] {
-                         std::string c = "skystop experiment";
-                         for (const auto* opt : sub->get_options())
-                           if (opt->count() && opt->get_name() != "--help") {
-                             c += " " + opt->get_name();
-                             if (opt->get_expected_min() > 0) c += " " + opt->as<std::string>();
-                           }
-                         return Experiment(*o, c);
-                       }});
+  commands->push_back({sub, [o, sub] { return Experiment(*o, CommandLine(sub)); }});
   auto r = std::make_shared<ReportOptions>();
   CLI::App* rep = root.add_subcommand("report", "Merge experiment (shard) directories and regenerate the report");
   rep->add_option("dirs", r->dirs, "experiment directories")->required();

@@ -38,6 +38,12 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
   }
 }
 
+std::string ShellQuote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
 long WallMicros() {
   return static_cast<long>(std::chrono::duration_cast<std::chrono::microseconds>(
                                std::chrono::steady_clock::now().time_since_epoch())

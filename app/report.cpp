@@ -172,14 +172,6 @@ std::string Fmt(const Stat& s, int prec = 2) {
   return b;
 }
 
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const double idx = q * (v.size() - 1);
-  const size_t i = static_cast<size_t>(std::floor(idx));
-  const double f = idx - i;
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
-}
 
 struct PaperRow {
   const char* success;
@@ -206,13 +198,27 @@ const char* ModeLabel(const std::string& m) {
   return m.c_str();
 }
 
-std::string Shell(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += (c == '\'') ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
 
 }  // namespace
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double idx = q * (v.size() - 1);
+  const size_t i = static_cast<size_t>(std::floor(idx));
+  const double f = idx - i;
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+bool RunGnuplot(const std::string& plot_dir, const std::string& script) {
+  WriteFileAtomic(plot_dir + "/plots.gp", script);
+  const std::string cmd = "gnuplot " + ShellQuote(plot_dir + "/plots.gp") + " 2> " + ShellQuote(plot_dir + "/gnuplot.log");
+  if (std::system(cmd.c_str()) != 0) {
+    std::fprintf(stderr, "skystop: gnuplot failed (see %s/gnuplot.log); the tables are written\n", plot_dir.c_str());
+    return false;
+  }
+  return true;
+}
 
 // ---------------------------------------------------------------- report
 
@@ -474,12 +480,7 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m) {
       track_worlds.push_back(w);
     }
   }
-  WriteFileAtomic(pd + "/plots.gp", gp.str());
-  const std::string cmd = "gnuplot " + Shell(pd + "/plots.gp") + " 2> " + Shell(pd + "/gnuplot.log");
-  if (std::system(cmd.c_str()) != 0) {
-    std::fprintf(stderr, "skystop: gnuplot failed (see %s/gnuplot.log); the tables are written\n", pd.c_str());
-    ok = false;
-  }
+  ok = RunGnuplot(pd, gp.str());
   md << "- `plots/success_speed.png`: success rate and mean speed per world and safety mode.\n";
   md << "- `plots/stop_scatter.png`: the distance and angle of the C_stop point where stops "
         "were issued (red) and where they were not (grey): the paper's stop / no-stop figure.\n";

@@ -40,6 +40,13 @@ ExperimentMeta ReadMeta(const std::string& path);
 /// Sorts trial and stop rows into the canonical order (world order, mode order, seed, t).
 void SortRows(const ExperimentMeta& m, CsvTable* trials, CsvTable* stops);
 
+/// The q-quantile (0..1) of v, linear between order statistics; NaN when v is empty.
+double Percentile(std::vector<double> v, double q);
+
+/// Writes plot_dir/plots.gp and runs gnuplot on it (its errors in plot_dir/gnuplot.log).
+/// False, with a message on stderr, when gnuplot failed or is missing.
+bool RunGnuplot(const std::string& plot_dir, const std::string& script);
+
 /// Writes report.md and plots/ in dir from trials.csv, stops.csv and tracks/ there.
 /// Returns false (with a message on stderr) if gnuplot failed; the tables are written anyway.
 bool WriteReport(const std::string& dir, const ExperimentMeta& m);

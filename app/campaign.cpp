@@ -1,0 +1,124 @@
+#include "app/campaign.h"
+
+#include "app/io.h"
+#include "engine/errors.h"
+#include "engine/trial.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <sstream>
+#include <thread>
+#include <unistd.h>
+
+namespace skystop::app {
+
+std::vector<std::string> SplitList(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+std::string Fixed(double x, int prec) {
+  if (!std::isfinite(x)) return "nan";
+  char b[48];
+  std::snprintf(b, sizeof b, "%.*f", prec, x);
+  return b;
+}
+
+Shard ParseShard(const std::string& s, const std::string& flag) {
+  Shard sh;
+  if (s.empty()) return sh;
+  char extra;
+  if (std::sscanf(s.c_str(), "%d/%d%c", &sh.index, &sh.count, &extra) != 2 || sh.count < 1 ||
+      sh.index < 0 || sh.index >= sh.count)
+    throw InputError(flag + ": expected I/N with 0 <= I < N, got '" + s + "'");
+  return sh;
+}
+
+std::vector<std::string> ParseModes(const std::string& s, const std::string& flag) {
+  std::vector<std::string> modes =
+      s == "all" ? std::vector<std::string>{"off", "on", "brake", "limiter"} : SplitList(s);
+  if (modes.empty()) throw InputError(flag + ": expected a list of off, on, brake, limiter, or all");
+  for (const std::string& m : modes) {
+    safety::Method tmp;
+    if (!ParseMethod(m, &tmp))
+      throw InputError(flag + ": unknown safety mode '" + m + "' (expected off, on, brake, limiter or all)");
+    if (std::count(modes.begin(), modes.end(), m) > 1)
+      throw InputError(flag + ": safety mode '" + m + "' is listed twice");
+  }
+  return modes;
+}
+
+namespace {
+
+void Progress(size_t done, size_t total, const std::string& status, double elapsed, bool final) {
+  const int width = 30;
+  const int fill = total ? static_cast<int>(width * done / total) : width;
+  const double eta = done ? elapsed / done * (total - done) : 0;
+  std::fprintf(stderr, "\r[%s%s] %zu/%zu trials, %s, %.0f s elapsed, ~%.0f s left ",
+               std::string(fill, '#').c_str(), std::string(width - fill, '-').c_str(), done, total,
+               status.c_str(), elapsed, eta);
+  if (final) std::fprintf(stderr, "\n");
+  std::fflush(stderr);
+}
+
+}  // namespace
+
+void RunParallel(size_t n, int jobs, const std::function<void(size_t)>& work, bool quiet,
+                 const std::function<std::string()>& status, long t0_us, size_t done_before,
+                 size_t total) {
+  if (total == 0) total = done_before + n;
+  std::atomic<size_t> next{0}, done{0};
+  std::mutex error_mu;
+  std::string error;
+  auto worker = [&] {
+    for (size_t k; (k = next.fetch_add(1)) < n;) {
+      try {
+        work(k);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(error_mu);
+        if (error.empty()) error = e.what();
+      }
+      ++done;
+    }
+  };
+  std::vector<std::thread> pool;
+  const int threads = std::max(1, std::min<int>(jobs, static_cast<int>(n)));
+  for (int j = 0; j < threads; ++j) pool.emplace_back(worker);
+  const bool tty = isatty(2);
+  size_t last_shown = done_before;
+  while (done < n) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    const size_t d = done_before + done;
+    if (!quiet && (tty || d * 10 / std::max<size_t>(1, total) != last_shown * 10 / std::max<size_t>(1, total))) {
+      Progress(d, total, status(), (WallMicros() - t0_us) * 1e-6, !tty);
+      last_shown = d;
+    }
+  }
+  for (auto& t : pool) t.join();
+  if (!error.empty()) throw std::runtime_error("a trial failed: " + error);
+}
+
+void FinishProgress(size_t done, size_t total, const std::string& status, long t0_us) {
+  Progress(done, total, status, (WallMicros() - t0_us) * 1e-6, true);
+}
+
+std::string CommandLine(const CLI::App* sub) {
+  std::string c = "skystop " + sub->get_name();
+  for (const auto* opt : sub->get_options())
+    if (opt->count() && opt->get_name() != "--help") {
+      c += " " + opt->get_name();
+      if (opt->get_expected_min() > 0)
+        for (const std::string& v : opt->as<std::vector<std::string>>()) c += " " + v;
+    }
+  return c;
+}
+
+}  // namespace skystop::app
