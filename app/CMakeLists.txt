@@ -1,4 +1,10 @@
 add_subdirectory(game)
+# The falsification campaign's generators and search (no CLI, no files): a library of its
+# own so that tests can check the families directly.
+add_library(skystop_falsify STATIC falsify/families.cpp falsify/search.cpp)
+target_include_directories(skystop_falsify PUBLIC ${SKYSTOP_ROOT})
+target_link_libraries(skystop_falsify PUBLIC skystop_engine)
+
 add_executable(skystop main.cpp io.cpp campaign.cpp cmd_run.cpp cmd_bench.cpp cmd_experiment.cpp report.cpp
   video_capture.cpp cmd_shot.cpp
   cmd_play.cpp

@@ -1,0 +1,106 @@
+#pragma once
+// `skystop falsify`'s campaign: which cases it flies (islands of random samples, then a
+// local search near each island's worst cases), how one case is flown in process, and how
+// a run counts against the safety net (observability).
+//
+// The budget of --trials cases is split evenly over the families, and each family's share
+// into islands of at most kIslandSize cases. An island first flies round(70 %) of its cases
+// drawn at random from the family, then spends the rest in rounds of kChildrenPerRound: the
+// island's worst cases so far (lowest robustness score under the safety modes) each get one
+// child, a Gaussian step in the family's parameter cube with a step size that halves every
+// round; children join the island and can be picked in later rounds (an elitist local
+// search: improvements are kept). An island depends on nothing outside it, so shards (whole
+// islands) and --jobs change nothing in the results.
+
+#include "app/falsify/families.h"
+#include "engine/trial.h"
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace skystop::app::falsify {
+
+constexpr int kIslandSize = 25;
+constexpr double kRandomShare = 0.7;
+constexpr int kChildrenPerRound = 3;
+constexpr int kMaxTimesParent = 2;
+constexpr double kFirstStep = 0.25;  ///< step size (unit-cube sigma) of the first search round
+
+/// A share of one family's budget, searched on its own.
+struct Island {
+  int index = 0;  ///< global: the shard unit (index mod N == I)
+  std::string family;
+  int size = 0, n_random = 0;
+};
+
+/// Splits `trials` cases over `families` (in the given order) and into islands.
+std::vector<Island> PlanIslands(const std::vector<std::string>& families, int trials);
+
+/// What the observability rules and the score need to know about the vehicle.
+struct VehicleLimits {
+  VehicleShape shape;
+  double a_max = 10.0;            ///< the safety module's braking bound (m/s^2)
+  double body_half_height = 0.025;  ///< m
+};
+
+/// The hull clearance a case must start with to count: the stopping distance at the start
+/// speed (the vehicle starts at rest: 0) plus the vehicle radius plus 0.1 m.
+double RequiredStartClearance(const VehicleLimits& v, double start_speed = 0.0);
+
+/// One case flown under one safety mode.
+struct Run {
+  std::string mode;
+  TrialSummary summary;
+  double min_clearance = NAN;         ///< min over time of true obstacle distance - radius (ground excluded)
+  double min_ground_clearance = NAN;  ///< min over time of centre height - hull half height
+  double start_clearance = NAN;       ///< hull clearance at the start, ground included (m)
+  double contact_speed = 0;           ///< m/s at the start of the step of first contact
+  bool seen_at_contact = true;        ///< collided: occupied cells of the object near the contact
+  int seen_cells = 0;                 ///< how many
+  double Score() const;               ///< robustness: min of both clearances; <= 0 on contact
+};
+
+/// Flies the case whose files are at world_path / pilot_path under `mode`, step by step, as
+/// `skystop run` would. `clock_us` (may be empty) times the stop plans (plan_time_us only).
+Run FlyCase(const std::string& world_path, const std::string& pilot_path, const CaseSpec& spec,
+            const std::string& mode, const VehicleLimits& v, std::function<long()> clock_us = {});
+
+/// The hull clearance at the start, ground included (m).
+double StartClearance(const World& w, double radius);
+
+/// One case of the campaign with its runs.
+struct Case {
+  std::string id;      ///< "<family>-<island>-<slot>"
+  Island island;
+  int slot = 0;
+  int round = -1;      ///< -1: random sample; else the search round that made it
+  std::string parent;  ///< id of the case it was perturbed from ("" for random samples)
+  CaseSpec spec;
+  double start_clearance = NAN;
+  bool start_too_close = false;
+  std::vector<Run> runs;  ///< one per mode, in mode order
+  int times_parent = 0;
+};
+
+/// "pole-0003-07".
+std::string CaseId(const Island& island, int slot);
+
+/// Does run r count against the safety net? False when the case started too close, or the
+/// run collided with an object the map had not observed near the contact point.
+bool Observable(const Case& c, const Run& r);
+
+/// The search's objective for a case: the lowest score over its runs under modes other
+/// than off (all modes when off is the only one), counting only observable runs; +inf when
+/// none counts.
+double SelectionScore(const Case& c);
+
+/// The cases (indices into `island_cases`) that get a child this round, worst first.
+std::vector<size_t> PickParents(const std::vector<const Case*>& island_cases, int k);
+
+/// The trial seed of a random case, and the seed of its parameter draw.
+uint64_t CaseSeed(uint64_t campaign_seed, const Island& island, int slot);
+
+}  // namespace skystop::app::falsify

@@ -1,0 +1,258 @@
+// The falsification families and search (app/falsify): every generated case is a valid world
+// and pilot for the normal loaders, over many seeds and after search steps; the same
+// parameters give the same text; the island plan splits the budget exactly and shards
+// partition it; and a hand-aimed case behaves as aimed (a wall across a constant stick:
+// off collides where the monitor sees it, on does not).
+#include "app/falsify/families.h"
+#include "app/falsify/search.h"
+#include "engine/errors.h"
+#include "engine/pilots.h"
+#include "engine/trial.h"
+#include "engine/world.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace skystop::app::falsify {
+namespace {
+
+namespace fs = std::filesystem;
+
+class TempDir {
+ public:
+  TempDir() {
+    const char* base = std::getenv("TMPDIR");
+    std::string tmpl = std::string(base && *base ? base : "/tmp") + "/skystop_falsify_test_XXXXXX";
+    if (!mkdtemp(tmpl.data())) ADD_FAILURE() << "mkdtemp failed";
+    path_ = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  std::string Write(const std::string& name, const std::string& text) const {
+    const std::string f = path_ + "/" + name;
+    std::ofstream(f, std::ios::binary) << text;
+    return f;
+  }
+
+ private:
+  std::string path_;
+};
+
+std::string Slurp(const std::string& f) {
+  std::ifstream in(f, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> Builtins() {
+  return {Slurp(ResolveWorldPath("forest")), Slurp(ResolveWorldPath("warehouse"))};
+}
+
+VehicleParams Vehicle() { return LoadVehicleParams(std::string(SKYSTOP_ASSETS_DIR) + "/vehicle.yaml"); }
+
+VehicleShape Shape() {
+  const VehicleParams v = Vehicle();
+  VehicleShape s;
+  s.radius = v.Radius();
+  s.up = v.rotor_z + 0.5 * v.rotor_height;
+  s.down = 0.5 * v.body_height;
+  return s;
+}
+
+// Loads a case through the normal loaders; returns the world.
+World LoadCase(const TempDir& d, const CaseSpec& c) {
+  const std::string w = d.Write("world.yaml", c.world_yaml);
+  const std::string p = d.Write("pilot.yaml", c.pilot_yaml);
+  World world = LoadWorld(w, c.seed);
+  EXPECT_NE(MakePilot(p, c.seed, Vehicle()), nullptr);
+  return world;
+}
+
+TEST(FalsifyFamilies, EveryFamilyMakesValidWorldsAndPilotsOverManySeedsAndSearchSteps) {
+  TempDir d;
+  const std::vector<std::string> builtin = Builtins();
+  const VehicleShape shape = Shape();
+  for (const std::string& family : FamilyNames()) {
+    std::set<std::string> distinct;
+    for (uint64_t seed = 0; seed < 150; ++seed) {
+      Rng rng(MixSeed(seed, 77));
+      std::vector<double> u = SampleUnit(family, &rng);
+      for (int step = 0; step < 3; ++step) {  // a random draw and two search steps from it
+        const CaseSpec c = BuildCase(family, u, 1000 + seed, family + "-test", shape, builtin);
+        SCOPED_TRACE(family + " seed " + std::to_string(seed) + " step " + std::to_string(step) + ":\n" +
+                     c.world_yaml + c.pilot_yaml);
+        try {
+          const World w = LoadCase(d, c);
+          if (family != "arena") {
+            EXPECT_FALSE(w.obstacles.empty());
+            EXPECT_GE((w.goal_W - w.start_W).norm(), w.goal_radius);
+          }
+        } catch (const InputError& e) {
+          ADD_FAILURE() << e.what();
+        }
+        EXPECT_GE(c.max_time, 4.0);
+        EXPECT_LE(c.max_time, 20.0);
+        EXPECT_EQ(c.max_time * 2, std::round(c.max_time * 2)) << "max_time is a multiple of 0.5 s";
+        EXPECT_EQ(c.params.find(','), std::string::npos) << c.params;
+        EXPECT_EQ(c.params.find('\n'), std::string::npos) << c.params;
+        distinct.insert(c.world_yaml + c.pilot_yaml);
+        u = Perturb(u, 0.25, &rng);
+        for (double x : u) {
+          EXPECT_GE(x, 0.0);
+          EXPECT_LT(x, 1.0);
+        }
+      }
+    }
+    EXPECT_GT(distinct.size(), 300u) << family << ": the draws should differ";
+  }
+}
+
+TEST(FalsifyFamilies, TheSameParametersGiveTheSameTextByteForByte) {
+  const std::vector<std::string> builtin = Builtins();
+  for (const std::string& family : FamilyNames()) {
+    Rng a(5), b(5);
+    const std::vector<double> ua = SampleUnit(family, &a), ub = SampleUnit(family, &b);
+    ASSERT_EQ(ua, ub);
+    const CaseSpec ca = BuildCase(family, ua, 9, "x", Shape(), builtin);
+    const CaseSpec cb = BuildCase(family, ub, 9, "x", Shape(), builtin);
+    EXPECT_EQ(ca.world_yaml, cb.world_yaml);
+    EXPECT_EQ(ca.pilot_yaml, cb.pilot_yaml);
+    EXPECT_EQ(ca.params, cb.params);
+  }
+}
+
+TEST(FalsifySearch, IslandsSplitTheBudgetExactlyAndShardsPartitionThem) {
+  for (int trials : {1, 7, 8, 25, 200, 201, 2000}) {
+    const std::vector<Island> islands = PlanIslands(FamilyNames(), trials);
+    int total = 0;
+    for (size_t i = 0; i < islands.size(); ++i) {
+      EXPECT_EQ(islands[i].index, static_cast<int>(i));
+      EXPECT_GE(islands[i].size, 1);
+      EXPECT_LE(islands[i].size, kIslandSize);
+      EXPECT_GE(islands[i].n_random, 1);
+      EXPECT_LE(islands[i].n_random, islands[i].size);
+      total += islands[i].size;
+    }
+    EXPECT_EQ(total, trials);
+    for (int n : {2, 3}) {
+      int sharded = 0;
+      for (int s = 0; s < n; ++s)
+        for (const Island& is : islands) sharded += is.index % n == s ? is.size : 0;
+      EXPECT_EQ(sharded, trials);
+    }
+  }
+}
+
+TEST(FalsifySearch, ParentsAreTheWorstObservableCasesUnderTheSafetyModes) {
+  auto make = [](const std::string& id, double off_score, double on_score, bool on_seen) {
+    Case c;
+    c.id = id;
+    falsify::Run off, on;
+    off.mode = "off";
+    off.min_clearance = off_score;
+    off.min_ground_clearance = 5;
+    on.mode = "on";
+    on.min_clearance = on_score;
+    on.min_ground_clearance = 5;
+    on.summary.collided = on_score <= 0;
+    on.seen_at_contact = on_seen;
+    c.runs = {off, on};
+    return c;
+  };
+  const Case a = make("a", -0.1, 0.30, true), b = make("b", 0.5, 0.05, true), c = make("c", -0.2, -0.01, false),
+             e = make("e", -0.3, 0.2, true);
+  // c collided unseen: not a parent; off's score does not count.
+  EXPECT_FALSE(std::isfinite(SelectionScore(c)));
+  const std::vector<size_t> p = PickParents({&a, &b, &c, &e}, 2);
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_EQ(p[0], 1u);  // b: 0.05
+  EXPECT_EQ(p[1], 3u);  // e: 0.2
+}
+
+VehicleLimits Limits() {
+  VehicleLimits v;
+  v.shape = Shape();
+  v.body_half_height = 0.5 * Vehicle().body_height;
+  return v;
+}
+
+// A wall straight across a constant 2 m/s forward stick, a few seconds out: without safety
+// the vehicle flies into it, seen by the sensor long before; with the monitor it stops.
+TEST(FalsifyCases, AWallAcrossAConstantStickCollidesWithSafetyOffAndNotOn) {
+  std::vector<double> u(Dimensions("wall"), 0.5);
+  u[0] = 0.1;                                          // pilot: a constant stick
+  u[1] = std::log(2.0 / 0.05) / std::log(8.0 / 0.05);  // at 2 m/s
+  u[2] = 0.1;                                          // forward
+  u[3] = 0.1;                                          // no yaw rate
+  u[4] = 0.3;                                          // aimed early in the flight
+  u[10] = 0.1;                                         // wall: crossing
+  u[11] = 0.999;                                       // at 90 degrees
+  u[15] = 0.375;                                       // the hull meets it (gap 0)
+  TempDir d;
+  const CaseSpec c = BuildCase("wall", u, 3, "wall-test", Shape(), Builtins());
+  ASSERT_NE(c.params.find("mode=crossing"), std::string::npos) << c.params;
+  ASSERT_NE(c.params.find("pilot=constant"), std::string::npos) << c.params;
+  const std::string w = d.Write("world.yaml", c.world_yaml), p = d.Write("pilot.yaml", c.pilot_yaml);
+  const falsify::Run off = FlyCase(w, p, c, "off", Limits());
+  EXPECT_TRUE(off.summary.collided) << c.world_yaml << c.pilot_yaml;
+  EXPECT_EQ(off.summary.collision.object, "wall");
+  EXPECT_TRUE(off.seen_at_contact);
+  EXPECT_GT(off.seen_cells, 0);
+  EXPECT_LE(off.Score(), 0.0);
+  const falsify::Run on = FlyCase(w, p, c, "on", Limits());
+  EXPECT_FALSE(on.summary.collided);
+  EXPECT_GE(on.summary.stops.size(), 1u);
+  EXPECT_GT(on.Score(), 0.0);
+  EXPECT_GT(on.start_clearance, RequiredStartClearance(Limits()));
+}
+
+// A 4 cm ball met at 8 m/s is still seen before contact: the omnidirectional scanner's
+// 2000 rays, turned at random about z every scan, hit it on some scan of the approach and
+// the map keeps what it saw. Such a contact counts against the safety net.
+TEST(FalsifyCases, ATinyBallMetFastIsSeenAtContact) {
+  TempDir d;
+  const std::string w = d.Write("world.yaml",
+                                "name: thin\nbounds: {min: [-2, -3, 0], max: [20, 3, 4]}\n"
+                                "start: {position: [0, 0, 1.5], yaw_deg: 0}\n"
+                                "goal: {position: [19, 0, 1.5], radius: 0.5}\n"
+                                "obstacles:\n  - {type: sphere, center: [12, 0.05, 1.5], radius: 0.02, name: ball}\n");
+  const std::string p = d.Write("pilot.yaml", "type: timeline\ncommands:\n  - {t: 0, forward: 8}\n");
+  CaseSpec c;
+  c.seed = 1;
+  c.max_time = 6;
+  const falsify::Run off = FlyCase(w, p, c, "off", Limits());
+  ASSERT_TRUE(off.summary.collided);
+  EXPECT_EQ(off.summary.collision.object, "ball");
+  EXPECT_TRUE(off.seen_at_contact);
+  EXPECT_GT(off.contact_speed, 7.0) << "the speed before the contact step's impulse";
+}
+
+TEST(FalsifySearch, ObservabilityExcludesCasesStartingTooCloseAndContactsWithUnseenObjects) {
+  Case c;
+  falsify::Run r;
+  r.mode = "on";
+  EXPECT_TRUE(Observable(c, r));  // no contact, clear start
+  r.summary.collided = true;
+  r.seen_at_contact = true;
+  EXPECT_TRUE(Observable(c, r));
+  r.seen_at_contact = false;
+  EXPECT_FALSE(Observable(c, r));
+  r.summary.collided = false;
+  c.start_too_close = true;
+  EXPECT_FALSE(Observable(c, r));
+  // At rest the stopping distance is 0: the radius plus 0.1 m; faster starts need more room.
+  VehicleLimits v = Limits();
+  EXPECT_DOUBLE_EQ(RequiredStartClearance(v), v.shape.radius + 0.1);
+  EXPECT_DOUBLE_EQ(RequiredStartClearance(v, 2.0), 4.0 / (2 * v.a_max) + v.shape.radius + 0.1);
+}
+
+}  // namespace
+}  // namespace skystop::app::falsify
