@@ -22,5 +22,6 @@ void RegisterExperiment(CLI::App& root, std::vector<Command>* commands);
 void RegisterPlay(CLI::App& root, std::vector<Command>* commands);
 void RegisterReplay(CLI::App& root, std::vector<Command>* commands);
 void RegisterSessions(CLI::App& root, std::vector<Command>* commands);
+void RegisterFalsify(CLI::App& root, std::vector<Command>* commands);
 
 }  // namespace skystop::app

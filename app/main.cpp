@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   std::vector<skystop::app::Command> commands;
   skystop::app::RegisterRun(root, &commands);
   skystop::app::RegisterExperiment(root, &commands);
+  skystop::app::RegisterFalsify(root, &commands);
   skystop::app::RegisterShot(root, &commands);
   skystop::app::RegisterBench(root, &commands);
   skystop::app::RegisterPlay(root, &commands);

@@ -1,0 +1,372 @@
+// `skystop falsify` (interfaces.md section 7): generates cases from seeded parametric
+// families, flies each under every safety mode, searches near the worst ones, and reports
+// the collisions the safety net let through. `--merge` joins shard directories.
+#include "app/campaign.h"
+#include "app/commands.h"
+#include "app/falsify/families.h"
+#include "app/falsify/report.h"
+#include "app/falsify/search.h"
+#include "app/io.h"
+#include "engine/errors.h"
+#include "engine/trial.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <thread>
+#include <unistd.h>
+
+namespace skystop::app {
+namespace fs = std::filesystem;
+using namespace falsify;
+namespace {
+
+struct FalsifyOptions {
+  std::string families = "all", modes = "off,on", shard, out;
+  std::vector<std::string> merge;
+  int trials = 200;
+  long long seed = 1;
+  int jobs = 0;
+  bool jobs_given = false;
+  bool quiet = false;
+};
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> ParseFamilies(const std::string& s) {
+  const std::vector<std::string>& all = FamilyNames();
+  std::string expected;
+  for (const auto& f : all) expected += (expected.empty() ? "" : ", ") + f;
+  if (s == "all") return all;
+  const std::vector<std::string> given = SplitList(s);
+  if (given.empty()) throw InputError("--families: expected all or a comma-separated list of " + expected);
+  for (const std::string& f : given) {
+    if (!IsFamily(f))
+      throw InputError("--families: unknown family '" + f + "' (expected all or a comma-separated list of " + expected + ")");
+    if (std::count(given.begin(), given.end(), f) > 1)
+      throw InputError("--families: family '" + f + "' is listed twice");
+  }
+  std::vector<std::string> out;  // canonical order, whatever the order given
+  for (const auto& f : all)
+    if (std::find(given.begin(), given.end(), f) != given.end()) out.push_back(f);
+  return out;
+}
+
+/// --out: its parent must exist; the directory itself is made.
+void CheckOutParent(const std::string& out) {
+  if (out.empty()) throw InputError("--out: required");
+  fs::path parent = fs::path(out).lexically_normal().parent_path();
+  if (parent.empty()) parent = ".";
+  std::error_code ec;
+  if (!fs::is_directory(parent, ec))
+    throw InputError("--out " + out + ": the parent directory " + parent.string() + " does not exist");
+}
+
+/// A private directory for the cases' files while they fly; removed at the end.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    const char* base = std::getenv("TMPDIR");
+    std::string tmpl = std::string(base && *base ? base : "/tmp") + "/skystop_falsify_XXXXXX";
+    if (!mkdtemp(tmpl.data())) throw std::runtime_error("cannot create a temporary directory in " + tmpl);
+    path_ = tmpl;
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+/// The vehicle and safety figures the generators and the observability rule use, from the
+/// same asset files every trial loads.
+VehicleLimits ProbeLimits(const std::string& scratch) {
+  const std::string probe = scratch + "/probe.yaml";
+  WriteFileAtomic(probe,
+                  "name: probe\nbounds: {min: [-1, -1, 0], max: [1, 1, 2]}\n"
+                  "start: {position: [0, 0, 1], yaw_deg: 0}\ngoal: {position: [0.5, 0, 1], radius: 0.2}\n");
+  const TrialConfig cfg = MakeTrialConfig(probe, "operator", safety::Method::kOn, 0, 0);
+  VehicleLimits v;
+  v.shape.radius = cfg.vehicle.Radius();
+  v.shape.up = cfg.vehicle.rotor_z + 0.5 * cfg.vehicle.rotor_height;
+  v.shape.down = 0.5 * cfg.vehicle.body_height;
+  v.body_half_height = 0.5 * cfg.vehicle.body_height;
+  v.a_max = cfg.safety.a_max;
+  return v;
+}
+
+/// Moves `tmp` into place as `dir` (replacing what was there).
+void ReplaceDir(const std::string& tmp, const std::string& dir) {
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  fs::rename(tmp, dir, ec);
+  if (ec) throw std::runtime_error("cannot move " + tmp + " to " + dir + ": " + ec.message());
+}
+
+void WriteFailure(const std::string& failures_dir, const Case& c, const Run& r) {
+  const std::string d = failures_dir + "/" + FailureDirName(c.id, r.mode);
+  fs::create_directories(d);
+  WriteFileAtomic(d + "/world.yaml", c.spec.world_yaml);
+  WriteFileAtomic(d + "/pilot.yaml", c.spec.pilot_yaml);
+  WriteFileAtomic(d + "/summary.json", SummaryJson(r.summary, 2) + "\n");
+  WriteFileAtomic(d + "/command.txt",
+                  ReplayCommand(r.mode, std::to_string(c.spec.seed), Fixed(c.spec.max_time, 1)) + "\n");
+}
+
+/// Writes cases.csv, falsify.json, report.md and plots/, and prints the last line.
+void WriteOutputs(const std::string& out, const FalsifyMeta& meta, CsvTable* table, bool quiet) {
+  SortCaseRows(meta.modes, table);
+  WriteFileAtomic(out + "/cases.csv", CsvText(*table));
+  WriteFileAtomic(out + "/falsify.json", FalsifyMetaJson(meta));
+  WriteFalsifyReport(out, meta, *table);
+  const Totals tot = CountTotals(*table);
+  if (!quiet) std::fprintf(stderr, "skystop falsify: report in %s/report.md\n", out.c_str());
+  std::printf("%s\n", LastLine(tot).c_str());
+}
+
+int Falsify(const FalsifyOptions& o, const std::string& command) {
+  try {
+    // Validate everything before any work or any file.
+    const std::vector<std::string> families = ParseFamilies(o.families);
+    const std::vector<std::string> modes = ParseModes(o.modes, "--modes");
+    if (o.trials < 1 || o.trials > 100000)
+      throw InputError("--trials: expected a number of cases from 1 to 100000, got " + std::to_string(o.trials));
+    if (o.seed < 0) throw InputError("--seed: expected a seed >= 0, got " + std::to_string(o.seed));
+    if (o.jobs_given && o.jobs < 1) throw InputError("--jobs: expected at least 1, got " + std::to_string(o.jobs));
+    const Shard shard = ParseShard(o.shard, "--shard");
+    CheckOutParent(o.out);
+    const int jobs = o.jobs_given ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    std::vector<std::string> builtin;
+    if (std::find(families.begin(), families.end(), "arena") != families.end())
+      for (const char* w : {"forest", "warehouse"}) builtin.push_back(Slurp(ResolveWorldPath(w)));
+    else
+      builtin = {"", ""};
+    PrepareOutputDir(o.out, "--out");
+
+    ScratchDir scratch;
+    const VehicleLimits limits = ProbeLimits(scratch.path());
+    const uint64_t seed = static_cast<uint64_t>(o.seed);
+    std::vector<Island> islands;
+    for (const Island& is : PlanIslands(families, o.trials))
+      if (is.index % shard.count == shard.index) islands.push_back(is);
+    size_t total_runs = 0;
+    for (const Island& is : islands) total_runs += static_cast<size_t>(is.size) * modes.size();
+
+    std::deque<Case> cases;  // stable addresses
+    std::vector<std::vector<Case*>> by_island(islands.size());
+    auto add_case = [&](size_t k, int slot, int round, const Case* parent) {
+      const Island& is = islands[k];
+      Case c;
+      c.id = CaseId(is, slot);
+      c.island = is;
+      c.slot = slot;
+      c.round = round;
+      const uint64_t cs = CaseSeed(seed, is, slot);
+      if (parent) {
+        c.parent = parent->id;
+        Rng rng(MixSeed(cs, 0xC41Dull));
+        const double sigma = kFirstStep * std::pow(0.5, round);
+        c.spec = BuildCase(is.family, Perturb(parent->spec.u, sigma, &rng), parent->spec.seed, c.id,
+                           limits.shape, builtin);
+      } else {
+        Rng rng(MixSeed(cs, 0x5A3B1Eull));
+        c.spec = BuildCase(is.family, SampleUnit(is.family, &rng), cs, c.id, limits.shape, builtin);
+      }
+      c.runs.resize(modes.size());
+      const std::string d = scratch.path() + "/" + c.id;
+      fs::create_directories(d);
+      WriteFileAtomic(d + "/world.yaml", c.spec.world_yaml);
+      WriteFileAtomic(d + "/pilot.yaml", c.spec.pilot_yaml);
+      cases.push_back(std::move(c));
+      by_island[k].push_back(&cases.back());
+      return &cases.back();
+    };
+
+    const long t0 = WallMicros();
+    size_t done_runs = 0;
+    std::atomic<int> safety_hits{0};
+    auto status = [&] { return std::to_string(safety_hits.load()) + " collisions with safety on so far"; };
+    auto fly = [&](const std::vector<Case*>& batch) {
+      std::vector<std::pair<Case*, size_t>> work;
+      for (Case* c : batch)
+        for (size_t m = 0; m < modes.size(); ++m) work.emplace_back(c, m);
+      RunParallel(work.size(), jobs, [&](size_t k) {
+        Case* c = work[k].first;
+        const std::string d = scratch.path() + "/" + c->id;
+        Run r = FlyCase(d + "/world.yaml", d + "/pilot.yaml", c->spec, modes[work[k].second], limits, WallMicros);
+        if (r.mode != "off" && r.summary.collided && r.seen_at_contact) ++safety_hits;
+        c->runs[work[k].second] = std::move(r);
+      }, o.quiet, status, t0, done_runs, total_runs);
+      done_runs += work.size();
+      for (Case* c : batch) {
+        c->start_clearance = c->runs[0].start_clearance;
+        c->start_too_close = c->start_clearance < RequiredStartClearance(limits);
+      }
+    };
+
+    // Random sampling: the first ~70 % of every island.
+    std::vector<Case*> batch;
+    for (size_t k = 0; k < islands.size(); ++k)
+      for (int slot = 0; slot < islands[k].n_random; ++slot) batch.push_back(add_case(k, slot, -1, nullptr));
+    fly(batch);
+    // Local search, round by round, every island at once.
+    for (int round = 0;; ++round) {
+      batch.clear();
+      for (size_t k = 0; k < islands.size(); ++k) {
+        const int have = static_cast<int>(by_island[k].size());
+        const int want = std::min(kChildrenPerRound, islands[k].size - have);
+        if (want <= 0) continue;
+        const std::vector<const Case*> pool(by_island[k].begin(), by_island[k].end());
+        const std::vector<size_t> parents = PickParents(pool, want);
+        int slot = have;
+        for (size_t p : parents) {
+          Case* parent = by_island[k][p];
+          ++parent->times_parent;
+          batch.push_back(add_case(k, slot++, round, parent));
+        }
+        // Nothing left worth perturbing: spend the rest of the round on random draws.
+        while (slot < have + want) batch.push_back(add_case(k, slot++, -1, nullptr));
+      }
+      if (batch.empty()) break;
+      fly(batch);
+    }
+    if (!o.quiet) FinishProgress(done_runs, total_runs, status(), t0);
+
+    FalsifyMeta meta;
+    meta.families = families;
+    meta.modes = modes;
+    meta.trials = o.trials;
+    meta.seed = o.seed;
+    meta.shards = {shard.Text()};
+    meta.wall_s = (WallMicros() - t0) * 1e-6;
+    meta.jobs = jobs;
+    meta.command = command;
+    meta.hull_radius = limits.shape.radius;
+    meta.required_start_clearance = RequiredStartClearance(limits);
+
+    CsvTable table{CaseColumns(), {}};
+    const std::string failures_tmp = o.out + "/.failures.tmp." + std::to_string(getpid());
+    fs::create_directories(failures_tmp);
+    for (const Case& c : cases)
+      for (const Run& r : c.runs) {
+        table.rows.push_back(CaseRow(c, r));
+        if (r.mode != "off" && r.summary.collided) WriteFailure(failures_tmp, c, r);
+      }
+    ReplaceDir(failures_tmp, o.out + "/failures");
+    WriteOutputs(o.out, meta, &table, o.quiet);
+    return 0;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "skystop falsify: %s\n", e.what());
+    return 2;
+  }
+}
+
+int Merge(const FalsifyOptions& o, const std::string& command, const std::vector<std::string>& other_flags) {
+  try {
+    if (!other_flags.empty())
+      throw InputError("--merge: the campaign comes from the parts; " + other_flags.front() + " does not apply");
+    CheckOutParent(o.out);
+    FalsifyMeta meta;
+    CsvTable table;
+    std::set<std::string> keys, shards;
+    for (size_t i = 0; i < o.merge.size(); ++i) {
+      const std::string& d = o.merge[i];
+      const FalsifyMeta m = ReadFalsifyMeta(d + "/falsify.json");
+      const CsvTable t = ReadCsv(d + "/cases.csv");
+      if (i == 0) {
+        meta = m;
+        meta.shards.clear();
+        meta.wall_s = 0;
+        table.header = t.header;
+      } else {
+        if (m.families != meta.families || m.modes != meta.modes || m.trials != meta.trials || m.seed != meta.seed)
+          throw InputError(d + "/falsify.json: fields 'families'/'modes'/'trials'/'seed': expected the same as in " +
+                           o.merge[0] + " (parts of one campaign)");
+        if (t.header != table.header) throw InputError(d + "/cases.csv: columns differ from " + o.merge[0]);
+      }
+      for (const std::string& s : m.shards)
+        if (!shards.insert(s).second) throw InputError(d + ": shard " + s + " appears in two parts");
+      meta.shards.insert(meta.shards.end(), m.shards.begin(), m.shards.end());
+      meta.wall_s += m.wall_s;
+      const int cc = t.Col("case"), cm = t.Col("mode");
+      if (cc < 0 || cm < 0) throw InputError(d + "/cases.csv: missing the case or mode column");
+      for (const auto& r : t.rows) {
+        if (!keys.insert(r[cc] + "/" + r[cm]).second)
+          throw InputError(d + "/cases.csv: case " + r[cc] + " under " + r[cm] + " appears in two parts");
+        table.rows.push_back(r);
+      }
+    }
+    PrepareOutputDir(o.out, "--out");
+    meta.command = command;
+    const std::string failures_tmp = o.out + "/.failures.tmp." + std::to_string(getpid());
+    fs::create_directories(failures_tmp);
+    for (const std::string& d : o.merge)
+      if (fs::is_directory(d + "/failures"))
+        for (const auto& e : fs::directory_iterator(d + "/failures"))
+          fs::copy(e.path(), failures_tmp + "/" + e.path().filename().string(),
+                   fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+    ReplaceDir(failures_tmp, o.out + "/failures");
+    WriteOutputs(o.out, meta, &table, o.quiet);
+    return 0;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "skystop falsify: %s\n", e.what());
+    return 2;
+  }
+}
+
+}  // namespace
+
+void RegisterFalsify(CLI::App& root, std::vector<Command>* commands) {
+  auto o = std::make_shared<FalsifyOptions>();
+  std::string families;
+  for (const auto& f : FamilyNames()) families += (families.empty() ? "" : ", ") + f;
+  CLI::App* sub = root.add_subcommand(
+      "falsify", "Search generated cases for collisions the safety net lets through");
+  sub->add_option("--families", o->families, "all, or a comma-separated list of: " + families)->capture_default_str();
+  sub->add_option("--modes", o->modes, "comma-separated safety modes to fly every case under (off, on, brake, limiter) or all")
+      ->capture_default_str();
+  sub->add_option("--trials", o->trials, "number of cases (split evenly over the families)")->capture_default_str();
+  sub->add_option("--seed", o->seed, "campaign seed: the same seed gives the same cases")->capture_default_str();
+  CLI::Option* jobs = sub->add_option("--jobs", o->jobs, "parallel trials (default: the number of hardware threads)");
+  sub->add_option("--shard", o->shard, "I/N: fly only the islands of cases with island mod N == I");
+  sub->add_option("--merge", o->merge, "merge these falsify (shard) directories into --out instead of flying")
+      ->expected(1, -1);
+  sub->add_option("--out", o->out, "output directory (its parent must exist)")->required();
+  sub->add_flag("--quiet", o->quiet, "no progress bar");
+  sub->footer(
+      "Writes DIR/cases.csv, DIR/report.md, DIR/falsify.json, DIR/plots/ and, for every collision\n"
+      "under a safety mode other than off, DIR/failures/<case>-<mode>/ with world.yaml, pilot.yaml,\n"
+      "summary.json and command.txt (run it inside that directory to replay the collision).\n\n"
+      "Examples:\n"
+      "  skystop falsify --trials 2000 --out runs/falsify\n"
+      "  skystop falsify --families pole,wall --modes off,on,brake --trials 300 --seed 7 --out runs/pw\n"
+      "  skystop falsify --trials 2000 --shard 0/2 --out runs/s0   (and 1/2 into runs/s1 elsewhere)\n"
+      "  skystop falsify --merge runs/s0 runs/s1 --out runs/falsify");
+  commands->push_back({sub, [o, sub, jobs] {
+                         o->jobs_given = jobs->count() > 0;
+                         if (!o->merge.empty()) {
+                           std::vector<std::string> other;
+                           for (const char* f : {"--families", "--modes", "--trials", "--seed", "--shard", "--jobs"})
+                             if (sub->count(f)) other.push_back(f);
+                           return Merge(*o, CommandLine(sub), other);
+                         }
+                         return Falsify(*o, CommandLine(sub));
+                       }});
+}
+
+}  // namespace skystop::app

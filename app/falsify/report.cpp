@@ -1,0 +1,328 @@
+#include "app/falsify/report.h"
+
+#include "app/campaign.h"
+#include "app/io.h"
+#include "engine/errors.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace skystop::app::falsify {
+namespace fs = std::filesystem;
+
+std::string FalsifyMetaJson(const FalsifyMeta& m) {
+  nlohmann::ordered_json j;
+  j["kind"] = "falsify";
+  j["families"] = m.families;
+  j["modes"] = m.modes;
+  j["trials"] = m.trials;
+  j["seed"] = m.seed;
+  j["shards"] = m.shards;
+  j["wall_s"] = std::round(m.wall_s * 100) / 100;
+  j["jobs"] = m.jobs;
+  j["command"] = m.command;
+  j["hull_radius_m"] = m.hull_radius;
+  j["required_start_clearance_m"] = m.required_start_clearance;
+  return j.dump(2) + "\n";
+}
+
+FalsifyMeta ReadFalsifyMeta(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open the file (is this a falsify directory?)");
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    if (j.value("kind", "") != "falsify") throw std::runtime_error("field 'kind': expected \"falsify\"");
+    FalsifyMeta m;
+    m.families = j.at("families").get<std::vector<std::string>>();
+    m.modes = j.at("modes").get<std::vector<std::string>>();
+    m.trials = j.at("trials").get<int>();
+    m.seed = j.at("seed").get<long long>();
+    m.shards = j.at("shards").get<std::vector<std::string>>();
+    m.wall_s = j.at("wall_s").get<double>();
+    m.jobs = j.value("jobs", 0);
+    m.command = j.value("command", "");
+    m.hull_radius = j.at("hull_radius_m").get<double>();
+    m.required_start_clearance = j.at("required_start_clearance_m").get<double>();
+    return m;
+  } catch (const std::exception& e) {
+    throw InputError(path + ": not a valid falsify.json (" + std::string(e.what()) + ")");
+  }
+}
+
+const std::vector<std::string>& CaseColumns() {
+  static const std::vector<std::string> kColumns = {
+      "case", "family", "seed", "mode", "outcome", "collided", "min_clearance_m", "observable",
+      "excluded_reason", "parent", "round", "start_clearance_m", "min_ground_clearance_m", "score",
+      "stops_issued", "time_s", "max_time_s", "max_speed_mps", "collision_object", "collision_t",
+      "contact_speed_mps", "seen_cells", "failure_mode", "params"};
+  return kColumns;
+}
+
+std::vector<std::string> CaseRow(const Case& c, const Run& r) {
+  const TrialSummary& s = r.summary;
+  std::string excluded;
+  if (c.start_too_close) excluded = "start_too_close";
+  else if (s.collided && !r.seen_at_contact) excluded = "unseen_at_contact";
+  return {c.id, c.spec.family, std::to_string(c.spec.seed), r.mode, s.outcome, s.collided ? "true" : "false",
+          Fixed(r.min_clearance), Observable(c, r) ? "true" : "false", excluded, c.parent,
+          c.round < 0 ? "random" : "search-" + std::to_string(c.round + 1), Fixed(c.start_clearance),
+          Fixed(r.min_ground_clearance), Fixed(r.Score()), std::to_string(s.stops.size()), Fixed(s.time_s, 3),
+          Fixed(c.spec.max_time, 1), Fixed(s.max_speed_mps, 3), s.collided ? s.collision.object : "",
+          s.collided ? Fixed(s.collision.t, 3) : "", s.collided ? Fixed(r.contact_speed, 3) : "",
+          s.collided ? std::to_string(r.seen_cells) : "", s.failure_mode, c.spec.params};
+}
+
+void SortCaseRows(const std::vector<std::string>& modes, CsvTable* t) {
+  const int cc = t->Col("case"), cm = t->Col("mode");
+  auto rank = [&](const std::string& m) { return std::find(modes.begin(), modes.end(), m) - modes.begin(); };
+  std::stable_sort(t->rows.begin(), t->rows.end(), [&](const auto& a, const auto& b) {
+    return a[cc] != b[cc] ? a[cc] < b[cc] : rank(a[cm]) < rank(b[cm]);
+  });
+}
+
+std::string FailureDirName(const std::string& case_id, const std::string& mode) { return case_id + "-" + mode; }
+
+std::string ReplayCommand(const std::string& mode, const std::string& seed, const std::string& max_time) {
+  return "skystop run --world world.yaml --pilot pilot.yaml --safety " + mode + " --seed " + seed +
+         " --max-time " + max_time + " --json";
+}
+
+Totals CountTotals(const CsvTable& t) {
+  Totals out;
+  const int cc = t.Col("case"), cm = t.Col("mode"), ck = t.Col("collided"), co = t.Col("observable");
+  std::set<std::string> cases;
+  for (const auto& r : t.rows) {
+    cases.insert(r[cc]);
+    const bool collided = r[ck] == "true";
+    if (r[cm] == "off") {
+      out.has_off = true;
+      out.off_collides += collided;
+    } else {
+      out.per_mode[r[cm]] += 0;
+      if (collided && r[co] == "true") {
+        ++out.safety_collisions;
+        ++out.per_mode[r[cm]];
+      }
+    }
+  }
+  out.cases = static_cast<int>(cases.size());
+  return out;
+}
+
+std::string LastLine(const Totals& t) {
+  return "falsify: " + std::to_string(t.cases) + " cases, " + std::to_string(t.off_collides) +
+         " where off collides, " + std::to_string(t.safety_collisions) + " collisions with safety on (observable)";
+}
+
+namespace {
+
+bool HaveGnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+
+std::string Pct(int k, int n) {
+  if (n == 0) return "n/a";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.0f %%", 100.0 * k / n);
+  return b;
+}
+
+}  // namespace
+
+bool WriteFalsifyReport(const std::string& dir, const FalsifyMeta& m, const CsvTable& t) {
+  const int cc = t.Col("case"), cf = t.Col("family"), cm = t.Col("mode"), cout_ = t.Col("outcome"),
+            ck = t.Col("collided"), cl = t.Col("min_clearance_m"), cob = t.Col("observable"),
+            cx = t.Col("excluded_reason"), cr = t.Col("round"), cs = t.Col("stops_issued"),
+            cseed = t.Col("seed"), cmt = t.Col("max_time_s"), cobj = t.Col("collision_object"),
+            ct = t.Col("collision_t"), cv = t.Col("contact_speed_mps"), cfm = t.Col("failure_mode"),
+            cpar = t.Col("params"), csc = t.Col("score"), cst = t.Col("start_clearance_m");
+  const Totals tot = CountTotals(t);
+  std::ostringstream md;
+  md << "# skystop falsify report\n\n";
+  md << "Families " << [&] {
+    std::string s;
+    for (const auto& f : m.families) s += (s.empty() ? "" : ", ") + ("`" + f + "`");
+    return s;
+  }() << "; modes ";
+  for (size_t i = 0; i < m.modes.size(); ++i) md << (i ? ", " : "") << "`" << m.modes[i] << "`";
+  md << "; " << m.trials << " cases asked for, seed " << m.seed << ". " << tot.cases << " cases in this report";
+  if (m.shards.size() > 1) md << ", merged from " << m.shards.size() << " shards";
+  else if (!m.shards.empty() && m.shards[0] != "0/1") md << " (shard " << m.shards[0] << ")";
+  md << "; wall time " << Fixed(m.wall_s, 1) << " s (" << m.jobs << " jobs).\n\n";
+  if (!m.command.empty()) md << "Command: `" << m.command << "`\n\n";
+  md << "**" << LastLine(tot) << "**\n\n";
+  md << "Collisions under a safety mode that count (observable), per mode:";
+  for (const auto& [mode, k] : tot.per_mode) md << " `" << mode << "` " << k << ";";
+  md << (tot.per_mode.empty() ? " no safety mode was flown.\n\n" : "\n\n");
+
+  md << "## How a case is made and how it counts\n\n"
+        "Each case is a small world (22 x 14 x 6 m, the flight along +x from the start) and a pilot "
+        "from a seeded parametric family, flown in process under every mode with the same seed. "
+        "The cases of each family are grouped in islands of at most 25: about 70 % are random "
+        "draws from the family's parameter cube, the rest a local search: each round the 3 worst "
+        "cases of the island (lowest score under the safety modes) get one child each, a Gaussian "
+        "step in the parameter cube (sigma 0.25, halving every round), with the parent's trial seed; "
+        "children join the island and can be picked again (at most twice per case). The score is "
+        "the smallest true hull clearance over the trial: the smaller of `min_clearance_m` (the "
+        "summary's `min_obstacle_distance_m` minus the vehicle radius " << Fixed(m.hull_radius, 3)
+     << " m, ground excluded) and `min_ground_clearance_m` (lowest centre height minus the hull's "
+        "half height), and at most 0 on contact.\n\n"
+        "Observability, decided from the true world and the real sensor's map:\n\n"
+        "- **start_too_close**: the hull clearance at the start (true distance from the vehicle "
+        "centre to the nearest surface, ground included, minus the radius) must be at least the "
+        "stopping distance at the start speed (the vehicle starts at rest: 0) plus the radius plus "
+        "0.1 m = " << Fixed(m.required_start_clearance, 3)
+     << " m. Otherwise the whole case is excluded (`observable=false` under every mode).\n"
+        "- **unseen_at_contact**: a collision counts only if the object hit had been observed. At "
+        "the step of contact the trial's observed map is asked for occupied cells within radius + "
+        "0.2 m of the contact point (`OccupiedWithin`), and only cells within 0.15 m of the hit "
+        "object's true surface count (z < 0.15 m for the ground). With none, the run is "
+        "`observable=false`, `excluded_reason=unseen_at_contact`.\n"
+        "- Runs that did not collide are observable unless the case started too close.\n\n"
+        "K in the last line counts observable collisions under every mode other than `off`. "
+        "Every collision under a mode other than `off`, observable or not, has a directory "
+        "`failures/<case>-<mode>/` with `world.yaml`, `pilot.yaml`, `summary.json` and "
+        "`command.txt`; run the command from inside that directory to replay it.\n\n";
+
+  // Counts per family and mode.
+  md << "## Outcomes per family and mode\n\n";
+  md << "| family | mode | cases | collisions | observable collisions | timeouts | successes | out of bounds | stops issued | excluded |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const std::string& f : m.families) {
+    for (const std::string& mode : m.modes) {
+      int n = 0, col = 0, obs = 0, to = 0, suc = 0, oob = 0, stops = 0, exc = 0;
+      for (const auto& r : t.rows) {
+        if (r[cf] != f || r[cm] != mode) continue;
+        ++n;
+        const bool c = r[ck] == "true";
+        col += c;
+        obs += c && r[cob] == "true";
+        to += r[cout_] == "timeout";
+        suc += r[cout_] == "success";
+        oob += r[cout_] == "out_of_bounds";
+        stops += std::stoi(r[cs]);
+        exc += !r[cx].empty();
+      }
+      if (n == 0) continue;
+      md << "| " << f << " | " << mode << " | " << n << " | " << col << " (" << Pct(col, n) << ") | " << obs
+         << " | " << to << " | " << suc << " | " << oob << " | " << stops << " | " << exc << " |\n";
+    }
+  }
+
+  // Clearance distribution.
+  md << "\n## Clearance per mode\n\n";
+  md << "Quantiles of `min_clearance_m` (m; hull clearance to obstacles, ground excluded) over the "
+        "cases that did not start too close.\n\n";
+  md << "| mode | n | min | 5 % | 25 % | median | 75 % | 95 % | max | <= 0 | < 0.05 m | < 0.1 m |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  std::map<std::string, std::vector<double>> clear;
+  for (const auto& r : t.rows) {
+    if (r[cx] == "start_too_close" || r[cl] == "nan") continue;
+    clear[r[cm]].push_back(std::stod(r[cl]));
+  }
+  for (const std::string& mode : m.modes) {
+    const std::vector<double>& v = clear[mode];
+    int le0 = 0, lt5 = 0, lt10 = 0;
+    for (double x : v) {
+      le0 += x <= 0;
+      lt5 += x < 0.05;
+      lt10 += x < 0.1;
+    }
+    md << "| " << mode << " | " << v.size();
+    for (double q : {0.0, 0.05, 0.25, 0.5, 0.75, 0.95, 1.0}) md << " | " << Fixed(Percentile(v, q), 3);
+    md << " | " << le0 << " | " << lt5 << " | " << lt10 << " |\n";
+  }
+
+  // Random sampling against the search.
+  md << "\n## Random sampling and search\n\n";
+  md << "| family | random cases | searched cases | best score, random (m) | best score, searched (m) | observable safety collisions from random / searched cases |\n";
+  md << "|---|---|---|---|---|---|\n";
+  for (const std::string& f : m.families) {
+    std::set<std::string> rc, sc;
+    double br = INFINITY, bs = INFINITY;
+    int kr = 0, ks = 0;
+    for (const auto& r : t.rows) {
+      if (r[cf] != f) continue;
+      const bool searched = r[cr] != "random";
+      (searched ? sc : rc).insert(r[cc]);
+      if (r[cm] == "off" && m.modes.size() > 1) continue;
+      if (r[cob] != "true" || r[csc] == "nan") continue;
+      const double s = std::stod(r[csc]);
+      (searched ? bs : br) = std::min(searched ? bs : br, s);
+      if (r[cm] != "off" && r[ck] == "true") (searched ? ks : kr) += 1;
+    }
+    if (rc.empty() && sc.empty()) continue;
+    md << "| " << f << " | " << rc.size() << " | " << sc.size() << " | " << Fixed(br, 3) << " | "
+       << Fixed(bs, 3) << " | " << kr << " / " << ks << " |\n";
+  }
+
+  // Failures with safety on.
+  md << "\n## Collisions with a safety mode on\n\n";
+  int nfail = 0;
+  std::ostringstream ft;
+  ft << "| case | mode | observable | object | t (s) | speed at contact (m/s) | failure mode | parameters | replay (inside `failures/<case>-<mode>/`) |\n";
+  ft << "|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : t.rows) {
+    if (r[cm] == "off" || r[ck] != "true") continue;
+    ++nfail;
+    ft << "| " << r[cc] << " | " << r[cm] << " | " << (r[cob] == "true" ? "yes" : "no (" + r[cx] + ")") << " | "
+       << r[cobj] << " | " << r[ct] << " | " << r[cv] << " | " << r[cfm] << " | " << r[cpar] << " | `"
+       << ReplayCommand(r[cm], r[cseed], r[cmt]) << "` |\n";
+  }
+  if (nfail == 0) md << "None.\n";
+  else md << nfail << " collisions (observable and not), by case:\n\n" << ft.str();
+
+  // Excluded cases.
+  md << "\n## Excluded runs\n\n";
+  int nexc = 0;
+  std::ostringstream et;
+  et << "| case | mode | reason | start clearance (m) | object | seen cells near contact |\n|---|---|---|---|---|---|\n";
+  for (const auto& r : t.rows) {
+    if (r[cx].empty()) continue;
+    ++nexc;
+    et << "| " << r[cc] << " | " << r[cm] << " | " << r[cx] << " | " << r[cst] << " | " << r[cobj] << " | "
+       << r[t.Col("seen_cells")] << " |\n";
+  }
+  if (nexc == 0) md << "None.\n";
+  else md << nexc << " runs do not count against the safety net:\n\n" << et.str();
+
+  // The clearance histogram.
+  bool ok = true;
+  md << "\n## Plots\n\n";
+  const std::string pd = dir + "/plots";
+  if (!HaveGnuplot()) {
+    md << "gnuplot was not found: no plots.\n";
+    ok = false;
+  } else {
+    fs::create_directories(pd + "/data");
+    std::ostringstream gp;
+    gp << "set terminal pngcairo size 900,560 font 'DejaVu Sans,11'\nset grid\n"
+       << "set output '" << pd << "/clearance_hist.png'\n"
+       << "set title 'Smallest hull clearance per case (ground excluded), per mode'\n"
+       << "set xlabel 'min clearance (m), clipped to [-0.2, 3]'\nset ylabel 'cases'\n"
+       << "bw = 0.05\nbin(x) = bw * floor(x / bw) + bw / 2\nset xrange [-0.2:3]\nset boxwidth bw absolute\nset style fill transparent solid 0.35\n"
+       << "plot ";
+    const char* colours[] = {"#dd2222", "#0077cc", "#ee9900", "#22aa22"};
+    for (size_t i = 0; i < m.modes.size(); ++i) {
+      const std::string data = pd + "/data/clearance_" + m.modes[i] + ".dat";
+      std::string text = "# min_clearance_m\n";
+      for (double x : clear[m.modes[i]]) text += Fixed(std::clamp(x, -0.2, 3.0), 4) + "\n";
+      if (clear[m.modes[i]].empty()) text += "nan\n";
+      WriteFileAtomic(data, text);
+      gp << (i ? ", " : "") << "'" << data << "' using (bin($1)):(1.0) smooth frequency with boxes lc rgb '"
+         << colours[i % 4] << "' title '" << m.modes[i] << "'";
+    }
+    gp << "\n";
+    ok = RunGnuplot(pd, gp.str());
+    md << "- `plots/clearance_hist.png`: histogram of `min_clearance_m` per mode (0.05 m bins).\n";
+  }
+  WriteFileAtomic(dir + "/report.md", md.str());
+  return ok;
+}
+
+}  // namespace skystop::app::falsify
