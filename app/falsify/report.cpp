@@ -125,7 +125,7 @@ namespace {
 
 bool HaveGnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
 
-std::string Pct(int k, int n) {
+std::string Pct(int k, size_t n) {
   if (n == 0) return "n/a";
   char b[32];
   std::snprintf(b, sizeof b, "%.0f %%", 100.0 * k / n);
@@ -157,8 +157,16 @@ bool WriteFalsifyReport(const std::string& dir, const FalsifyMeta& m, const CsvT
   if (!m.command.empty()) md << "Command: `" << m.command << "`\n\n";
   md << "**" << LastLine(tot) << "**\n\n";
   md << "Collisions under a safety mode that count (observable), per mode:";
-  for (const auto& [mode, k] : tot.per_mode) md << " `" << mode << "` " << k << ";";
-  md << (tot.per_mode.empty() ? " no safety mode was flown.\n\n" : "\n\n");
+  bool any_safety_mode = false;
+  for (const std::string& mode : m.modes) {
+    if (mode == "off") continue;
+    any_safety_mode = true;
+    const auto it = tot.per_mode.find(mode);
+    md << " `" << mode << "` " << (it == tot.per_mode.end() ? 0 : it->second) << ";";
+  }
+  md << (any_safety_mode ? "" : " no safety mode was flown.");
+  if (!tot.has_off) md << " (`off` was not flown: M is 0.)";
+  md << "\n\n";
 
   md << "## How a case is made and how it counts\n\n"
         "Each case is a small world (22 x 14 x 6 m, the flight along +x from the start) and a pilot "
@@ -240,8 +248,10 @@ bool WriteFalsifyReport(const std::string& dir, const FalsifyMeta& m, const CsvT
 
   // Random sampling against the search.
   md << "\n## Random sampling and search\n\n";
-  md << "| family | random cases | searched cases | best score, random (m) | best score, searched (m) | observable safety collisions from random / searched cases |\n";
-  md << "|---|---|---|---|---|---|\n";
+  md << "Observable collisions under the safety modes per case flown, for the random draws and for the "
+        "cases the search made from the worst of them; and the lowest score each found.\n\n";
+  md << "| family | random cases | searched cases | safety collisions, random | safety collisions, searched | best score, random (m) | best score, searched (m) |\n";
+  md << "|---|---|---|---|---|---|---|\n";
   for (const std::string& f : m.families) {
     std::set<std::string> rc, sc;
     double br = INFINITY, bs = INFINITY;
@@ -253,12 +263,13 @@ bool WriteFalsifyReport(const std::string& dir, const FalsifyMeta& m, const CsvT
       if (r[cm] == "off" && m.modes.size() > 1) continue;
       if (r[cob] != "true" || r[csc] == "nan") continue;
       const double s = std::stod(r[csc]);
-      (searched ? bs : br) = std::min(searched ? bs : br, s);
+      double& best = searched ? bs : br;
+      best = std::min(best, s);
       if (r[cm] != "off" && r[ck] == "true") (searched ? ks : kr) += 1;
     }
     if (rc.empty() && sc.empty()) continue;
-    md << "| " << f << " | " << rc.size() << " | " << sc.size() << " | " << Fixed(br, 3) << " | "
-       << Fixed(bs, 3) << " | " << kr << " / " << ks << " |\n";
+    md << "| " << f << " | " << rc.size() << " | " << sc.size() << " | " << kr << " (" << Pct(kr, rc.size()) << ") | "
+       << ks << " (" << Pct(ks, sc.size()) << ") | " << Fixed(br, 3) << " | " << Fixed(bs, 3) << " |\n";
   }
 
   // Failures with safety on.
