@@ -37,14 +37,6 @@ struct FalsifyOptions {
   bool quiet = false;
 };
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 std::vector<std::string> ParseFamilies(const std::string& s) {
   const std::vector<std::string>& all = FamilyNames();
   std::string expected;
@@ -139,131 +131,172 @@ void WriteOutputs(const std::string& out, const FalsifyMeta& meta, CsvTable* tab
   std::printf("%s\n", LastLine(tot).c_str());
 }
 
+/// What a campaign flies, fixed before it starts.
+struct CampaignSetup {
+  std::vector<Island> islands;  ///< this shard's
+  std::vector<std::string> modes;
+  uint64_t seed = 0;
+  int jobs = 1;
+  bool quiet = false;
+  VehicleLimits limits;
+  std::vector<std::string> builtin_worlds;
+  std::string scratch;  ///< where the cases' files are written to fly from
+};
+
+/// A campaign in flight: the random draws of every island, then search rounds until every
+/// island has spent its budget. Each batch flies in parallel; what the next round does
+/// depends only on results already in, so --jobs changes nothing.
+class Campaign {
+ public:
+  explicit Campaign(CampaignSetup setup) : s_(std::move(setup)), by_island_(s_.islands.size()) {
+    for (const Island& is : s_.islands) total_runs_ += static_cast<size_t>(is.size) * s_.modes.size();
+  }
+
+  void Run() {
+    t0_ = WallMicros();
+    std::vector<Case*> batch;
+    for (size_t k = 0; k < s_.islands.size(); ++k)
+      for (int slot = 0; slot < s_.islands[k].n_random; ++slot) batch.push_back(AddCase(k, slot, -1, nullptr));
+    Fly(batch);
+    for (int round = 0;; ++round) {
+      batch = SearchRound(round);
+      if (batch.empty()) break;
+      Fly(batch);
+    }
+    if (!s_.quiet) FinishProgress(done_runs_, total_runs_, Status(), t0_);
+  }
+
+  const CampaignSetup& setup() const { return s_; }
+  const std::deque<Case>& cases() const { return cases_; }
+  double WallSeconds() const { return (WallMicros() - t0_) * 1e-6; }
+
+ private:
+  /// Generates one case (a random draw, or a step from `parent`) and writes its files.
+  Case* AddCase(size_t k, int slot, int round, const Case* parent) {
+    const Island& is = s_.islands[k];
+    Case c;
+    c.id = CaseId(is, slot);
+    c.island = is;
+    c.slot = slot;
+    c.round = round;
+    const uint64_t cs = CaseSeed(s_.seed, is, slot);
+    if (parent) {
+      // A step from the parent, with the parent's trial seed: only the parameters change.
+      c.parent = parent->id;
+      Rng rng(MixSeed(cs, 0xC41Dull));
+      const double sigma = kFirstStep * std::pow(0.5, round);
+      c.spec = BuildCase(is.family, Perturb(parent->spec.u, sigma, &rng), parent->spec.seed, c.id,
+                         s_.limits.shape, s_.builtin_worlds);
+    } else {
+      Rng rng(MixSeed(cs, 0x5A3B1Eull));
+      c.spec = BuildCase(is.family, SampleUnit(is.family, &rng), cs, c.id, s_.limits.shape, s_.builtin_worlds);
+    }
+    c.runs.resize(s_.modes.size());
+    const std::string d = s_.scratch + "/" + c.id;
+    fs::create_directories(d);
+    WriteFileAtomic(d + "/world.yaml", c.spec.world_yaml);
+    WriteFileAtomic(d + "/pilot.yaml", c.spec.pilot_yaml);
+    cases_.push_back(std::move(c));
+    by_island_[k].push_back(&cases_.back());
+    return &cases_.back();
+  }
+
+  /// Every island with budget left gives its worst cases one child each (random draws when
+  /// nothing is left worth perturbing).
+  std::vector<Case*> SearchRound(int round) {
+    std::vector<Case*> batch;
+    for (size_t k = 0; k < s_.islands.size(); ++k) {
+      const int have = static_cast<int>(by_island_[k].size());
+      const int want = std::min(kChildrenPerRound, s_.islands[k].size - have);
+      if (want <= 0) continue;
+      const std::vector<const Case*> pool(by_island_[k].begin(), by_island_[k].end());
+      int slot = have;
+      for (size_t p : PickParents(pool, want)) {
+        Case* parent = by_island_[k][p];
+        ++parent->times_parent;
+        batch.push_back(AddCase(k, slot++, round, parent));
+      }
+      while (slot < have + want) batch.push_back(AddCase(k, slot++, -1, nullptr));
+    }
+    return batch;
+  }
+
+  /// Flies every case of the batch under every mode, in parallel.
+  void Fly(const std::vector<Case*>& batch) {
+    std::vector<std::pair<Case*, size_t>> work;
+    for (Case* c : batch)
+      for (size_t m = 0; m < s_.modes.size(); ++m) work.emplace_back(c, m);
+    RunParallel(work.size(), s_.jobs, [&](size_t k) {
+      Case* c = work[k].first;
+      const std::string d = s_.scratch + "/" + c->id;
+      falsify::Run r = FlyCase(d + "/world.yaml", d + "/pilot.yaml", c->spec, s_.modes[work[k].second], s_.limits, WallMicros);
+      if (r.mode != "off" && r.summary.collided && r.seen_at_contact) ++safety_hits_;
+      c->runs[work[k].second] = std::move(r);
+    }, s_.quiet, [this] { return Status(); }, t0_, done_runs_, total_runs_);
+    done_runs_ += work.size();
+    for (Case* c : batch) {
+      c->start_clearance = c->runs[0].start_clearance;
+      c->start_too_close = c->start_clearance < RequiredStartClearance(s_.limits);
+    }
+  }
+
+  std::string Status() const { return std::to_string(safety_hits_.load()) + " collisions with safety on so far"; }
+
+  CampaignSetup s_;
+  std::deque<Case> cases_;  // stable addresses
+  std::vector<std::vector<Case*>> by_island_;
+  size_t total_runs_ = 0, done_runs_ = 0;
+  std::atomic<int> safety_hits_{0};
+  long t0_ = 0;
+};
+
 int Falsify(const FalsifyOptions& o, const std::string& command) {
   try {
     // Validate everything before any work or any file.
+    CampaignSetup setup;
     const std::vector<std::string> families = ParseFamilies(o.families);
-    const std::vector<std::string> modes = ParseModes(o.modes, "--modes");
+    setup.modes = ParseModes(o.modes, "--modes");
     if (o.trials < 1 || o.trials > 100000)
       throw InputError("--trials: expected a number of cases from 1 to 100000, got " + std::to_string(o.trials));
     if (o.seed < 0) throw InputError("--seed: expected a seed >= 0, got " + std::to_string(o.seed));
     if (o.jobs_given && o.jobs < 1) throw InputError("--jobs: expected at least 1, got " + std::to_string(o.jobs));
     const Shard shard = ParseShard(o.shard, "--shard");
     CheckOutParent(o.out);
-    const int jobs = o.jobs_given ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    std::vector<std::string> builtin;
+    setup.jobs = o.jobs_given ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     if (std::find(families.begin(), families.end(), "arena") != families.end())
-      for (const char* w : {"forest", "warehouse"}) builtin.push_back(Slurp(ResolveWorldPath(w)));
+      for (const char* w : {"forest", "warehouse"}) setup.builtin_worlds.push_back(ReadFile(ResolveWorldPath(w)));
     else
-      builtin = {"", ""};
+      setup.builtin_worlds = {"", ""};
     PrepareOutputDir(o.out, "--out");
 
     ScratchDir scratch;
-    const VehicleLimits limits = ProbeLimits(scratch.path());
-    const uint64_t seed = static_cast<uint64_t>(o.seed);
-    std::vector<Island> islands;
+    setup.scratch = scratch.path();
+    setup.limits = ProbeLimits(scratch.path());
+    setup.seed = static_cast<uint64_t>(o.seed);
+    setup.quiet = o.quiet;
     for (const Island& is : PlanIslands(families, o.trials))
-      if (is.index % shard.count == shard.index) islands.push_back(is);
-    size_t total_runs = 0;
-    for (const Island& is : islands) total_runs += static_cast<size_t>(is.size) * modes.size();
-
-    std::deque<Case> cases;  // stable addresses
-    std::vector<std::vector<Case*>> by_island(islands.size());
-    auto add_case = [&](size_t k, int slot, int round, const Case* parent) {
-      const Island& is = islands[k];
-      Case c;
-      c.id = CaseId(is, slot);
-      c.island = is;
-      c.slot = slot;
-      c.round = round;
-      const uint64_t cs = CaseSeed(seed, is, slot);
-      if (parent) {
-        c.parent = parent->id;
-        Rng rng(MixSeed(cs, 0xC41Dull));
-        const double sigma = kFirstStep * std::pow(0.5, round);
-        c.spec = BuildCase(is.family, Perturb(parent->spec.u, sigma, &rng), parent->spec.seed, c.id,
-                           limits.shape, builtin);
-      } else {
-        Rng rng(MixSeed(cs, 0x5A3B1Eull));
-        c.spec = BuildCase(is.family, SampleUnit(is.family, &rng), cs, c.id, limits.shape, builtin);
-      }
-      c.runs.resize(modes.size());
-      const std::string d = scratch.path() + "/" + c.id;
-      fs::create_directories(d);
-      WriteFileAtomic(d + "/world.yaml", c.spec.world_yaml);
-      WriteFileAtomic(d + "/pilot.yaml", c.spec.pilot_yaml);
-      cases.push_back(std::move(c));
-      by_island[k].push_back(&cases.back());
-      return &cases.back();
-    };
-
-    const long t0 = WallMicros();
-    size_t done_runs = 0;
-    std::atomic<int> safety_hits{0};
-    auto status = [&] { return std::to_string(safety_hits.load()) + " collisions with safety on so far"; };
-    auto fly = [&](const std::vector<Case*>& batch) {
-      std::vector<std::pair<Case*, size_t>> work;
-      for (Case* c : batch)
-        for (size_t m = 0; m < modes.size(); ++m) work.emplace_back(c, m);
-      RunParallel(work.size(), jobs, [&](size_t k) {
-        Case* c = work[k].first;
-        const std::string d = scratch.path() + "/" + c->id;
-        Run r = FlyCase(d + "/world.yaml", d + "/pilot.yaml", c->spec, modes[work[k].second], limits, WallMicros);
-        if (r.mode != "off" && r.summary.collided && r.seen_at_contact) ++safety_hits;
-        c->runs[work[k].second] = std::move(r);
-      }, o.quiet, status, t0, done_runs, total_runs);
-      done_runs += work.size();
-      for (Case* c : batch) {
-        c->start_clearance = c->runs[0].start_clearance;
-        c->start_too_close = c->start_clearance < RequiredStartClearance(limits);
-      }
-    };
-
-    // Random sampling: the first ~70 % of every island.
-    std::vector<Case*> batch;
-    for (size_t k = 0; k < islands.size(); ++k)
-      for (int slot = 0; slot < islands[k].n_random; ++slot) batch.push_back(add_case(k, slot, -1, nullptr));
-    fly(batch);
-    // Local search, round by round, every island at once.
-    for (int round = 0;; ++round) {
-      batch.clear();
-      for (size_t k = 0; k < islands.size(); ++k) {
-        const int have = static_cast<int>(by_island[k].size());
-        const int want = std::min(kChildrenPerRound, islands[k].size - have);
-        if (want <= 0) continue;
-        const std::vector<const Case*> pool(by_island[k].begin(), by_island[k].end());
-        const std::vector<size_t> parents = PickParents(pool, want);
-        int slot = have;
-        for (size_t p : parents) {
-          Case* parent = by_island[k][p];
-          ++parent->times_parent;
-          batch.push_back(add_case(k, slot++, round, parent));
-        }
-        // Nothing left worth perturbing: spend the rest of the round on random draws.
-        while (slot < have + want) batch.push_back(add_case(k, slot++, -1, nullptr));
-      }
-      if (batch.empty()) break;
-      fly(batch);
-    }
-    if (!o.quiet) FinishProgress(done_runs, total_runs, status(), t0);
+      if (is.index % shard.count == shard.index) setup.islands.push_back(is);
+    Campaign campaign(std::move(setup));
+    campaign.Run();
+    const CampaignSetup& done = campaign.setup();
 
     FalsifyMeta meta;
     meta.families = families;
-    meta.modes = modes;
+    meta.modes = done.modes;
     meta.trials = o.trials;
     meta.seed = o.seed;
     meta.shards = {shard.Text()};
-    meta.wall_s = (WallMicros() - t0) * 1e-6;
-    meta.jobs = jobs;
+    meta.wall_s = campaign.WallSeconds();
+    meta.jobs = done.jobs;
     meta.command = command;
-    meta.hull_radius = limits.shape.radius;
-    meta.required_start_clearance = RequiredStartClearance(limits);
+    meta.hull_radius = done.limits.shape.radius;
+    meta.required_start_clearance = RequiredStartClearance(done.limits);
 
     CsvTable table{CaseColumns(), {}};
     const std::string failures_tmp = o.out + "/.failures.tmp." + std::to_string(getpid());
     fs::create_directories(failures_tmp);
-    for (const Case& c : cases)
-      for (const Run& r : c.runs) {
+    for (const Case& c : campaign.cases())
+      for (const falsify::Run& r : c.runs) {
         table.rows.push_back(CaseRow(c, r));
         if (r.mode != "off" && r.summary.collided) WriteFailure(failures_tmp, c, r);
       }

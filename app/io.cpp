@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <system_error>
 #include <unistd.h>
 
@@ -36,6 +37,14 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
     std::remove(tmp.c_str());
     throw std::runtime_error("cannot write " + path);
   }
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
 }
 
 std::string ShellQuote(const std::string& s) {

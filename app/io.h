@@ -10,6 +10,8 @@ namespace skystop::app {
 void PrepareOutputDir(const std::string& dir, const std::string& flag);
 /// Writes content to path via a temporary file and a rename; throws on failure.
 void WriteFileAtomic(const std::string& path, const std::string& content);
+/// The whole file as text; throws InputError naming it when it cannot be read.
+std::string ReadFile(const std::string& path);
 /// s quoted for a POSIX shell ('...').
 std::string ShellQuote(const std::string& s);
 /// Wall-clock microseconds (steady clock): the app layer owns the clock.
