@@ -35,6 +35,7 @@ struct FalsifyOptions {
   int jobs = 0;
   bool jobs_given = false;
   bool quiet = false;
+  bool record_off = false;  ///< also write failures/<case>-off/ for collisions with safety off
 };
 
 std::vector<std::string> ParseFamilies(const std::string& s) {
@@ -298,7 +299,7 @@ int Falsify(const FalsifyOptions& o, const std::string& command) {
     for (const Case& c : campaign.cases())
       for (const falsify::Run& r : c.runs) {
         table.rows.push_back(CaseRow(c, r));
-        if (r.mode != "off" && r.summary.collided) WriteFailure(failures_tmp, c, r);
+        if ((r.mode != "off" || o.record_off) && r.summary.collided) WriteFailure(failures_tmp, c, r);
       }
     ReplaceDir(failures_tmp, o.out + "/failures");
     WriteOutputs(o.out, meta, &table, o.quiet);
@@ -381,6 +382,8 @@ void RegisterFalsify(CLI::App& root, std::vector<Command>* commands) {
       ->expected(1, -1);
   sub->add_option("--out", o->out, "output directory (its parent must exist)")->required();
   sub->add_flag("--quiet", o->quiet, "no progress bar");
+  sub->add_flag("--record-off", o->record_off,
+                "also write failures/<case>-off/ for the collisions with safety off (what the unassisted pilot hits)");
   sub->footer(
       "Writes DIR/cases.csv, DIR/report.md, DIR/falsify.json, DIR/plots/ and, for every collision\n"
       "under a safety mode other than off, DIR/failures/<case>-<mode>/ with world.yaml, pilot.yaml,\n"

@@ -9,3 +9,7 @@ skystop_add_test(engine_closed_loop_tests
 skystop_add_test(engine_safety_net_tests
   SOURCES safety_net_test.cpp
   LIBS skystop_engine)
+# Every collision with safety on that `skystop falsify` found before the safety-net fixes
+# (two per family, and the one during a fallback stop), replayed as ordinary tests.
+target_compile_definitions(engine_safety_net_tests PRIVATE
+  SKYSTOP_SAFETY_REGRESSIONS="${CMAKE_SOURCE_DIR}/tests/data/safety_regressions")

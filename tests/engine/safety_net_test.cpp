@@ -13,7 +13,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
 #include <sstream>
 #include <string>
 
@@ -261,6 +266,46 @@ TEST(NoNeedlessStops, LowLevelFlightOverOpenGroundAndAlongAWallAtItsMargin) {
   EXPECT_EQ(s.outcome, "success");
   EXPECT_TRUE(s.stops.empty()) << "a stop at t = " << s.stops.front().record.t;
 }
+
+// ---- The falsifier's finds, kept ---------------------------------------------------------
+
+// tests/data/safety_regressions/<case>-on/: world.yaml, pilot.yaml and the command.txt that
+// `skystop falsify` wrote for a collision with safety on (found on the code before the
+// safety-net fixes). Each must now fly without a collision, under the same seed and limit.
+std::vector<std::string> RegressionCases() {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(SKYSTOP_SAFETY_REGRESSIONS))
+    if (e.is_directory()) out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+class FalsifierFind : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(FalsifierFind, NoLongerCollidesWithSafetyOn) {
+  const std::string dir = std::string(SKYSTOP_SAFETY_REGRESSIONS) + "/" + GetParam();
+  std::ifstream in(dir + "/command.txt");
+  std::string command((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(command, m, std::regex("--seed ([0-9]+) --max-time ([0-9.]+)")))
+      << command;
+  const uint64_t seed = std::stoull(m[1]);
+  const double max_time = std::stod(m[2]);
+  Trial trial(MakeTrialConfig(dir + "/world.yaml", dir + "/pilot.yaml", safety::Method::kOn,
+                              seed, max_time));
+  trial.RunToEnd();
+  const TrialSummary& s = trial.Summary();
+  EXPECT_FALSE(s.collided) << "hit " << s.collision.object << " at t = " << s.collision.t
+                           << " (" << s.failure_mode << ")";
+}
+
+INSTANTIATE_TEST_SUITE_P(Corpus, FalsifierFind, ::testing::ValuesIn(RegressionCases()),
+                         [](const ::testing::TestParamInfo<std::string>& i) {
+                           std::string n = i.param;
+                           for (char& c : n)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return n;
+                         });
 
 }  // namespace
 }  // namespace skystop

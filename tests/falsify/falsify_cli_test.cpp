@@ -172,19 +172,18 @@ std::string WithoutClock(std::string s) {
   return std::regex_replace(s, std::regex("\"plan_time_us\": ?[0-9]+"), "\"plan_time_us\": 0");
 }
 
-// Slow flights into poles: with the safety code of this writing, the monitor lets several of
-// these 8 through under `on` (slow constant sticks and creeping after a stop, 0.07-0.28 m/s,
-// whose hull clips the pole). The replay of each failure must reproduce its summary.json.
-// Should a later monitor stop them all, there is nothing to replay and the test says so.
+// Every failure directory replays its summary byte for byte. With the safety net closed
+// there are no collisions with safety on to replay, so the campaign also records the
+// collisions with safety off (--record-off): the same writer, the same command line.
 TEST(FalsifyCli, EveryFailureDirectoryReplaysItsSummaryByteForByte) {
   TempDir d;
   const std::string out = d.path() + "/f";
-  const Result r = Falsify({"--families", "pole", "--modes", "on,limiter", "--trials", "8", "--seed", "4",
-                            "--quiet", "--jobs", "2", "--out", out});
+  const Result r = Falsify({"--families", "pole", "--modes", "off,on", "--record-off", "--trials", "8",
+                            "--seed", "4", "--quiet", "--jobs", "2", "--out", out});
   ASSERT_EQ(r.code, 0) << r.err;
   std::vector<fs::path> failures;
   for (const auto& e : fs::directory_iterator(out + "/failures")) failures.push_back(e.path());
-  if (failures.empty()) GTEST_SKIP() << "no collision under any safety mode in this campaign: nothing to replay";
+  ASSERT_FALSE(failures.empty()) << "no collision even with safety off in this campaign";
   std::sort(failures.begin(), failures.end());
   if (failures.size() > 3) failures.resize(3);
   for (const fs::path& f : failures) {
