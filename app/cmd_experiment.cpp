@@ -216,6 +216,8 @@ int Report(const ReportOptions& o) {
       const ExperimentMeta m = ReadMeta(d + "/experiment.json");
       const CsvTable t = ReadCsv(d + "/trials.csv");
       const CsvTable s = ReadCsv(d + "/stops.csv");
+      ValidateCsv(t, d + "/trials.csv", TrialCsvColumns());
+      ValidateCsv(s, d + "/stops.csv", StopCsvColumns());
       if (i == 0) {
         meta = m;
         meta.shards.clear();
@@ -246,8 +248,16 @@ int Report(const ReportOptions& o) {
       }
       stops.rows.insert(stops.rows.end(), s.rows.begin(), s.rows.end());
       if (fs::is_directory(d + "/tracks"))
-        for (const auto& e : fs::directory_iterator(d + "/tracks"))
-          tracks.emplace_back(e.path().string(), e.path().filename().string());
+        for (const auto& e : fs::directory_iterator(d + "/tracks")) {
+          const std::string name = e.path().filename().string();
+          if (name.find("-traj.csv") != std::string::npos)
+            ValidateCsv(ReadCsv(e.path().string()), e.path().string(),
+                        {{"t", CsvKind::kNumber}, {"x", CsvKind::kNumber}, {"y", CsvKind::kNumber},
+                         {"safety_state", CsvKind::kText},
+                         {"c_stop_point_distance", CsvKind::kNumber},
+                         {"c_stop_point_angle_deg", CsvKind::kNumber}});
+          tracks.emplace_back(e.path().string(), name);
+        }
     }
     if (o.out.empty()) throw InputError("--out: required");
     PrepareOutputDir(o.out, "--out");

@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdlib>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -24,53 +26,154 @@ int CsvTable::Col(const std::string& name) const {
   return -1;
 }
 
-namespace {
-std::vector<std::string> Split(const std::string& line) {
-  std::vector<std::string> out;
+CsvTable ReadCsv(const std::string& path) {
+  const std::string text = ReadFile(path);
+  CsvTable t;
+  std::vector<std::string> row;
   std::string cur;
-  for (char c : line) {
-    if (c == ',') {
-      out.push_back(cur);
+  bool quoted = false, field_started = false;
+  int line = 1, row_line = 1;
+  auto end_row = [&](bool last) {
+    if (last && row.empty() && cur.empty() && !field_started) return;  // trailing newline
+    row.push_back(cur);
+    cur.clear();
+    field_started = false;
+    if (row.size() == 1 && row[0].empty()) {  // a blank line
+      row.clear();
+      return;
+    }
+    if (t.header.empty()) {
+      t.header = row;
+    } else if (row.size() != t.header.size()) {
+      throw InputError(path + ":" + std::to_string(row_line) + ": expected " +
+                       std::to_string(t.header.size()) + " fields, got " + std::to_string(row.size()));
+    } else {
+      t.rows.push_back(row);
+    }
+    row.clear();
+  };
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quoted) {
+      if (c == '"') {
+        if (i + 1 < text.size() && text[i + 1] == '"') {
+          cur += '"';
+          ++i;
+        } else {
+          quoted = false;
+        }
+      } else {
+        if (c == '\n') ++line;
+        cur += c;
+      }
+    } else if (c == '"' && cur.empty() && !field_started) {
+      quoted = field_started = true;
+    } else if (c == ',') {
+      row.push_back(cur);
       cur.clear();
+      field_started = false;
+    } else if (c == '\n') {
+      end_row(false);
+      row_line = ++line;
     } else if (c != '\r') {
       cur += c;
+      field_started = true;
     }
   }
-  out.push_back(cur);
-  return out;
-}
-}  // namespace
-
-CsvTable ReadCsv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the file");
-  CsvTable t;
-  std::string line;
-  if (!std::getline(in, line)) throw InputError(path + ":1: expected a header row");
-  t.header = Split(line);
-  int n = 1;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty()) continue;
-    auto row = Split(line);
-    if (row.size() != t.header.size())
-      throw InputError(path + ":" + std::to_string(n) + ": expected " +
-                       std::to_string(t.header.size()) + " fields, got " +
-                       std::to_string(row.size()));
-    t.rows.push_back(std::move(row));
-  }
+  if (quoted) throw InputError(path + ":" + std::to_string(row_line) + ": a quoted field is not closed");
+  end_row(true);
+  if (t.header.empty()) throw InputError(path + ":1: expected a header row");
   return t;
 }
 
 std::string CsvText(const CsvTable& t) {
   std::string s;
+  auto field = [&](const std::string& f) {
+    if (f.find_first_of(",\"\r\n") == std::string::npos) {
+      s += f;
+      return;
+    }
+    s += '"';
+    for (char c : f) s += c == '"' ? std::string("\"\"") : std::string(1, c);
+    s += '"';
+  };
   auto line = [&](const std::vector<std::string>& r) {
-    for (size_t i = 0; i < r.size(); ++i) s += (i ? "," : "") + r[i];
+    for (size_t i = 0; i < r.size(); ++i) {
+      if (i) s += ",";
+      field(r[i]);
+    }
     s += "\n";
   };
   line(t.header);
   for (const auto& r : t.rows) line(r);
   return s;
+}
+
+namespace {
+bool IsNumber(const std::string& v, bool integer) {
+  if (v == "nan") return !integer;  // a figure with no value (written as nan)
+  if (v.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  if (integer) {
+    if (v[0] == '-') return false;
+    std::strtoull(v.c_str(), &end, 10);
+  } else {
+    const double d = std::strtod(v.c_str(), &end);
+    if (!std::isfinite(d)) return false;
+  }
+  return errno == 0 && end && *end == '\0';
+}
+}  // namespace
+
+void ValidateCsv(const CsvTable& t, const std::string& path, const std::vector<CsvColumn>& columns) {
+  for (const CsvColumn& c : columns) {
+    const int i = t.Col(c.name);
+    if (i < 0) throw InputError(path + ":1: column '" + c.name + "': missing from the header");
+    for (size_t r = 0; r < t.rows.size(); ++r) {
+      const std::string& v = t.rows[r][i];
+      const char* expected = nullptr;
+      switch (c.kind) {
+        case CsvKind::kText: break;
+        case CsvKind::kNumber: if (!IsNumber(v, false)) expected = "a finite number"; break;
+        case CsvKind::kInteger: if (!IsNumber(v, true)) expected = "a non-negative integer"; break;
+        case CsvKind::kBool: if (v != "true" && v != "false") expected = "true or false"; break;
+        case CsvKind::kOutcome:
+          if (v != "success" && v != "collision" && v != "timeout" && v != "out_of_bounds")
+            expected = "success, collision, timeout or out_of_bounds";
+          break;
+        case CsvKind::kMode:
+          if (v != "off" && v != "on" && v != "brake" && v != "limiter")
+            expected = "off, on, brake or limiter";
+          break;
+      }
+      // Rows are numbered as lines of a file without quoted line breaks (this program's).
+      if (expected)
+        throw InputError(path + ":" + std::to_string(r + 2) + ": column '" + c.name + "': expected " +
+                         expected + ", got '" + v + "'");
+    }
+  }
+}
+
+const std::vector<CsvColumn>& TrialCsvColumns() {
+  static const std::vector<CsvColumn> k = {
+      {"world", CsvKind::kText}, {"pilot", CsvKind::kText}, {"safety", CsvKind::kMode},
+      {"seed", CsvKind::kInteger}, {"outcome", CsvKind::kOutcome}, {"collided", CsvKind::kBool},
+      {"time_s", CsvKind::kNumber}, {"mean_speed_mps", CsvKind::kNumber},
+      {"mean_obstacle_distance_m", CsvKind::kNumber}, {"min_obstacle_distance_m", CsvKind::kNumber},
+      {"stops_issued", CsvKind::kInteger}, {"failure_mode", CsvKind::kText},
+      {"intervention_time_s", CsvKind::kNumber}, {"controlled_mean_speed_mps", CsvKind::kNumber}};
+  return k;
+}
+
+const std::vector<CsvColumn>& StopCsvColumns() {
+  static const std::vector<CsvColumn> k = {
+      {"world", CsvKind::kText}, {"pilot", CsvKind::kText}, {"safety", CsvKind::kMode},
+      {"seed", CsvKind::kInteger}, {"t", CsvKind::kNumber}, {"speed_mps", CsvKind::kNumber},
+      {"obstacle_distance_m", CsvKind::kNumber}, {"angle_deg", CsvKind::kNumber},
+      {"c_stop", CsvKind::kNumber}, {"kind", CsvKind::kText}, {"plan_time_us", CsvKind::kNumber},
+      {"candidates_tried", CsvKind::kInteger}};
+  return k;
 }
 
 // ---------------------------------------------------------------- meta

@@ -16,9 +16,24 @@ struct CsvTable {
   int Col(const std::string& name) const;  ///< -1 when absent
 };
 
-/// Reads a CSV written by this program (no quoting); throws InputError naming the file.
+/// Reads an RFC 4180 CSV (fields with commas, quotes or line breaks are quoted, "" inside
+/// quotes is a quote); throws InputError naming the file and line.
 CsvTable ReadCsv(const std::string& path);
+/// Writes the table as RFC 4180 CSV, quoting only the fields that need it.
 std::string CsvText(const CsvTable& t);
+
+/// What a column of a table read back must hold.
+enum class CsvKind { kText, kNumber, kInteger, kBool, kOutcome, kMode };
+struct CsvColumn {
+  const char* name;
+  CsvKind kind;
+};
+/// Checks that every listed column exists and every cell of it holds its kind; throws
+/// InputError "PATH:LINE: column 'C': expected ..., got '...'" for the first bad one.
+void ValidateCsv(const CsvTable& t, const std::string& path, const std::vector<CsvColumn>& columns);
+/// The columns `skystop report` reads from trials.csv and stops.csv.
+const std::vector<CsvColumn>& TrialCsvColumns();
+const std::vector<CsvColumn>& StopCsvColumns();
 
 /// The experiment's description, kept in DIR/experiment.json.
 struct ExperimentMeta {

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <set>
 
@@ -178,6 +179,95 @@ TEST(Experiment, BadArgumentsExitTwoAndLeaveNothingBehind) {
   EXPECT_EQ(rep.code, 2);
   EXPECT_NE(rep.err.find("experiment.json"), std::string::npos) << rep.err;
   EXPECT_FALSE(fs::exists(d.path() + "/m"));
+}
+
+
+// report validates every column and value it reads before writing anything: a trials.csv
+// or stops.csv with a column missing used to segfault (its index -1 was used), a
+// non-numeric cell exited 1 ("stod") with --out half-filled, and "exploded" or "maybe"
+// passed as an outcome or a safety mode.
+TEST(Report, CorruptPartsExitTwoNamingFileLineAndColumnAndWriteNothing) {
+  TempDir d;
+  const std::string world = d.Write("lane.yaml", kWorld);
+  const std::string pilot = d.Write("push.yaml", "type: timeline\ncommands:\n  - {t: 0.3, forward: 2.0}\n");
+  const std::string good = d.path() + "/good";
+  ASSERT_EQ(RunSkystop({"experiment", "--worlds", world, "--trials", "1", "--safety", "off,on", "--pilot",
+                        pilot, "--quiet", "--jobs", "1", "--out", good})
+                .code,
+            0);
+  const std::string trials = Slurp(good + "/trials.csv"), stops = Slurp(good + "/stops.csv");
+  ASSERT_NE(stops.find('\n'), stops.size() - 1) << "the case must issue a stop";
+  // Edits of the first data row (line 2) of a file.
+  auto edit = [](std::string csv, const std::string& column, const std::string& value, bool drop) {
+    std::vector<std::vector<std::string>> rows;
+    std::istringstream in(csv);
+    for (std::string line; std::getline(in, line);) {
+      std::vector<std::string> f;
+      std::stringstream ls(line);
+      for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+      rows.push_back(f);
+    }
+    const size_t c = std::find(rows[0].begin(), rows[0].end(), column) - rows[0].begin();
+    if (drop) {
+      for (auto& r : rows) r.erase(r.begin() + c);
+    } else {
+      rows[1][c] = value;
+    }
+    std::string out;
+    for (const auto& r : rows) {
+      for (size_t i = 0; i < r.size(); ++i) out += (i ? "," : "") + r[i];
+      out += "\n";
+    }
+    return out;
+  };
+  struct Bad {
+    std::string file, column, value;
+    bool drop;
+    std::string needle;
+  };
+  const std::vector<Bad> bad = {
+      {"trials.csv", "mean_speed_mps", "", true, "missing"},
+      {"trials.csv", "outcome", "", true, "missing"},
+      {"stops.csv", "speed_mps", "", true, "missing"},
+      {"stops.csv", "angle_deg", "", true, "missing"},
+      {"trials.csv", "time_s", "fast", false, ":2: column 'time_s'"},
+      {"trials.csv", "outcome", "exploded", false, ":2: column 'outcome'"},
+      {"trials.csv", "safety", "maybe", false, ":2: column 'safety'"},
+      {"trials.csv", "seed", "-1", false, ":2: column 'seed'"},
+      {"stops.csv", "c_stop", "inf", false, ":2: column 'c_stop'"},
+  };
+  for (const Bad& b : bad) {
+    SCOPED_TRACE(b.file + " " + b.column + " " + b.value);
+    const std::string part = d.path() + "/part";
+    fs::remove_all(part);
+    fs::copy(good, part, fs::copy_options::recursive);
+    const std::string original = b.file == "trials.csv" ? trials : stops;
+    std::ofstream(part + "/" + b.file) << edit(original, b.column, b.value, b.drop);
+    const std::string out = d.path() + "/out";
+    const Result r = RunSkystop({"report", part, "--out", out});
+    ExpectBadInput(r, {b.file, b.column, b.needle});
+    EXPECT_FALSE(fs::exists(out)) << "report left " << out << " behind";
+  }
+}
+
+TEST(Report, NamesWithCommasAndQuotesRoundTripThroughQuotedCsv) {
+  // A world named with a comma and a quote: trials.csv quotes the field (RFC 4180) and
+  // report reads it back as one field.
+  TempDir d;
+  std::string w = kWorld;
+  w.replace(w.find("name: "), w.find('\n', w.find("name: ")) - w.find("name: "),
+            "name: \"lane, \\\"wide\\\"\"");
+  const std::string world = d.Write("lane.yaml", w);
+  const std::string pilot = d.Write("push.yaml", "type: timeline\ncommands:\n  - {t: 0.3, forward: 2.0}\n");
+  const std::string out = d.path() + "/exp";
+  const Result r = RunSkystop({"experiment", "--worlds", world, "--trials", "1", "--safety", "on", "--pilot",
+                               pilot, "--quiet", "--jobs", "1", "--out", out});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(Slurp(out + "/trials.csv").find("\"lane, \"\"wide\"\"\""), std::string::npos)
+      << Slurp(out + "/trials.csv");
+  const Result rep = RunSkystop({"report", out, "--out", d.path() + "/again"});
+  EXPECT_EQ(rep.code, 0) << rep.err;
+  EXPECT_EQ(Slurp(out + "/trials.csv"), Slurp(d.path() + "/again/trials.csv"));
 }
 
 }  // namespace
