@@ -39,13 +39,7 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
   }
 }
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string ReadFile(const std::string& path) { return ReadInputFile(path); }
 
 std::string ShellQuote(const std::string& s) {
   std::string out = "'";

@@ -5,6 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cstdlib>
@@ -194,10 +196,12 @@ std::string MetaJson(const ExperimentMeta& m) {
 }
 
 ExperimentMeta ReadMeta(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the file (is this an experiment directory?)");
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    throw InputError(path + ": cannot open the file (is this an experiment directory?)");
+  const std::string text = ReadInputFile(path);
   try {
-    const nlohmann::json j = nlohmann::json::parse(in);
+    const nlohmann::json j = nlohmann::json::parse(text);
     ExperimentMeta m;
     m.worlds = j.at("worlds").get<std::vector<std::string>>();
     m.world_names = j.at("world_names").get<std::vector<std::string>>();

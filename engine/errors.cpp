@@ -1,7 +1,10 @@
 #include "engine/errors.h"
 
+#include <sys/stat.h>
+
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 
 namespace skystop {
 
@@ -17,6 +20,28 @@ std::string InputMessage(const std::string& file, int line, const std::string& f
 void CheckFailed(const char* cond, const char* file, int line) {
   std::fprintf(stderr, "skystop: internal check failed: %s at %s:%d\n", cond, file, line);
   std::abort();
+}
+
+}  // namespace skystop
+
+namespace skystop {
+
+std::string ReadInputFile(const std::string& path, long long max_bytes) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) throw InputError(InputMessage(path, 0, "", "cannot open the file"));
+  if (!S_ISREG(st.st_mode))
+    throw InputError(InputMessage(path, 0, "", S_ISDIR(st.st_mode) ? "expected a file, got a directory"
+                                                                   : "expected a regular file, got a device, FIFO or socket"));
+  if (st.st_size > max_bytes)
+    throw InputError(InputMessage(path, 0, "", "expected at most " + std::to_string(max_bytes >> 20) +
+                                                   " MiB, the file holds " + std::to_string(st.st_size >> 20) + " MiB"));
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(InputMessage(path, 0, "", "cannot open the file"));
+  std::string text;
+  text.resize(static_cast<size_t>(st.st_size));
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<size_t>(in.gcount()));
+  return text;
 }
 
 }  // namespace skystop

@@ -17,6 +17,15 @@ class InputError : public std::runtime_error {
 std::string InputMessage(const std::string& file, int line, const std::string& field,
                          const std::string& what);
 
+/// The largest input file any command reads (a world, a pilot, a parameter file, a session
+/// file, a CSV of an experiment directory): 256 MiB.
+constexpr long long kMaxInputBytes = 256ll << 20;
+
+/// Reads a whole input file: it must exist, be a regular file (not a device, a FIFO or a
+/// directory: `--world /dev/zero` would read for ever) and hold at most max_bytes. Throws
+/// InputError naming the file otherwise. The one way input files are read.
+std::string ReadInputFile(const std::string& path, long long max_bytes = kMaxInputBytes);
+
 /// Always-on check for programmer errors (not user input): prints and aborts.
 #define SKYSTOP_CHECK(cond)                                                     \
   do {                                                                          \

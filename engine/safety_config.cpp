@@ -1,6 +1,7 @@
 #include "engine/safety_config.h"
 
 #include "engine/errors.h"
+#include "engine/yaml_reader.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -66,16 +67,7 @@ std::array<T, N> List(const std::string& file, const YAML::Node& n, const std::s
 }  // namespace
 
 safety::SafetyParams LoadSafetyParams(const std::string& path) {
-  YAML::Node root;
-  {
-    std::ifstream in(path);
-    if (!in) throw InputError(InputMessage(path, 0, "", "cannot open the file"));
-    try {
-      root = YAML::Load(in);
-    } catch (const YAML::ParserException& e) {
-      throw InputError(InputMessage(path, e.mark.line + 1, "", "YAML syntax error: " + e.msg));
-    }
-  }
+  const YAML::Node root = YamlReader::LoadDocument(path);
   safety::SafetyParams p;
   if (root.IsNull()) {
     // An empty file: every default.

@@ -38,19 +38,47 @@ bool ParseDouble(const YAML::Node& n, double* out) {
 YamlReader::YamlReader(const YAML::Node& node, std::string file, std::string path)
     : node_(node), file_(std::move(file)), path_(std::move(path)) {}
 
-YAML::Node YamlReader::LoadFile(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(InputMessage(file, 0, "", "cannot open the file"));
-  std::stringstream ss;
-  ss << in.rdbuf();
+namespace {
+
+// Refuses what yaml-cpp accepts silently: a key given twice (the first would win), a list or
+// map used as a key, and a second document after the first.
+void CheckStrict(const YAML::Node& n, const std::string& file) {
+  if (n.IsMap()) {
+    std::set<std::string> seen;
+    for (const auto& kv : n) {
+      const int line = kv.first.Mark().line + 1;
+      if (!kv.first.IsScalar())
+        throw InputError(InputMessage(file, line, "", "expected a plain key, got a list or a map used as a key"));
+      if (!seen.insert(kv.first.Scalar()).second)
+        throw InputError(InputMessage(file, line, kv.first.Scalar(), "given twice (each key once)"));
+      CheckStrict(kv.second, file);
+    }
+  } else if (n.IsSequence()) {
+    for (const auto& e : n) CheckStrict(e, file);
+  }
+}
+
+}  // namespace
+
+YAML::Node YamlReader::LoadDocument(const std::string& file) {
+  const std::string text = ReadInputFile(file);
   try {
-    YAML::Node n = YAML::Load(ss.str());
-    if (!n.IsMap())
-      throw InputError(InputMessage(file, 1, "", "expected a YAML mapping at the top level"));
+    std::vector<YAML::Node> docs = YAML::LoadAll(text);
+    if (docs.size() > 1)
+      throw InputError(InputMessage(file, docs[1].Mark().line + 1, "",
+                                    "expected one YAML document, got a second one"));
+    YAML::Node n = docs.empty() ? YAML::Node() : docs[0];
+    CheckStrict(n, file);
     return n;
   } catch (const YAML::Exception& e) {
     throw InputError(InputMessage(file, e.mark.line + 1, "", "YAML syntax error: " + e.msg));
   }
+}
+
+YAML::Node YamlReader::LoadFile(const std::string& file) {
+  YAML::Node n = LoadDocument(file);
+  if (!n.IsMap()) throw InputError(InputMessage(file, 1, "", "expected a YAML mapping at the top level"));
+  return n;
 }
 
 int YamlReader::Line() const {

@@ -18,8 +18,11 @@ class YamlReader {
  public:
   YamlReader(const YAML::Node& node, std::string file, std::string path = "");
 
-  /// Parses a file; a missing file or a syntax error throws InputError.
+  /// Parses a file whose top level is a mapping; a missing, irregular or oversized file, a
+  /// syntax error, a duplicate key, a non-scalar key or a second document throws InputError.
   static YAML::Node LoadFile(const std::string& file);
+  /// The same checks, any top level (an empty file is a null node).
+  static YAML::Node LoadDocument(const std::string& file);
 
   /// Throws if the node is not a mapping, or has a key outside `known`.
   void RequireKeys(std::initializer_list<const char*> known) const;

@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -34,10 +36,12 @@ std::string FalsifyMetaJson(const FalsifyMeta& m) {
 }
 
 FalsifyMeta ReadFalsifyMeta(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the file (is this a falsify directory?)");
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    throw InputError(path + ": cannot open the file (is this a falsify directory?)");
+  const std::string text = ReadInputFile(path);
   try {
-    const nlohmann::json j = nlohmann::json::parse(in);
+    const nlohmann::json j = nlohmann::json::parse(text);
     if (j.value("kind", "") != "falsify") throw std::runtime_error("field 'kind': expected \"falsify\"");
     FalsifyMeta m;
     m.families = j.at("families").get<std::vector<std::string>>();

@@ -315,8 +315,7 @@ ScriptInput::ScriptInput(const std::string& file) {
     }
     return;
   }
-  std::ifstream in(file);
-  if (!in) throw InputError(file + ": cannot open the script");
+  std::istringstream in(ReadInputFile(file));
   std::string line;
   int n = 0;
   while (std::getline(in, line)) {

@@ -1,5 +1,7 @@
 #include "app/game/session.h"
 
+#include <sys/stat.h>
+
 #include "engine/errors.h"
 
 #include <nlohmann/json.hpp>
@@ -46,11 +48,9 @@ void WriteAtomic(const std::string& path, const std::string& content) {
 }
 
 std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open (missing from the session?)");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) throw InputError(path + ": cannot open (missing from the session?)");
+  return ReadInputFile(path);
 }
 
 int LineOf(const std::string& text, size_t byte) {
@@ -263,8 +263,7 @@ Session LoadSession(const std::string& dir, bool with_inputs) {
 
   if (with_inputs) {
     const std::string ip = (fs::path(dir) / "inputs.csv").string();
-    std::ifstream in(ip);
-    if (!in) throw InputError(ip + ": cannot open (missing from the session?)");
+    std::istringstream in(ReadAll(ip));
     std::string line;
     int n = 0;
     while (std::getline(in, line)) {

@@ -190,6 +190,31 @@ TEST_F(BadAssets, NanBetaInTheSafetyFile) {
   ExpectBadInput(r, {"safety.yaml", "beta"});
 }
 
+// One input-reading layer (engine/errors.h ReadInputFile, YamlReader::LoadDocument): a
+// device, a directory or an oversized file is refused before it is read (`--world /dev/zero`
+// read for ever), and what yaml-cpp accepts silently is refused (issue 13).
+TEST_F(Cli, InputThatIsNoRegularFileIsRefusedBeforeReading) {
+  ExpectBadInput(RunSkystop({"run", "--world", "/dev/zero", "--pilot", pilot_}), {"/dev/zero", "regular file"});
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", "/dev/zero"}), {"/dev/zero", "regular file"});
+  ExpectBadInput(RunSkystop({"run", "--world", dir_.path(), "--pilot", pilot_}), {dir_.path(), "directory"});
+}
+
+TEST_F(Cli, DuplicateKeysSecondDocumentsAndListKeysAreRefused) {
+  ExpectBadInput(RunWorld(Replace(kWorld, "name: hall\n", "name: hall\nname: other\n")),
+                 {"bad_world.yaml:2", "'name'", "twice"});
+  ExpectBadInput(RunWorld(std::string(kWorld) + "---\nname: second\n"), {"bad_world.yaml", "second"});
+  ExpectBadInput(RunWorld(std::string(kWorld) + "[1, 2]: x\n"), {"bad_world.yaml", "key"});
+  // Nested maps too: an obstacle with its radius given twice.
+  ExpectBadInput(RunWorld(Replace(kWorld, "radius: 0.3", "radius: 0.3, radius: 0.4")),
+                 {"bad_world.yaml", "'radius'", "twice"});
+}
+
+TEST_F(BadAssets, DuplicateKeyInTheSafetyFile) {
+  const std::string assets = CopyAssetsWith("beta: 0.3 ", "beta: 0.3\nbeta: 0.9 ");
+  const Result r = RunSkystop({"run", "--world", world_, "--pilot", pilot_}, {"SKYSTOP_ASSETS=" + assets});
+  ExpectBadInput(r, {"safety.yaml", "beta", "twice"});
+}
+
 TEST_F(Cli, OutIntoAnUnwritablePathCreatesNothing) {
   ASSERT_FALSE(fs::exists("/proc/x"));
   ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--out", "/proc/x"}), {"/proc/x", "--out"});
