@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -32,13 +33,65 @@ std::string Fixed(double x, int prec) {
   return b;
 }
 
+namespace {
+// Digits only, at most `max_digits` of them: no sign, no overflow.
+bool Digits(const std::string& s, size_t max_digits) {
+  return !s.empty() && s.size() <= max_digits &&
+         std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+}  // namespace
+
+const CLI::Validator& SeedCheck() {
+  static const CLI::Validator v(
+      [](std::string& s) -> std::string {
+        if (!Digits(s, 19) || (s.size() == 19 && s > "9223372036854775807"))
+          return "expected a non-negative integer seed below 2^63, got '" + s + "'";
+        return "";
+      },
+      "SEED");
+  return v;
+}
+
+const CLI::Validator& FiniteNonNegativeCheck() {
+  static const CLI::Validator v(
+      [](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double d = std::strtod(s.c_str(), &end);
+        if (s.empty() || !end || *end != '\0' || !std::isfinite(d) || d < 0)
+          return "expected a finite number >= 0, got '" + s + "'";
+        return "";
+      },
+      "NUMBER >= 0");
+  return v;
+}
+
+CLI::Validator IntRangeCheck(long long lo, long long hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        const bool neg = !s.empty() && s[0] == '-';
+        const std::string digits = neg ? s.substr(1) : s;
+        if (!Digits(digits, 18)) return "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + s + "'";
+        const long long v = (neg ? -1 : 1) * std::stoll(digits);
+        if (v < lo || v > hi)
+          return "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + s + "'";
+        return "";
+      },
+      "INT in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
 Shard ParseShard(const std::string& s, const std::string& flag) {
   Shard sh;
   if (s.empty()) return sh;
-  char extra;
-  if (std::sscanf(s.c_str(), "%d/%d%c", &sh.index, &sh.count, &extra) != 2 || sh.count < 1 ||
-      sh.index < 0 || sh.index >= sh.count)
-    throw InputError(flag + ": expected I/N with 0 <= I < N, got '" + s + "'");
+  const size_t slash = s.find('/');
+  const std::string i = slash == std::string::npos ? "" : s.substr(0, slash);
+  const std::string n = slash == std::string::npos ? "" : s.substr(slash + 1);
+  // At most 6 digits each: --shard 0/99999999999 used to wrap to 0/1215752191.
+  if (!Digits(i, 6) || !Digits(n, 6))
+    throw InputError(flag + ": expected I/N with 0 <= I < N <= 100000, got '" + s + "'");
+  sh.index = std::stoi(i);
+  sh.count = std::stoi(n);
+  if (sh.count < 1 || sh.count > 100000 || sh.index >= sh.count)
+    throw InputError(flag + ": expected I/N with 0 <= I < N <= 100000, got '" + s + "'");
   return sh;
 }
 

@@ -12,6 +12,14 @@
 
 namespace skystop::app {
 
+/// CLI11 checks shared by every command: a seed is a non-negative integer below 2^63 (a
+/// negative one used to wrap to 18446744073709551615 or end in an internal error); a time
+/// or count is a finite number >= 0 (NaN passed CLI11's own NonNegativeNumber).
+const CLI::Validator& SeedCheck();
+const CLI::Validator& FiniteNonNegativeCheck();
+/// An integer in [lo, hi] (counts and sizes: `--trials` has a cap, stated in the message).
+CLI::Validator IntRangeCheck(long long lo, long long hi);
+
 /// Splits "a,b,,c" into {"a", "b", "c"} (empty items dropped).
 std::vector<std::string> SplitList(const std::string& s);
 

@@ -1,5 +1,6 @@
 // `skystop bench`: the headless real-time factor (simulated seconds per wall second) of
 // trials on one core, physics and control alone and with sensing, mapping and safety on.
+#include "app/campaign.h"
 #include "app/commands.h"
 #include "app/io.h"
 #include "engine/errors.h"
@@ -73,8 +74,8 @@ void RegisterBench(CLI::App& root, std::vector<Command>* commands) {
   CLI::App* sub = root.add_subcommand("bench", "Measure the headless real-time factor");
   sub->add_option("--world", o->world, "world to fly")->capture_default_str();
   sub->add_option("--pilot", o->pilot, "pilot")->capture_default_str();
-  sub->add_option("--trials", o->trials, "trials per configuration")->capture_default_str();
-  sub->add_option("--seed", o->seed, "first seed")->capture_default_str();
+  sub->add_option("--trials", o->trials, "trials per configuration")->check(IntRangeCheck(1, 10000))->capture_default_str();
+  sub->add_option("--seed", o->seed, "first seed")->check(SeedCheck())->capture_default_str();
   commands->push_back({sub, [o] { return Bench(*o); }});
 }
 

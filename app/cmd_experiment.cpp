@@ -286,10 +286,10 @@ void RegisterExperiment(CLI::App& root, std::vector<Command>* commands) {
   auto o = std::make_shared<ExperimentOptions>();
   CLI::App* sub = root.add_subcommand("experiment", "Fly many paired trials and write the paper's tables");
   sub->add_option("--worlds", o->worlds, "comma-separated built-in worlds or world files")->capture_default_str();
-  sub->add_option("--trials", o->trials, "trials per world and safety mode")->capture_default_str();
+  sub->add_option("--trials", o->trials, "trials per world and safety mode")->check(IntRangeCheck(1, 100000))->capture_default_str();
   sub->add_option("--safety", o->safety, "comma-separated modes (off, on, brake, limiter) or all")->capture_default_str();
   sub->add_option("--pilot", o->pilot, "built-in pilot or pilot file")->capture_default_str();
-  sub->add_option("--seed", o->seed, "base seed: trial i flies seed BASE + i")->capture_default_str();
+  sub->add_option("--seed", o->seed, "base seed: trial i flies seed BASE + i")->check(SeedCheck())->capture_default_str();
   sub->add_option("--jobs", o->jobs, "parallel trials (default: the number of cores)");
   sub->add_option("--shard", o->shard, "I/N: run only trials i with i mod N == I");
   sub->add_option("--out", o->out, "output directory")->required();

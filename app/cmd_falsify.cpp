@@ -374,7 +374,7 @@ void RegisterFalsify(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--families", o->families, "all, or a comma-separated list of: " + families)->capture_default_str();
   sub->add_option("--modes", o->modes, "comma-separated safety modes to fly every case under (off, on, brake, limiter) or all")
       ->capture_default_str();
-  sub->add_option("--trials", o->trials, "number of cases (split evenly over the families)")->capture_default_str();
+  sub->add_option("--trials", o->trials, "number of cases (split evenly over the families)")->check(IntRangeCheck(1, 1000000))->capture_default_str();
   sub->add_option("--seed", o->seed, "campaign seed: the same seed gives the same cases")->capture_default_str();
   CLI::Option* jobs = sub->add_option("--jobs", o->jobs, "parallel trials (default: the number of hardware threads)");
   sub->add_option("--shard", o->shard, "I/N: fly only the islands of cases with island mod N == I");

@@ -3,6 +3,7 @@
 // The physics advances in whole fixed steps from an accumulator of wall time (capped), so it
 // does not depend on the frame rate; with --script the frame time is exactly 1/60 s and the
 // run is deterministic. Wall clock and real devices are read here and in app/game only.
+#include "app/campaign.h"
 #include "app/commands.h"
 #include "app/game/game.h"
 #include "app/game/input.h"
@@ -240,7 +241,7 @@ void RegisterPlay(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--operator", o->op, "your name: sessions are recorded under it")->capture_default_str();
   sub->add_option("--size", o->size, "window size WxH")->capture_default_str();
   sub->add_flag("--fullscreen", o->fullscreen, "full-screen window");
-  sub->add_option("--seed", o->seed, "arena and sensor seed")->capture_default_str();
+  sub->add_option("--seed", o->seed, "arena and sensor seed")->check(SeedCheck())->capture_default_str();
   sub->add_option("--max-speed", o->max_speed, "full-stick forward/sideways speed (m/s)")->capture_default_str();
   sub->add_option("--forest-density", o->forest_density,
                   "scale on a forest arena's number of trunks (0.25..2; also on the start screen)")

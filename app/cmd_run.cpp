@@ -1,4 +1,5 @@
 // `skystop run`: one headless trial (interfaces.md section 1).
+#include "app/campaign.h"
 #include "app/commands.h"
 #include "app/io.h"
 #include "app/video_capture.h"
@@ -111,8 +112,8 @@ void RegisterRun(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--pilot", o->pilot, "built-in pilot (operator, careful) or a pilot file")->required();
   sub->add_option("--safety", o->safety, "off | on (the paper's method) | brake | limiter")
       ->capture_default_str();
-  sub->add_option("--seed", o->seed, "seeds everything random in the trial")->capture_default_str();
-  sub->add_option("--max-time", o->max_time, "time limit in seconds (default: the world's)");
+  sub->add_option("--seed", o->seed, "seeds everything random in the trial")->check(SeedCheck())->capture_default_str();
+  sub->add_option("--max-time", o->max_time, "time limit in seconds (default: the world's)")->check(FiniteNonNegativeCheck());
   sub->add_option("--out", o->out, "write DIR/summary.json and DIR/trajectory.csv");
   sub->add_flag("--json", o->json, "print the summary as one JSON object on stdout");
   sub->add_option("--map-out", o->map_out, "write the observed map as an OctoMap .bt file (octovis reads it)");

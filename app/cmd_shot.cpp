@@ -1,5 +1,6 @@
 // `skystop shot`: renders one offscreen frame of a world with the vehicle hovering at the
 // start pose, and writes it as a PNG. Needs no display (OSMesa).
+#include "app/campaign.h"
 #include "app/commands.h"
 #include "engine/errors.h"
 #include "engine/render/offscreen.h"
@@ -74,7 +75,7 @@ void RegisterShot(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--world", o->world, "built-in world name or world file")->required();
   sub->add_option("--camera", o->camera, "follow | fpv | top")->capture_default_str();
   sub->add_option("--size", o->size, "image size WxH (even, 16..7680)")->capture_default_str();
-  sub->add_option("--seed", o->seed, "seed for procedural worlds")->capture_default_str();
+  sub->add_option("--seed", o->seed, "seed for procedural worlds")->check(SeedCheck())->capture_default_str();
   sub->add_option("--out", o->out, "output PNG file")->required();
   sub->add_flag("!--no-hud", o->hud, "leave out the text overlay and the minimap");
   commands->push_back(Command{sub, [o] { return Shot(*o); }});

@@ -324,6 +324,10 @@ World LoadWorld(const std::string& name_or_path, uint64_t seed, const WorldOptio
   w.goal_W = V3(g.Vector("position", 3));
   w.goal_radius = g.PositiveNumber("radius");
   if (!w.InBounds(w.goal_W)) g.Fail("position", "the goal is outside the bounds");
+  // A start inside the goal sphere would be a "success" at the first step.
+  if ((w.start_W - w.goal_W).norm() <= w.goal_radius)
+    g.Fail("radius", "expected the start outside the goal sphere (the start is " +
+                         std::to_string((w.start_W - w.goal_W).norm()) + " m from its centre)");
   if (r.Has("max_time")) w.max_time = r.PositiveNumber("max_time");
 
   if (r.Has("route")) {

@@ -33,6 +33,13 @@ std::string IntAtLeast(const char* name, int v, int lo) {
   return Bad(name, exp.str().c_str(), v);
 }
 
+std::string IntInRange(const char* name, int v, int lo, int hi) {
+  if (v >= lo && v <= hi) return "";
+  std::ostringstream exp;
+  exp << "an integer in [" << lo << ", " << hi << "]";
+  return Bad(name, exp.str().c_str(), v);
+}
+
 }  // namespace
 
 std::string SafetyParams::Check() const {
@@ -42,8 +49,8 @@ std::string SafetyParams::Check() const {
       NonNegative("w3", w3),
       NonNegative("beta", beta),
       NonNegative("speed_floor", speed_floor),
-      Positive("search_radius", search_radius),
-      IntAtLeast("k", k, 0),
+      InRange("search_radius", search_radius, 1e-3, 100.0),
+      IntInRange("k", k, 0, 1000000),
       NonNegative("always_stop_distance", always_stop_distance),
       InRange("always_stop_min_proj", always_stop_min_proj, -1.0, 1.0),
       InRange("always_stop_min_speed", always_stop_min_speed, 0.0, 100.0),
@@ -55,18 +62,18 @@ std::string SafetyParams::Check() const {
       InRange("path_approach", path_approach, 0.0, 1.0),
       InRange("handback_horizon", handback_horizon, 0.0, 60.0),
       InRange("envelope_range", envelope_range, 0.0, 1000.0),
-      Positive("grid_spacing", grid_spacing),
+      InRange("grid_spacing", grid_spacing, 0.01, 10.0),  // bounds the grid to ~10^6 points
       Positive("grid_decel", grid_decel),
       NonNegative("grid_margin", grid_margin),
-      Positive("grid_extent_max", grid_extent_max),
-      NonNegative("grid_z_half_extent", grid_z_half_extent),
+      InRange("grid_extent_max", grid_extent_max, 1e-3, 50.0),
+      InRange("grid_z_half_extent", grid_z_half_extent, 0.0, 20.0),
       NonNegative("escape_q_weight", escape_q_weight),
       NonNegative("escape_d_weight", escape_d_weight),
       NonNegative("escape_d_reference", escape_d_reference),
-      IntAtLeast("stratum_samples[0]", stratum_samples[0], 0),
-      IntAtLeast("stratum_samples[1]", stratum_samples[1], 0),
-      IntAtLeast("stratum_samples[2]", stratum_samples[2], 0),
-      IntAtLeast("stratum_samples[3]", stratum_samples[3], 0),
+      IntInRange("stratum_samples[0]", stratum_samples[0], 0, 100000),
+      IntInRange("stratum_samples[1]", stratum_samples[1], 0, 100000),
+      IntInRange("stratum_samples[2]", stratum_samples[2], 0, 100000),
+      IntInRange("stratum_samples[3]", stratum_samples[3], 0, 100000),
       IntAtLeast("stratum_samples (sum)",
                  stratum_samples[0] + stratum_samples[1] + stratum_samples[2] +
                      stratum_samples[3], 1),
@@ -84,23 +91,23 @@ std::string SafetyParams::Check() const {
       InRange("max_tilt", max_tilt, 0.01, 1.5707963267948966),
       NonNegative("vehicle_radius", vehicle_radius),
       NonNegative("collision_margin", collision_margin),
-      Positive("check_spacing", check_spacing),
-      IntAtLeast("feasibility_samples", feasibility_samples, 2),
+      InRange("check_spacing", check_spacing, 1e-3, 10.0),
+      IntInRange("feasibility_samples", feasibility_samples, 2, 100000),
       Positive("duration_nominal_factor", duration_nominal_factor),
       InRange("duration_ratio", duration_ratio, 1.0, 100.0),
-      IntAtLeast("duration_steps", duration_steps, 1),
+      IntInRange("duration_steps", duration_steps, 1, 1000),
       Positive("duration_min", duration_min),
       InRange("duration_max", duration_max, duration_min, 1e6),
       Positive("fallback_duration_min", fallback_duration_min),
       InRange("fallback_duration_max", fallback_duration_max, fallback_duration_min, 1e6),
-      IntAtLeast("fallback_steps", fallback_steps, 1),
+      IntInRange("fallback_steps", fallback_steps, 1, 1000),
       NonNegative("neutral_threshold", neutral_threshold),
       Positive("limiter_max_accel", limiter_max_accel),
       Positive("limiter_max_jerk", limiter_max_jerk),
       NonNegative("limiter_delay", limiter_delay),
       NonNegative("limiter_extra_distance", limiter_extra_distance),
-      Positive("limiter_range", limiter_range),
-      IntAtLeast("limiter_azimuth_bins", limiter_azimuth_bins, 4),
+      InRange("limiter_range", limiter_range, 1e-3, 100.0),
+      IntInRange("limiter_azimuth_bins", limiter_azimuth_bins, 4, 3600),
       NonNegative("limiter_slab_half_height", limiter_slab_half_height),
       NonNegative("limiter_column_radius", limiter_column_radius),
   };

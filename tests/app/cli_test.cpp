@@ -5,6 +5,8 @@
 #include "cli_util.h"
 
 #include <gtest/gtest.h>
+
+#include <tuple>
 #include <nlohmann/json.hpp>
 
 #include <sys/wait.h>
@@ -213,6 +215,41 @@ TEST_F(BadAssets, DuplicateKeyInTheSafetyFile) {
   const std::string assets = CopyAssetsWith("beta: 0.3 ", "beta: 0.3\nbeta: 0.9 ");
   const Result r = RunSkystop({"run", "--world", world_, "--pilot", pilot_}, {"SKYSTOP_ASSETS=" + assets});
   ExpectBadInput(r, {"safety.yaml", "beta", "twice"});
+}
+
+// Numbers on the command line: a negative seed wrapped to 18446744073709551615 (run) or
+// ended in "internal error: stoll" (experiment); --max-time nan was accepted; --shard
+// 0/99999999999 became 0/1215752191; --trials 5000000 allocated for ever (issue 13).
+TEST_F(Cli, CommandLineNumbersAreCheckedAndCapped) {
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--seed", "-1"}), {"--seed", "-1"});
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--max-time", "nan"}), {"--max-time", "nan"});
+  const std::string out = dir_.path() + "/never";
+  ExpectBadInput(RunSkystop({"experiment", "--seed", "-1", "--trials", "1", "--out", out}), {"--seed"});
+  ExpectBadInput(RunSkystop({"experiment", "--shard", "0/99999999999", "--trials", "1", "--out", out}), {"--shard"});
+  ExpectBadInput(RunSkystop({"experiment", "--trials", "5000000", "--out", out}), {"--trials", "100000"});
+  ExpectBadInput(RunSkystop({"bench", "--seed", "-3"}), {"--seed"});
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(Cli, StartInsideTheGoalIsRefused) {
+  ExpectBadInput(RunWorld(Replace(kWorld, "goal: {position: [8, 6, 1.5], radius: 1.0}",
+                                  "goal: {position: [-6, 0.5, 1.5], radius: 1.0}")),
+                 {"bad_world.yaml", "goal.radius", "start"});
+}
+
+TEST_F(BadAssets, CountsAndResolutionsAreCapped) {
+  // grid_spacing 1e-6 made a grid of 10^19 points; the counts ran for minutes.
+  for (const auto& [from, to, field] :
+       std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"grid_spacing: 0.3 ", "grid_spacing: 0.000001 ", "grid_spacing"},
+           {"feasibility_samples: 100 ", "feasibility_samples: 2000000000 ", "feasibility_samples"},
+           {"limiter_azimuth_bins: 72 ", "limiter_azimuth_bins: 1000000000 ", "limiter_azimuth_bins"}}) {
+    SCOPED_TRACE(field);
+    const std::string assets = CopyAssetsWith(from, to);
+    const Result r = RunSkystop({"run", "--world", world_, "--pilot", pilot_}, {"SKYSTOP_ASSETS=" + assets});
+    ExpectBadInput(r, {"safety.yaml", field});
+    fs::remove_all(assets);
+  }
 }
 
 TEST_F(Cli, OutIntoAnUnwritablePathCreatesNothing) {
