@@ -168,6 +168,24 @@ std::string ResolveWorldPath(const std::string& name) {
 
 namespace {
 
+// "" when `name` can be a file-name component and a CSV / JSON field; else what is wrong.
+std::string NameProblem(const std::string& name) {
+  if (name.empty() || name.size() > 80) return "expected a name of 1 to 80 bytes";
+  if (name == "." || name == "..") return "expected a name, got '" + name + "'";
+  for (size_t i = 0; i < name.size();) {
+    const unsigned char c = static_cast<unsigned char>(name[i]);
+    if (c == '/' || c == '\\') return "expected a name without '/' or '\\' (it becomes part of file names)";
+    if (c < 0x20 || c == 0x7f) return "expected a name without control characters";
+    // UTF-8: the length of the sequence from its lead byte, then continuation bytes.
+    int n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xe ? 3 : (c >> 3) == 0x1e ? 4 : 0;
+    if (n == 0 || i + n > name.size()) return "expected a name in UTF-8";
+    for (int k = 1; k < n; ++k)
+      if ((static_cast<unsigned char>(name[i + k]) >> 6) != 0x2) return "expected a name in UTF-8";
+    i += n;
+  }
+  return "";
+}
+
 Obstacle ReadObstacle(const YamlReader& r, int index) {
   Obstacle o;
   const std::string type = r.String("type");
@@ -195,6 +213,7 @@ Obstacle ReadObstacle(const YamlReader& r, int index) {
   }
   o.tag = r.String("tag", type);
   o.name = r.String("name", type + "#" + std::to_string(index));
+  if (const std::string bad = NameProblem(o.name); !bad.empty()) r.Fail("name", bad);
   return o;
 }
 
@@ -306,6 +325,9 @@ World LoadWorld(const std::string& name_or_path, uint64_t seed, const WorldOptio
   World w;
   w.source = file;
   w.name = r.String("name");
+  // The name becomes part of file names (experiment tracks, falsify cases) and CSV and JSON
+  // fields: valid UTF-8, printable, no path separator, 1-80 bytes.
+  if (const std::string bad = NameProblem(w.name); !bad.empty()) r.Fail("name", bad);
   const YamlReader b = r.Child("bounds");
   b.RequireKeys({"min", "max"});
   w.bounds_min = V3(b.Vector("min", 3));

@@ -252,6 +252,24 @@ TEST_F(BadAssets, CountsAndResolutionsAreCapped) {
   }
 }
 
+// A world's name becomes part of file names and CSV / JSON fields: '../../escaped,x' made
+// experiment write tracks two levels above --out/tracks; invalid UTF-8 failed in the JSON
+// dump after the whole trial had flown (exit 1). Both are refused at load (issue 13).
+TEST_F(Cli, WorldAndObstacleNamesThatCannotBeFileNamesAreRefused) {
+  ExpectBadInput(RunWorld(Replace(kWorld, "name: hall", "name: \"../../escaped,x\"")),
+                 {"bad_world.yaml:1", "'name'", "/"});
+  ExpectBadInput(RunWorld(Replace(kWorld, "name: hall", "name: caf\xe9")), {"bad_world.yaml:1", "'name'", "UTF-8"});
+  ExpectBadInput(RunWorld(Replace(kWorld, "name: pillar", "name: \"a/b\"")), {"bad_world.yaml", "name"});
+  const std::string out = dir_.path() + "/exp";
+  const std::string w = dir_.Write("esc.yaml", Replace(kWorld, "name: hall", "name: \"../../escaped,x\""));
+  ExpectBadInput(RunSkystop({"experiment", "--worlds", w, "--trials", "1", "--out", out}), {"name"});
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(dir_.path() + "/escaped,x-1-boxes.dat"));
+  // A name with a comma and a non-ASCII letter is fine.
+  const Result ok = RunWorld(Replace(kWorld, "name: hall", "name: \"caf\xc3\xa9, nord\""), "ok.yaml");
+  EXPECT_EQ(ok.code, 0) << ok.err;
+}
+
 TEST_F(Cli, OutIntoAnUnwritablePathCreatesNothing) {
   ASSERT_FALSE(fs::exists("/proc/x"));
   ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--out", "/proc/x"}), {"/proc/x", "--out"});
