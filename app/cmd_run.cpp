@@ -71,6 +71,8 @@ int Run(const RunOptions& o) {
         throw InputError("--map-out: expected an OctoMap file name ending in .bt, got '" + o.map_out + "'");
       if (access(dir.c_str(), W_OK) != 0)
         throw InputError("--map-out " + o.map_out + ": the directory is missing or not writable");
+      if (const std::string bad = OutputTargetProblem(o.map_out); !bad.empty())
+        throw InputError("--map-out " + o.map_out + ": " + bad);
     }
     if (video) video->Frame(trial);
     while (!trial.Done()) {

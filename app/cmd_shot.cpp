@@ -39,6 +39,8 @@ int Shot(const ShotOptions& o) {
       throw InputError("--out: expected a PNG file name, got '" + o.out + "'");
     if (::access(dir.c_str(), W_OK | X_OK) != 0)
       throw InputError(InputMessage(o.out, 0, "--out", "directory '" + dir + "' is missing or not writable"));
+    if (const std::string bad = OutputTargetProblem(o.out); !bad.empty())
+      throw InputError(InputMessage(o.out, 0, "--out", bad));
     const World world = LoadWorld(o.world, o.seed);
 
     render::FrameInput in = render::StartPose(world);

@@ -24,6 +24,7 @@ void PrepareOutputDir(const std::string& dir, const std::string& flag) {
 }
 
 void WriteFileAtomic(const std::string& path, const std::string& content) {
+  if (const std::string bad = OutputTargetProblem(path); !bad.empty()) throw InputError(path + ": " + bad);
   const std::string tmp = path + ".tmp." + std::to_string(getpid());
   {
     std::ofstream out(tmp, std::ios::binary);

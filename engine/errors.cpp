@@ -26,6 +26,15 @@ void CheckFailed(const char* cond, const char* file, int line) {
 
 namespace skystop {
 
+std::string OutputTargetProblem(const std::string& path) {
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) != 0) return "";  // nothing there: a new file
+  if (S_ISREG(st.st_mode)) return "";
+  if (S_ISDIR(st.st_mode)) return "exists and is a directory, expected a file to write";
+  if (S_ISLNK(st.st_mode)) return "exists and is a symbolic link, expected a regular file to replace";
+  return "exists and is a device, FIFO or socket, expected a regular file to replace";
+}
+
 std::string ReadInputFile(const std::string& path, long long max_bytes) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) throw InputError(InputMessage(path, 0, "", "cannot open the file"));

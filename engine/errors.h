@@ -26,6 +26,11 @@ constexpr long long kMaxInputBytes = 256ll << 20;
 /// InputError naming the file otherwise. The one way input files are read.
 std::string ReadInputFile(const std::string& path, long long max_bytes = kMaxInputBytes);
 
+/// "" when an output may be renamed over `path`: nothing is there, or a regular file. Else
+/// what is there ("a device, FIFO or socket", "a directory", "a symbolic link to ..."):
+/// writing to a temporary sibling and renaming it over /dev/full replaced the device node.
+std::string OutputTargetProblem(const std::string& path);
+
 /// Always-on check for programmer errors (not user input): prints and aborts.
 #define SKYSTOP_CHECK(cond)                                                     \
   do {                                                                          \

@@ -254,6 +254,8 @@ VideoWriter::VideoWriter(const VideoOptions& options) : impl_(std::make_unique<I
       throw InputError(InputMessage(o.path, 0, "", std::string("cannot create a directory: ") + std::strerror(errno)));
   } else {
     if (IsDir(o.path)) throw InputError(InputMessage(o.path, 0, "", "is a directory, expected a video file"));
+    if (const std::string bad = OutputTargetProblem(o.path); !bad.empty())
+      throw InputError(InputMessage(o.path, 0, "", bad));
     const std::string ffmpeg = FindProgram(o.ffmpeg);
     if (ffmpeg.empty())
       throw InputError("video: '" + o.ffmpeg + "' not found on PATH (install ffmpeg to write videos)");
@@ -339,7 +341,9 @@ void VideoWriter::Finish() {
   }
   if (err.empty()) {
     if (I.opt.frames_dir && IsDir(I.target)) ::rmdir(I.target.c_str());  // empty (checked up front)
-    if (::rename(I.temp.c_str(), I.target.c_str()) != 0)
+    if (!I.opt.frames_dir && !OutputTargetProblem(I.target).empty())
+      err = "the target is no longer a regular file: " + OutputTargetProblem(I.target);
+    else if (::rename(I.temp.c_str(), I.target.c_str()) != 0)
       err = std::string("cannot move the output into place: ") + std::strerror(errno);
   }
   I.done = true;

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <tuple>
 #include <nlohmann/json.hpp>
 
@@ -268,6 +270,29 @@ TEST_F(Cli, WorldAndObstacleNamesThatCannotBeFileNamesAreRefused) {
   // A name with a comma and a non-ASCII letter is fine.
   const Result ok = RunWorld(Replace(kWorld, "name: hall", "name: \"caf\xc3\xa9, nord\""), "ok.yaml");
   EXPECT_EQ(ok.code, 0) << ok.err;
+}
+
+// Outputs are renamed only over a regular file or nothing: as root, `--video /dev/full`
+// replaced the device node with an MP4 (issue 13). A FIFO stands for any special file.
+TEST_F(Cli, OutputsNeverReplaceASpecialFile) {
+  const std::string fifo = dir_.path() + "/special";
+  ASSERT_EQ(::mkfifo((fifo + ".mp4").c_str(), 0644), 0);
+  ASSERT_EQ(::mkfifo((fifo + ".bt").c_str(), 0644), 0);
+  ASSERT_EQ(::mkfifo((fifo + ".png").c_str(), 0644), 0);
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--max-time", "0.2", "--video", fifo + ".mp4"}),
+                 {fifo + ".mp4", "regular file"});
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--max-time", "0.2", "--map-out", fifo + ".bt"}),
+                 {fifo + ".bt", "regular file"});
+  ExpectBadInput(RunSkystop({"shot", "--world", world_, "--out", fifo + ".png"}), {fifo + ".png", "regular file"});
+  for (const char* ext : {".mp4", ".bt", ".png"}) {
+    struct stat st {};
+    ASSERT_EQ(::lstat((fifo + ext).c_str(), &st), 0);
+    EXPECT_TRUE(S_ISFIFO(st.st_mode)) << ext << " was replaced";
+  }
+  // Nothing else was left in the directory (no temporaries).
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(dir_.path())) entries += e.path().filename().string()[0] == '.';
+  EXPECT_EQ(entries, 0);
 }
 
 TEST_F(Cli, OutIntoAnUnwritablePathCreatesNothing) {
