@@ -133,6 +133,10 @@ void RunParallel(size_t n, int jobs, const std::function<void(size_t)>& work, bo
   std::string error;
   auto worker = [&] {
     for (size_t k; (k = next.fetch_add(1)) < n;) {
+      if (Interrupted()) {
+        next = n;  // hand out no more work
+        break;
+      }
       try {
         work(k);
       } catch (const std::exception& e) {
@@ -147,7 +151,7 @@ void RunParallel(size_t n, int jobs, const std::function<void(size_t)>& work, bo
   for (int j = 0; j < threads; ++j) pool.emplace_back(worker);
   const bool tty = isatty(2);
   size_t last_shown = done_before;
-  while (done < n) {
+  while (done < n && !Interrupted()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     const size_t d = done_before + done;
     if (!quiet && (tty || d * 10 / std::max<size_t>(1, total) != last_shown * 10 / std::max<size_t>(1, total))) {
@@ -156,6 +160,8 @@ void RunParallel(size_t n, int jobs, const std::function<void(size_t)>& work, bo
     }
   }
   for (auto& t : pool) t.join();
+  if (!quiet && Interrupted()) std::fputc('\n', stderr);
+  ThrowIfInterrupted("the trials in flight were finished, none was written");
   if (!error.empty()) throw std::runtime_error("a trial failed: " + error);
 }
 

@@ -6,6 +6,7 @@
 #include "engine/errors.h"
 #include "engine/trial.h"
 
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <sstream>
@@ -78,6 +79,7 @@ int Run(const RunOptions& o) {
     while (!trial.Done()) {
       trial.Step();
       if (video) video->Frame(trial);
+      if (trial.t() >= 0 && (std::lround(trial.t() / trial.dt()) % 25) == 0) ThrowIfInterrupted();
     }
     if (video) video->Finish(trial);
     const TrialSummary& s = trial.Summary();

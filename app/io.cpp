@@ -3,6 +3,7 @@
 #include "engine/errors.h"
 
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,25 @@
 #include <unistd.h>
 
 namespace skystop::app {
+
+namespace {
+volatile std::sig_atomic_t g_interrupted = 0;
+extern "C" void OnInterrupt(int) { g_interrupted = 1; }
+}  // namespace
+
+void InstallInterruptHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = OnInterrupt;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+bool Interrupted() { return g_interrupted != 0; }
+
+void ThrowIfInterrupted(const std::string& kept) {
+  if (Interrupted()) throw Interruption(kept);
+}
 
 void PrepareOutputDir(const std::string& dir, const std::string& flag) {
   namespace fs = std::filesystem;

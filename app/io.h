@@ -2,6 +2,7 @@
 // Output helpers for the commands: directories that are checked before any work starts,
 // and files that appear whole or not at all.
 
+#include <stdexcept>
 #include <string>
 
 namespace skystop::app {
@@ -14,6 +15,19 @@ void WriteFileAtomic(const std::string& path, const std::string& content);
 std::string ReadFile(const std::string& path);
 /// s quoted for a POSIX shell ('...').
 std::string ShellQuote(const std::string& s);
+/// SIGINT and SIGTERM set a flag (and nothing else); long loops poll Interrupted() and throw
+/// Interruption, which main() turns into one message and exit 130 after every destructor
+/// has removed its temporaries (a video's .part file, a session's hidden directory).
+void InstallInterruptHandlers();
+bool Interrupted();
+/// Thrown by a loop that saw Interrupted(); what() says what was kept.
+class Interruption : public std::runtime_error {
+ public:
+  explicit Interruption(const std::string& kept) : std::runtime_error(kept) {}
+};
+/// Throws Interruption(kept) when a signal has arrived.
+void ThrowIfInterrupted(const std::string& kept = "nothing was written");
+
 /// Wall-clock microseconds (steady clock): the app layer owns the clock.
 long WallMicros();
 

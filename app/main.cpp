@@ -1,6 +1,7 @@
 // skystop: the command line. main() parses and dispatches; every runner returns the exit
 // code of interfaces.md (0 done, 1 internal error, 2 bad input).
 #include "app/commands.h"
+#include "app/io.h"
 
 #include <cstdio>
 #include <exception>
@@ -37,9 +38,18 @@ int main(int argc, char** argv) {
     }
     return 2;
   }
+  // The game's window loop takes SIGINT from SDL as a quit event; play and replay keep that
+  // (and the default action). Every other command stops cleanly on SIGINT / SIGTERM.
+  bool interactive = false;
+  for (const auto& c : commands)
+    interactive = interactive || (c.sub->parsed() && (c.sub->get_name() == "play" || c.sub->get_name() == "replay"));
+  if (!interactive) skystop::app::InstallInterruptHandlers();
   try {
     for (const auto& c : commands)
       if (c.sub->parsed()) return c.run();
+  } catch (const skystop::app::Interruption& e) {
+    std::fprintf(stderr, "skystop: interrupted; %s\n", e.what());
+    return 130;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "skystop: internal error: %s\n", e.what());
     return 1;

@@ -295,6 +295,26 @@ TEST_F(Cli, OutputsNeverReplaceASpecialFile) {
   EXPECT_EQ(entries, 0);
 }
 
+// SIGINT stops a run cleanly: an interrupted `run --video` left hidden .X.mp4.part-PID-0.mp4
+// and .log files behind (issue 13). Now: exit 130, one line saying what was kept, no file.
+TEST_F(Cli, AnInterruptedVideoRunLeavesNothingBehind) {
+  const std::string out = dir_.path() + "/video";
+  fs::create_directories(out);
+  const std::string cmd = "cd " + Quote(out) + " && { " + Quote(SKYSTOP_BINARY) +
+                          " run --world forest --pilot operator --quiet --video v.mp4 2>" +
+                          Quote(dir_.path() + "/err") + " & pid=$!; sleep 2; kill -INT $pid; wait $pid; }";
+  const int st = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(st));
+  EXPECT_EQ(WEXITSTATUS(st), 130) << Slurp(dir_.path() + "/err");
+  EXPECT_NE(Slurp(dir_.path() + "/err").find("interrupted"), std::string::npos);
+  int left = 0;
+  for (const auto& e : fs::directory_iterator(out)) {
+    ++left;
+    ADD_FAILURE() << "left " << e.path();
+  }
+  EXPECT_EQ(left, 0);
+}
+
 TEST_F(Cli, OutIntoAnUnwritablePathCreatesNothing) {
   ASSERT_FALSE(fs::exists("/proc/x"));
   ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--out", "/proc/x"}), {"/proc/x", "--out"});
