@@ -15,13 +15,18 @@ VehicleParams LoadVehicleParams(const std::string& file) {
                  "min_rotor_speed", "drag_torque_ratio", "motor_time_constant", "linear_drag",
                  "physics_rate_hz", "control", "teleop"});
   VehicleParams p;
+  // Every physical figure within [1e-6, 1e4] of its SI unit: 1e300 gave NaN physics and
+  // null fields in the summary.
   auto pos = [&](const char* k, double* v) {
-    if (r.Has(k)) *v = r.PositiveNumber(k);
+    if (!r.Has(k)) return;
+    *v = r.PositiveNumber(k);
+    if (*v < 1e-6 || *v > 1e4) r.Fail(k, "expected a number in [1e-06, 10000]");
   };
   pos("mass", &p.mass);
   if (r.Has("inertia")) {
     p.inertia = r.Vector("inertia", 3).head<3>();
-    if ((p.inertia.array() <= 0).any()) r.Fail("inertia", "expected three positive moments");
+    if ((p.inertia.array() < 1e-8).any() || (p.inertia.array() > 1e4).any())
+      r.Fail("inertia", "expected three moments in [1e-08, 10000] kg m^2");
   }
   pos("arm_length", &p.arm_length);
   pos("rotor_radius", &p.rotor_radius);
@@ -29,16 +34,19 @@ VehicleParams LoadVehicleParams(const std::string& file) {
   pos("body_height", &p.body_height);
   pos("rotor_height", &p.rotor_height);
   p.rotor_z = r.Number("rotor_z", p.rotor_z);
+  if (std::abs(p.rotor_z) > 10) r.Fail("rotor_z", "expected a number in [-10, 10] m");
   pos("thrust_to_weight", &p.thrust_to_weight);
   if (p.thrust_to_weight <= 1.05) r.Fail("thrust_to_weight", "expected more than 1.05 (it must hover)");
   pos("max_rotor_speed", &p.max_rotor_speed);
   p.min_rotor_speed = r.NonNegative("min_rotor_speed", p.min_rotor_speed);
   if (p.min_rotor_speed >= p.max_rotor_speed) r.Fail("min_rotor_speed", "expected less than max_rotor_speed");
   p.drag_torque_ratio = r.NonNegative("drag_torque_ratio", p.drag_torque_ratio);
+  if (p.drag_torque_ratio > 10) r.Fail("drag_torque_ratio", "expected a number in [0, 10] m");
   pos("motor_time_constant", &p.motor_time_constant);
   if (r.Has("linear_drag")) {
     p.linear_drag = r.Vector("linear_drag", 3).head<3>();
-    if ((p.linear_drag.array() < 0).any()) r.Fail("linear_drag", "expected three numbers >= 0");
+    if ((p.linear_drag.array() < 0).any() || (p.linear_drag.array() > 1e4).any())
+      r.Fail("linear_drag", "expected three numbers in [0, 10000]");
   }
   pos("physics_rate_hz", &p.physics_rate_hz);
   if (p.physics_rate_hz < 250 || p.physics_rate_hz > 5000)
@@ -50,7 +58,9 @@ VehicleParams LoadVehicleParams(const std::string& file) {
                    "velocity_time_constant", "max_yaw_rate_deg", "leash"});
     ControlParams& k = p.control;
     auto cp = [&](const char* key, double* v) {
-      if (c.Has(key)) *v = c.PositiveNumber(key);
+      if (!c.Has(key)) return;
+      *v = c.PositiveNumber(key);
+      if (*v < 1e-6 || *v > 1e4) c.Fail(key, "expected a number in [1e-06, 10000]");
     };
     cp("kp_pos", &k.kp_pos);
     cp("kv_vel", &k.kv_vel);

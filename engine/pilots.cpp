@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 
 namespace skystop {
@@ -298,6 +299,12 @@ class OperatorPilot final : public Pilot {
   double caution_until_ = -1.0;
 };
 
+std::string FormatNumber(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", x);
+  return b;
+}
+
 std::unique_ptr<Pilot> LoadOperator(const YamlReader& r, uint64_t seed, const VehicleParams& v) {
   r.RequireKeys({"type", "speed", "reaction_time", "lookahead", "lookahead_spread", "margin",
                  "margin_spread", "dodge_gain", "yaw_gain", "stick_noise", "noise_time",
@@ -319,6 +326,28 @@ std::unique_ptr<Pilot> LoadOperator(const YamlReader& r, uint64_t seed, const Ve
   p.caution_time = r.NonNegative("caution_time", p.caution_time);
   p.commit_time = r.NonNegative("commit_time", p.commit_time);
   p.turn_anticipation = r.NonNegative("turn_anticipation", p.turn_anticipation);
+  // Upper limits: a human-like operator's figures, and loops over the lookahead (a lookahead
+  // of 1e308 made a loop whose step no longer changed its variable).
+  const struct {
+    const char* key;
+    double value, lo, hi;
+    const char* unit;
+  } ranges[] = {{"speed", p.speed, 0.0, 20.0, "m/s"},
+                {"lookahead", p.lookahead, 0.0, 50.0, "m"},
+                {"lookahead_spread", p.lookahead_spread, 0.0, 50.0, "m"},
+                {"margin", p.margin, -1.0, 5.0, "m"},
+                {"margin_spread", p.margin_spread, 0.0, 5.0, "m"},
+                {"dodge_gain", p.dodge_gain, 0.0, 20.0, "m/s"},
+                {"yaw_gain", p.yaw_gain, 0.0, 50.0, "1/s"},
+                {"stick_noise", p.stick_noise, 0.0, 20.0, "m/s"},
+                {"noise_time", p.noise_time, 0.0, 60.0, "s"},
+                {"caution_after_stop", p.caution_after_stop, 0.0, 1.0, "(speed factor)"},
+                {"caution_time", p.caution_time, 0.0, 600.0, "s"},
+                {"commit_time", p.commit_time, 0.0, 600.0, "s"},
+                {"turn_anticipation", p.turn_anticipation, 0.0, 100.0, "m"}};
+  for (const auto& q : ranges)
+    if (!(q.value >= q.lo && q.value <= q.hi))
+      r.Fail(q.key, "expected a number in [" + FormatNumber(q.lo) + ", " + FormatNumber(q.hi) + "] " + q.unit);
   return std::make_unique<OperatorPilot>(p, seed, v);
 }
 

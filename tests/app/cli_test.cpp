@@ -315,6 +315,26 @@ TEST_F(Cli, AnInterruptedVideoRunLeavesNothingBehind) {
   EXPECT_EQ(left, 0);
 }
 
+// Values that hung or broke the simulation (issue 13): an operator lookahead of 1e308 (a
+// loop whose step no longer changed its variable), 100000 trunks with min_gap 0 (the
+// generator's gap test is quadratic), a vehicle mass of 1e300 (NaN physics, null fields).
+TEST_F(Cli, SizesThatHungOrBrokeTheSimulationAreRefused) {
+  const std::string op = dir_.Write("op.yaml", "type: operator\nlookahead: 1e308\n");
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", op}), {"op.yaml:2", "lookahead"});
+  ExpectBadInput(RunWorld(std::string(kWorld) +
+                          "generators:\n  - {type: forest, seed: 1, region: {min: [-9, -9], max: [9, 9]}, "
+                          "count: 100000, radius: [0.1, 0.2], height: 5, min_gap: 0}\n"),
+                 {"bad_world.yaml", "count", "20000"});
+  const std::string assets = dir_.path() + "/assets";
+  fs::copy(SKYSTOP_ASSETS_DIR, assets, fs::copy_options::recursive);
+  std::ofstream(assets + "/vehicle.yaml", std::ios::app) << "";
+  std::string v = Slurp(assets + "/vehicle.yaml");
+  v.replace(v.find("mass: 1.0"), 9, "mass: 1e300");
+  std::ofstream(assets + "/vehicle.yaml", std::ios::binary) << v;
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_}, {"SKYSTOP_ASSETS=" + assets}),
+                 {"vehicle.yaml", "mass"});
+}
+
 TEST_F(Cli, OutIntoAnUnwritablePathCreatesNothing) {
   ASSERT_FALSE(fs::exists("/proc/x"));
   ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--out", "/proc/x"}), {"/proc/x", "--out"});
