@@ -213,7 +213,22 @@ ExperimentMeta ReadMeta(const std::string& path) {
     m.wall_s = j.at("wall_s").get<double>();
     m.jobs = j.value("jobs", 0);
     m.command = j.value("command", "");
+    // Values as experiment writes them: trials -1 or a mode "maybe" were accepted.
+    auto bad = [&](const char* field, const std::string& what) {
+      throw InputError(path + ": field '" + field + "': expected " + what);
+    };
+    if (m.trials < 1 || m.trials > 100000) bad("trials", "an integer in [1, 100000]");
+    if (m.seed < 0) bad("seed", "a non-negative integer");
+    if (m.modes.empty()) bad("modes", "a list of safety modes");
+    for (const std::string& mode : m.modes)
+      if (mode != "off" && mode != "on" && mode != "brake" && mode != "limiter")
+        bad("modes", "off, on, brake or limiter, got '" + mode + "'");
+    if (m.world_names.empty() || m.world_names.size() != m.worlds.size())
+      bad("world_names", "one name per world");
+    if (!std::isfinite(m.wall_s) || m.wall_s < 0) bad("wall_s", "a number of seconds >= 0");
     return m;
+  } catch (const InputError&) {
+    throw;
   } catch (const std::exception& e) {
     throw InputError(path + ": not a valid experiment.json (" + std::string(e.what()) + ")");
   }

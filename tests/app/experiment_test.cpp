@@ -225,6 +225,20 @@ TEST(Report, CorruptPartsExitTwoNamingFileLineAndColumnAndWriteNothing) {
     bool drop;
     std::string needle;
   };
+  // experiment.json values as experiment writes them.
+  for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+           {"\"trials\": 1", "\"trials\": -1"}, {"\"off\"", "\"maybe\""}}) {
+    SCOPED_TRACE(to);
+    const std::string part = d.path() + "/meta";
+    fs::remove_all(part);
+    fs::copy(good, part, fs::copy_options::recursive);
+    std::string meta = Slurp(part + "/experiment.json");
+    ASSERT_NE(meta.find(from), std::string::npos) << meta;
+    meta.replace(meta.find(from), from.size(), to);
+    std::ofstream(part + "/experiment.json") << meta;
+    ExpectBadInput(RunSkystop({"report", part, "--out", d.path() + "/out"}), {"experiment.json"});
+    EXPECT_FALSE(fs::exists(d.path() + "/out"));
+  }
   const std::vector<Bad> bad = {
       {"trials.csv", "mean_speed_mps", "", true, "missing"},
       {"trials.csv", "outcome", "", true, "missing"},
