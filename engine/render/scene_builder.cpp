@@ -589,11 +589,12 @@ void BuildScene(const FrameInput& in, const Camera& camera, const SceneOptions& 
     std::sort(near.begin(), near.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     // Seen from above (the minimap, the top camera) only the highest voxel of each column
     // shows: a 3 m wall is 30 voxels deep there, drawn 30 times over for one.
-    std::unordered_map<int64_t, const Eigen::Vector3f*> top;
+    std::unordered_map<uint64_t, const Eigen::Vector3f*> top;
     const float inv = 1.0f / static_cast<float>(in.voxel_size);
     for (const auto& e : near) {
-      const int64_t key = (static_cast<int64_t>(std::lround(e.second->x() * inv)) << 32) ^
-                          static_cast<int64_t>(static_cast<uint32_t>(std::lround(e.second->y() * inv)));
+      // Shift the column's x as unsigned: a negative x shifted as signed is undefined.
+      const uint64_t key = (static_cast<uint64_t>(static_cast<uint32_t>(std::lround(e.second->x() * inv))) << 32) |
+                           static_cast<uint64_t>(static_cast<uint32_t>(std::lround(e.second->y() * inv)));
       auto [it, fresh] = top.emplace(key, e.second);
       if (!fresh && e.second->z() > it->second->z()) it->second = e.second;
     }
