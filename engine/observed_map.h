@@ -70,6 +70,13 @@ class ObservedMap final : public safety::MapQuery {
   /// Writes the OcTree as an OctoMap .bt file (octovis reads it); false on failure.
   bool WriteTree(const std::string& path) const;
 
+  /// Read-only access for tests and tools: calls f(cx, cy, cz, known, occupied) once for
+  /// every cube of 4^3 cells that holds a known cell, in no particular order. Cube (cx, cy,
+  /// cz) spans cells [4 cx, 4 cx + 4) x [4 cy, ..) x [4 cz, ..); cell (x, y, z) is bit
+  /// ((z & 3) * 4 + (y & 3)) * 4 + (x & 3) of both words.
+  template <class F>
+  void ForEachKnownCube(F&& f) const;
+
  private:
   struct Cloud;  // nanoflann dataset adaptor over occupied_
   struct Index;
@@ -103,5 +110,20 @@ class ObservedMap final : public safety::MapQuery {
   std::unique_ptr<octomap::OcTree> tree_;
   mutable bool tree_dirty_ = false;
 };
+
+template <class F>
+void ObservedMap::ForEachKnownCube(F&& f) const {
+  for (const auto& kv : blocks_) {
+    const uint64_t k = kv.first;
+    const int bx = int((k >> 42) & 0x1FFFFF) - (1 << 20);
+    const int by = int((k >> 21) & 0x1FFFFF) - (1 << 20);
+    const int bz = int(k & 0x1FFFFF) - (1 << 20);
+    for (int cube = 0; cube < 64; ++cube) {
+      if (kv.second->known[cube] == 0) continue;
+      f(bx * 4 + cube % 4, by * 4 + (cube / 4) % 4, bz * 4 + cube / 16, kv.second->known[cube],
+        kv.second->occ[cube]);
+    }
+  }
+}
 
 }  // namespace skystop

@@ -9,3 +9,8 @@ skystop_add_test(engine_closed_loop_tests
 skystop_add_test(engine_safety_net_tests
   SOURCES safety_net_test.cpp
   LIBS skystop_engine)
+# The observed map against a frozen copy of its pre-optimisation self (reference_observed_map.*,
+# compiled only here): the same map bit for bit over whole trials and random scans.
+skystop_add_test(engine_map_reference_tests
+  SOURCES map_reference_test.cpp reference_observed_map.cpp
+  LIBS skystop_engine)
