@@ -1,13 +1,20 @@
 // Sensing and mapping benchmarks: one scan of the default sensor in the forest arena, the
 // observed map's update (lazy and eager OctoMap), octomap's own insertPointCloud for
-// comparison, and the map queries the safety module makes.
+// comparison, the map queries the safety module makes, and the scans of whole real trials
+// (forest and warehouse, the operator pilot, safety on): every scan of the trial raycast
+// again from the flown positions, and all of them integrated into a fresh map.
 #include "engine/observed_map.h"
 #include "engine/sensor.h"
+#include "engine/trial.h"
 #include "engine/world.h"
 
 #include <benchmark/benchmark.h>
+#include <map>
 #include <memory>
 #include <octomap/OcTree.h>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace {
 
@@ -130,5 +137,99 @@ void BM_Clearance(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_Clearance);
+
+/// The scans of one whole trial (operator pilot, safety on, the world's time limit): the
+/// trial is flown once and, at each of its scans, a second sensor with the trial's seed takes
+/// the same scan from the same position, so `scans` is the trial's own stream of scans.
+struct TrialScans {
+  skystop::TrialConfig cfg;
+  std::vector<Eigen::Vector3d> origins;
+  std::vector<Scan> scans;
+  double sim_s = 0;
+};
+
+const TrialScans& RecordedTrial(const std::string& world, uint64_t seed) {
+  static std::map<std::pair<std::string, uint64_t>, std::unique_ptr<TrialScans>> cache;
+  auto& slot = cache[{world, seed}];
+  if (slot) return *slot;
+  slot = std::make_unique<TrialScans>();
+  TrialScans& r = *slot;
+  r.cfg = skystop::MakeTrialConfig(world, "operator", skystop::safety::Method::kOn, seed, 0);
+  skystop::Trial trial(r.cfg);
+  RangeSensor sensor(r.cfg.sensor, r.cfg.seed);
+  const skystop::WorldIndex index(r.cfg.world, 1.0);
+  double next_scan = 0;
+  while (!trial.Done()) {
+    if (trial.t() + 1e-9 >= next_scan) {
+      r.origins.push_back(trial.body().p_W);
+      r.scans.emplace_back();
+      sensor.Take(index, trial.body().p_W, &r.scans.back());
+      next_scan += 1.0 / r.cfg.sensor.rate_hz;
+    }
+    trial.Step();
+  }
+  r.sim_s = trial.t();
+  return r;
+}
+
+/// Every scan of a whole trial into a fresh map, one iteration per trial: the figure is the
+/// map update per scan averaged over the trial (the first scans, when everything is new,
+/// included, as in the trial itself).
+void TrialMapUpdate(benchmark::State& st, const std::string& world) {
+  const TrialScans& r = RecordedTrial(world, 3);
+  const skystop::SensorParams& sp = r.cfg.sensor;
+  long cells = 0, cubes = 0, fresh = 0, scans = 0;
+  for (auto _ : st) {
+    st.PauseTiming();
+    auto map = std::make_unique<ObservedMap>(sp.map_resolution, r.cfg.world.bounds_min,
+                                             r.cfg.world.bounds_max, sp.eager_octree,
+                                             sp.carve_range);
+    st.ResumeTiming();
+    for (const Scan& scan : r.scans) {
+      const skystop::MapUpdateStats s = map->Insert(scan);
+      cells += s.cells_visited;
+      cubes += s.cubes_visited;
+      fresh += s.new_free + s.new_occupied;
+    }
+    scans += static_cast<long>(r.scans.size());
+    st.PauseTiming();
+    map.reset();
+    st.ResumeTiming();
+  }
+  const double n = static_cast<double>(std::max(1l, scans));
+  st.counters["scans"] = static_cast<double>(r.scans.size());
+  // Seconds of map update per scan (Google Benchmark prints it with an SI prefix: 1.2m = 1.2 ms).
+  st.counters["s_per_scan"] = benchmark::Counter(n, benchmark::Counter::kIsRate |
+                                                        benchmark::Counter::kInvert);
+  st.counters["cells_visited"] = cells / n;
+  st.counters["cubes_visited"] = cubes / n;
+  st.counters["new_cells"] = fresh / n;
+}
+void BM_TrialMapUpdateForest(benchmark::State& st) { TrialMapUpdate(st, "forest"); }
+void BM_TrialMapUpdateWarehouse(benchmark::State& st) { TrialMapUpdate(st, "warehouse"); }
+BENCHMARK(BM_TrialMapUpdateForest)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_TrialMapUpdateWarehouse)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+/// The same trial's raycasts against the true world (RangeSensor::Take from the flown
+/// positions), the limit the map update is measured against.
+void TrialSensorScans(benchmark::State& st, const std::string& world) {
+  const TrialScans& r = RecordedTrial(world, 3);
+  const skystop::WorldIndex index(r.cfg.world, 1.0);
+  Scan scan;
+  long scans = 0;
+  for (auto _ : st) {
+    RangeSensor sensor(r.cfg.sensor, r.cfg.seed);
+    for (const Eigen::Vector3d& o : r.origins) sensor.Take(index, o, &scan);
+    scans += static_cast<long>(r.origins.size());
+  }
+  st.counters["scans"] = static_cast<double>(r.origins.size());
+  st.counters["s_per_scan"] = benchmark::Counter(static_cast<double>(std::max(1l, scans)),
+                                                 benchmark::Counter::kIsRate |
+                                                     benchmark::Counter::kInvert);
+}
+void BM_TrialSensorScansForest(benchmark::State& st) { TrialSensorScans(st, "forest"); }
+void BM_TrialSensorScansWarehouse(benchmark::State& st) { TrialSensorScans(st, "warehouse"); }
+BENCHMARK(BM_TrialSensorScansForest)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_TrialSensorScansWarehouse)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace
