@@ -4,7 +4,14 @@
 #include <octomap/OcTree.h>
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstdlib>
+#include <limits>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace skystop {
 
@@ -30,7 +37,67 @@ inline uint64_t BlockKey(int bx, int by, int bz) {
   return (uint64_t(uint32_t(bx + (1 << 20))) << 42) | (uint64_t(uint32_t(by + (1 << 20))) << 21) |
          uint64_t(uint32_t(bz + (1 << 20)));
 }
+/// Dense block grids up to this many pointers (128 MB of address space, zero pages until a
+/// block is stored); larger regions look blocks up in a hash map.
+constexpr long kMaxGridBlocks = long(1) << 24;
+/// The same for the cubes' "nothing to do" bits (128 MB).
+constexpr long kMaxDoneBits = long(1) << 30;
+
+/// int(std::floor(x)) for |x| < 2^31, without a libm call (this build has no SSE4.1 round).
+inline int FloorInt(double x) {
+  const int i = static_cast<int>(x);
+  return i - (x < static_cast<double>(i));
+}
+
+/// std::min and std::max of doubles, exactly (same operand returned on ties), without a
+/// branch: (b < a) ? b : a and (a < b) ? b : a.
+inline double MinOf(double a, double b) {
+#if defined(__SSE2__)
+  return _mm_cvtsd_f64(_mm_min_sd(_mm_set_sd(b), _mm_set_sd(a)));
+#else
+  return std::min(a, b);
+#endif
+}
+inline double MaxOf(double a, double b) {
+#if defined(__SSE2__)
+  return _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(b), _mm_set_sd(a)));
+#else
+  return std::max(a, b);
+#endif
+}
+/// std::clamp(v, lo, hi) for ints, lo <= hi, as selects.
+inline int ClampInt(int v, int lo, int hi) {
+  v = v < hi ? v : hi;
+  return v > lo ? v : lo;
+}
+
+/// kRangeBits[axis][lo][hi]: the bits of the cells of a 4^3 cube whose coordinate along axis
+/// is in [lo, hi] (cell (x, y, z) is bit (z * 4 + y) * 4 + x).
+struct RangeBits {
+  uint64_t v[3][4][4] = {};
+  constexpr RangeBits() {
+    for (int axis = 0; axis < 3; ++axis)
+      for (int lo = 0; lo < 4; ++lo)
+        for (int hi = lo; hi < 4; ++hi)
+          for (int bit = 0; bit < 64; ++bit) {
+            const int c = (bit >> (2 * axis)) & 3;
+            if (c >= lo && c <= hi) v[axis][lo][hi] |= uint64_t(1) << bit;
+          }
+  }
+  constexpr const uint64_t (&operator[](int axis) const)[4][4] { return v[axis]; }
+};
+constexpr RangeBits kRangeBits;
+
+/// Bits set in x (inline: without -mpopcnt the builtin is a library call).
+inline int PopCount(uint64_t x) {
+  x = x - ((x >> 1) & 0x5555555555555555ull);
+  x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
+  x = (x + (x >> 4)) & 0x0F0F0F0F0F0F0F0Full;
+  return static_cast<int>((x * 0x0101010101010101ull) >> 56);
+}
 }  // namespace
+
+void ObservedMap::FreeDeleter::operator()(void* p) const { std::free(p); }
 
 ObservedMap::ObservedMap(double res, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
                          bool eager_tree, double carve_range)
@@ -38,6 +105,40 @@ ObservedMap::ObservedMap(double res, const Eigen::Vector3d& lo, const Eigen::Vec
   for (int i = 0; i < 3; ++i) {
     lo_cell_[i] = static_cast<int>(std::floor((lo[i] - 1.0) / res));
     hi_cell_[i] = static_cast<int>(std::floor((hi[i] + 1.0) / res));
+  }
+  lo_clip_ = lo_cell_.cast<double>();
+  hi_clip_ = (hi_cell_.array() + 1).cast<double>() - 1e-9;
+  long n = 1;
+  for (int i = 0; i < 3; ++i) {
+    cube_min_[i] = (lo_cell_[i] + 3) >> 2;  // ceil(lo / 4): the first cube whose first cell is in
+    block_lo_[i] = lo_cell_[i] >> 4;
+    n *= std::max(1, (hi_cell_[i] >> 4) - block_lo_[i] + 1);
+  }
+  if (n <= kMaxGridBlocks) {
+    grid_.reset(static_cast<Block**>(std::calloc(size_t(n), sizeof(Block*))));
+    grid_nx_ = (hi_cell_.x() >> 4) - block_lo_.x() + 1;
+    grid_nxy_ = grid_nx_ * ((hi_cell_.y() >> 4) - block_lo_.y() + 1);
+  }
+  long cubes = 1;
+  for (int i = 0; i < 3; ++i) {
+    cube_lo_[i] = lo_cell_[i] >> 2;
+    cube_n_[i] = std::max(0, (hi_cell_[i] >> 2) - cube_lo_[i] + 1);
+    cubes *= cube_n_[i];
+  }
+  if (cubes > 0 && cubes <= kMaxDoneBits) {
+    done_.reset(static_cast<uint64_t*>(std::calloc(size_t((cubes + 63) / 64), sizeof(uint64_t))));
+    cube_nx_ = cube_n_.x();
+    cube_nxy_ = long(cube_n_.x()) * cube_n_.y();
+    // The cubes whose first cell is outside the region (a layer at the low faces, when lo is
+    // not a multiple of 4): rays skip them, as they always have.
+    for (int i = 0; i < 3; ++i) {
+      if (cube_lo_[i] >= cube_min_[i]) continue;
+      int c[3];
+      const int j = (i + 1) % 3, k = (i + 2) % 3;
+      c[i] = cube_lo_[i];
+      for (c[j] = cube_lo_[j]; c[j] < cube_lo_[j] + cube_n_[j]; ++c[j])
+        for (c[k] = cube_lo_[k]; c[k] < cube_lo_[k] + cube_n_[k]; ++c[k]) SetCubeDone(c[0], c[1], c[2]);
+    }
   }
   cloud_ = std::make_unique<Cloud>();
   cloud_->pts = &occupied_;
@@ -61,40 +162,59 @@ inline int CellIndex(int x, int y, int z) {
   return CubeIndex(x, y, z) * 64 + (((z & 3) * 4 + (y & 3)) * 4 + (x & 3));
 }
 
-ObservedMap::Block* ObservedMap::BlockAt(int x, int y, int z, bool create) {
-  if (!InRegion(x, y, z)) return nullptr;
-  const uint64_t key = BlockKey(x >> 4, y >> 4, z >> 4);  // arithmetic shift: floor(x / 16)
-  if (key != cached_key_) {
-    auto it = blocks_.find(key);
-    if (it == blocks_.end()) {
-      if (!create) return nullptr;
-      it = blocks_.emplace(key, std::make_unique<Block>()).first;
-    }
-    cached_key_ = key;
-    cached_block_ = it->second.get();
+ObservedMap::Block* ObservedMap::FindBlock(int bx, int by, int bz) const {
+  if (grid_) {
+    return grid_[(bz - block_lo_.z()) * grid_nxy_ + (by - block_lo_.y()) * grid_nx_ +
+                 (bx - block_lo_.x())];
   }
-  return cached_block_;
+  const auto it = block_hash_.find(BlockKey(bx, by, bz));
+  return it == block_hash_.end() ? nullptr : it->second;
+}
+
+void ObservedMap::SetCubeDone(int cx, int cy, int cz) {
+  if (!done_) return;
+  const long i = (cz - cube_lo_.z()) * cube_nxy_ + (cy - cube_lo_.y()) * cube_nx_ + (cx - cube_lo_.x());
+  done_[i >> 6] |= uint64_t(1) << (i & 63);
+}
+
+ObservedMap::Block* ObservedMap::CreateBlock(int bx, int by, int bz) {
+  blocks_.push_back(std::make_unique<Block>());
+  Block* b = blocks_.back().get();
+  b->bx = bx;
+  b->by = by;
+  b->bz = bz;
+  if (grid_) {
+    grid_[(bz - block_lo_.z()) * grid_nxy_ + (by - block_lo_.y()) * grid_nx_ +
+          (bx - block_lo_.x())] = b;
+  } else {
+    block_hash_.emplace(BlockKey(bx, by, bz), b);
+  }
+  return b;
 }
 
 uint8_t ObservedMap::CellStateConst(int x, int y, int z) const {
   if (!InRegion(x, y, z)) return 0;
-  auto it = blocks_.find(BlockKey(x >> 4, y >> 4, z >> 4));
-  if (it == blocks_.end()) return 0;
+  const Block* b = FindBlock(x >> 4, y >> 4, z >> 4);
+  if (!b) return 0;
   const int i = CellIndex(x, y, z);
-  const Block& b = *it->second;
-  if (!((b.known[i >> 6] >> (i & 63)) & 1)) return 0;
-  return ((b.occ[i >> 6] >> (i & 63)) & 1) ? 2 : 1;
+  if (!((b->known[i >> 6] >> (i & 63)) & 1)) return 0;
+  return ((b->occ[i >> 6] >> (i & 63)) & 1) ? 2 : 1;
 }
 
 void ObservedMap::MarkOccupied(int x, int y, int z, MapUpdateStats* st) {
-  Block* b = BlockAt(x, y, z, true);
-  if (!b) return;
+  if (!InRegion(x, y, z)) return;
+  Block* b = FindBlock(x >> 4, y >> 4, z >> 4);
+  if (!b) b = CreateBlock(x >> 4, y >> 4, z >> 4);
   const int i = CellIndex(x, y, z);
   const uint64_t bit = uint64_t(1) << (i & 63);
   if (b->occ[i >> 6] & bit) return;  // occupied stays occupied: the world is static
   if (b->known[i >> 6] & bit) --free_count_;
   b->known[i >> 6] |= bit;
   b->occ[i >> 6] |= bit;
+  if (b->known[i >> 6] == ~uint64_t(0)) {
+    b->full |= uint64_t(1) << (i >> 6);
+    SetCubeDone(x >> 2, y >> 2, z >> 2);
+  }
   ++st->new_occupied;
   const Eigen::Vector3f centre(float((x + 0.5) * res_), float((y + 0.5) * res_),
                                float((z + 0.5) * res_));
@@ -116,110 +236,257 @@ bool ClipSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen
       if (a[i] < lo[i] || a[i] >= hi[i]) return false;
       continue;
     }
-    double ta = (lo[i] - a[i]) / d[i], tb = (hi[i] - a[i]) / d[i];
-    if (ta > tb) std::swap(ta, tb);
-    *s0 = std::max(*s0, ta);
-    *s1 = std::min(*s1, tb);
+    const double ta = (lo[i] - a[i]) / d[i], tb = (hi[i] - a[i]) / d[i];
+    // if (ta > tb) swap(ta, tb); s0 = max(s0, ta); s1 = min(s1, tb), without branches (the
+    // sign of d is a coin toss from ray to ray).
+    *s0 = MaxOf(*s0, MinOf(tb, ta));
+    *s1 = MinOf(*s1, MaxOf(tb, ta));
   }
   return *s0 <= *s1;
 }
 
 }  // namespace
 
+namespace {
+
+/// Three parameters t_x, t_y, t_z of a DDA and the choice of the axis to step:
+///   axis = t_x < t_y ? x : y;  if (t_z < t[axis]) axis = z;
+/// made without branches (a third of such branches are mispredicted, and the loop-carried
+/// dependency through an index array costs as much): three comparisons in parallel, the
+/// selection as bit masks, the step as a masked add (t + 0.0 == t for the axes not taken).
+#if defined(__SSE2__)
+struct Dda3 {
+  __m128d tx, ty, tz, dx, dy, dz;
+  Dda3(const double t[3], const double d[3])
+      : tx(_mm_set_sd(t[0])), ty(_mm_set_sd(t[1])), tz(_mm_set_sd(t[2])),
+        dx(_mm_set_sd(d[0])), dy(_mm_set_sd(d[1])), dz(_mm_set_sd(d[2])) {}
+  __m128d sel_x, sel_y, sel_z;
+  /// Chooses the axis; returns t[axis].
+  double Choose() {
+    const __m128d xy = _mm_cmplt_sd(tx, ty), zx = _mm_cmplt_sd(tz, tx), zy = _mm_cmplt_sd(tz, ty);
+    const __m128d ones = _mm_castsi128_pd(_mm_set1_epi32(-1));
+    sel_x = _mm_andnot_pd(zx, xy);
+    sel_y = _mm_andnot_pd(_mm_or_pd(xy, zy), ones);
+    sel_z = _mm_andnot_pd(_mm_or_pd(sel_x, sel_y), ones);
+    return _mm_cvtsd_f64(_mm_or_pd(_mm_or_pd(_mm_and_pd(sel_x, tx), _mm_and_pd(sel_y, ty)),
+                                   _mm_and_pd(sel_z, tz)));
+  }
+  /// 0, 1 or 2: the chosen axis.
+  int Axis() const { return (_mm_movemask_pd(sel_y) & 1) + 2 * (_mm_movemask_pd(sel_z) & 1); }
+  /// 1 when the chosen axis is x (y, z), else 0.
+  int TookX() const { return _mm_movemask_pd(sel_x) & 1; }
+  int TookY() const { return _mm_movemask_pd(sel_y) & 1; }
+  int TookZ() const { return _mm_movemask_pd(sel_z) & 1; }
+  /// t[axis] += d[axis].
+  void Step() {
+    tx = _mm_add_sd(tx, _mm_and_pd(sel_x, dx));
+    ty = _mm_add_sd(ty, _mm_and_pd(sel_y, dy));
+    tz = _mm_add_sd(tz, _mm_and_pd(sel_z, dz));
+  }
+};
+#else
+struct Dda3 {
+  double t[3], d[3];
+  int axis = 0;
+  Dda3(const double t_[3], const double d_[3]) : t{t_[0], t_[1], t_[2]}, d{d_[0], d_[1], d_[2]} {}
+  double Choose() {
+    axis = t[0] < t[1] ? 0 : 1;
+    axis = t[2] < t[axis] ? 2 : axis;
+    return t[axis];
+  }
+  int Axis() const { return axis; }
+  int TookX() const { return axis == 0; }
+  int TookY() const { return axis == 1; }
+  int TookZ() const { return axis == 2; }
+  void Step() { t[axis] += d[axis]; }
+};
+#endif
+
+}  // namespace
+
+/// One ray's constants for the walks (cell units).
+struct ObservedMap::Ray {
+  double a[3], d[3];
+  int step[3], up[3];      ///< step: sign of d; up: d > 0
+  double ft_delta[3];      ///< fine t_delta: 1 / |d| (inf along an axis d does not move)
+  double widen[3];         ///< 1e-6 cells along the ray, per axis
+  int sub_step[3];         ///< bit offset of a unit step inside a cube: x 1, y 4, z 16
+  int end_cube[3], end_sub;
+  bool end_inside, include_end;
+};
+
 void ObservedMap::CarveRay(const Eigen::Vector3d& a, const Eigen::Vector3d& b, bool include_end,
                            MapUpdateStats* st) {
   // Two-level Amanatides-Woo traversal in cell units from a to b, clipped to the stored
-  // region: a coarse walk over 4^3 cubes skips every cube whose cells are all known; inside
-  // the others a fine walk marks the unknown cells free. The end cell is marked only when
-  // include_end (a hit's cell is left to MarkOccupied).
-  const Eigen::Vector3d lo = lo_cell_.cast<double>();
-  const Eigen::Vector3d hi = (hi_cell_.array() + 1).cast<double>() - 1e-9;
+  // region: a coarse walk over 4^3 cubes skips every cube with nothing to do (all cells
+  // known, or, like the walk this replaces, the cube's first cell outside the region); in the
+  // others CarveCube collects the cells the ray crosses and marks the unknown ones free. The
+  // end cell is marked only when include_end (a hit's cell is left to MarkOccupied). Every
+  // comparison and every floating-point operation that decides which cells are crossed is
+  // the one of the straightforward walk (same operands, same order, same tie-breaking), so
+  // the cells are the same bit for bit.
   double s0, s1;
-  if (!ClipSegment(a, b, lo, hi, &s0, &s1)) return;
-  const Eigen::Vector3d d = b - a;
-  const Eigen::Vector3i end_cell(int(std::floor(b.x())), int(std::floor(b.y())), int(std::floor(b.z())));
-  const bool end_inside = s1 >= 1.0;
+  if (!ClipSegment(a, b, lo_clip_, hi_clip_, &s0, &s1)) return;
   const double kInf = std::numeric_limits<double>::infinity();
-  // Coarse walk (cube edge 4 cells).
-  const Eigen::Vector3d p0 = a + s0 * d;
-  Eigen::Vector3i C;
-  int step[3];
+  Ray ray;
+  ray.include_end = include_end;
+  ray.end_inside = s1 >= 1.0;
+  int E[3];  // the end cell
+  for (int i = 0; i < 3; ++i) {
+    ray.a[i] = a[i];
+    ray.d[i] = b[i] - a[i];
+    E[i] = FloorInt(b[i]);
+    ray.end_cube[i] = E[i] >> 2;
+  }
+  ray.end_sub = ((E[2] & 3) * 4 + (E[1] & 3)) * 4 + (E[0] & 3);
+  // Coarse walk (cube edge 4 cells). For d < 0: -4.0 / d == 4.0 / |d| and
+  // (C * 4.0 - a) / d == ((C + 0) * 4.0 - a) / d exactly, so one expression per quantity with
+  // the sign in `up` (1 when d > 0) serves both directions, with no branch on the sign.
+  int C[3];
   double t_max[3], t_delta[3];
   for (int i = 0; i < 3; ++i) {
-    C[i] = int(std::floor(p0[i])) >> 2;
-    if (d[i] > 0) {
-      step[i] = 1;
-      t_delta[i] = 4.0 / d[i];
-      t_max[i] = ((C[i] + 1) * 4.0 - a[i]) / d[i];
-    } else if (d[i] < 0) {
-      step[i] = -1;
-      t_delta[i] = -4.0 / d[i];
-      t_max[i] = (C[i] * 4.0 - a[i]) / d[i];
+    const double d = ray.d[i];
+    C[i] = FloorInt(ray.a[i] + s0 * d) >> 2;
+    ray.up[i] = d > 0;
+    ray.step[i] = ray.up[i] - (d < 0);
+    const double ad = std::fabs(d);
+    if (d != 0) {
+      t_delta[i] = 4.0 / ad;
+      t_max[i] = ((C[i] + ray.up[i]) * 4.0 - ray.a[i]) / d;
+      ray.ft_delta[i] = 1.0 / ad;
     } else {
-      step[i] = 0;
-      t_delta[i] = t_max[i] = kInf;
+      t_delta[i] = t_max[i] = ray.ft_delta[i] = kInf;
     }
+    ray.widen[i] = 1e-6 * ray.step[i];
   }
+  ray.sub_step[0] = ray.step[0];
+  ray.sub_step[1] = 4 * ray.step[1];
+  ray.sub_step[2] = 16 * ray.step[2];
+  // The walk's cube relative to cube_lo_ (unsigned: out of range is >= n), and its bit in
+  // done_, stepped along with it.
+  unsigned ux = unsigned(C[0] - cube_lo_.x()), uy = unsigned(C[1] - cube_lo_.y()),
+           uz = unsigned(C[2] - cube_lo_.z());
+  const unsigned nx = unsigned(cube_n_.x()), ny = unsigned(cube_n_.y()), nz = unsigned(cube_n_.z());
+  const long dsx = ray.step[0], dsy = ray.step[1] * cube_nx_, dsz = ray.step[2] * cube_nxy_;
+  long di = long(uz) * cube_nxy_ + long(uy) * cube_nx_ + long(ux);
+  const uint64_t* const done = done_.get();
+  const int lox = cube_lo_.x(), loy = cube_lo_.y(), loz = cube_lo_.z();
+  long coarse_steps = 0;
   double s_in = s0;
+  Dda3 coarse(t_max, t_delta);
   for (int guard = 0; guard < 100000; ++guard) {
-    int axis = t_max[0] < t_max[1] ? 0 : 1;
-    if (t_max[2] < t_max[axis]) axis = 2;
-    const double s_out = std::min(t_max[axis], s1);
-    Block* blk = BlockAt(C.x() * 4, C.y() * 4, C.z() * 4, true);
-    const int cube = CubeIndex(C.x() * 4, C.y() * 4, C.z() * 4);
-    ++st->cubes_visited;
-    if (blk && blk->known[cube] != ~uint64_t(0)) {
-      // Fine walk inside this cube over [s_in, s_out].
-      const Eigen::Vector3d pm = a + s_in * d;
-      Eigen::Vector3i c;
-      int fstep[3];
-      double ft_max[3], ft_delta[3];
-      for (int i = 0; i < 3; ++i) {
-        c[i] = std::clamp(int(std::floor(pm[i])), C[i] * 4, C[i] * 4 + 3);
-        if (d[i] > 0) {
-          fstep[i] = 1;
-          ft_delta[i] = 1.0 / d[i];
-          ft_max[i] = (c[i] + 1 - a[i]) / d[i];
-        } else if (d[i] < 0) {
-          fstep[i] = -1;
-          ft_delta[i] = -1.0 / d[i];
-          ft_max[i] = (c[i] - a[i]) / d[i];
-        } else {
-          fstep[i] = 0;
-          ft_delta[i] = ft_max[i] = kInf;
-        }
-      }
-      for (int k = 0; k < 16; ++k) {
-        const bool is_end = end_inside && c == end_cell;
-        if (!is_end || include_end) {
-          const int sub = ((c.z() & 3) * 4 + (c.y() & 3)) * 4 + (c.x() & 3);
-          if (!((blk->known[cube] >> sub) & 1)) MarkFreeCell(c.x(), c.y(), c.z(), blk, cube * 64 + sub, st);
-        }
-        ++st->cells_visited;
-        if (is_end) break;
-        int fa = ft_max[0] < ft_max[1] ? 0 : 1;
-        if (ft_max[2] < ft_max[fa]) fa = 2;
-        if (ft_max[fa] >= s_out) break;
-        c[fa] += fstep[fa];
-        if (c[fa] < C[fa] * 4 || c[fa] > C[fa] * 4 + 3) break;
-        ft_max[fa] += ft_delta[fa];
-      }
+    const double tmin = coarse.Choose();
+    const double s_out = s1 < tmin ? s1 : tmin;  // std::min(tmin, s1)
+    ++coarse_steps;
+    // Something to do in this cube? Not outside the cubes over the region, nor when its done
+    // bit is set (without the bits, CarveCube asks the block).
+    if (ux < nx && uy < ny && uz < nz && !(done && ((done[di >> 6] >> (di & 63)) & 1))) {
+      const int cube[3] = {int(ux) + lox, int(uy) + loy, int(uz) + loz};
+      CarveCube(ray, cube, s_in, s_out, st);
     }
     if (s_out >= s1) break;
-    C[axis] += step[axis];
-    t_max[axis] += t_delta[axis];
+    const int mx = -coarse.TookX(), my = -coarse.TookY(), mz = -coarse.TookZ();
+    ux += unsigned(ray.step[0] & mx);
+    uy += unsigned(ray.step[1] & my);
+    uz += unsigned(ray.step[2] & mz);
+    di += (dsx & mx) + (dsy & my) + (dsz & mz);
+    coarse.Step();
     s_in = s_out;
+  }
+  st->cubes_visited += coarse_steps;
+}
+
+void ObservedMap::CarveCube(const Ray& ray, const int C[3], double s_in, double s_out,
+                            MapUpdateStats* st) {
+  Block* blk = FindBlock(C[0] >> 2, C[1] >> 2, C[2] >> 2);
+  const int cube = ((C[2] & 3) * 4 + (C[1] & 3)) * 4 + (C[0] & 3);
+  if (!done_) {
+    // No done bits (a huge region): the block says whether the cube is full, and cubes whose
+    // first cell is outside the region are skipped here.
+    if (C[0] < cube_min_.x() || C[1] < cube_min_.y() || C[2] < cube_min_.z()) return;
+    if (blk && ((blk->full >> cube) & 1)) return;
+  }
+  // Fine walk inside this cube over [s_in, s_out]. Its first cell, as the walk computes it:
+  int l[3];  // cell inside the cube, 0..3 per axis
+  for (int i = 0; i < 3; ++i) {
+    const int c0 = C[i] * 4;
+    l[i] = ClampInt(FloorInt(ray.a[i] + s_in * ray.d[i]), c0, c0 + 3) - c0;
+  }
+  const bool end_here = ray.end_inside & (((ray.end_cube[0] ^ C[0]) | (ray.end_cube[1] ^ C[1]) |
+                                            (ray.end_cube[2] ^ C[2])) == 0);
+  const uint64_t known = blk ? blk->known[cube] : 0;
+  // The end cell's bit when the ray ends here and it is not to be marked.
+  const uint64_t end_bit = uint64_t(end_here & !ray.include_end) << ray.end_sub;
+  if (blk) {
+    // Nothing new here for sure? The walk moves from its first cell monotonically along each
+    // axis and takes no crossing at or past s_out, so its cells lie in the box from the first
+    // cell to the cell of the point at s_out, widened by 1e-6 cells along the ray (the walk's
+    // rounding is below 1e-12 cells). When every cell of that box is known (the end cell
+    // aside when it is not to be marked), the walk would mark nothing: skip it.
+    uint64_t box = ~uint64_t(0);
+    for (int i = 0; i < 3; ++i) {
+      const int far = FloorInt(ray.a[i] + s_out * ray.d[i] + ray.widen[i]) - C[i] * 4;
+      const int lo = ClampInt(far < l[i] ? far : l[i], 0, 3);
+      const int hi = ClampInt(far > l[i] ? far : l[i], 0, 3);
+      box &= kRangeBits[i][lo][hi];
+    }
+    if ((box & ~known & ~end_bit) == 0) {
+      ++st->walks_skipped;
+      return;
+    }
+  }
+  const double kInf = std::numeric_limits<double>::infinity();
+  double ft[3];
+  for (int i = 0; i < 3; ++i) {
+    const int c = C[i] * 4 + l[i];
+    ft[i] = ray.d[i] != 0 ? (c + ray.up[i] - ray.a[i]) / ray.d[i] : kInf;
+  }
+  // The end cell's bit, when the ray ends in this cube; else a bit no cell has.
+  const int stop_sub = end_here ? ray.end_sub : 64;
+  int sub = (l[2] * 4 + l[1]) * 4 + l[0];
+  uint64_t mask = 0;
+  long fine_steps = 0;
+  Dda3 fine(ft, ray.ft_delta);
+  for (int k = 0; k < 16; ++k) {
+    mask |= uint64_t(1) << sub;
+    ++fine_steps;
+    if (sub == stop_sub) break;
+    if (fine.Choose() >= s_out) break;
+    const int fa = fine.Axis();
+    l[fa] += ray.step[fa];
+    if (unsigned(l[fa]) > 3u) break;
+    sub += ray.sub_step[fa];
+    fine.Step();
+  }
+  st->cells_visited += fine_steps;
+  mask &= ~end_bit;
+  const uint64_t fresh = mask & ~known;
+  if (fresh) {
+    if (!blk) blk = CreateBlock(C[0] >> 2, C[1] >> 2, C[2] >> 2);
+    MarkFree(blk, cube, fresh, st);
   }
 }
 
-void ObservedMap::MarkFreeCell(int x, int y, int z, Block* b, int i, MapUpdateStats* st) {
-  b->known[i >> 6] |= uint64_t(1) << (i & 63);
-  ++free_count_;
-  ++st->new_free;
-  if (eager_tree_)
-    tree_->updateNode(octomap::point3d(float((x + 0.5) * res_), float((y + 0.5) * res_),
-                                       float((z + 0.5) * res_)),
-                      false, true);
+void ObservedMap::MarkFree(Block* b, int cube, uint64_t fresh, MapUpdateStats* st) {
+  b->known[cube] |= fresh;
+  if (b->known[cube] == ~uint64_t(0)) {
+    b->full |= uint64_t(1) << cube;
+    SetCubeDone(b->bx * 4 + cube % 4, b->by * 4 + (cube / 4) % 4, b->bz * 4 + cube / 16);
+  }
+  const int n = PopCount(fresh);
+  free_count_ += n;
+  st->new_free += n;
+  if (eager_tree_) {
+    for (uint64_t m = fresh; m; m &= m - 1) {
+      const int sub = __builtin_ctzll(m);
+      const int x = b->bx * kB + (cube % 4) * 4 + sub % 4;
+      const int y = b->by * kB + ((cube / 4) % 4) * 4 + (sub / 4) % 4;
+      const int z = b->bz * kB + (cube / 16) * 4 + sub / 16;
+      tree_->updateNode(octomap::point3d(float((x + 0.5) * res_), float((y + 0.5) * res_),
+                                         float((z + 0.5) * res_)),
+                        false, true);
+    }
+  }
   tree_dirty_ = true;
 }
 
@@ -280,12 +547,9 @@ const octomap::OcTree& ObservedMap::Tree() const {
   if (!eager_tree_) {
     // Lazy mode: bring the tree up to date from the cell cache, every known cell once.
     tree_->clear();
-    for (const auto& kv : blocks_) {
-      const uint64_t k = kv.first;
-      const int bx = int((k >> 42) & 0x1FFFFF) - (1 << 20);
-      const int by = int((k >> 21) & 0x1FFFFF) - (1 << 20);
-      const int bz = int(k & 0x1FFFFF) - (1 << 20);
-      const Block& b = *kv.second;
+    for (const auto& blk : blocks_) {
+      const int bx = blk->bx, by = blk->by, bz = blk->bz;
+      const Block& b = *blk;
       for (int i = 0; i < kB * kB * kB; ++i) {
         if (!((b.known[i >> 6] >> (i & 63)) & 1)) continue;
         const bool occ = (b.occ[i >> 6] >> (i & 63)) & 1;

@@ -2,12 +2,21 @@
 // The observed map: what the sensor has seen, and nothing else. It implements the safety
 // module's MapQuery.
 //
-// Design (measured in tests/bench): an OctoMap OcTree is the map of record (occupied /
-// free / unknown, exportable as .bt), but octomap's insertPointCloud redoes every cell of
-// every ray and updates inner nodes each time (about 300 ms per 2,000-point scan here). So:
-//  * a flat cache of cell states in 16^3 blocks, hashed, is the hot path: each ray walks its
-//    cells with a 3-D DDA and stops costing anything for cells already known (the world is
-//    static, so a known-free cell is never carved again, and an occupied cell stays occupied);
+// Design (measured in tests/bench):
+//  * an OctoMap OcTree is the map of record (occupied / free / unknown, exportable as .bt),
+//    but octomap's insertPointCloud redoes every cell of every ray and updates inner nodes
+//    each time (about 300 ms per 2,000-point scan here). So:
+//  * a flat cache of cell states in 16^3 blocks is the hot path. A ray walks the 4^3-cell
+//    cubes it crosses with a 3-D DDA (branchless axis choice) and skips every cube whose
+//    "done" bit is set (all 64 cells known: one dense bit per cube over the region, so the
+//    walk touches no block and no hash map). In the other cubes a test on the box between
+//    the ray's first cell there and the point where it leaves (one AND of 64-bit masks) skips
+//    the cube when every cell the ray can cross in it is already known; only otherwise does a
+//    fine DDA collect the crossed cells as a 64-bit mask, and only the unknown ones among
+//    them cost anything (the world is static, so a known-free cell is never carved again, and
+//    an occupied cell stays occupied). Both walks make the same floating-point operations in
+//    the same order as the plain two-level walk they replace, so the map is the same bit for
+//    bit (tests/engine/map_reference_test.cpp checks it against a frozen copy of that walk);
 //  * the OcTree is filled from the cache when someone asks for it (Tree(), WriteTree()), or,
 //    with `eager_tree`, every changed cell goes to it as the scan is integrated (lazy inner
 //    nodes). Both give the same tree; eager mode costs about a microsecond per new cell
@@ -40,6 +49,7 @@ struct MapUpdateStats {
   long cubes_visited = 0;
   int new_free = 0;
   int new_occupied = 0;
+  long walks_skipped = 0;  ///< fine walks found needless by the box test (not walked)
 };
 
 /// The observed occupancy map built from scans.
@@ -81,27 +91,53 @@ class ObservedMap final : public safety::MapQuery {
   struct Cloud;  // nanoflann dataset adaptor over occupied_
   struct Index;
   /// 16^3 cells as two bitsets (1 KB, so that the hot working set stays in cache):
-  /// known (observed at all) and occupied. Unknown = !known.
+  /// known (observed at all) and occupied. Unknown = !known. `full`: bit c is set when all
+  /// 64 cells of cube c are known (known[c] == ~0).
   struct Block {
     uint64_t known[64] = {};
     uint64_t occ[64] = {};
+    uint64_t full = 0;
+    int bx = 0, by = 0, bz = 0;  ///< block coordinates (cell >> 4)
   };
 
   bool InRegion(int x, int y, int z) const;
-  Block* BlockAt(int x, int y, int z, bool create);
+  /// The block holding cell block (bx, by, bz) (which must be in the region), or nullptr.
+  Block* FindBlock(int bx, int by, int bz) const;
+  Block* CreateBlock(int bx, int by, int bz);
   uint8_t CellStateConst(int x, int y, int z) const;  ///< 0 unknown, 1 free, 2 occupied
-  void MarkFreeCell(int x, int y, int z, Block* b, int i, MapUpdateStats* st);
+  /// Marks the cells `fresh` (unknown ones) of cube `cube` of block b free.
+  void MarkFree(Block* b, int cube, uint64_t fresh, MapUpdateStats* st);
+  struct Ray;
   void CarveRay(const Eigen::Vector3d& a, const Eigen::Vector3d& b, bool include_end,
                 MapUpdateStats* st);
+  /// The fine walk of one ray through cube C (cube coordinates) over [s_in, s_out].
+  void CarveCube(const Ray& ray, const int C[3], double s_in, double s_out, MapUpdateStats* st);
   void MarkOccupied(int x, int y, int z, MapUpdateStats* st);
 
   double res_;
   bool eager_tree_;
   double carve_range_;
   Eigen::Vector3i lo_cell_, hi_cell_;
-  std::unordered_map<uint64_t, std::unique_ptr<Block>> blocks_;
-  uint64_t cached_key_ = ~0ull;
-  Block* cached_block_ = nullptr;
+  Eigen::Vector3d lo_clip_, hi_clip_;  ///< the region in cell units, as rays are clipped to it
+  Eigen::Vector3i cube_min_;  ///< the first cube whose first cell is in the region
+  /// Blocks in creation order (they own the cells); looked up through a dense grid of
+  /// pointers over the region's blocks, or, for a region too large for one, a hash map.
+  std::vector<std::unique_ptr<Block>> blocks_;
+  struct FreeDeleter {
+    void operator()(void* p) const;
+  };
+  std::unique_ptr<Block*[], FreeDeleter> grid_;
+  Eigen::Vector3i block_lo_;
+  long grid_nx_ = 0, grid_nxy_ = 0;
+  std::unordered_map<uint64_t, Block*> block_hash_;
+  /// One bit per cube over the cubes that overlap the region (floor(lo / 4) .. hi / 4): set
+  /// when a ray has nothing to do there (all 64 cells known, or the cube's first cell is
+  /// outside the region). The coarse walk reads only this. Null for a region too large for
+  /// it; the walk then asks the blocks.
+  std::unique_ptr<uint64_t[], FreeDeleter> done_;
+  Eigen::Vector3i cube_lo_, cube_n_;
+  long cube_nx_ = 0, cube_nxy_ = 0;
+  void SetCubeDone(int cx, int cy, int cz);
   std::vector<Eigen::Vector3f> occupied_;
   size_t indexed_ = 0;
   size_t free_count_ = 0;
@@ -113,15 +149,11 @@ class ObservedMap final : public safety::MapQuery {
 
 template <class F>
 void ObservedMap::ForEachKnownCube(F&& f) const {
-  for (const auto& kv : blocks_) {
-    const uint64_t k = kv.first;
-    const int bx = int((k >> 42) & 0x1FFFFF) - (1 << 20);
-    const int by = int((k >> 21) & 0x1FFFFF) - (1 << 20);
-    const int bz = int(k & 0x1FFFFF) - (1 << 20);
+  for (const auto& b : blocks_) {
     for (int cube = 0; cube < 64; ++cube) {
-      if (kv.second->known[cube] == 0) continue;
-      f(bx * 4 + cube % 4, by * 4 + (cube / 4) % 4, bz * 4 + cube / 16, kv.second->known[cube],
-        kv.second->occ[cube]);
+      if (b->known[cube] == 0) continue;
+      f(b->bx * 4 + cube % 4, b->by * 4 + (cube / 4) % 4, b->bz * 4 + cube / 16, b->known[cube],
+        b->occ[cube]);
     }
   }
 }

@@ -358,7 +358,7 @@ Scan RandomScan(const Synthetic& s, Rng* rng, int rays) {
   return scan;
 }
 
-void SyntheticRun(const Synthetic& s, uint64_t seed, int scans, int rays) {
+void SyntheticRun(const Synthetic& s, uint64_t seed, int scans, int rays, bool all_cells = true) {
   Rng rng(seed);
   ObservedMap map(s.res, s.lo, s.hi, s.eager, s.carve);
   ReferenceObservedMap ref(s.res, s.lo, s.hi, s.eager, s.carve);
@@ -371,9 +371,9 @@ void SyntheticRun(const Synthetic& s, uint64_t seed, int scans, int rays) {
     const MapUpdateStats sa = map.Insert(scan), sb = ref.Insert(scan);
     ASSERT_TRUE(SameStats(sa, sb, what));
     ASSERT_TRUE(cmp.AfterScan(map, ref, scan.origin_W, what));
-    if (k % 50 == 49) ASSERT_TRUE(cmp.AllCells(map, ref, what));
+    if (all_cells && k % 50 == 49) ASSERT_TRUE(cmp.AllCells(map, ref, what));
   }
-  ASSERT_TRUE(cmp.AllCells(map, ref, std::string(s.name) + " at the end"));
+  if (all_cells) ASSERT_TRUE(cmp.AllCells(map, ref, std::string(s.name) + " at the end"));
   ExpectSameTrees(map.Tree(), ref.Tree(), std::string(s.name) + " tree");
 }
 
@@ -397,6 +397,18 @@ TEST(ReferenceMap, RandomSyntheticScansExactCornersLazyTreeShortCarve) {
 
 TEST(ReferenceMap, RandomSyntheticScansNegativeRegionFineCells) {
   SyntheticRun({0.05, {-9, -7, -3}, {-6, -5, -1}, false, 5.0, "res 0.05 negative"}, 5, 120, 500);
+}
+
+TEST(ReferenceMap, HugeRegionWithoutTheDenseGridsSameMapAsTheReference) {
+  // 4 km x 4 km x 100 m at 0.1 m: too large for the dense block grid and the cubes' done
+  // bits, so the map falls back to its hash map and asks the blocks. Scans stay near the
+  // origin (an all-cell sweep of this region is out of reach; the cube sets are compared).
+  Synthetic s{0.1, {-2000, -2000, -50}, {2000, 2000, 50}, false, 5.0, "huge region"};
+  SyntheticRun(s, 7, 60, 400, /*all_cells=*/false);
+  // The same scans in a region that gets the grids, shifted so that no boundary is a
+  // multiple of 4 cells: the grids' edges.
+  s = {0.1, {-3.37, -2.11, -0.93}, {3.21, 2.57, 2.49}, false, 5.0, "odd boundaries"};
+  SyntheticRun(s, 7, 60, 400);
 }
 
 TEST(ReferenceMap, ManyScansFromOneSpotUntilNothingIsNew) {
