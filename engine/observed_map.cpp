@@ -162,7 +162,7 @@ inline int CellIndex(int x, int y, int z) {
   return CubeIndex(x, y, z) * 64 + (((z & 3) * 4 + (y & 3)) * 4 + (x & 3));
 }
 
-ObservedMap::Block* ObservedMap::FindBlock(int bx, int by, int bz) const {
+inline ObservedMap::Block* ObservedMap::FindBlock(int bx, int by, int bz) const {
   if (grid_) {
     return grid_[(bz - block_lo_.z()) * grid_nxy_ + (by - block_lo_.y()) * grid_nx_ +
                  (bx - block_lo_.x())];
@@ -362,18 +362,58 @@ void ObservedMap::CarveRay(const Eigen::Vector3d& a, const Eigen::Vector3d& b, b
   ray.sub_step[0] = ray.step[0];
   ray.sub_step[1] = 4 * ray.step[1];
   ray.sub_step[2] = 16 * ray.step[2];
-  // The walk's cube relative to cube_lo_ (unsigned: out of range is >= n), and its bit in
-  // done_, stepped along with it.
-  unsigned ux = unsigned(C[0] - cube_lo_.x()), uy = unsigned(C[1] - cube_lo_.y()),
-           uz = unsigned(C[2] - cube_lo_.z());
+  // The walk's cube relative to cube_lo_, and its bit in done_, stepped along with it.
+  const long u0[3] = {long(C[0]) - cube_lo_.x(), long(C[1]) - cube_lo_.y(), long(C[2]) - cube_lo_.z()};
+  const uint64_t* const done = done_.get();
+  double s_in = s0;
+  Dda3 coarse(t_max, t_delta);
+  // Fast path: when the walk cannot leave the cubes over the region, no step needs a range
+  // check. Along axis i it crosses at most |d_i| (s1 - s0) / 4 + 1 cube faces, plus one for
+  // the rounding of its crossing parameters (below 1e-13, against a spacing of 4 / |d_i| >=
+  // 1e-4 between crossings).
+  bool contained = done != nullptr;
+  for (int i = 0; i < 3; ++i) {  // (& not &&: the sign of d is a coin toss, no branches)
+    const double n = cube_n_[i], u = double(u0[i]);
+    const double reach = std::fabs(ray.d[i]) * (s1 - s0) / 4.0 + 2.0;
+    const int down = ray.up[i] - ray.step[i];  // 1 when d < 0
+    const double lo_end = u - double(down) * reach, hi_end = u + double(ray.up[i]) * reach;
+    contained = contained & (lo_end >= 0) & (hi_end < n) & (n < double(1 << 21));
+  }
+  if (contained) {
+    // The cube as three 21-bit fields of one word (a field never borrows: it stays >= 0).
+    uint64_t pc = uint64_t(u0[0]) | (uint64_t(u0[1]) << 21) | (uint64_t(u0[2]) << 42);
+    const uint64_t dpc[3] = {uint64_t(int64_t(ray.step[0])), uint64_t(int64_t(ray.step[1]) * (int64_t(1) << 21)),
+                             uint64_t(int64_t(ray.step[2]) * (int64_t(1) << 42))};
+    const long ddi[3] = {ray.step[0], ray.step[1] * cube_nx_, ray.step[2] * cube_nxy_};
+    long di = u0[2] * cube_nxy_ + u0[1] * cube_nx_ + u0[0];
+    constexpr uint64_t kField = (uint64_t(1) << 21) - 1;
+    long k = 0;
+    while (k < 100000) {
+      const double tmin = coarse.Choose();
+      const double s_out = s1 < tmin ? s1 : tmin;  // std::min(tmin, s1)
+      ++k;
+      if (!((done[di >> 6] >> (di & 63)) & 1)) {
+        const int cube[3] = {int(pc & kField) + cube_lo_.x(), int((pc >> 21) & kField) + cube_lo_.y(),
+                             int(pc >> 42) + cube_lo_.z()};
+        CarveCube(ray, cube, s_in, s_out, st);
+      }
+      if (s_out >= s1) break;
+      const int axis = coarse.Axis();
+      di += ddi[axis];
+      pc += dpc[axis];
+      coarse.Step();
+      s_in = s_out;
+    }
+    st->cubes_visited += k;
+    return;
+  }
+  // Checked path (rays that reach the region's edge): out of range is u >= n (unsigned).
+  unsigned ux = unsigned(u0[0]), uy = unsigned(u0[1]), uz = unsigned(u0[2]);
   const unsigned nx = unsigned(cube_n_.x()), ny = unsigned(cube_n_.y()), nz = unsigned(cube_n_.z());
   const long dsx = ray.step[0], dsy = ray.step[1] * cube_nx_, dsz = ray.step[2] * cube_nxy_;
   long di = long(uz) * cube_nxy_ + long(uy) * cube_nx_ + long(ux);
-  const uint64_t* const done = done_.get();
   const int lox = cube_lo_.x(), loy = cube_lo_.y(), loz = cube_lo_.z();
   long coarse_steps = 0;
-  double s_in = s0;
-  Dda3 coarse(t_max, t_delta);
   for (int guard = 0; guard < 100000; ++guard) {
     const double tmin = coarse.Choose();
     const double s_out = s1 < tmin ? s1 : tmin;  // std::min(tmin, s1)
