@@ -13,3 +13,8 @@ skystop_add_test(engine_safety_net_tests
 # (two per family, and the one during a fallback stop), replayed as ordinary tests.
 target_compile_definitions(engine_safety_net_tests PRIVATE
   SKYSTOP_SAFETY_REGRESSIONS="${CMAKE_SOURCE_DIR}/tests/data/safety_regressions")
+# The observed map against a frozen copy of its pre-optimisation self (reference_observed_map.*,
+# compiled only here): the same map bit for bit over whole trials and random scans.
+skystop_add_test(engine_map_reference_tests
+  SOURCES map_reference_test.cpp reference_observed_map.cpp
+  LIBS skystop_engine)
