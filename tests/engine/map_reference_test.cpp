@@ -411,6 +411,53 @@ TEST(ReferenceMap, HugeRegionWithoutTheDenseGridsSameMapAsTheReference) {
   SyntheticRun(s, 7, 60, 400);
 }
 
+TEST(ReferenceMap, RaysThroughKnownBlocksWithExactTiesSameMapAsTheReference) {
+  // Resolution 0.25 (exact in binary): a region of 3^3 blocks, the blocks x <= 0 known, then
+  // rays from lattice points (cell, cube and block corners) along lattice directions, whose
+  // crossings tie on two or three axes exactly, through the known blocks into the unknown
+  // ones. (A version of the map that jumped through known blocks was checked with this, and
+  // dropped: it did not pay.)
+  const double res = 0.25;
+  const Eigen::Vector3d lo(0, 0, 0), hi(6, 6, 6);  // cells -4 .. 28
+  ObservedMap map(res, lo, hi);
+  ReferenceObservedMap ref(res, lo, hi);
+  Comparer cmp(res, lo, hi, 23);
+  // Fill: a ray along x through every row of cells up to x = 16 (4 m, the face between the
+  // blocks x = 0 and x = 1): the blocks x <= 0 are known, the blocks x = 1 unknown right
+  // behind the faces the rays leave the known blocks by.
+  for (int z = -4; z <= 28; ++z)
+    for (int y = -4; y <= 28; ++y) {
+      Scan scan;
+      scan.origin_W = Eigen::Vector3d(-0.999, (y + 0.5) * res, (z + 0.5) * res);
+      scan.returns = {{Eigen::Vector3f(3.99f, float((y + 0.5) * res), float((z + 0.5) * res)), false}};
+      ASSERT_TRUE(SameStats(map.Insert(scan), ref.Insert(scan), "fill"));
+    }
+  ASSERT_TRUE(cmp.AfterScan(map, ref, Eigen::Vector3d(3, 3, 3), "after the fill"));
+  Rng rng(29);
+  const Eigen::Vector3i dirs[] = {{1, 1, 1}, {1, 1, 0}, {1, 0, 1}, {0, 1, 1}, {2, 1, 1}, {1, 2, 1},
+                                  {1, 1, 2}, {2, 2, 1}, {3, 2, 1}, {1, 3, 3}, {4, 4, 1}, {1, 1, 4}};
+  for (int k = 0; k < 200; ++k) {
+    Scan scan;
+    // An origin on the lattice in the known blocks (x cells 0..15, y and z 0..27), often on
+    // a cube corner.
+    Eigen::Vector3i oc;
+    for (int i = 0; i < 3; ++i) oc[i] = int(rng.Uniform() * (i == 0 ? 16 : 28)) & (rng.Uniform() < 0.5 ? ~3 : ~0);
+    scan.origin_W = oc.cast<double>() * res;
+    for (int r = 0; r < 40; ++r) {
+      const Eigen::Vector3i d = dirs[int(rng.Uniform() * 12) % 12];
+      const int n = 4 + int(rng.Uniform() * 12);
+      Eigen::Vector3i ec = oc + d * n;
+      ec = ec.cwiseMin(27);
+      scan.returns.push_back({(ec.cast<double>() * res).cast<float>(), rng.Uniform() < 0.5});
+    }
+    const std::string what = "lattice scan " + std::to_string(k);
+    const MapUpdateStats sa = map.Insert(scan), sb = ref.Insert(scan);
+    ASSERT_TRUE(SameStats(sa, sb, what));
+    ASSERT_TRUE(cmp.AfterScan(map, ref, scan.origin_W, what));
+  }
+  ASSERT_TRUE(cmp.AllCells(map, ref, "lattice scans at the end"));
+}
+
 TEST(ReferenceMap, ManyScansFromOneSpotUntilNothingIsNew) {
   // A small room scanned again and again from nearly the same place: after the first scans
   // almost nothing is new, the case the fast paths exist for.
