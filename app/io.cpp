@@ -62,6 +62,12 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
 
 std::string ReadFile(const std::string& path) { return ReadInputFile(path); }
 
+std::string ReadFileOr(const std::string& path, const std::string& hint) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(path + ": cannot open the file (" + hint + ")");
+  return ReadInputFile(path);
+}
+
 std::string ShellQuote(const std::string& s) {
   std::string out = "'";
   for (char c : s) out += (c == '\'') ? std::string("'\\''") : std::string(1, c);

@@ -15,6 +15,10 @@ void WriteFileAtomic(const std::string& path, const std::string& content);
 std::string ReadFile(const std::string& path);
 /// s quoted for a POSIX shell ('...').
 std::string ShellQuote(const std::string& s);
+/// Reads an input file (ReadInputFile); a missing one throws InputError "PATH: cannot open
+/// the file (HINT)", e.g. "is this an experiment directory?".
+std::string ReadFileOr(const std::string& path, const std::string& hint);
+
 /// SIGINT and SIGTERM set a flag (and nothing else); long loops poll Interrupted() and throw
 /// Interruption, which main() turns into one message and exit 130 after every destructor
 /// has removed its temporaries (a video's .part file, a session's hidden directory).

@@ -5,8 +5,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include <sys/stat.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <cstdlib>
@@ -196,10 +194,7 @@ std::string MetaJson(const ExperimentMeta& m) {
 }
 
 ExperimentMeta ReadMeta(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0)
-    throw InputError(path + ": cannot open the file (is this an experiment directory?)");
-  const std::string text = ReadInputFile(path);
+  const std::string text = ReadFileOr(path, "is this an experiment directory?");
   try {
     const nlohmann::json j = nlohmann::json::parse(text);
     ExperimentMeta m;

@@ -6,8 +6,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include <sys/stat.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -36,10 +34,7 @@ std::string FalsifyMetaJson(const FalsifyMeta& m) {
 }
 
 FalsifyMeta ReadFalsifyMeta(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0)
-    throw InputError(path + ": cannot open the file (is this a falsify directory?)");
-  const std::string text = ReadInputFile(path);
+  const std::string text = ReadFileOr(path, "is this a falsify directory?");
   try {
     const nlohmann::json j = nlohmann::json::parse(text);
     if (j.value("kind", "") != "falsify") throw std::runtime_error("field 'kind': expected \"falsify\"");

@@ -74,6 +74,41 @@ inline Result RunSkystop(const std::vector<std::string>& args, const std::vector
   return r;
 }
 
+/// A CSV written by the binary, read plainly (the tests' files hold no quoted fields).
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  int Col(const std::string& n) const {
+    for (size_t i = 0; i < header.size(); ++i)
+      if (header[i] == n) return static_cast<int>(i);
+    return -1;
+  }
+};
+
+inline Csv ReadCsv(const std::string& path) {
+  Csv c;
+  std::istringstream in(Slurp(path));
+  std::string line;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> f;
+    std::string cur;
+    for (char ch : l) {
+      if (ch == ',') {
+        f.push_back(cur);
+        cur.clear();
+      } else {
+        cur += ch;
+      }
+    }
+    f.push_back(cur);
+    return f;
+  };
+  if (std::getline(in, line)) c.header = split(line);
+  while (std::getline(in, line))
+    if (!line.empty()) c.rows.push_back(split(line));
+  return c;
+}
+
 inline long Lines(const std::string& s) {
   long n = 0;
   std::istringstream in(s);

@@ -26,39 +26,6 @@ const char* kWorld =
     "  - {type: forest, seed: 3, region: {min: [-2, -3], max: [3, 3]}, count: 4, radius: [0.15, 0.25],\n"
     "     height: 4, min_gap: 1.0, keep_clear: {points: [[-4, 0], [4.5, 0]], radius: 1.5}}\n";
 
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  int Col(const std::string& n) const {
-    for (size_t i = 0; i < header.size(); ++i)
-      if (header[i] == n) return static_cast<int>(i);
-    return -1;
-  }
-};
-
-Csv ReadCsv(const std::string& path) {
-  Csv c;
-  std::istringstream in(Slurp(path));
-  std::string line;
-  auto split = [](const std::string& l) {
-    std::vector<std::string> f;
-    std::string cur;
-    for (char ch : l) {
-      if (ch == ',') {
-        f.push_back(cur);
-        cur.clear();
-      } else {
-        cur += ch;
-      }
-    }
-    f.push_back(cur);
-    return f;
-  };
-  if (std::getline(in, line)) c.header = split(line);
-  while (std::getline(in, line))
-    if (!line.empty()) c.rows.push_back(split(line));
-  return c;
-}
 
 /// stops.csv without the one wall-clock column.
 std::string StopsWithoutClock(const std::string& path) {
