@@ -29,7 +29,9 @@ const std::vector<std::string> kTrialColumns = {
     "controlled_mean_speed_mps"};
 const std::vector<std::string> kStopColumns = {
     "world", "pilot", "safety", "seed", "t", "speed_mps", "obstacle_distance_m", "angle_deg",
-    "c_stop", "kind", "plan_time_us", "candidates_tried", "x", "y", "z"};
+    "c_stop", "kind", "plan_time_us", "candidates_tried", "x", "y", "z", "stop_s",
+    "await_neutral_s", "recovery_s", "refused_s", "refusals", "held_s", "handed_back", "restop",
+    "trigger", "since_handback_s"};
 
 struct Job {
   std::string world_arg;
@@ -173,7 +175,13 @@ int Experiment(const ExperimentOptions& o, const std::string& command) {
         stops.rows.push_back({s.world, s.pilot, s.safety, std::to_string(s.seed), Fixed(r.t, 3),
                               Fixed(r.speed_mps), Fixed(r.obstacle_distance_m), Fixed(r.angle_deg, 2), Fixed(r.c_stop),
                               r.kind, std::to_string(e.plan_time_us), std::to_string(r.candidates_tried),
-                              Fixed(r.p_W.x(), 3), Fixed(r.p_W.y(), 3), Fixed(r.p_W.z(), 3)});
+                              Fixed(r.p_W.x(), 3), Fixed(r.p_W.y(), 3), Fixed(r.p_W.z(), 3),
+                              Fixed(e.cost.stop_s, 3), Fixed(e.cost.await_neutral_s, 3),
+                              Fixed(e.cost.recovery_s, 3), Fixed(e.cost.refused_s, 3),
+                              std::to_string(e.cost.refusals), Fixed(e.cost.HeldS(), 3),
+                              std::isfinite(e.cost.handback_t) ? "true" : "false",
+                              e.cost.restop ? "true" : "false", r.trigger,
+                              Fixed(e.cost.since_handback_s, 3)});
       }
       if (work[k].keep_track) {
         const std::string base = o.out + "/tracks/" + s.world + "-" + std::to_string(s.seed);
@@ -218,6 +226,7 @@ int Report(const ReportOptions& o) {
       const CsvTable s = ReadCsv(d + "/stops.csv");
       ValidateCsv(t, d + "/trials.csv", TrialCsvColumns());
       ValidateCsv(s, d + "/stops.csv", StopCsvColumns());
+      if (s.Col("stop_s") >= 0) ValidateCsv(s, d + "/stops.csv", StopCostCsvColumns());
       if (i == 0) {
         meta = m;
         meta.shards.clear();

@@ -337,6 +337,75 @@ bool RunGnuplot(const std::string& plot_dir, const std::string& script) {
   return true;
 }
 
+// ---------------------------------------------------------------- stop cost
+
+const std::vector<CsvColumn>& StopCostCsvColumns() {
+  static const std::vector<CsvColumn> k = {
+      {"stop_s", CsvKind::kNumber},      {"await_neutral_s", CsvKind::kNumber},
+      {"recovery_s", CsvKind::kNumber},  {"refused_s", CsvKind::kNumber},
+      {"refusals", CsvKind::kInteger},   {"held_s", CsvKind::kNumber},
+      {"handed_back", CsvKind::kBool},   {"restop", CsvKind::kBool}};
+  return k;
+}
+
+namespace {
+
+/// The report's "Where a stop's time goes" section and its plot data (stops.csv written
+/// before the per-stop cost columns existed: the section says so and is empty).
+std::string StopCostSection(const CsvTable& stops, const ExperimentMeta& m,
+                            const std::string& dat_path) {
+  std::ostringstream md;
+  md << "\n## Where a stop's time goes\n\n";
+  if (stops.Col("stop_s") < 0) {
+    md << "This stops.csv has no per-stop cost columns (written by an older skystop).\n";
+    return md.str();
+  }
+  const int sw = stops.Col("world"), ss = stops.Col("safety"), st = stops.Col("stop_s"),
+            sa = stops.Col("await_neutral_s"), sr = stops.Col("recovery_s"),
+            sf = stops.Col("refused_s"), sn = stops.Col("refusals"), sh = stops.Col("held_s"),
+            sb = stops.Col("handed_back"), sx = stops.Col("restop");
+  md << "Per stop, mean ± sd over the stops of each world and mode: the stop trajectory, then "
+        "the hold split into the time before the pilot centred the sticks, the time with the "
+        "sticks centred (the operator's recovery yaw, looking for a way on), and the time a "
+        "command was refused by the hand-back rule (with the number of refused episodes). A "
+        "re-stop is a stop issued within 2 s of the previous stop's hand-back.\n\n";
+  md << "| world | mode | stops | stop trajectory (s) | before sticks centred (s) | recovery yaw (s) | refused (s) | refusals per stop | held per stop (s) | whole stop (s) | re-stops within 2 s | never handed back |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  std::ofstream dat(dat_path);
+  dat << "# cell stop_s await_neutral_s recovery_s refused_s (means per stop)\n";
+  for (const std::string& w : m.world_names) {
+    for (const std::string& mode : m.modes) {
+      if (mode != "on" && mode != "brake") continue;
+      std::vector<double> stop, await, rec, ref, nref, held, whole;
+      int restops = 0, never = 0;
+      for (const auto& r : stops.rows) {
+        if (r[sw] != w || r[ss] != mode) continue;
+        stop.push_back(std::stod(r[st]));
+        await.push_back(std::stod(r[sa]));
+        rec.push_back(std::stod(r[sr]));
+        ref.push_back(std::stod(r[sf]));
+        nref.push_back(std::stod(r[sn]));
+        held.push_back(std::stod(r[sh]));
+        whole.push_back(stop.back() + held.back());
+        restops += r[sx] == "true";
+        never += r[sb] != "true";
+      }
+      if (stop.empty()) continue;
+      char rs[48];
+      std::snprintf(rs, sizeof rs, "%d (%.0f %%)", restops, 100.0 * restops / stop.size());
+      md << "| " << w << " | " << mode << " | " << stop.size() << " | " << Fmt(MeanSd(stop))
+         << " | " << Fmt(MeanSd(await)) << " | " << Fmt(MeanSd(rec)) << " | " << Fmt(MeanSd(ref))
+         << " | " << Fmt(MeanSd(nref)) << " | " << Fmt(MeanSd(held)) << " | "
+         << Fmt(MeanSd(whole)) << " | " << rs << " | " << never << " |\n";
+      dat << '"' << w << "/" << mode << "\" " << MeanSd(stop).mean << " " << MeanSd(await).mean
+          << " " << MeanSd(rec).mean << " " << MeanSd(ref).mean << "\n";
+    }
+  }
+  return md.str();
+}
+
+}  // namespace
+
 // ---------------------------------------------------------------- report
 
 bool WriteReport(const std::string& dir, const ExperimentMeta& m) {
@@ -462,6 +531,9 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m) {
     }
   }
 
+  fs::create_directories(dir + "/plots/data");
+  md << StopCostSection(stops, m, dir + "/plots/data/stop_cost.dat");
+
   // Outcomes and failure modes
   md << "\n## Outcomes and how trials failed\n\n";
   md << "| world | mode | success | collision | timeout | out of bounds | failure modes | mean time (s) |\n";
@@ -549,6 +621,13 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m) {
      << "set yrange [0:*]\nset ylabel 'mean speed (m/s)'\nplot '" << pd
      << "/data/modes.dat' using 0:3:xtic(1) with boxes lc rgb '#3377aa' notitle, '' using 0:3:4 with yerrorbars lc rgb 'black' pt 0 notitle\n"
      << "unset multiplot\nset xtics norotate\nset style fill empty\nset yrange [*:*]\nunset ylabel\n";
+  gp << "set output '" << pd << "/stop_cost.png'\nset title \"Where a stop's time goes (mean per stop)\"\n"
+     << "set style data histograms\nset style histogram rowstacked\nset style fill solid 0.8 border -1\n"
+     << "set boxwidth 0.6\nset ylabel 'seconds per stop'\nset yrange [0:*]\nset key outside right top\n"
+     << "plot '" << pd << "/data/stop_cost.dat' using 2:xtic(1) lc rgb '#dd5522' title 'stop trajectory', "
+     << "'' using 3 lc rgb '#eeaa33' title 'before sticks centred', '' using 4 lc rgb '#3377aa' title 'recovery yaw', "
+     << "'' using 5 lc rgb '#888888' title 'refused'\n"
+     << "set style data points\nset style fill empty\nunset ylabel\nset yrange [*:*]\nset key default\n";
   gp << "set output '" << pd << "/stop_scatter.png'\nset title 'Stop / no-stop conditions (C_stop point distance vs angle)'\n"
      << "set xlabel 'obstacle distance (m)'\nset ylabel 'angle to velocity (deg)'\nset xrange [0:3.2]\nset yrange [0:90]\n"
      << "plot '" << pd << "/data/nostop.dat' with points pt 7 ps 0.3 lc rgb '#bbbbbb' title 'no stop', '"
@@ -599,6 +678,7 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m) {
   }
   ok = RunGnuplot(pd, gp.str());
   md << "- `plots/success_speed.png`: success rate and mean speed per world and safety mode.\n";
+  md << "- `plots/stop_cost.png`: where a stop's time goes, per world and mode (the table above).\n";
   md << "- `plots/stop_scatter.png`: the distance and angle of the C_stop point where stops "
         "were issued (red) and where they were not (grey): the paper's stop / no-stop figure.\n";
   for (const std::string& w : track_worlds)

@@ -138,6 +138,7 @@ void Trial::Step() {
     last_stop_fallback_ = ev.record.kind == "fallback";
     summary_.stops.push_back(ev);
   }
+  AccountStop(out.stop_issued);
   last_tracking_ = out.track;
   const std::array<double, 4> omega_cmd =
       out.track ? TrackingStep(config_.vehicle, out.reference, body_, dt_, &ctrl_)
@@ -205,6 +206,32 @@ void Trial::Step() {
     Finish("timeout");
   }
   if (done_ || step_ % log_every_ == 0) Log();
+}
+
+// Books this control step's phase against the stop in progress (the stop's cost).
+void Trial::AccountStop(bool stop_issued) {
+  const safety::Phase ph = supervisor_->phase();
+  std::vector<StopEvent>& stops = summary_.stops;
+  if (stop_issued && stops.size() >= 2) {
+    const double h = stops[stops.size() - 2].cost.handback_t;
+    stops.back().cost.since_handback_s = t_ - h;  // NaN when it was never handed back
+    stops.back().cost.restop = std::isfinite(h) && t_ - h < 2.0 + 1e-9;
+  }
+  if (!stops.empty()) {
+    StopCost& c = stops.back().cost;
+    switch (ph) {
+      case safety::Phase::kFree: break;
+      case safety::Phase::kStopping: c.stop_s += dt_; break;
+      case safety::Phase::kAwaitNeutral: c.await_neutral_s += dt_; break;
+      case safety::Phase::kNeutralHold: c.recovery_s += dt_; break;
+      case safety::Phase::kRefused:
+        c.refused_s += dt_;
+        if (last_phase_ != safety::Phase::kRefused) ++c.refusals;
+        break;
+      case safety::Phase::kHandBack: c.handback_t = t_; break;
+    }
+  }
+  last_phase_ = ph;
 }
 
 void Trial::RunToEnd() {
@@ -279,10 +306,18 @@ std::string SummaryJson(const TrialSummary& s, int indent) {
                      {"angle_deg", R(r.angle_deg, 100)},
                      {"c_stop", R(r.c_stop)},
                      {"kind", r.kind},
+                     {"trigger", r.trigger},
                      {"candidates_tried", r.candidates_tried},
                      {"plan_time_us", e.plan_time_us},
                      {"position", {R(r.p_W.x()), R(r.p_W.y()), R(r.p_W.z())}},
-                     {"obstacle_point", {R(r.trigger_W.x()), R(r.trigger_W.y()), R(r.trigger_W.z())}}});
+                     {"obstacle_point", {R(r.trigger_W.x()), R(r.trigger_W.y()), R(r.trigger_W.z())}},
+                     {"cost", {{"stop_s", R(e.cost.stop_s)},
+                               {"await_neutral_s", R(e.cost.await_neutral_s)},
+                               {"recovery_s", R(e.cost.recovery_s)},
+                               {"refused_s", R(e.cost.refused_s)},
+                               {"refusals", e.cost.refusals},
+                               {"handed_back", std::isfinite(e.cost.handback_t)},
+                               {"restop", e.cost.restop}}}});
   }
   j["stops"] = stops;
   j["failure_mode"] = s.failure_mode;

@@ -52,10 +52,28 @@ struct CollisionInfo {
   std::string object;
 };
 
+/// Where one stop's time went (extension; seconds of sim time, from the supervisor's
+/// Phase at each control step): the stop trajectory, then the hold split into the time before
+/// the pilot centred the sticks, with sticks centred (the operator's recovery yaw) and with
+/// a command the hand-back rule refused.
+struct StopCost {
+  double stop_s = 0;           ///< flying the stop trajectory
+  double await_neutral_s = 0;  ///< held, sticks not yet centred since the stop
+  double recovery_s = 0;       ///< held, sticks centred
+  double refused_s = 0;        ///< held, a command refused
+  int refusals = 0;            ///< refused episodes (a run of refused steps counts once)
+  double handback_t = safety::kNaN;  ///< sim time control was returned (NaN: never)
+  bool restop = false;         ///< issued within 2 s of the previous stop's hand-back
+  double since_handback_s = safety::kNaN;  ///< from the previous stop's hand-back (NaN: none)
+  double HeldS() const { return await_neutral_s + recovery_s + refused_s; }
+  double TotalS() const { return stop_s + HeldS(); }
+};
+
 /// A stop as the summary reports it (contract fields plus where it happened).
 struct StopEvent {
   safety::StopRecord record;
   long plan_time_us = 0;
+  StopCost cost;
 };
 
 /// The trial summary (interfaces.md section 4).
@@ -136,6 +154,7 @@ class Trial {
  private:
   void Finish(const std::string& outcome);
   void Log();
+  void AccountStop(bool stop_issued);
 
   TrialConfig config_;
   std::function<long()> clock_us_;
@@ -165,6 +184,7 @@ class Trial {
   TrialSummary summary_;
   std::vector<TrajectoryRow> rows_;
   bool last_stop_fallback_ = false;
+  safety::Phase last_phase_ = safety::Phase::kFree;
   double controlled_time_ = 0, controlled_distance_ = 0;
   safety::Method method_ = safety::Method::kOn, pending_method_ = safety::Method::kOn;
 };

@@ -18,6 +18,18 @@ const char* ToString(SupervisorState s) {
   return "monitoring";
 }
 
+const char* ToString(Phase p) {
+  switch (p) {
+    case Phase::kFree: return "free";
+    case Phase::kStopping: return "stopping";
+    case Phase::kAwaitNeutral: return "await_neutral";
+    case Phase::kNeutralHold: return "neutral_hold";
+    case Phase::kRefused: return "refused";
+    case Phase::kHandBack: return "hand_back";
+  }
+  return "free";
+}
+
 struct Supervisor::Impl {
   Impl(Method m, const SafetyParams& p)
       : method(m), params(p), monitor(p), handback_monitor(p), planner(p), limiter(p) {}
@@ -30,6 +42,7 @@ struct Supervisor::Impl {
   VelocityLimiter limiter;
 
   SupervisorState state = SupervisorState::kMonitoring;
+  Phase phase = Phase::kFree;
   StopRecord last_stop;
   Diagnostics diag;
   StopTrajectory traj;
@@ -53,6 +66,7 @@ struct Supervisor::Impl {
     rec.obstacle_distance_m = m.trigger_distance;
     rec.angle_deg = m.trigger_angle * 180.0 / 3.14159265358979323846;
     rec.c_stop = m.trigger_c_stop;
+    rec.trigger = m.trigger_c_stop < params.beta ? "c_stop" : m.always_stop ? "always_stop" : "path";
     rec.p_W = s.p_W;
     rec.trigger_W = m.trigger_W;
     if (method == Method::kBrake) {
@@ -103,6 +117,7 @@ void Supervisor::SetBounds(const Eigen::Vector3d& lo_W, const Eigen::Vector3d& h
 }
 
 SupervisorState Supervisor::state() const { return impl_->state; }
+Phase Supervisor::phase() const { return impl_->phase; }
 const StopRecord& Supervisor::LastStop() const { return impl_->last_stop; }
 const Diagnostics& Supervisor::diagnostics() const { return impl_->diag; }
 Method Supervisor::method() const { return impl_->method; }
@@ -128,6 +143,7 @@ SupervisorOutput Supervisor::Step(double t, const VehicleState& state,
 
   SupervisorOutput out;
   out.velocity = pilot;
+  m.phase = Phase::kFree;
   switch (m.method) {
     case Method::kOff:
       return out;
@@ -152,6 +168,7 @@ SupervisorOutput Supervisor::Step(double t, const VehicleState& state,
   }
   if (m.state == SupervisorState::kStopping) {
     if (t < m.traj.EndTime()) {
+      m.phase = Phase::kStopping;
       out.track = true;
       out.reference = m.traj.At(t);
       return out;
@@ -163,17 +180,30 @@ SupervisorOutput Supervisor::Step(double t, const VehicleState& state,
   }
   // Holding. Hand-back rule (see supervisor.h).
   const bool neutral = pilot.v_W.norm() < m.params.neutral_threshold;
+  m.phase = Phase::kAwaitNeutral;
   if (neutral) {
     m.neutral_seen = true;
+    m.phase = Phase::kNeutralHold;
   } else if (m.neutral_seen) {
+    m.phase = Phase::kRefused;
     // The commanded motion, swept from the hold point for its stopping distance plus
     // handback_horizon seconds of it, must not trigger the monitor (C_stop, always-stop,
     // swept path): control is returned only into motion that is safe for a while.
+    // And the monitor must stay quiet along that motion for handback_horizon seconds: it is
+    // evaluated from the points the command reaches every kHandbackStep seconds, so a
+    // command at an obstacle a little further ahead is refused now rather than handed back
+    // and stopped again a moment later (a re-stop caused by the hand-back itself).
     const double look = m.params.handback_horizon * out.velocity.v_W.norm();
-    const MonitorResult would =
-        m.handback_monitor.Evaluate(m.hold_p_W, out.velocity.v_W, map, nullptr, look);
-    if (!would.stop) {
+    bool safe = !m.handback_monitor.Evaluate(m.hold_p_W, out.velocity.v_W, map, nullptr, look).stop;
+    constexpr double kHandbackStep = 0.1;  // s
+    for (double tau = kHandbackStep; safe && tau <= m.params.handback_horizon + 1e-9;
+         tau += kHandbackStep) {
+      const Eigen::Vector3d ahead = m.hold_p_W + tau * out.velocity.v_W;
+      safe = !m.handback_monitor.Evaluate(ahead, out.velocity.v_W, map).stop;
+    }
+    if (safe) {
       m.state = SupervisorState::kMonitoring;
+      m.phase = Phase::kHandBack;
       return out;  // track = false: the pilot's command, the controller ramps to it
     }
   }

@@ -26,6 +26,18 @@ enum class SupervisorState { kMonitoring, kStopping, kHolding };
 /// "monitoring" | "stopping" | "holding" (the trajectory.csv `safety_state` column).
 const char* ToString(SupervisorState s);
 
+/// What the latest Step() did, finer than SupervisorState: where a stop's time goes (the
+/// per-stop cost accounting of the experiment report).
+enum class Phase {
+  kFree,          ///< monitoring; the pilot flies
+  kStopping,      ///< flying the stop trajectory
+  kAwaitNeutral,  ///< held; the pilot has not centred the translational sticks since the stop
+  kNeutralHold,   ///< held; sticks centred (the operator looks around, yaws in place)
+  kRefused,       ///< held; the pilot commands motion the hand-back rule refuses
+  kHandBack,      ///< held until this step, control returned at it
+};
+const char* ToString(Phase p);
+
 /// One issued stop, with the contract's fields (plan_time_us is filled by the caller, who
 /// owns the clock).
 struct StopRecord {
@@ -35,6 +47,9 @@ struct StopRecord {
   double angle_deg = kNaN;            ///< angle between velocity and r for that point
   double c_stop = kNaN;               ///< its C_stop
   std::string kind;                   ///< "escape" | "fallback"
+  /// Which rule fired: "c_stop" (C_stop < beta), else "always_stop" (a point on the path
+  /// within always_stop_distance), else "path" (the swept-path trigger).
+  std::string trigger;
   int candidates_tried = 0;
   Eigen::Vector3d p_W = Eigen::Vector3d::Constant(kNaN);        ///< vehicle position
   Eigen::Vector3d trigger_W = Eigen::Vector3d::Constant(kNaN);  ///< triggering point
@@ -73,8 +88,10 @@ struct Diagnostics {
 /// the stop trajectory ended, and then (2) the pilot commands a velocity that would not
 /// trigger the monitor: C_stop, the always-stop rule and the swept-path trigger evaluated at
 /// the hold point with the commanded velocity, the path swept for its stopping distance plus
-/// handback_horizon seconds of the command (so a creep towards the obstacle is refused, and
-/// control is not returned only to be taken again at once). Otherwise the vehicle keeps
+/// handback_horizon seconds of the command (so a creep towards the obstacle is refused), and
+/// the monitor evaluated again from where the command reaches every 0.1 s of that horizon
+/// (so control is not returned only to be taken again at once: a re-stop caused by the
+/// hand-back itself). Otherwise the vehicle keeps
 /// holding. SPEED ENVELOPE (kOn, kBrake): the pilot's commanded speed is capped at
 /// EnvelopeSpeed() (monitor.h), what can be stopped within envelope_range. So a pilot that
 /// keeps pushing into an obstacle is held for ever (the trial times out; it cannot collide);
@@ -101,6 +118,7 @@ class Supervisor {
   void SetBounds(const Eigen::Vector3d& lo_W, const Eigen::Vector3d& hi_W);
 
   SupervisorState state() const;
+  Phase phase() const;                     ///< of the latest Step()
   int stops_issued() const;                ///< stops issued so far
   const StopRecord& LastStop() const;      ///< valid after a Step() with stop_issued
   const Diagnostics& diagnostics() const;  ///< of the latest Step()

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <sstream>
 #include <string>
 
@@ -111,7 +112,51 @@ TEST_P(PushingTimeline, SafetyOnStopsAndHoldsUntilTheTimeout) {
     EXPECT_GT(s.intervention_time_s, 0.5 * s.time_s);
     EXPECT_LT(s.intervention_time_s, s.time_s);
     EXPECT_GT(s.controlled_mean_speed_mps, s.mean_speed_mps);
+    // Where the stops' time went adds up to the intervention time; the sticks were never
+    // centred, so the hold is all "before the sticks were centred" and nothing was handed back.
+    double booked = 0;
+    for (const StopEvent& e : s.stops) booked += e.cost.TotalS();
+    EXPECT_NEAR(booked, s.intervention_time_s, 1e-6);
+    const StopCost& last = s.stops.back().cost;
+    EXPECT_GT(last.stop_s, 0.0);
+    EXPECT_GT(last.await_neutral_s, 0.0);
+    EXPECT_EQ(last.recovery_s, 0.0);
+    EXPECT_EQ(last.refused_s, 0.0);
+    EXPECT_FALSE(std::isfinite(last.handback_t));
   }
+}
+
+// Push at the pillar, let go, push at it again (refused), let go, back away (handed back):
+// each phase of the stop's cost is booked where it happened.
+TEST(StopCost, PhasesFollowTheSticks) {
+  TempDir dir;
+  Case c = kPillar2;
+  std::string world = HallYaml(c);
+  world.replace(world.find("max_time: 6"), 11, "max_time: 9");
+  const std::string w = dir.Write("world.yaml", world);
+  const std::string pilot = dir.Write("pilot.yaml",
+                                      "type: timeline\n"
+                                      "commands:\n"
+                                      "  - {t: 0.0}\n"
+                                      "  - {t: 0.5, forward: 2.0}\n"
+                                      "  - {t: 3.5}\n"
+                                      "  - {t: 4.5, forward: 1.0}\n"
+                                      "  - {t: 5.5}\n"
+                                      "  - {t: 6.5, forward: -1.0}\n");
+  Trial trial(MakeTrialConfig(w, pilot, safety::Method::kOn, 1, 0.0));
+  trial.RunToEnd();
+  const TrialSummary& s = trial.Summary();
+  ASSERT_FALSE(s.collided);
+  ASSERT_EQ(s.stops.size(), 1u);
+  const StopCost& k = s.stops[0].cost;
+  EXPECT_GT(k.stop_s, 0.1);
+  EXPECT_GT(k.await_neutral_s, 0.3);              // pushing until 3.5 s
+  EXPECT_NEAR(k.refused_s, 1.0, 0.01);            // 4.5 .. 5.5 s
+  EXPECT_EQ(k.refusals, 1);
+  EXPECT_NEAR(k.recovery_s, 2.0, 0.01);           // 3.5 .. 4.5 and 5.5 .. 6.5 s
+  EXPECT_NEAR(k.handback_t, 6.5, 0.01);
+  EXPECT_NEAR(k.TotalS(), s.intervention_time_s, 1e-6);
+  EXPECT_FALSE(k.restop);
 }
 
 INSTANTIATE_TEST_SUITE_P(Hall, PushingTimeline, ::testing::ValuesIn(kCases),
