@@ -88,10 +88,12 @@ int Play(const PlayOptions& o) {
     if (!o.script.empty()) script = std::make_unique<game::ScriptInput>(o.script);
 
     game::GameOptions go;
-    if (o.world == "forest" || o.world == "warehouse") {
-      go.arena = o.world == "forest" ? 0 : 1;
+    const std::vector<std::string> builtin = BuiltinWorlds();
+    const auto it = std::find(builtin.begin(), builtin.end(), o.world);
+    if (it != builtin.end()) {
+      go.arena = static_cast<int>(it - builtin.begin());
     } else {
-      go.arenas = {o.world, "forest", "warehouse"};
+      go.arenas.insert(go.arenas.begin(), o.world);
       go.arena = 0;
     }
     go.safety = o.safety;

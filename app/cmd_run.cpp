@@ -112,7 +112,7 @@ int Run(const RunOptions& o) {
 void RegisterRun(CLI::App& root, std::vector<Command>* commands) {
   auto o = std::make_shared<RunOptions>();
   CLI::App* sub = root.add_subcommand("run", "Fly one headless trial and print its summary");
-  sub->add_option("--world", o->world, "built-in world (forest, warehouse) or a world file")->required();
+  sub->add_option("--world", o->world, "built-in world (forest, warehouse, thicket) or a world file")->required();
   sub->add_option("--pilot", o->pilot, "built-in pilot (operator, careful) or a pilot file")->required();
   sub->add_option("--safety", o->safety, "off | on (the paper's method) | brake | limiter")
       ->capture_default_str();

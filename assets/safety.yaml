@@ -21,6 +21,7 @@ path_reaction: 0.1          # s
 path_buffer: 0.1            # m, or path_buffer_time x speed when less (drift sweeps what it travels)
 path_buffer_time: 1.0       # s
 path_approach: 0.02         # m; a point counts only when the path passes it this much closer than it is now
+handback_resume_speed: true # judge a hand-back command at the speed the stop interrupted when more (the pilot flies on as before)
 handback_horizon: 0.5       # s of commanded motion swept beyond its stopping distance before control is returned
 envelope_range: 5.0         # m; commanded speed capped so stopping distance + radius + margin fits (the sensor's carve_range)
 
@@ -35,6 +36,8 @@ grid_behind_min_speed: 0.5  # m/s; below it nothing is dropped for being behind
 escape_q_weight: 0.7        # C_escape = 0.7 q - 0.3 min(d, d_ref): q = distance to velocity line
 escape_d_weight: 0.3        # weight of the clearance d (lowers the cost)
 escape_d_reference: 1.0     # m; clearance beyond this earns nothing more
+escape_f_weight: 0.0        # ours: - 0.3 min(f, 1.5): f = free run ahead of the point along v (where the stop leaves the operator); 0 = the paper's cost
+escape_f_reference: 1.5     # m; a free run beyond this earns nothing more
 
 # --- Stratified sampling on cost rank (best first) ---
 stratum_samples: [10, 40, 30, 20]            # quota per stratum (paper)
@@ -50,7 +53,9 @@ check_spacing: 0.05         # m of arc length between collision-check samples
 feasibility_samples: 100    # uniform time samples for the acceleration and thrust checks
 duration_nominal_factor: 2.0  # T0 = factor * |e - x| / |v|
 duration_ratio: 1.3         # ladder T0 * ratio^(i - 2), i = 0 .. duration_steps - 1
-duration_steps: 8           # ladder length; the shortest feasible duration wins
+duration_steps: 8           # ladder length; the first feasible rung brackets the shortest
+duration_refine: 0          # bisection steps below it (the shortest feasible T); 0: the first rung. 5 let 5 of 2000 falsify cases collide: no tracking margin left
+plan_from_jerk: false       # start stops from the estimated jerk (paper) or zero jerk (ours: the estimate is a noisy double difference)
 duration_min: 0.2           # s
 duration_max: 5.0           # s
 fallback_duration_min: 0.2  # s; the goal-free fallback's geometric duration ladder

@@ -113,6 +113,10 @@ safety::SafetyParams LoadSafetyParams(const std::string& path) {
       {"grid_behind_min_speed", num(&p.grid_behind_min_speed)},
       {"path_approach", num(&p.path_approach)},
       {"handback_horizon", num(&p.handback_horizon)},
+      {"handback_resume_speed",
+       [&](const YAML::Node& n, const std::string& k) {
+         p.handback_resume_speed = Scalar<bool>(path, n, k, "true or false");
+       }},
       {"envelope_range", num(&p.envelope_range)},
       {"grid_spacing", num(&p.grid_spacing)},
       {"grid_decel", num(&p.grid_decel)},
@@ -126,6 +130,8 @@ safety::SafetyParams LoadSafetyParams(const std::string& path) {
       {"escape_q_weight", num(&p.escape_q_weight)},
       {"escape_d_weight", num(&p.escape_d_weight)},
       {"escape_d_reference", num(&p.escape_d_reference)},
+      {"escape_f_weight", num(&p.escape_f_weight)},
+      {"escape_f_reference", num(&p.escape_f_reference)},
       {"stratum_samples",
        [&](const YAML::Node& n, const std::string& k) {
          p.stratum_samples = List<int, 4>(path, n, k, "integers");
@@ -144,6 +150,11 @@ safety::SafetyParams LoadSafetyParams(const std::string& path) {
       {"duration_nominal_factor", num(&p.duration_nominal_factor)},
       {"duration_ratio", num(&p.duration_ratio)},
       {"duration_steps", integer(&p.duration_steps)},
+      {"duration_refine", integer(&p.duration_refine)},
+      {"plan_from_jerk",
+       [&](const YAML::Node& n, const std::string& k) {
+         p.plan_from_jerk = Scalar<bool>(path, n, k, "true or false");
+       }},
       {"duration_min", num(&p.duration_min)},
       {"duration_max", num(&p.duration_max)},
       {"fallback_duration_min", num(&p.fallback_duration_min)},

@@ -158,6 +158,8 @@ bool World::InBounds(const Eigen::Vector3d& p) const {
 
 // ---------------------------------------------------------------- loading
 
+std::vector<std::string> BuiltinWorlds() { return {"forest", "warehouse", "thicket"}; }
+
 std::string ResolveWorldPath(const std::string& name) {
   if (name.find('/') == std::string::npos && name.find('.') == std::string::npos) {
     const char* env = std::getenv("SKYSTOP_WORLDS");

@@ -52,7 +52,10 @@ struct World {
   bool InBounds(const Eigen::Vector3d& p_W) const;
 };
 
-/// Resolves a built-in world name ("forest", "warehouse") or returns the path as given.
+/// The built-in worlds (worlds/NAME.yaml), in the game's arena order.
+std::vector<std::string> BuiltinWorlds();
+
+/// Resolves a built-in world name ("forest", "warehouse", "thicket") or returns the path as given.
 std::string ResolveWorldPath(const std::string& name_or_path);
 
 /// Settings applied while a world is loaded (the game's start screen).

@@ -27,9 +27,23 @@ double GridHalfExtent(const SafetyParams& params, double speed) {
                   speed * speed / (2.0 * params.grid_decel) + params.grid_margin);
 }
 
-double EscapeCost(const SafetyParams& params, double q, double d) {
+double EscapeCost(const SafetyParams& params, double q, double d, double f) {
   return params.escape_q_weight * q -
-         params.escape_d_weight * std::min(d, params.escape_d_reference);
+         params.escape_d_weight * std::min(d, params.escape_d_reference) -
+         params.escape_f_weight * std::min(f, params.escape_f_reference);
+}
+
+double FreeRun(const SafetyParams& params, const LocalObstacles& obstacles,
+               const Eigen::Vector3d& e_W, const Eigen::Vector3d& u_W) {
+  const double tube = params.vehicle_radius + params.collision_margin;
+  const double step = std::max(params.grid_spacing, 0.05);
+  double s = 0.0;
+  while (s < params.escape_f_reference) {
+    const double next = std::min(s + step, params.escape_f_reference);
+    if (obstacles.AnyWithin(e_W + next * u_W, tube)) return s;
+    s = next;
+  }
+  return params.escape_f_reference;
 }
 
 void BuildEscapeGrid(const SafetyParams& params, const Eigen::Vector3d& p_W,
@@ -61,8 +75,13 @@ void BuildEscapeGrid(const SafetyParams& params, const Eigen::Vector3d& p_W,
         const double d = obstacles.Clearance(e, cap);
         if (d < inset) continue;
         const double q = (r - along * u).norm();
+        Eigen::Vector3d u_h = u;  // the free run is horizontal: where the operator flies on
+        u_h.z() = 0.0;
+        const double f = params.escape_f_weight > 0.0 && u_h.norm() > 1e-6
+                             ? FreeRun(params, obstacles, e, u_h.normalized())
+                             : 0.0;
         points_W->push_back(e);
-        costs->push_back(EscapeCost(params, q, d));
+        costs->push_back(EscapeCost(params, q, d, f));
       }
     }
   }

@@ -18,6 +18,15 @@
 // the text and the authors' prototype: C_escape = escape_q_weight q - escape_d_weight
 // min(d, escape_d_reference). The clamp stops far-away open space from outbidding points
 // near the velocity line once the clearance is comfortable.
+// WHERE THE STOP LEAVES THE OPERATOR (ours; escape_f_weight 0 is the paper's cost): a point
+// straight in front of the obstacle that fired the monitor has q = 0, but from there the way
+// on is blocked and the operator must turn away and look for another before flying on. So
+// the cost also rewards the free run f ahead of the point, the distance along v/|v| a hull of
+// radius vehicle_radius + collision_margin can travel from it before touching an observed
+// point (steps of grid_spacing, capped at escape_f_reference):
+//   C_escape = escape_q_weight q - escape_d_weight min(d, d_ref) - escape_f_weight min(f, f_ref).
+// A point a little to the side of the obstacle, with the line past it clear, now beats the
+// one dead in front of it; the trajectory to either is checked the same way.
 
 #include "safety/local_obstacles.h"
 #include "safety/map_query.h"
@@ -56,8 +65,12 @@ struct Bounds {
 /// Horizontal half-extent of the escape grid at speed `speed`.
 double GridHalfExtent(const SafetyParams& params, double speed);
 
-/// C_escape of a point with line distance q and clearance d.
-double EscapeCost(const SafetyParams& params, double q, double d);
+/// C_escape of a point with line distance q, clearance d and free run ahead f.
+double EscapeCost(const SafetyParams& params, double q, double d, double f = 0.0);
+
+/// The free run ahead of e_W along the unit u_W (see the header comment), in [0, f_ref].
+double FreeRun(const SafetyParams& params, const LocalObstacles& obstacles,
+               const Eigen::Vector3d& e_W, const Eigen::Vector3d& u_W);
 
 /// Builds the filtered, costed escape grid around p_W moving with v_W (|v_W| > 0).
 /// `obstacles` must cover the grid's ball (see GridHalfExtent) plus escape_d_reference.

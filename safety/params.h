@@ -62,6 +62,9 @@ struct SafetyParams {
   /// s; the hand-back also sweeps this much of the commanded motion beyond its stopping
   /// distance, so that control is not returned only to be taken again at once.
   double handback_horizon = 0.5;
+  /// Judge a hand-back command at the speed the stop interrupted when that is more than the
+  /// command's (supervisor.cpp): the pilot flies on as before once it has control.
+  bool handback_resume_speed = true;
   /// m; the speed envelope: in free flight the pilot's commanded speed is capped so that
   /// its stopping distance plus vehicle_radius + collision_margin fits within this range
   /// (the range the map carves free, where escape points and stop paths can be certified).
@@ -86,6 +89,10 @@ struct SafetyParams {
   double escape_q_weight = 0.7;    ///< weight of q, the distance to the velocity line
   double escape_d_weight = 0.3;    ///< weight of the clearance d (lowers the cost)
   double escape_d_reference = 1.0; ///< m; clearance beyond this earns nothing more
+  /// Weight of the free run f ahead of the point (ours: where the stop leaves the operator;
+  /// lowers the cost): - escape_f_weight min(f, escape_f_reference). 0 = the paper's cost.
+  double escape_f_weight = 0.0;
+  double escape_f_reference = 1.5;  ///< m; a free run beyond this earns nothing more
 
   // ---- Stratified sampling on cost rank ----
   std::array<int, 4> stratum_samples = {10, 40, 30, 20};  ///< quota per stratum
@@ -110,6 +117,17 @@ struct SafetyParams {
   double duration_nominal_factor = 2.0;
   double duration_ratio = 1.3;
   int duration_steps = 8;
+  /// Bisection steps between the first feasible rung and the one below it (or duration_min):
+  /// the shortest feasible duration, not the first rung that fits. 0 (default): the rung;
+  /// at 5 the falsifier found 5 collisions in 2000 cases (no tracking margin; README).
+  int duration_refine = 0;
+  /// Start the stop polynomials from the estimated jerk (the paper's boundary condition) or
+  /// from zero jerk. The engine's jerk is a finite difference of a finite difference: in a
+  /// transient (a command step, rotors saturating) it swings by 100 m/s^3 and a stop planned
+  /// from it asks for +-8 m/s^2 within 0.1 s, which the attitude loop cannot follow (a
+  /// thicket trial: the vehicle oscillated out of its hold into a trunk). Zero jerk starts
+  /// the reference smooth from the current acceleration; the controller absorbs the jerk.
+  bool plan_from_jerk = false;
   double duration_min = 0.2;  ///< s
   double duration_max = 5.0;  ///< s
   // Fallback (no goal): the straight brake and a geometric ladder of fallback_steps durations over

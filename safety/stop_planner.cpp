@@ -89,9 +89,10 @@ bool Feasible(const SafetyParams& params, const StopTrajectory& traj, double* pe
 void StopPlanner::Gather(const VehicleState& state, const MapQuery& map) {
   const double L = GridHalfExtent(params_, state.v_W.norm());
   const double cap = std::max(params_.escape_d_reference, Inset(params_));
+  const double run = params_.escape_f_weight > 0.0 ? params_.escape_f_reference : 0.0;
   const double radius =
       std::sqrt(2.0 * L * L + params_.grid_z_half_extent * params_.grid_z_half_extent) +
-      cap + params_.grid_spacing;
+      std::max(cap, run + Inset(params_)) + params_.grid_spacing;
   obstacles_.Build(map, state.p_W, radius, BucketCell(params_));
   // A start already near the inset (a stop issued near an obstacle) may not get much
   // closer, rather than must be clear by the inset: every candidate would fail its first
@@ -109,27 +110,53 @@ bool StopPlanner::Solve(double t0, const VehicleState& state, const Eigen::Vecto
   const double dist = (e_W - state.p_W).norm();
   const double T0 = std::clamp(params_.duration_nominal_factor * dist / speed,
                                params_.duration_min, params_.duration_max);
-  double last_T = -1.0;
-  for (int i = 0; i < params_.duration_steps; ++i) {
-    const double T = std::clamp(T0 * std::pow(params_.duration_ratio, i - 2),
-                                params_.duration_min, params_.duration_max);
-    if (T <= last_T) continue;  // clamping made duplicates
-    last_T = T;
+  const Eigen::Vector3d j0 = params_.plan_from_jerk ? state.j_W : Eigen::Vector3d::Zero();
+  auto make = [&](double T) {
     StopTrajectory traj;
     traj.t0 = t0;
     traj.duration = T;
     traj.yaw_duration = T;
     for (int a = 0; a < 3; ++a) {
-      traj.axis[a] = Polynomial::Stop(state.p_W[a], state.v_W[a], state.a_W[a], state.j_W[a],
-                                      e_W[a], T);
+      traj.axis[a] = Polynomial::Stop(state.p_W[a], state.v_W[a], state.a_W[a], j0[a], e_W[a], T);
     }
     traj.yaw = Polynomial::Stop(state.yaw, state.yaw_rate, 0.0, 0.0,
                                 Polynomial::FreeStopEnd(state.yaw, state.yaw_rate, 0, 0, T),
                                 T);
-    if (Feasible(params_, traj, peak_speed)) {
-      *out = traj;
-      return true;
+    return traj;
+  };
+  double last_T = -1.0;
+  double below = params_.duration_min;  // the largest duration known infeasible (or the floor)
+  bool below_known = false;
+  for (int i = 0; i < params_.duration_steps; ++i) {
+    const double T = std::clamp(T0 * std::pow(params_.duration_ratio, i - 2),
+                                params_.duration_min, params_.duration_max);
+    if (T <= last_T) continue;  // clamping made duplicates
+    last_T = T;
+    StopTrajectory traj = make(T);
+    if (!Feasible(params_, traj, nullptr)) {
+      below = T;
+      below_known = true;
+      continue;
     }
+    // The shortest feasible T lies in (below, T]: bisect. The floor itself may be feasible.
+    double lo = below, hi = T;
+    if (params_.duration_refine > 0 && !below_known && lo < hi) {
+      StopTrajectory floor = make(lo);
+      if (Feasible(params_, floor, nullptr)) hi = lo, traj = floor;
+    }
+    for (int k = 0; k < params_.duration_refine && hi > lo; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      StopTrajectory m = make(mid);
+      if (Feasible(params_, m, nullptr)) {
+        hi = mid;
+        traj = m;
+      } else {
+        lo = mid;
+      }
+    }
+    Feasible(params_, traj, peak_speed);  // the peak speed of the one returned
+    *out = traj;
+    return true;
   }
   return false;
 }
@@ -200,6 +227,7 @@ StopTrajectory StopPlanner::Fallback(double t0, const VehicleState& state,
   // Candidates: the free-end ladder (shortest first), then the straight brake. The first
   // feasible and collision-free one wins; when none is, the feasible one whose path keeps
   // the largest clearance from the observed points (the least bad), else the brake.
+  const Eigen::Vector3d j0 = params_.plan_from_jerk ? state.j_W : Eigen::Vector3d::Zero();
   std::vector<StopTrajectory> feasible;
   std::vector<double> peaks;
   const int n = params_.fallback_steps;
@@ -215,10 +243,9 @@ StopTrajectory StopPlanner::Fallback(double t0, const VehicleState& state,
       traj.duration = T;
       traj.yaw_duration = T;
       for (int a = 0; a < 3; ++a) {
-        const double xf = Polynomial::FreeStopEnd(state.p_W[a], state.v_W[a], state.a_W[a],
-                                                  state.j_W[a], T);
-        traj.axis[a] =
-            Polynomial::Stop(state.p_W[a], state.v_W[a], state.a_W[a], state.j_W[a], xf, T);
+        const double xf =
+            Polynomial::FreeStopEnd(state.p_W[a], state.v_W[a], state.a_W[a], j0[a], T);
+        traj.axis[a] = Polynomial::Stop(state.p_W[a], state.v_W[a], state.a_W[a], j0[a], xf, T);
       }
       traj.yaw = Polynomial::Stop(
           state.yaw, state.yaw_rate, 0.0, 0.0,

@@ -9,7 +9,9 @@
 // DURATION (the paper gives none). Nominal T0 = clamp(duration_nominal_factor |e - x| / |v|,
 // duration_min, duration_max) (2 D / v is the constant-deceleration time over D); the ladder
 // T0 * duration_ratio^(i-2), i = 0 .. duration_steps-1, clamped to [duration_min,
-// duration_max], is searched shortest first; the shortest dynamically feasible T is used and
+// duration_max], is searched shortest first; the first dynamically feasible rung and the one
+// below it (or duration_min) bracket the shortest feasible T, found by duration_refine
+// bisection steps (feasibility is monotone in T here: a longer stop needs less acceleration);
 // only that one is collision checked.
 //
 // FEASIBILITY over the WHOLE trajectory (the prototype only checked its first tenth, per

@@ -193,13 +193,23 @@ SupervisorOutput Supervisor::Step(double t, const VehicleState& state,
     // evaluated from the points the command reaches every kHandbackStep seconds, so a
     // command at an obstacle a little further ahead is refused now rather than handed back
     // and stopped again a moment later (a re-stop caused by the hand-back itself).
-    const double look = m.params.handback_horizon * out.velocity.v_W.norm();
-    bool safe = !m.handback_monitor.Evaluate(m.hold_p_W, out.velocity.v_W, map, nullptr, look).stop;
+    // The direction is judged at the speed the pilot will fly on at: its command, or, when
+    // handback_resume_speed, the speed the stop interrupted if that is more (a pilot eases
+    // the stick out and then flies on as before; judged at the eased speed, a direction at
+    // an obstacle 1.8 m ahead passes at 1 m/s and is stopped again 0.5 s later at 1.5 m/s).
+    Eigen::Vector3d v_eval = out.velocity.v_W;
+    const double cmd = v_eval.norm();
+    if (m.params.handback_resume_speed && cmd > 0.0) {
+      const double resume = std::min(m.last_stop.speed_mps, EnvelopeSpeed(m.params));
+      if (resume > cmd) v_eval *= resume / cmd;
+    }
+    const double look = m.params.handback_horizon * v_eval.norm();
+    bool safe = !m.handback_monitor.Evaluate(m.hold_p_W, v_eval, map, nullptr, look).stop;
     constexpr double kHandbackStep = 0.1;  // s
     for (double tau = kHandbackStep; safe && tau <= m.params.handback_horizon + 1e-9;
          tau += kHandbackStep) {
-      const Eigen::Vector3d ahead = m.hold_p_W + tau * out.velocity.v_W;
-      safe = !m.handback_monitor.Evaluate(ahead, out.velocity.v_W, map).stop;
+      const Eigen::Vector3d ahead = m.hold_p_W + tau * v_eval;
+      safe = !m.handback_monitor.Evaluate(ahead, v_eval, map).stop;
     }
     if (safe) {
       m.state = SupervisorState::kMonitoring;

@@ -27,7 +27,7 @@ namespace skystop::game {
 
 /// Constant settings of a game.
 struct GameOptions {
-  std::vector<std::string> arenas = {"forest", "warehouse"};  ///< cycled by "next arena"
+  std::vector<std::string> arenas = BuiltinWorlds();  ///< cycled by "next arena"
   int arena = 0;                 ///< index into arenas
   std::string safety = "on";     ///< off | on | brake | limiter
   double max_speed = 2.0;        ///< full-stick forward / lateral speed (m/s)

@@ -162,6 +162,39 @@ TEST(StopCost, PhasesFollowTheSticks) {
 INSTANTIATE_TEST_SUITE_P(Hall, PushingTimeline, ::testing::ValuesIn(kCases),
                          [](const ::testing::TestParamInfo<Case>& i) { return i.param.name; });
 
+// Stopped at 1.9 m/s in front of the pillar, then eased towards it at 0.5 m/s: judged at
+// 0.5 m/s the command passes and the monitor stops the vehicle again as it nears the
+// pillar (a re-stop caused by the hand-back); judged at the interrupted speed it is refused.
+TEST(HandBack, JudgedAtTheInterruptedSpeedNoReStop) {
+  TempDir dir;
+  const std::string w = dir.Write("world.yaml", HallYaml(kPillar2));
+  const std::string pilot = dir.Write("pilot.yaml",
+                                      "type: timeline\n"
+                                      "commands:\n"
+                                      "  - {t: 0.0}\n"
+                                      "  - {t: 0.5, forward: 2.0}\n"
+                                      "  - {t: 3.0}\n"
+                                      "  - {t: 3.5, forward: 0.5}\n");
+  for (const bool resume : {true, false}) {
+    SCOPED_TRACE(resume ? "resume speed" : "command speed");
+    TrialConfig cfg = MakeTrialConfig(w, pilot, safety::Method::kOn, 1, 0.0);
+    cfg.safety.handback_resume_speed = resume;
+    Trial trial(cfg);
+    trial.RunToEnd();
+    const TrialSummary& s = trial.Summary();
+    ASSERT_FALSE(s.collided);
+    ASSERT_FALSE(s.stops.empty());
+    if (resume) {
+      EXPECT_EQ(s.stops.size(), 1u);
+      EXPECT_GT(s.stops[0].cost.refused_s, 2.0);  // 3.5 s .. the 6 s timeout
+      EXPECT_FALSE(std::isfinite(s.stops[0].cost.handback_t));
+    } else {
+      ASSERT_EQ(s.stops.size(), 2u);
+      EXPECT_TRUE(s.stops[1].cost.restop);
+    }
+  }
+}
+
 TEST(Baselines, BrakeNeverCollidesInTheStraightPillarCase) {
   const TrialSummary s = Fly(kPillar2, safety::Method::kBrake);
   EXPECT_FALSE(s.collided) << "hit " << s.collision.object << " at t = " << s.collision.t;

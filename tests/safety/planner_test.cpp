@@ -152,7 +152,17 @@ TEST(Plan, OpenSpaceEscapesToRestAtAGridPoint) {
   EXPECT_LT((r0.p_W - s.p_W).norm(), 1e-9);
   EXPECT_LT((r0.v_W - s.v_W).norm(), 1e-9);
   EXPECT_LT((r0.a_W - s.a_W).norm(), 1e-9);
-  EXPECT_LT((r0.j_W - s.j_W).norm(), 1e-9);
+  // From zero jerk by default (plan_from_jerk: the estimate is a noisy double difference)...
+  EXPECT_LT(r0.j_W.norm(), 1e-9);
+  {
+    // ...or from the estimated jerk, the paper's boundary condition.
+    SafetyParams pj = p;
+    pj.plan_from_jerk = true;
+    StopPlanner pjp(pj);
+    StopTrajectory tj;
+    ASSERT_TRUE(pjp.Plan(1.0, s, map, 7, &tj));
+    EXPECT_LT((tj.At(1.0).j_W - s.j_W).norm(), 1e-9);
+  }
   EXPECT_LT(t.Derivative(t.duration, 1).norm(), 1e-9);
   EXPECT_LT(t.Derivative(t.duration, 2).norm(), 1e-9);
   // Clear of the wall all along.
