@@ -50,7 +50,7 @@ TEST(Experiment, TwoTrialsEndToEndFilesPresentTablesParseCountsAddUp) {
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* f : {"trials.csv", "stops.csv", "report.md", "experiment.json",
                         "plots/success_speed.png", "plots/stop_scatter.png", "plots/track_lane.png",
-                        "plots/cstop_lane.png"})
+                        "plots/cstop_lane.png", "plots/stop_cost.png"})
     EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
 
   const Csv trials = ReadCsv(out + "/trials.csv");
@@ -88,6 +88,27 @@ TEST(Experiment, TwoTrialsEndToEndFilesPresentTablesParseCountsAddUp) {
   EXPECT_NE(md.find("## Table II"), std::string::npos);
   EXPECT_NE(md.find("| off (no safety) | 0 % |"), std::string::npos) << md;
   EXPECT_NE(md.find("on (the paper's method)"), std::string::npos);
+
+  // Where each stop's time went: the phases add up to the trial's intervention time, and a
+  // pilot that never lets go of the stick is held the whole time "before sticks centred".
+  for (const char* col : {"stop_s", "await_neutral_s", "recovery_s", "refused_s", "refusals",
+                          "held_s", "handed_back", "restop", "trigger", "since_handback_s"})
+    EXPECT_GE(stops.Col(col), 0) << "stops.csv lacks " << col;
+  std::map<std::string, double> booked;
+  for (const auto& row : stops.rows) {
+    EXPECT_EQ(row[stops.Col("recovery_s")], "0.000");
+    EXPECT_EQ(row[stops.Col("held_s")], row[stops.Col("await_neutral_s")]);
+    EXPECT_EQ(row[stops.Col("trigger")], "c_stop");
+    booked[row[stops.Col("seed")]] +=
+        std::stod(row[stops.Col("stop_s")]) + std::stod(row[stops.Col("held_s")]);
+  }
+  for (const auto& row : trials.rows) {
+    if (row[trials.Col("safety")] != "on") continue;
+    EXPECT_NEAR(booked[row[trials.Col("seed")]], std::stod(row[trials.Col("intervention_time_s")]),
+                0.01);
+  }
+  EXPECT_NE(md.find("## Where a stop's time goes"), std::string::npos);
+  EXPECT_NE(md.find("| lane | on | " + std::to_string(stops_in_trials) + " |"), std::string::npos) << md;
 }
 
 TEST(Experiment, ShardedRunMergedByReportEqualsTheUnshardedRun) {
@@ -216,6 +237,9 @@ TEST(Report, CorruptPartsExitTwoNamingFileLineAndColumnAndWriteNothing) {
       {"trials.csv", "safety", "maybe", false, ":2: column 'safety'"},
       {"trials.csv", "seed", "-1", false, ":2: column 'seed'"},
       {"stops.csv", "c_stop", "inf", false, ":2: column 'c_stop'"},
+      {"stops.csv", "held_s", "long", false, ":2: column 'held_s'"},
+      {"stops.csv", "restop", "maybe", false, ":2: column 'restop'"},
+      {"stops.csv", "refusals", "-2", false, ":2: column 'refusals'"},
   };
   for (const Bad& b : bad) {
     SCOPED_TRACE(b.file + " " + b.column + " " + b.value);
