@@ -45,6 +45,7 @@ stratum_fractions: [0.01, 0.09, 0.40, 0.50]  # share of the ranked list per stra
 
 # --- Stop trajectory ---
 a_max: 10.0                 # m/s^2; bound on |a| over the whole trajectory (paper)
+j_max: 80                   # m/s^3; bound on |jerk| over the whole trajectory (ours; 0 = none): how fast the thrust must turn
 max_thrust_accel: 22.0725   # m/s^2; bound on |a + g e_z| (2.5 g thrust-to-weight x 0.9)
 gravity: 9.81               # m/s^2
 vehicle_radius: 0.155       # m (the vehicle is 0.31 m across)

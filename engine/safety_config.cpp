@@ -141,6 +141,7 @@ safety::SafetyParams LoadSafetyParams(const std::string& path) {
          p.stratum_fractions = List<double, 4>(path, n, k, "numbers");
        }},
       {"a_max", num(&p.a_max)},
+      {"j_max", num(&p.j_max)},
       {"max_thrust_accel", num(&p.max_thrust_accel)},
       {"gravity", num(&p.gravity)},
       {"vehicle_radius", num(&p.vehicle_radius)},

@@ -87,6 +87,7 @@ std::string SafetyParams::Check() const {
               stratum_fractions[0] + stratum_fractions[1] + stratum_fractions[2] +
                   stratum_fractions[3], 1.0 - 1e-6, 1.0 + 1e-6),
       Positive("a_max", a_max),
+      NonNegative("j_max", j_max),
       Positive("max_thrust_accel", max_thrust_accel),
       NonNegative("gravity", gravity),
       InRange("min_thrust_accel", min_thrust_accel, 0.0, max_thrust_accel),

@@ -101,6 +101,10 @@ struct SafetyParams {
 
   // ---- Stop trajectory: feasibility and collision checks ----
   double a_max = 10.0;  ///< m/s^2, bound on |a| over the whole trajectory (the paper's)
+  /// m/s^3, bound on |jerk| over the whole trajectory (ours; 0 = none). Jerk is how fast the
+  /// thrust vector must turn (body rate ~ |j| / |a + g|): a 0.28 s stop from 0.8 m/s asked
+  /// 100 m/s^3, the rotors went bang-bang and the vehicle left its plan by 0.15 m.
+  double j_max = 0.0;
   /// m/s^2, bound on |a + g e_z| (collective thrust / mass): 2.5 g thrust-to-weight x 0.9.
   double max_thrust_accel = 2.5 * 9.81 * 0.9;
   double gravity = 9.81;           ///< m/s^2

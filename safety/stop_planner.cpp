@@ -56,11 +56,13 @@ bool ThrustFeasible(const SafetyParams& params, const Eigen::Vector3d& a_W) {
 bool Feasible(const SafetyParams& params, const StopTrajectory& traj, double* peak_speed) {
   const int n = params.feasibility_samples;
   // Derivative polynomials once, then plain Horner per sample.
-  std::array<Polynomial, 3> vel, acc;
+  std::array<Polynomial, 3> vel, acc, jerk;
   for (int i = 0; i < 3; ++i) {
     vel[i] = traj.axis[i].Derivative();
     acc[i] = vel[i].Derivative();
+    jerk[i] = acc[i].Derivative();
   }
+  const double j2max = params.j_max * params.j_max;
   // Coarse to fine (0, top, 2 top, ..., then the odd multiples of top/2, ...): the same
   // n samples, but a violation anywhere is found after a few evaluations.
   int top = 1;
@@ -72,6 +74,10 @@ bool Feasible(const SafetyParams& params, const StopTrajectory& traj, double* pe
       const double tau = traj.duration * s / (n - 1);
       const Eigen::Vector3d a(acc[0].Eval(tau), acc[1].Eval(tau), acc[2].Eval(tau));
       if (!ThrustFeasible(params, a)) return false;
+      if (j2max > 0.0) {
+        const Eigen::Vector3d j(jerk[0].Eval(tau), jerk[1].Eval(tau), jerk[2].Eval(tau));
+        if (j.squaredNorm() > j2max) return false;
+      }
     }
   }
   double peak2 = 0.0;

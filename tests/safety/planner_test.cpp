@@ -45,6 +45,22 @@ TEST(Feasible, CatchesAViolationLateInTheTrajectory) {
   EXPECT_TRUE(Feasible(p, FromX(c, 1.0)));
 }
 
+TEST(Feasible, JerkBoundRejectsWhatTheThrustCannotTurnFastEnough) {
+  SafetyParams p;
+  // x(t) = 2 t^3 on [0, 0.5]: |a| = 12 t <= 6 m/s^2, jerk 12 m/s^3 all along.
+  Polynomial::Coefficients c{};
+  c[3] = 2.0;
+  const StopTrajectory gentle = FromX(c, 0.5);
+  c[3] = 1.0;
+  c[4] = -2.0;  // x = t^3 - 2 t^4: |a| = |6 t - 24 t^2| <= 3, jerk 6 - 48 t: -18 m/s^3 at the end
+  const StopTrajectory twisting = FromX(c, 0.5);
+  EXPECT_TRUE(Feasible(p, gentle));  // j_max 0: no bound
+  EXPECT_TRUE(Feasible(p, twisting));
+  p.j_max = 15.0;
+  EXPECT_TRUE(Feasible(p, gentle));
+  EXPECT_FALSE(Feasible(p, twisting));
+}
+
 TEST(Feasible, BoundsTheNormNotEachAxis) {
   SafetyParams p;
   StopTrajectory t;
