@@ -82,6 +82,11 @@ safety::SafetyParams LoadSafetyParams(const std::string& path) {
       *f = Scalar<double>(path, n, k, "a number");
     });
   };
+  auto boolean = [&](bool* f) {
+    return Setter([&, f](const YAML::Node& n, const std::string& k) {
+      *f = Scalar<bool>(path, n, k, "true or false");
+    });
+  };
   auto integer = [&](int* f) {
     return Setter([&, f](const YAML::Node& n, const std::string& k) {
       *f = Scalar<int>(path, n, k, "an integer");
@@ -98,14 +103,8 @@ safety::SafetyParams LoadSafetyParams(const std::string& path) {
       {"always_stop_distance", num(&p.always_stop_distance)},
       {"always_stop_min_proj", num(&p.always_stop_min_proj)},
       {"always_stop_min_speed", num(&p.always_stop_min_speed)},
-      {"always_stop_on_path_only",
-       [&](const YAML::Node& n, const std::string& k) {
-         p.always_stop_on_path_only = Scalar<bool>(path, n, k, "true or false");
-       }},
-      {"path_trigger",
-       [&](const YAML::Node& n, const std::string& k) {
-         p.path_trigger = Scalar<bool>(path, n, k, "true or false");
-       }},
+      {"always_stop_on_path_only", boolean(&p.always_stop_on_path_only)},
+      {"path_trigger", boolean(&p.path_trigger)},
       {"path_decel", num(&p.path_decel)},
       {"path_reaction", num(&p.path_reaction)},
       {"path_buffer", num(&p.path_buffer)},
@@ -113,20 +112,14 @@ safety::SafetyParams LoadSafetyParams(const std::string& path) {
       {"grid_behind_min_speed", num(&p.grid_behind_min_speed)},
       {"path_approach", num(&p.path_approach)},
       {"handback_horizon", num(&p.handback_horizon)},
-      {"handback_resume_speed",
-       [&](const YAML::Node& n, const std::string& k) {
-         p.handback_resume_speed = Scalar<bool>(path, n, k, "true or false");
-       }},
+      {"handback_resume_speed", boolean(&p.handback_resume_speed)},
       {"envelope_range", num(&p.envelope_range)},
       {"grid_spacing", num(&p.grid_spacing)},
       {"grid_decel", num(&p.grid_decel)},
       {"grid_margin", num(&p.grid_margin)},
       {"grid_extent_max", num(&p.grid_extent_max)},
       {"grid_z_half_extent", num(&p.grid_z_half_extent)},
-      {"grid_discard_behind",
-       [&](const YAML::Node& n, const std::string& k) {
-         p.grid_discard_behind = Scalar<bool>(path, n, k, "true or false");
-       }},
+      {"grid_discard_behind", boolean(&p.grid_discard_behind)},
       {"escape_q_weight", num(&p.escape_q_weight)},
       {"escape_d_weight", num(&p.escape_d_weight)},
       {"escape_d_reference", num(&p.escape_d_reference)},
@@ -152,10 +145,7 @@ safety::SafetyParams LoadSafetyParams(const std::string& path) {
       {"duration_ratio", num(&p.duration_ratio)},
       {"duration_steps", integer(&p.duration_steps)},
       {"duration_refine", integer(&p.duration_refine)},
-      {"plan_from_jerk",
-       [&](const YAML::Node& n, const std::string& k) {
-         p.plan_from_jerk = Scalar<bool>(path, n, k, "true or false");
-       }},
+      {"plan_from_jerk", boolean(&p.plan_from_jerk)},
       {"duration_min", num(&p.duration_min)},
       {"duration_max", num(&p.duration_max)},
       {"fallback_duration_min", num(&p.fallback_duration_min)},

@@ -60,6 +60,10 @@ void BuildEscapeGrid(const SafetyParams& params, const Eigen::Vector3d& p_W,
   const int nxy = static_cast<int>(std::floor(L / h));
   const bool discard_behind = params.grid_discard_behind && speed >= params.grid_behind_min_speed;
   const int nz = static_cast<int>(std::floor(params.grid_z_half_extent / h));
+  // The free run is horizontal (where the operator flies on); none when v is vertical.
+  Eigen::Vector3d u_h(u.x(), u.y(), 0.0);
+  const bool free_run = params.escape_f_weight > 0.0 && u_h.norm() > 1e-6;
+  if (free_run) u_h.normalize();
   // Snap the grid to multiples of the spacing.
   const Eigen::Vector3d base = (p_W / h).array().round().matrix() * h;
   for (int k = -nz; k <= nz; ++k) {
@@ -75,11 +79,7 @@ void BuildEscapeGrid(const SafetyParams& params, const Eigen::Vector3d& p_W,
         const double d = obstacles.Clearance(e, cap);
         if (d < inset) continue;
         const double q = (r - along * u).norm();
-        Eigen::Vector3d u_h = u;  // the free run is horizontal: where the operator flies on
-        u_h.z() = 0.0;
-        const double f = params.escape_f_weight > 0.0 && u_h.norm() > 1e-6
-                             ? FreeRun(params, obstacles, e, u_h.normalized())
-                             : 0.0;
+        const double f = free_run ? FreeRun(params, obstacles, e, u_h) : 0.0;
         points_W->push_back(e);
         costs->push_back(EscapeCost(params, q, d, f));
       }

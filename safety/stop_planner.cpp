@@ -139,7 +139,9 @@ bool StopPlanner::Solve(double t0, const VehicleState& state, const Eigen::Vecto
     if (T <= last_T) continue;  // clamping made duplicates
     last_T = T;
     StopTrajectory traj = make(T);
-    if (!Feasible(params_, traj, nullptr)) {
+    // peak_speed is written only by a call that finds its trajectory feasible: the last such
+    // call below is the one returned.
+    if (!Feasible(params_, traj, peak_speed)) {
       below = T;
       below_known = true;
       continue;
@@ -148,19 +150,18 @@ bool StopPlanner::Solve(double t0, const VehicleState& state, const Eigen::Vecto
     double lo = below, hi = T;
     if (params_.duration_refine > 0 && !below_known && lo < hi) {
       StopTrajectory floor = make(lo);
-      if (Feasible(params_, floor, nullptr)) hi = lo, traj = floor;
+      if (Feasible(params_, floor, peak_speed)) hi = lo, traj = floor;
     }
     for (int k = 0; k < params_.duration_refine && hi > lo; ++k) {
       const double mid = 0.5 * (lo + hi);
       StopTrajectory m = make(mid);
-      if (Feasible(params_, m, nullptr)) {
+      if (Feasible(params_, m, peak_speed)) {
         hi = mid;
         traj = m;
       } else {
         lo = mid;
       }
     }
-    Feasible(params_, traj, peak_speed);  // the peak speed of the one returned
     *out = traj;
     return true;
   }
