@@ -9,7 +9,7 @@ add_executable(skystop main.cpp io.cpp campaign.cpp cmd_run.cpp cmd_bench.cpp cm
   video_capture.cpp cmd_shot.cpp
   cmd_play.cpp
   cmd_sessions.cpp
-  cmd_falsify.cpp falsify/report.cpp)
+  cmd_falsify.cpp falsify/report.cpp cmd_params.cpp)
 target_include_directories(skystop PRIVATE ${SKYSTOP_ROOT})
 target_link_libraries(skystop PRIVATE skystop_engine skystop_falsify skystop_render CLI11::CLI11 Threads::Threads)
 target_link_libraries(skystop PRIVATE skystop_game)

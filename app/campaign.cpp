@@ -65,6 +65,20 @@ const CLI::Validator& FiniteNonNegativeCheck() {
   return v;
 }
 
+void AddSetOption(CLI::App* sub, std::vector<std::string>* sets) {
+  sub->add_option("--set", *sets,
+                  "SECTION.KEY=VALUE: override a parameter for this command (repeatable; "
+                  "`skystop params` lists them), e.g. --set safety.beta=0.25")
+      ->take_all()
+      ->allow_extra_args(false);
+}
+
+std::string SetArgs(const std::vector<std::string>& texts) {
+  std::string out;
+  for (const std::string& t : texts) out += " --set " + ShellQuote(t);
+  return out;
+}
+
 CLI::Validator IntRangeCheck(long long lo, long long hi) {
   return CLI::Validator(
       [lo, hi](std::string& s) -> std::string {

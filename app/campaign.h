@@ -50,6 +50,11 @@ void RunParallel(size_t n, int jobs, const std::function<void(size_t)>& work, bo
 /// Ends a progress bar drawn by RunParallel (prints the final state and a newline).
 void FinishProgress(size_t done, size_t total, const std::string& status, long t0_us);
 
+/// Adds `--set SECTION.KEY=VALUE` (repeatable; interfaces.md section 6) to `sub`.
+void AddSetOption(CLI::App* sub, std::vector<std::string>* sets);
+/// " --set 'a.b=1' --set ..." for a command line that replays the overrides.
+std::string SetArgs(const std::vector<std::string>& texts);
+
 /// "skystop <name> --flag value ...": the options the user gave to `sub`, for reports.
 std::string CommandLine(const CLI::App* sub);
 

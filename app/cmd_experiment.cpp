@@ -5,6 +5,7 @@
 #include "app/io.h"
 #include "app/report.h"
 #include "engine/errors.h"
+#include "engine/param_table.h"
 #include "engine/trial.h"
 
 #include <algorithm>
@@ -38,6 +39,7 @@ struct Job {
   std::string mode;
   long long seed;
   bool keep_track;  ///< write tracks/ for this trial (the first trial of each cell)
+  size_t point = 0;  ///< the sweep grid point (0 without a sweep)
 };
 
 struct Result {
@@ -47,10 +49,10 @@ struct Result {
 };
 
 /// Runs one trial, collecting the queried points when its track is kept.
-void RunJob(const Job& job, const std::string& pilot, Result* res) {
+void RunJob(const Job& job, const std::string& pilot, const Overrides& overrides, Result* res) {
   safety::Method method;
   ParseMethod(job.mode, &method);
-  const TrialConfig cfg = MakeTrialConfig(job.world_arg, pilot, method, job.seed, 0);
+  const TrialConfig cfg = MakeTrialConfig(job.world_arg, pilot, method, job.seed, 0, overrides);
   Trial trial(cfg, WallMicros);
   std::set<std::tuple<int, int, int>> queried;
   std::ostringstream q;
@@ -105,12 +107,64 @@ std::vector<std::string> TrialRow(const TrialSummary& s) {
           s.failure_mode, Fixed(s.intervention_time_s, 3), Fixed(s.controlled_mean_speed_mps)};
 }
 
+/// The sweep grid: every combination of the axes' values (the last axis fastest), each as
+/// the overrides it adds to the --set ones.
+std::vector<Overrides> SweepGrid(const std::vector<SweepAxis>& axes) {
+  std::vector<Overrides> grid(1);
+  for (const SweepAxis& a : axes) {
+    std::vector<Overrides> next;
+    for (const Overrides& g : grid)
+      for (const std::string& v : a.values) {
+        Overrides p = g;
+        p.push_back(ParseOverrides({a.name + "=" + v}, "--sweep").front());
+        next.push_back(p);
+      }
+    grid = next;
+  }
+  return grid;
+}
+
+/// Parses `--sweep SECTION.KEY=V1,V2,...` (each value checked like --set; list-valued keys
+/// cannot be swept); an axis given twice or also under --set is refused.
+std::vector<SweepAxis> ParseSweeps(const std::vector<std::string>& args, const Overrides& sets) {
+  std::vector<SweepAxis> axes;
+  size_t points = 1;
+  for (const std::string& a : args) {
+    const size_t eq = a.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 >= a.size())
+      throw InputError("--sweep " + a + ": expected SECTION.KEY=V1,V2,... (e.g. safety.beta=0.2,0.3,0.4)");
+    SweepAxis axis;
+    axis.name = a.substr(0, eq);
+    for (const std::string& v : SplitList(a.substr(eq + 1))) {
+      const Override o = ParseOverrides({axis.name + "=" + v}, "--sweep").front();
+      if (v.find('[') != std::string::npos)
+        throw InputError("--sweep " + a + ": a list-valued parameter cannot be swept");
+      if (std::find(axis.values.begin(), axis.values.end(), o.value) != axis.values.end())
+        throw InputError("--sweep " + a + ": the value " + o.value + " is listed twice");
+      axis.values.push_back(o.value);
+      axis.name = o.Name();
+    }
+    if (axis.values.empty()) throw InputError("--sweep " + a + ": expected at least one value");
+    for (const SweepAxis& b : axes)
+      if (b.name == axis.name) throw InputError("--sweep " + a + ": " + axis.name + " is swept twice");
+    for (const Override& s : sets)
+      if (s.Name() == axis.name)
+        throw InputError("--sweep " + a + ": " + axis.name + " is also given with --set");
+    points *= axis.values.size();
+    if (points > 1000) throw InputError("--sweep: the grid has more than 1000 points");
+    axes.push_back(axis);
+  }
+  return axes;
+}
+
 struct ExperimentOptions {
   std::string worlds = "forest,warehouse", safety = "off,on", pilot = "operator", shard, out;
+  std::vector<std::string> sets, sweeps;
   int trials = 10;
   long long seed = 1;
   int jobs = 0;
   bool quiet = false;
+  bool force = false;
 };
 
 int Experiment(const ExperimentOptions& o, const std::string& command) {
@@ -131,8 +185,25 @@ int Experiment(const ExperimentOptions& o, const std::string& command) {
     meta.trials = o.trials;
     meta.shards = {shard.Text()};
     meta.command = command;
+    const Overrides sets = ParseOverrides(o.sets);
+    for (const Override& v : sets) meta.overrides.push_back(v.Text());
+    meta.sweep = ParseSweeps(o.sweeps, sets);
+    const std::vector<Overrides> grid = SweepGrid(meta.sweep);
+    if (static_cast<long long>(grid.size()) * o.trials * static_cast<long long>(worlds.size() * modes.size()) > 10000000)
+      throw InputError("--sweep/--trials: more than 10,000,000 trials in all");
+    std::vector<Overrides> point_overrides;
+    for (const Overrides& g : grid) {
+      Overrides all = sets;
+      all.insert(all.end(), g.begin(), g.end());
+      point_overrides.push_back(all);
+    }
     for (const std::string& w : worlds) {
-      const TrialConfig cfg = MakeTrialConfig(w, o.pilot, safety::Method::kOn, o.seed, 0);
+      // Every grid point's parameters load (cross-field checks too) before any work.
+      for (const Overrides& p : point_overrides) {
+        const TrialConfig c = MakeTrialConfig(w, o.pilot, safety::Method::kOn, o.seed, 0, p);
+        Trial check(c);
+      }
+      const TrialConfig cfg = MakeTrialConfig(w, o.pilot, safety::Method::kOn, o.seed, 0, point_overrides[0]);
       Trial probe(cfg);  // loads the pilot too
       if (std::find(meta.world_names.begin(), meta.world_names.end(), cfg.world.name) != meta.world_names.end())
         throw InputError("--worlds: two worlds are both named '" + cfg.world.name + "'");
@@ -140,14 +211,15 @@ int Experiment(const ExperimentOptions& o, const std::string& command) {
     }
     const int jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
     meta.jobs = jobs;
-    PrepareOutputDir(o.out, "--out");
+    PrepareRunDir(o.out, "--out", o.force, "experiment", command);
 
     std::vector<Job> work;
     for (const std::string& w : worlds)
-      for (int i = 0; i < o.trials; ++i) {
-        if (i % shard_n != shard_i) continue;
-        for (const std::string& m : modes) work.push_back({w, m, o.seed + i, i == shard_i});
-      }
+      for (size_t g = 0; g < grid.size(); ++g)
+        for (int i = 0; i < o.trials; ++i) {
+          if (i % shard_n != shard_i) continue;
+          for (const std::string& m : modes) work.push_back({w, m, o.seed + i, i == shard_i && g == 0, g});
+        }
     std::vector<Result> results(work.size());
     std::atomic<int> success{0}, finished{0};
     const long t0 = WallMicros();
@@ -158,7 +230,7 @@ int Experiment(const ExperimentOptions& o, const std::string& command) {
       return std::string(b);
     };
     RunParallel(work.size(), jobs, [&](size_t k) {
-      RunJob(work[k], o.pilot, &results[k]);
+      RunJob(work[k], o.pilot, point_overrides[work[k].point], &results[k]);
       success += results[k].summary.outcome == "success";
       ++finished;
     }, o.quiet, status, t0);
@@ -166,10 +238,17 @@ int Experiment(const ExperimentOptions& o, const std::string& command) {
     meta.wall_s = (WallMicros() - t0) * 1e-6;
 
     CsvTable trials{kTrialColumns, {}}, stops{kStopColumns, {}};
+    for (const SweepAxis& a : meta.sweep) {  // one column per swept parameter
+      trials.header.push_back(a.name);
+      stops.header.push_back(a.name);
+    }
     fs::create_directories(o.out + "/tracks");
     for (size_t k = 0; k < work.size(); ++k) {
       const TrialSummary& s = results[k].summary;
+      std::vector<std::string> point;
+      for (const Override& v : grid[work[k].point]) point.push_back(v.value);
       trials.rows.push_back(TrialRow(s));
+      trials.rows.back().insert(trials.rows.back().end(), point.begin(), point.end());
       for (const StopEvent& e : s.stops) {
         const safety::StopRecord& r = e.record;
         stops.rows.push_back({s.world, s.pilot, s.safety, std::to_string(s.seed), Fixed(r.t, 3),
@@ -182,6 +261,7 @@ int Experiment(const ExperimentOptions& o, const std::string& command) {
                               std::isfinite(e.cost.handback_t) ? "true" : "false",
                               e.cost.restop ? "true" : "false", r.trigger,
                               Fixed(e.cost.since_handback_s, 3)});
+        stops.rows.back().insert(stops.rows.back().end(), point.begin(), point.end());
       }
       if (work[k].keep_track) {
         const std::string base = o.out + "/tracks/" + s.world + "-" + std::to_string(s.seed);
@@ -196,6 +276,7 @@ int Experiment(const ExperimentOptions& o, const std::string& command) {
     WriteFileAtomic(o.out + "/stops.csv", CsvText(stops));
     WriteFileAtomic(o.out + "/experiment.json", MetaJson(meta));
     WriteReport(o.out, meta);
+    CompleteRunDir(o.out, "experiment", command);
     if (!o.quiet)
       std::fprintf(stderr, "skystop experiment: %zu trials in %.1f s; report in %s/report.md\n",
                    work.size(), meta.wall_s, o.out.c_str());
@@ -209,9 +290,10 @@ int Experiment(const ExperimentOptions& o, const std::string& command) {
 struct ReportOptions {
   std::vector<std::string> dirs;
   std::string out;
+  bool force = false;
 };
 
-int Report(const ReportOptions& o) {
+int Report(const ReportOptions& o, const std::string& command) {
   try {
     if (o.dirs.empty()) throw InputError("expected at least one experiment directory");
     // Read and check every part before writing anything.
@@ -221,6 +303,7 @@ int Report(const ReportOptions& o) {
     std::vector<std::pair<std::string, std::string>> tracks;  // source, name
     for (size_t i = 0; i < o.dirs.size(); ++i) {
       const std::string& d = o.dirs[i];
+      CheckRunDirComplete(d, "experiment");
       const ExperimentMeta m = ReadMeta(d + "/experiment.json");
       const CsvTable t = ReadCsv(d + "/trials.csv");
       const CsvTable s = ReadCsv(d + "/stops.csv");
@@ -237,6 +320,13 @@ int Report(const ReportOptions& o) {
         if (m.pilot != meta.pilot || m.seed != meta.seed || m.trials != meta.trials)
           throw InputError(d + "/experiment.json: field 'pilot'/'seed'/'trials': expected the same as in " +
                            o.dirs[0] + " (parts of one experiment)");
+        if (m.overrides != meta.overrides)
+          throw InputError(d + "/experiment.json: field 'overrides': expected the same --set as in " + o.dirs[0]);
+        if (m.sweep.size() != meta.sweep.size() ||
+            !std::equal(m.sweep.begin(), m.sweep.end(), meta.sweep.begin(), [](const SweepAxis& a, const SweepAxis& b) {
+              return a.name == b.name && a.values == b.values;
+            }))
+          throw InputError(d + "/experiment.json: field 'sweep': expected the same --sweep as in " + o.dirs[0]);
         if (t.header != trials.header || s.header != stops.header)
           throw InputError(d + ": CSV columns differ from " + o.dirs[0]);
         for (const auto& w : m.world_names)
@@ -269,7 +359,14 @@ int Report(const ReportOptions& o) {
         }
     }
     if (o.out.empty()) throw InputError("--out: required");
-    PrepareOutputDir(o.out, "--out");
+    bool in_place = false;
+    for (const std::string& d : o.dirs)
+    {
+      std::error_code ec;
+      in_place = in_place || fs::equivalent(d, o.out, ec);
+    }
+    if (in_place) PrepareOutputDir(o.out, "--out");  // regenerating a part's report where it is
+    else PrepareRunDir(o.out, "--out", o.force, "experiment", command);
     SortRows(meta, &trials, &stops);
     fs::create_directories(o.out + "/tracks");
     for (const auto& [src, name] : tracks) {
@@ -280,6 +377,7 @@ int Report(const ReportOptions& o) {
     WriteFileAtomic(o.out + "/stops.csv", CsvText(stops));
     WriteFileAtomic(o.out + "/experiment.json", MetaJson(meta));
     WriteReport(o.out, meta);
+    CompleteRunDir(o.out, "experiment", command);
     std::fprintf(stderr, "skystop report: %zu trials from %zu parts; report in %s/report.md\n",
                  trials.rows.size(), o.dirs.size(), o.out.c_str());
     return 0;
@@ -303,12 +401,25 @@ void RegisterExperiment(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--shard", o->shard, "I/N: run only trials i with i mod N == I");
   sub->add_option("--out", o->out, "output directory")->required();
   sub->add_flag("--quiet", o->quiet, "no progress bar");
+  sub->add_flag("--force", o->force, "--out may hold an earlier run: empty it first");
+  AddSetOption(sub, &o->sets);
+  sub->add_option("--sweep", o->sweeps,
+                  "SECTION.KEY=V1,V2,...: fly the same paired seeds at every value (repeatable: the "
+                  "cartesian product); trials.csv gains a column per swept key")
+      ->allow_extra_args(false);
+  sub->footer("Examples:\n"
+              "  skystop experiment --out runs/paper                       (the paper's protocol)\n"
+              "  skystop experiment --worlds forest --trials 50 --safety off,on,brake --seed 1000 --out runs/f\n"
+              "  skystop experiment --worlds forest --safety on --trials 20 \\\n"
+              "      --sweep safety.beta=0.2,0.3,0.4 --sweep safety.w3=0.8,1.2 --out runs/sweep");
   commands->push_back({sub, [o, sub] { return Experiment(*o, CommandLine(sub)); }});
   auto r = std::make_shared<ReportOptions>();
   CLI::App* rep = root.add_subcommand("report", "Merge experiment (shard) directories and regenerate the report");
   rep->add_option("dirs", r->dirs, "experiment directories")->required();
-  rep->add_option("--out", r->out, "output directory")->required();
-  commands->push_back({rep, [r] { return Report(*r); }});
+  rep->add_option("--out", r->out, "output directory (one of the parts: regenerate its report there)")->required();
+  rep->add_flag("--force", r->force, "--out may hold an earlier run: empty it first");
+  rep->footer("Example: skystop report runs/s0 runs/s1 --out runs/merged");
+  commands->push_back({rep, [r, rep] { return Report(*r, CommandLine(rep)); }});
 }
 
 }  // namespace skystop::app

@@ -8,6 +8,7 @@
 #include "app/falsify/search.h"
 #include "app/io.h"
 #include "engine/errors.h"
+#include "engine/param_table.h"
 #include "engine/trial.h"
 
 #include <algorithm>
@@ -36,6 +37,8 @@ struct FalsifyOptions {
   bool jobs_given = false;
   bool quiet = false;
   bool record_off = false;  ///< also write failures/<case>-off/ for collisions with safety off
+  std::vector<std::string> sets;
+  bool force = false;
 };
 
 std::vector<std::string> ParseFamilies(const std::string& s) {
@@ -88,12 +91,12 @@ class ScratchDir {
 
 /// The vehicle and safety figures the generators and the observability rule use, from the
 /// same asset files every trial loads.
-VehicleLimits ProbeLimits(const std::string& scratch) {
+VehicleLimits ProbeLimits(const std::string& scratch, const Overrides& overrides) {
   const std::string probe = scratch + "/probe.yaml";
   WriteFileAtomic(probe,
                   "name: probe\nbounds: {min: [-1, -1, 0], max: [1, 1, 2]}\n"
                   "start: {position: [0, 0, 1], yaw_deg: 0}\ngoal: {position: [0.5, 0, 1], radius: 0.2}\n");
-  const TrialConfig cfg = MakeTrialConfig(probe, "operator", safety::Method::kOn, 0, 0);
+  const TrialConfig cfg = MakeTrialConfig(probe, "operator", safety::Method::kOn, 0, 0, overrides);
   VehicleLimits v;
   v.shape.radius = cfg.vehicle.Radius();
   v.shape.up = cfg.vehicle.rotor_z + 0.5 * cfg.vehicle.rotor_height;
@@ -111,14 +114,15 @@ void ReplaceDir(const std::string& tmp, const std::string& dir) {
   if (ec) throw std::runtime_error("cannot move " + tmp + " to " + dir + ": " + ec.message());
 }
 
-void WriteFailure(const std::string& failures_dir, const Case& c, const Run& r) {
+void WriteFailure(const std::string& failures_dir, const Case& c, const Run& r,
+                  const std::vector<std::string>& overrides) {
   const std::string d = failures_dir + "/" + FailureDirName(c.id, r.mode);
   fs::create_directories(d);
   WriteFileAtomic(d + "/world.yaml", c.spec.world_yaml);
   WriteFileAtomic(d + "/pilot.yaml", c.spec.pilot_yaml);
   WriteFileAtomic(d + "/summary.json", SummaryJson(r.summary, 2) + "\n");
   WriteFileAtomic(d + "/command.txt",
-                  ReplayCommand(r.mode, std::to_string(c.spec.seed), Fixed(c.spec.max_time, 1)) + "\n");
+                  ReplayCommand(r.mode, std::to_string(c.spec.seed), Fixed(c.spec.max_time, 1), overrides) + "\n");
 }
 
 /// Writes cases.csv, falsify.json, report.md and plots/, and prints the last line.
@@ -142,6 +146,7 @@ struct CampaignSetup {
   VehicleLimits limits;
   std::vector<std::string> builtin_worlds;
   std::string scratch;  ///< where the cases' files are written to fly from
+  Overrides overrides;  ///< the `--set` in force
 };
 
 /// A campaign in flight: the random draws of every island, then search rounds until every
@@ -230,7 +235,8 @@ class Campaign {
     RunParallel(work.size(), s_.jobs, [&](size_t k) {
       Case* c = work[k].first;
       const std::string d = s_.scratch + "/" + c->id;
-      falsify::Run r = FlyCase(d + "/world.yaml", d + "/pilot.yaml", c->spec, s_.modes[work[k].second], s_.limits, WallMicros);
+      falsify::Run r = FlyCase(d + "/world.yaml", d + "/pilot.yaml", c->spec, s_.modes[work[k].second], s_.limits, WallMicros,
+                                  s_.overrides);
       if (r.mode != "off" && r.summary.collided && r.seen_at_contact) ++safety_hits_;
       c->runs[work[k].second] = std::move(r);
     }, s_.quiet, [this] { return Status(); }, t0_, done_runs_, total_runs_);
@@ -257,6 +263,7 @@ int Falsify(const FalsifyOptions& o, const std::string& command) {
     CampaignSetup setup;
     const std::vector<std::string> families = ParseFamilies(o.families);
     setup.modes = ParseModes(o.modes, "--modes");
+    setup.overrides = ParseOverrides(o.sets);
     if (o.trials < 1 || o.trials > 100000)
       throw InputError("--trials: expected a number of cases from 1 to 100000, got " + std::to_string(o.trials));
     if (o.seed < 0) throw InputError("--seed: expected a seed >= 0, got " + std::to_string(o.seed));
@@ -268,11 +275,11 @@ int Falsify(const FalsifyOptions& o, const std::string& command) {
       for (const char* w : {"forest", "warehouse"}) setup.builtin_worlds.push_back(ReadFile(ResolveWorldPath(w)));
     else
       setup.builtin_worlds = {"", ""};
-    PrepareOutputDir(o.out, "--out");
+    PrepareRunDir(o.out, "--out", o.force, "falsify", command);
 
     ScratchDir scratch;
     setup.scratch = scratch.path();
-    setup.limits = ProbeLimits(scratch.path());
+    setup.limits = ProbeLimits(scratch.path(), setup.overrides);
     setup.seed = static_cast<uint64_t>(o.seed);
     setup.quiet = o.quiet;
     for (const Island& is : PlanIslands(families, o.trials))
@@ -292,6 +299,7 @@ int Falsify(const FalsifyOptions& o, const std::string& command) {
     meta.command = command;
     meta.hull_radius = done.limits.shape.radius;
     meta.required_start_clearance = RequiredStartClearance(done.limits);
+    for (const Override& v : done.overrides) meta.overrides.push_back(v.Text());
 
     CsvTable table{CaseColumns(), {}};
     const std::string failures_tmp = o.out + "/.failures.tmp." + std::to_string(getpid());
@@ -299,10 +307,11 @@ int Falsify(const FalsifyOptions& o, const std::string& command) {
     for (const Case& c : campaign.cases())
       for (const falsify::Run& r : c.runs) {
         table.rows.push_back(CaseRow(c, r));
-        if ((r.mode != "off" || o.record_off) && r.summary.collided) WriteFailure(failures_tmp, c, r);
+        if ((r.mode != "off" || o.record_off) && r.summary.collided) WriteFailure(failures_tmp, c, r, meta.overrides);
       }
     ReplaceDir(failures_tmp, o.out + "/failures");
     WriteOutputs(o.out, meta, &table, o.quiet);
+    CompleteRunDir(o.out, "falsify", command);
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "skystop falsify: %s\n", e.what());
@@ -320,6 +329,7 @@ int Merge(const FalsifyOptions& o, const std::string& command, const std::vector
     std::set<std::string> keys, shards;
     for (size_t i = 0; i < o.merge.size(); ++i) {
       const std::string& d = o.merge[i];
+      CheckRunDirComplete(d, "falsify");
       const FalsifyMeta m = ReadFalsifyMeta(d + "/falsify.json");
       const CsvTable t = ReadCsv(d + "/cases.csv");
       if (i == 0) {
@@ -328,9 +338,10 @@ int Merge(const FalsifyOptions& o, const std::string& command, const std::vector
         meta.wall_s = 0;
         table.header = t.header;
       } else {
-        if (m.families != meta.families || m.modes != meta.modes || m.trials != meta.trials || m.seed != meta.seed)
+        if (m.families != meta.families || m.modes != meta.modes || m.trials != meta.trials || m.seed != meta.seed ||
+            m.overrides != meta.overrides)
           throw InputError(d + "/falsify.json: fields 'families'/'modes'/'trials'/'seed': expected the same as in " +
-                           o.merge[0] + " (parts of one campaign)");
+                           o.merge[0] + " (parts of one campaign, with the same --set)");
         if (t.header != table.header) throw InputError(d + "/cases.csv: columns differ from " + o.merge[0]);
       }
       for (const std::string& s : m.shards)
@@ -345,7 +356,13 @@ int Merge(const FalsifyOptions& o, const std::string& command, const std::vector
         table.rows.push_back(r);
       }
     }
-    PrepareOutputDir(o.out, "--out");
+    bool in_place = false;
+    for (const std::string& d : o.merge) {
+      std::error_code ec;
+      in_place = in_place || fs::equivalent(d, o.out, ec);
+    }
+    if (in_place) PrepareOutputDir(o.out, "--out");
+    else PrepareRunDir(o.out, "--out", o.force, "falsify", command);
     meta.command = command;
     const std::string failures_tmp = o.out + "/.failures.tmp." + std::to_string(getpid());
     fs::create_directories(failures_tmp);
@@ -356,6 +373,7 @@ int Merge(const FalsifyOptions& o, const std::string& command, const std::vector
                    fs::copy_options::recursive | fs::copy_options::overwrite_existing);
     ReplaceDir(failures_tmp, o.out + "/failures");
     WriteOutputs(o.out, meta, &table, o.quiet);
+    CompleteRunDir(o.out, "falsify", command);
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "skystop falsify: %s\n", e.what());
@@ -384,6 +402,8 @@ void RegisterFalsify(CLI::App& root, std::vector<Command>* commands) {
   sub->add_flag("--quiet", o->quiet, "no progress bar");
   sub->add_flag("--record-off", o->record_off,
                 "also write failures/<case>-off/ for the collisions with safety off (what the unassisted pilot hits)");
+  AddSetOption(sub, &o->sets);
+  sub->add_flag("--force", o->force, "--out may hold an earlier campaign: empty it first");
   sub->footer(
       "Writes DIR/cases.csv, DIR/report.md, DIR/falsify.json, DIR/plots/ and, for every collision\n"
       "under a safety mode other than off, DIR/failures/<case>-<mode>/ with world.yaml, pilot.yaml,\n"
@@ -397,7 +417,7 @@ void RegisterFalsify(CLI::App& root, std::vector<Command>* commands) {
                          o->jobs_given = jobs->count() > 0;
                          if (!o->merge.empty()) {
                            std::vector<std::string> other;
-                           for (const char* f : {"--families", "--modes", "--trials", "--seed", "--shard", "--jobs"})
+                           for (const char* f : {"--families", "--modes", "--trials", "--seed", "--shard", "--jobs", "--set"})
                              if (sub->count(f)) other.push_back(f);
                            return Merge(*o, CommandLine(sub), other);
                          }

@@ -9,6 +9,7 @@
 #include "app/game/input.h"
 #include "app/game/session.h"
 #include "app/io.h"
+#include "engine/assets.h"
 #include "engine/errors.h"
 #include "engine/render/image_io.h"
 #include "engine/render/sdl_window.h"
@@ -82,7 +83,7 @@ int Play(const PlayOptions& o) {
     if (!(o.render_scale >= 0.25 && o.render_scale <= 1.0))
       throw InputError("--render-scale: expected a number in [0.25, 1], got " + std::to_string(o.render_scale));
     const game::InputMode mode = game::ParseInputMode(o.input);
-    const std::string pad_file = o.gamepad.empty() ? std::string(SKYSTOP_ASSETS_DIR) + "/gamepad.yaml" : o.gamepad;
+    const std::string pad_file = o.gamepad.empty() ? AssetPath("gamepad.yaml") : o.gamepad;
     const game::GamepadConfig pad = game::LoadGamepadConfig(pad_file);
     std::unique_ptr<game::ScriptInput> script;
     if (!o.script.empty()) script = std::make_unique<game::ScriptInput>(o.script);

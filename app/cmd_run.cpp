@@ -4,6 +4,7 @@
 #include "app/io.h"
 #include "app/video_capture.h"
 #include "engine/errors.h"
+#include "engine/param_table.h"
 #include "engine/trial.h"
 
 #include <cmath>
@@ -21,8 +22,11 @@ struct RunOptions {
   uint64_t seed = 0;
   double max_time = 0;
   double fps = 30;
+  std::vector<std::string> sets;
   bool json = false;
   bool quiet = false;
+  bool force = false;
+  std::string command;
 };
 
 void PrintHuman(const TrialSummary& s) {
@@ -51,7 +55,8 @@ int Run(const RunOptions& o) {
     if (!ParseMethod(o.safety, &method))
       throw InputError("--safety: expected off, on, brake or limiter, got '" + o.safety + "'");
     if (o.max_time < 0) throw InputError("--max-time: expected a positive number of seconds");
-    const TrialConfig cfg = MakeTrialConfig(o.world, o.pilot, method, o.seed, o.max_time);
+    const Overrides overrides = ParseOverrides(o.sets);
+    const TrialConfig cfg = MakeTrialConfig(o.world, o.pilot, method, o.seed, o.max_time, overrides);
     Trial trial(cfg, WallMicros);
     std::unique_ptr<VideoCapture> video;
     if (!o.video.empty() || !o.frames.empty()) {
@@ -64,7 +69,7 @@ int Run(const RunOptions& o) {
       vo.progress = !o.quiet;
       video = std::make_unique<VideoCapture>(vo, trial);  // validates before any work
     }
-    if (!o.out.empty()) PrepareOutputDir(o.out, "--out");
+    if (!o.out.empty()) PrepareRunDir(o.out, "--out", o.force, "run", o.command);
     if (!o.map_out.empty()) {
       const std::string dir = o.map_out.find('/') == std::string::npos
                                   ? "." : o.map_out.substr(0, o.map_out.rfind('/') + 1);
@@ -88,6 +93,7 @@ int Run(const RunOptions& o) {
       std::ostringstream csv;
       WriteTrajectoryCsv(trial.Trajectory(), csv);
       WriteFileAtomic(o.out + "/trajectory.csv", csv.str());
+      CompleteRunDir(o.out, "run", o.command);
     }
     if (!o.map_out.empty()) {
       const std::string tmp = o.map_out + ".part";
@@ -127,7 +133,14 @@ void RegisterRun(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--fps", o->fps, "video frames per second of sim time")->capture_default_str();
   sub->add_option("--camera", o->camera, "follow | fpv | top")->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "no progress on stderr");
-  commands->push_back({sub, [o] { return Run(*o); }});
+  AddSetOption(sub, &o->sets);
+  sub->add_flag("--force", o->force, "--out may hold an earlier run: empty it first");
+  sub->footer("Example: skystop run --world forest --pilot operator --safety on --seed 3 --json\n"
+              "         skystop run --world warehouse --pilot operator --set safety.beta=0.25 --out run1");
+  commands->push_back({sub, [o, sub] {
+                         o->command = CommandLine(sub);
+                         return Run(*o);
+                       }});
 }
 
 }  // namespace skystop::app

@@ -23,5 +23,6 @@ void RegisterPlay(CLI::App& root, std::vector<Command>* commands);
 void RegisterReplay(CLI::App& root, std::vector<Command>* commands);
 void RegisterSessions(CLI::App& root, std::vector<Command>* commands);
 void RegisterFalsify(CLI::App& root, std::vector<Command>* commands);
+void RegisterParams(CLI::App& root, std::vector<Command>* commands);
 
 }  // namespace skystop::app

@@ -2,6 +2,9 @@
 
 #include "engine/errors.h"
 
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -41,6 +44,73 @@ void PrepareOutputDir(const std::string& dir, const std::string& flag) {
   if (ec) throw InputError(flag + " " + dir + ": cannot create the directory (" + ec.message() + ")");
   if (access(dir.c_str(), W_OK) != 0)
     throw InputError(flag + " " + dir + ": the directory is not writable");
+}
+
+namespace {
+
+std::string ManifestJson(const std::string& dir, const std::string& kind, const std::string& command,
+                         bool complete) {
+  namespace fs = std::filesystem;
+  nlohmann::ordered_json j;
+  j["kind"] = kind;
+  j["command"] = command;
+  j["complete"] = complete;
+  std::vector<std::string> files;
+  if (complete) {
+    std::error_code ec;
+    for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
+         it.increment(ec)) {
+      if (!it->is_regular_file()) continue;
+      const std::string rel = fs::relative(it->path(), dir).string();
+      if (rel != "manifest.json") files.push_back(rel);
+    }
+    std::sort(files.begin(), files.end());
+  }
+  j["files"] = files;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace
+
+void PrepareRunDir(const std::string& dir, const std::string& flag, bool force, const std::string& kind,
+                   const std::string& command) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(dir, ec) && !fs::is_empty(dir, ec)) {
+    const bool ours = fs::is_regular_file(dir + "/manifest.json", ec);
+    if (!force)
+      throw InputError(flag + " " + dir + ": the directory already holds " +
+                       (ours ? "a run" : "files") + "; give another directory, or --force to empty it first");
+    if (!ours)
+      throw InputError(flag + " " + dir + ": --force empties only a directory skystop wrote (with a "
+                       "manifest.json); this one has none, so it is left alone");
+    for (const auto& e : fs::directory_iterator(dir, ec)) fs::remove_all(e.path(), ec);
+    if (ec) throw InputError(flag + " " + dir + ": cannot empty it (" + ec.message() + ")");
+  }
+  PrepareOutputDir(dir, flag);
+  WriteFileAtomic(dir + "/manifest.json", ManifestJson(dir, kind, command, false));
+}
+
+void CompleteRunDir(const std::string& dir, const std::string& kind, const std::string& command) {
+  WriteFileAtomic(dir + "/manifest.json", ManifestJson(dir, kind, command, true));
+}
+
+void CheckRunDirComplete(const std::string& dir, const std::string& kind) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const std::string path = dir + "/manifest.json";
+  if (!fs::exists(path, ec)) return;
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ReadInputFile(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": not a valid manifest (" + std::string(e.what()) + ")");
+  }
+  if (!j.is_object() || j.value("kind", "") != kind)
+    throw InputError(path + ": field 'kind': expected \"" + kind + "\"");
+  if (!j.value("complete", false))
+    throw InputError(path + ": field 'complete': the run that wrote " + dir +
+                     " did not finish (interrupted?); its files are not a run. Fly it again with --force");
 }
 
 void WriteFileAtomic(const std::string& path, const std::string& content) {

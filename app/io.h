@@ -9,6 +9,18 @@ namespace skystop::app {
 
 /// Creates dir (and parents) and checks it is writable; throws InputError naming `flag`.
 void PrepareOutputDir(const std::string& dir, const std::string& flag);
+/// The output directory of one run (interfaces.md section 6). Created when missing. One that
+/// already holds files is refused unless `force`, which empties it first; only a directory
+/// skystop wrote (one with a manifest.json) or an empty one is ever emptied. Then writes
+/// DIR/manifest.json: {"kind", "command", "complete": false}. Throws InputError naming `flag`.
+void PrepareRunDir(const std::string& dir, const std::string& flag, bool force, const std::string& kind,
+                   const std::string& command);
+/// Rewrites DIR/manifest.json with "complete": true and the files the directory now holds.
+void CompleteRunDir(const std::string& dir, const std::string& kind, const std::string& command);
+/// When DIR/manifest.json exists: throws InputError unless it is of `kind` and complete (an
+/// interrupted run's files are not a run). A directory without one (older runs) passes.
+void CheckRunDirComplete(const std::string& dir, const std::string& kind);
+
 /// Writes content to path via a temporary file and a rename; throws on failure.
 void WriteFileAtomic(const std::string& path, const std::string& content);
 /// The whole file as text; throws InputError naming it when it cannot be read.

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   skystop::app::RegisterPlay(root, &commands);
   skystop::app::RegisterReplay(root, &commands);
   skystop::app::RegisterSessions(root, &commands);
+  skystop::app::RegisterParams(root, &commands);
   try {
     root.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

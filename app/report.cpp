@@ -1,7 +1,10 @@
 #include "app/report.h"
 
+#include "app/campaign.h"
 #include "app/io.h"
+#include "engine/assets.h"
 #include "engine/errors.h"
+#include "engine/param_table.h"
 
 #include <nlohmann/json.hpp>
 
@@ -190,6 +193,10 @@ std::string MetaJson(const ExperimentMeta& m) {
   j["wall_s"] = std::round(m.wall_s * 100) / 100;
   j["jobs"] = m.jobs;
   j["command"] = m.command;
+  j["overrides"] = m.overrides;
+  nlohmann::ordered_json sweep = nlohmann::ordered_json::array();
+  for (const SweepAxis& a : m.sweep) sweep.push_back({{"name", a.name}, {"values", a.values}});
+  j["sweep"] = sweep;
   return j.dump(2) + "\n";
 }
 
@@ -208,6 +215,10 @@ ExperimentMeta ReadMeta(const std::string& path) {
     m.wall_s = j.at("wall_s").get<double>();
     m.jobs = j.value("jobs", 0);
     m.command = j.value("command", "");
+    m.overrides = j.value("overrides", std::vector<std::string>{});
+    if (j.contains("sweep"))
+      for (const auto& a : j.at("sweep"))
+        m.sweep.push_back({a.at("name").get<std::string>(), a.at("values").get<std::vector<std::string>>()});
     // Values as experiment writes them: trials -1 or a mode "maybe" were accepted.
     auto bad = [&](const char* field, const std::string& what) {
       throw InputError(path + ": field '" + field + "': expected " + what);
@@ -235,10 +246,17 @@ void SortRows(const ExperimentMeta& m, CsvTable* trials, CsvTable* stops) {
   };
   auto sorter = [&](const CsvTable& t, int tcol) {
     const int w = t.Col("world"), s = t.Col("safety"), d = t.Col("seed");
+    std::vector<int> axes;  // the sweep's columns: the grid point sorts after the world
+    for (const SweepAxis& a : m.sweep) axes.push_back(t.Col(a.name));
+    auto point = [=, &m](const std::vector<std::string>& r) {
+      std::vector<int> p;
+      for (size_t i = 0; i < axes.size(); ++i) p.push_back(axes[i] < 0 ? 0 : rank(m.sweep[i].values, r[axes[i]]));
+      return p;
+    };
     return [=, &m](const std::vector<std::string>& a, const std::vector<std::string>& b) {
-      const auto ka = std::make_tuple(rank(m.world_names, a[w]), rank(m.modes, a[s]),
+      const auto ka = std::make_tuple(rank(m.world_names, a[w]), point(a), rank(m.modes, a[s]),
                                       std::stoll(a[d]), tcol >= 0 ? std::stod(a[tcol]) : 0.0);
-      const auto kb = std::make_tuple(rank(m.world_names, b[w]), rank(m.modes, b[s]),
+      const auto kb = std::make_tuple(rank(m.world_names, b[w]), point(b), rank(m.modes, b[s]),
                                       std::stoll(b[d]), tcol >= 0 ? std::stod(b[tcol]) : 0.0);
       return ka < kb;
     };
@@ -408,6 +426,133 @@ std::string StopCostSection(const CsvTable& stops, const ExperimentMeta& m,
 
 // ---------------------------------------------------------------- report
 
+// ---------------------------------------------------------------- parameter sweep
+
+namespace {
+
+/// The sweep's table (one row per world, mode and grid point) and, per swept parameter, a
+/// plot of success, speed and stops per trial against it (averaged over the other axes'
+/// values, which the caption says); "" without a sweep. Appends the plots to `gp`.
+std::string SweepSection(const CsvTable& trials, const ExperimentMeta& m, const std::string& pd,
+                         std::ostream& gp, std::vector<std::string>* plots) {
+  if (m.sweep.empty()) return "";
+  const int cw = trials.Col("world"), cs = trials.Col("safety"), co = trials.Col("outcome"),
+            cv = trials.Col("mean_speed_mps"), cn = trials.Col("stops_issued"),
+            ck = trials.Col("collided");
+  std::vector<int> axes;
+  for (const SweepAxis& a : m.sweep) {
+    axes.push_back(trials.Col(a.name));
+    if (axes.back() < 0) throw InputError("trials.csv: expected a column '" + a.name + "' for the sweep");
+  }
+  struct Cell {
+    int n = 0, success = 0, collisions = 0;
+    std::vector<double> speed, stops;
+  };
+  // Key: world, mode, the values of every axis.
+  std::map<std::vector<std::string>, Cell> cells;
+  for (const auto& r : trials.rows) {
+    std::vector<std::string> key = {r[cw], r[cs]};
+    for (int c : axes) key.push_back(r[c]);
+    Cell& c = cells[key];
+    ++c.n;
+    c.success += r[co] == "success";
+    c.collisions += r[ck] == "true";
+    c.speed.push_back(std::stod(r[cv]));
+    c.stops.push_back(std::stod(r[cn]));
+  }
+  std::ostringstream md;
+  md << "## Parameter sweep\n\nThe same paired seeds flown at every point of the grid (";
+  for (size_t i = 0; i < m.sweep.size(); ++i)
+    md << (i ? " x " : "") << "`" << m.sweep[i].name << "` in {" << [&] {
+      std::string v;
+      for (const auto& x : m.sweep[i].values) v += (v.empty() ? "" : ", ") + x;
+      return v;
+    }() << "}";
+  md << "). The tables after this section pool every grid point.\n\n| world | mode |";
+  for (const SweepAxis& a : m.sweep) md << " `" << a.name << "` |";
+  md << " n | success | 95 % interval | collisions | velocity (m/s) | stops per trial |\n|---|---|";
+  for (size_t i = 0; i < m.sweep.size(); ++i) md << "---|";
+  md << "---|---|---|---|---|---|\n";
+  // Rows in the meta's order: world, grid point (first axis slowest), mode.
+  std::vector<std::vector<std::string>> points(1);
+  for (const SweepAxis& a : m.sweep) {
+    std::vector<std::vector<std::string>> next;
+    for (const auto& p : points)
+      for (const auto& v : a.values) {
+        auto q = p;
+        q.push_back(v);
+        next.push_back(q);
+      }
+    points = next;
+  }
+  for (const std::string& w : m.world_names)
+    for (const auto& p : points)
+      for (const std::string& mode : m.modes) {
+        std::vector<std::string> key = {w, mode};
+        key.insert(key.end(), p.begin(), p.end());
+        auto it = cells.find(key);
+        if (it == cells.end()) continue;
+        const Cell& c = it->second;
+        double lo, hi;
+        Wilson(c.success, c.n, &lo, &hi);
+        md << "| " << w << " | " << mode << " |";
+        for (const auto& v : p) md << " " << v << " |";
+        md << " " << c.n << " | " << Fixed(100.0 * c.success / c.n, 0) << " % | " << Fixed(100 * lo, 0)
+           << "-" << Fixed(100 * hi, 0) << " % | " << c.collisions << " | " << Fmt(MeanSd(c.speed)) << " | "
+           << Fmt(MeanSd(c.stops), 1) << " |\n";
+      }
+  md << "\n";
+  // One plot per axis: its value on x, one line per world and mode, averaged over the rest.
+  for (size_t ai = 0; ai < m.sweep.size(); ++ai) {
+    const SweepAxis& a = m.sweep[ai];
+    std::string slug = a.name;
+    for (char& ch : slug)
+      if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+    const std::string data = pd + "/data/sweep_" + slug + ".dat";
+    std::ofstream d(data);
+    d << "# value, then per world/mode: success_pct speed_mean stops_mean\n";
+    std::vector<std::string> series;
+    for (const std::string& w : m.world_names)
+      for (const std::string& mode : m.modes) series.push_back(w + "/" + mode);
+    for (const std::string& v : a.values) {
+      d << v;
+      for (const std::string& w : m.world_names)
+        for (const std::string& mode : m.modes) {
+          Cell sum;
+          for (const auto& [key, c] : cells) {
+            if (key[0] != w || key[1] != mode || key[2 + ai] != v) continue;
+            sum.n += c.n;
+            sum.success += c.success;
+            sum.speed.insert(sum.speed.end(), c.speed.begin(), c.speed.end());
+            sum.stops.insert(sum.stops.end(), c.stops.begin(), c.stops.end());
+          }
+          if (sum.n == 0) d << " NaN NaN NaN";
+          else d << " " << 100.0 * sum.success / sum.n << " " << MeanSd(sum.speed).mean << " " << MeanSd(sum.stops).mean;
+        }
+      d << "\n";
+    }
+    const std::string png = "sweep_" + slug + ".png";
+    gp << "unset title\nset output '" << pd << "/" << png << "'\nset multiplot layout 1,3 title 'Sweep of " << a.name
+       << (m.sweep.size() > 1 ? " (averaged over the other swept parameters)" : "") << "' noenhanced\n"
+       << "set key noenhanced bottom left font ',8'\nset xlabel '" << a.name << "' noenhanced\n";
+    const char* what[3] = {"success (%)", "mean speed (m/s)", "stops per trial"};
+    for (int q = 0; q < 3; ++q) {
+      gp << "set ylabel '" << what[q] << "'\n" << (q == 0 ? "set yrange [0:105]\n" : "set yrange [0:*]\n") << "plot ";
+      for (size_t si = 0; si < series.size(); ++si)
+        gp << (si ? ", " : "") << "'" << data << "' using 1:" << 2 + 3 * si + q << " with linespoints lw 2 title '"
+           << series[si] << "'";
+      gp << "\n";
+    }
+    gp << "unset multiplot\nset yrange [*:*]\nunset xlabel\nunset ylabel\nset key default\n";
+    plots->push_back("- `plots/" + png + "`: success, mean speed and stops per trial against `" + a.name +
+                     "`, per world and mode" +
+                     (m.sweep.size() > 1 ? " (averaged over the other swept parameters)" : "") + ".\n");
+  }
+  return md.str();
+}
+
+}  // namespace
+
 bool WriteReport(const std::string& dir, const ExperimentMeta& m) {
   const CsvTable trials = ReadCsv(dir + "/trials.csv");
   const CsvTable stops = ReadCsv(dir + "/stops.csv");
@@ -433,6 +578,16 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m) {
         "distance is the mean distance from the vehicle's centre to the nearest true "
         "obstacle surface over the trial (ground excluded), min distance its minimum. "
         "The paper's rows are its Tables I and II (10 human-flown trials per cell).\n\n";
+  if (!m.overrides.empty()) {
+    md << "Parameters overridden for every trial:";
+    for (const std::string& o : m.overrides) md << " `" << o << "`";
+    md << ".\n\n";
+  }
+  const std::string pd = dir + "/plots";
+  fs::create_directories(pd + "/data");
+  std::ostringstream sweep_gp;
+  std::vector<std::string> sweep_plots;
+  md << SweepSection(trials, m, pd, sweep_gp, &sweep_plots);
 
   // Table I
   md << "## Table I: task completion\n\n";
@@ -565,8 +720,6 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m) {
         "operator kept asking for directions the hand-back rule refused), *timeout in flight*.\n";
 
   // Plots
-  const std::string pd = dir + "/plots";
-  fs::create_directories(pd + "/data");
   md << "\n## Plots (gnuplot)\n\n";
   bool ok = true;
   {
@@ -633,6 +786,13 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m) {
      << "plot '" << pd << "/data/nostop.dat' with points pt 7 ps 0.3 lc rgb '#bbbbbb' title 'no stop', '"
      << pd << "/data/stops.dat' with points pt 7 ps 0.9 lc rgb '#dd2222' title 'stop issued'\n"
      << "unset xrange\nunset yrange\n";
+  // beta as the tracks flew it: the shipped parameters with the experiment's --set (tracks
+  // are kept for the sweep's first grid point only, so its first value of a swept beta).
+  std::string beta = Fixed(LoadSafetyParams(AssetPath("safety.yaml")).beta, 3);
+  for (const std::string& o : m.overrides)
+    if (o.rfind("safety.beta=", 0) == 0) beta = o.substr(12);
+  for (const SweepAxis& a : m.sweep)
+    if (a.name == "safety.beta") beta = a.values.front();
   // Per world: the top-down track and C_stop over time of the first trial with tracks.
   if (fs::is_directory(dir + "/tracks")) {
     for (const std::string& w : m.world_names) {
@@ -669,14 +829,16 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m) {
          << "set output '" << pd << "/cstop_" << w << ".png'\nset xlabel 't (s)'\nset ylabel 'C_stop (min over points ahead)'\nset yrange [-1:3]\n";
       const std::string on = base + "-on-traj.csv";
       if (fs::exists(on))
-        gp << "plot '" << on << "' using 1:10 every ::1 with lines lc rgb '#0077cc' title 'C_stop min', 0.3 with lines dt 2 lc rgb '#dd2222' title 'beta', '"
+        gp << "plot '" << on << "' using 1:10 every ::1 with lines lc rgb '#0077cc' title 'C_stop min', " << beta << " with lines dt 2 lc rgb '#dd2222' title 'beta', '"
            << dir << "/stops.csv' using ((strcol(1) eq '" << w << "' && strcol(3) eq 'on' && strcol(4) eq '" << seed
            << "') ? $5 : NaN):9 every ::1 with points pt 7 ps 1.2 lc rgb 'black' title 'stops'\n";
       gp << "unset yrange\nset datafile separator whitespace\nset key default\nset style fill empty\n";
       track_worlds.push_back(w);
     }
   }
+  gp << sweep_gp.str();
   ok = RunGnuplot(pd, gp.str());
+  for (const std::string& line : sweep_plots) md << line;
   md << "- `plots/success_speed.png`: success rate and mean speed per world and safety mode.\n";
   md << "- `plots/stop_cost.png`: where a stop's time goes, per world and mode (the table above).\n";
   md << "- `plots/stop_scatter.png`: the distance and angle of the C_stop point where stops "

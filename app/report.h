@@ -35,6 +35,12 @@ void ValidateCsv(const CsvTable& t, const std::string& path, const std::vector<C
 const std::vector<CsvColumn>& TrialCsvColumns();
 const std::vector<CsvColumn>& StopCsvColumns();
 
+/// One `--sweep SECTION.KEY=V1,V2,...`: the parameter and its values (canonical text).
+struct SweepAxis {
+  std::string name;
+  std::vector<std::string> values;
+};
+
 /// The experiment's description, kept in DIR/experiment.json.
 struct ExperimentMeta {
   std::vector<std::string> worlds;   ///< as given (names or files), in order
@@ -47,6 +53,10 @@ struct ExperimentMeta {
   double wall_s = 0;                 ///< summed over parts
   int jobs = 0;
   std::string command;
+  std::vector<std::string> overrides;  ///< the `--set` in force, canonical "S.K=V"
+  /// The swept parameters: the grid is their cartesian product, every point flying the same
+  /// seeds; trials.csv and stops.csv carry one column per axis (named after it).
+  std::vector<SweepAxis> sweep;
 };
 
 std::string MetaJson(const ExperimentMeta& m);

@@ -1,14 +1,14 @@
+# Written by `skystop params --write`; every key is optional, these are the defaults.
 # The simulated range sensor: an omnidirectional scanner, rays spread evenly over the whole
-# sphere (every direction the operator can command is covered: forward, sideways, back, up,
-# down), rotated randomly about z each scan so that coverage fills in.
-rays: 2000                 # rays per scan (about 4.5 degrees apart)
-elevation_min_deg: -90
-elevation_max_deg: 90
-range: 10.0                # m
-min_range: 0.05            # m
-rate_hz: 10                # scans per second
-range_noise: 0.01          # standard deviation, m
-dropout: 0.01              # probability that a ray returns nothing
-map_resolution: 0.1        # observed-map cell, m
-carve_range: 5.0           # free space is carved up to here (m): beyond every escape point (<= 4 m)
-eager_octree: false        # true: update the OctoMap at every scan (slow); false: on demand
+# sphere, rotated randomly about z each scan so that coverage fills in.
+rays: 2000                    # rays per scan, on a Fibonacci sphere
+elevation_min_deg: -90        # deg: rays below this elevation are dropped
+elevation_max_deg: 90         # deg: rays above this elevation are dropped (above elevation_min_deg)
+range: 10                     # m: maximum range
+min_range: 0.05               # m: returns closer than this are discarded (below range)
+rate_hz: 10                   # Hz: scans per second (at most the control rate)
+range_noise: 0.01             # m: standard deviation of the range error
+dropout: 0.01                 # probability that a ray returns nothing
+map_resolution: 0.1           # m: observed-map cell edge
+carve_range: 5                # m: free space is carved along rays up to here
+eager_octree: false           # update the OctoMap at every scan (slow) instead of on demand

@@ -1,12 +1,12 @@
 # The world: geometry, loading and ground-truth queries (no physics, no GL).
-add_library(skystop_world world.cpp errors.cpp yaml_reader.cpp)
+add_library(skystop_world world.cpp errors.cpp yaml_reader.cpp assets.cpp)
 target_include_directories(skystop_world PUBLIC ${SKYSTOP_ROOT})
 target_link_libraries(skystop_world PUBLIC Eigen3::Eigen yaml-cpp)
 
 # The simulation: physics, vehicle, control, pilots, sensing, observed map, trials.
 add_library(skystop_engine
   vehicle.cpp controller.cpp physics.cpp pilots.cpp sensor.cpp observed_map.cpp
-  trial.cpp config.cpp safety_config.cpp)
+  trial.cpp param_table.cpp)
 target_include_directories(skystop_engine PUBLIC ${SKYSTOP_ROOT} ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(skystop_engine PUBLIC skystop_world skystop_safety PkgConfig::BULLET
   ${OCTOMAP_LIBRARIES} nlohmann_json::nlohmann_json)

@@ -1,6 +1,8 @@
 #include "engine/pilots.h"
 
+#include "engine/assets.h"
 #include "engine/errors.h"
+#include "engine/param_table.h"
 #include "engine/random.h"
 #include "engine/yaml_reader.h"
 
@@ -299,56 +301,11 @@ class OperatorPilot final : public Pilot {
   double caution_until_ = -1.0;
 };
 
-std::string FormatNumber(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", x);
-  return b;
-}
-
-std::unique_ptr<Pilot> LoadOperator(const YamlReader& r, uint64_t seed, const VehicleParams& v) {
-  r.RequireKeys({"type", "speed", "reaction_time", "lookahead", "lookahead_spread", "margin",
-                 "margin_spread", "dodge_gain", "yaw_gain", "stick_noise", "noise_time",
-                 "caution_after_stop", "caution_time", "commit_time", "turn_anticipation",
-                 "description"});
-  OperatorParams p;
-  if (r.Has("speed")) p.speed = r.PositiveNumber("speed");
-  p.reaction_time = r.NonNegative("reaction_time", p.reaction_time);
-  if (p.reaction_time > 2.0) r.Fail("reaction_time", "expected at most 2 s");
-  if (r.Has("lookahead")) p.lookahead = r.PositiveNumber("lookahead");
-  p.lookahead_spread = r.NonNegative("lookahead_spread", p.lookahead_spread);
-  p.margin = r.Number("margin", p.margin);
-  p.margin_spread = r.NonNegative("margin_spread", p.margin_spread);
-  p.dodge_gain = r.NonNegative("dodge_gain", p.dodge_gain);
-  p.yaw_gain = r.NonNegative("yaw_gain", p.yaw_gain);
-  p.stick_noise = r.NonNegative("stick_noise", p.stick_noise);
-  if (r.Has("noise_time")) p.noise_time = r.PositiveNumber("noise_time");
-  p.caution_after_stop = r.NonNegative("caution_after_stop", p.caution_after_stop);
-  p.caution_time = r.NonNegative("caution_time", p.caution_time);
-  p.commit_time = r.NonNegative("commit_time", p.commit_time);
-  p.turn_anticipation = r.NonNegative("turn_anticipation", p.turn_anticipation);
-  // Upper limits: a human-like operator's figures, and loops over the lookahead (a lookahead
-  // of 1e308 made a loop whose step no longer changed its variable).
-  const struct {
-    const char* key;
-    double value, lo, hi;
-    const char* unit;
-  } ranges[] = {{"speed", p.speed, 0.0, 20.0, "m/s"},
-                {"lookahead", p.lookahead, 0.0, 50.0, "m"},
-                {"lookahead_spread", p.lookahead_spread, 0.0, 50.0, "m"},
-                {"margin", p.margin, -1.0, 5.0, "m"},
-                {"margin_spread", p.margin_spread, 0.0, 5.0, "m"},
-                {"dodge_gain", p.dodge_gain, 0.0, 20.0, "m/s"},
-                {"yaw_gain", p.yaw_gain, 0.0, 50.0, "1/s"},
-                {"stick_noise", p.stick_noise, 0.0, 20.0, "m/s"},
-                {"noise_time", p.noise_time, 0.0, 60.0, "s"},
-                {"caution_after_stop", p.caution_after_stop, 0.0, 1.0, "(speed factor)"},
-                {"caution_time", p.caution_time, 0.0, 600.0, "s"},
-                {"commit_time", p.commit_time, 0.0, 600.0, "s"},
-                {"turn_anticipation", p.turn_anticipation, 0.0, 100.0, "m"}};
-  for (const auto& q : ranges)
-    if (!(q.value >= q.lo && q.value <= q.hi))
-      r.Fail(q.key, "expected a number in [" + FormatNumber(q.lo) + ", " + FormatNumber(q.hi) + "] " + q.unit);
-  return std::make_unique<OperatorPilot>(p, seed, v);
+std::unique_ptr<Pilot> LoadOperator(const YAML::Node& root, const std::string& file, uint64_t seed,
+                                    const VehicleParams& v, const Overrides& overrides) {
+  // Every field from the parameter table (engine/param_table.cpp: ranges, units, meanings).
+  return std::make_unique<OperatorPilot>(
+      ReadOperatorParams(root, file, {"type", "description"}, overrides), seed, v);
 }
 
 }  // namespace
@@ -361,17 +318,21 @@ safety::VelocityCommand ToWorld(const StickCommand& c, double yaw) {
   return v;
 }
 
-std::unique_ptr<Pilot> MakePilot(const std::string& name, uint64_t seed, const VehicleParams& v) {
+std::unique_ptr<Pilot> MakePilot(const std::string& name, uint64_t seed, const VehicleParams& v,
+                                 const Overrides& overrides) {
   std::string file = name;
   if (name.find('/') == std::string::npos && name.find('.') == std::string::npos) {
-    const char* env = std::getenv("SKYSTOP_ASSETS");
-    file = std::string(env ? env : SKYSTOP_ASSETS_DIR) + "/pilots/" + name + ".yaml";
+    file = AssetPath("pilots/" + name + ".yaml");
   }
-  const YamlReader r(YamlReader::LoadFile(file), file);
+  const YAML::Node root = YamlReader::LoadFile(file);
+  const YamlReader r(root, file);
   const std::string type = r.String("type");
+  if (type != "operator" && !overrides.empty())
+    throw InputError("--set " + overrides.front().Text() + ": the pilot " + file +
+                     " is not the operator model (type " + type + "); operator.* needs --pilot operator or a type: operator file");
   if (type == "timeline") return LoadTimeline(r);
   if (type == "waypoints") return LoadWaypoints(r);
-  if (type == "operator") return LoadOperator(r, seed, v);
+  if (type == "operator") return LoadOperator(root, file, seed, v, overrides);
   r.Fail("type", "expected timeline, waypoints or operator, got '" + type + "'");
 }
 

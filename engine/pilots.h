@@ -4,6 +4,7 @@
 // (raw stick inputs), waypoints (blind to obstacles), and operator (a human-like model).
 
 #include "engine/controller.h"
+#include "engine/override.h"
 #include "engine/world.h"
 #include "safety/supervisor.h"
 
@@ -47,8 +48,10 @@ class Pilot {
 
 /// Resolves a built-in name ("operator", "timeline"... see pilots.cpp) or loads a pilot file.
 /// `seed` drives the operator model's per-trial variation and noise. Throws InputError.
+/// `overrides`: the `--set operator.KEY=V` in force; refused unless the pilot is the operator
+/// model (type operator).
 std::unique_ptr<Pilot> MakePilot(const std::string& name_or_path, uint64_t seed,
-                                 const VehicleParams& vehicle);
+                                 const VehicleParams& vehicle, const Overrides& overrides = {});
 
 /// The human-like operator model's parameters (pilot file `type: operator`).
 struct OperatorParams {

@@ -17,7 +17,7 @@ namespace skystop {
 
 /// Sensor parameters (assets/sensor.yaml).
 struct SensorParams {
-  int rays = 2500;             ///< rays per scan, on a Fibonacci sphere
+  int rays = 2000;             ///< rays per scan, on a Fibonacci sphere
   double elevation_min_deg = -90.0;  ///< rays below this elevation are dropped
   double elevation_max_deg = 90.0;   ///< and above this
   double range = 10.0;         ///< maximum range (m)
@@ -26,12 +26,9 @@ struct SensorParams {
   double range_noise = 0.01;   ///< standard deviation of the range error (m)
   double dropout = 0.01;       ///< probability a ray returns nothing
   double map_resolution = 0.1; ///< observed-map cell edge (m)
-  double carve_range = 10.0;   ///< free space is carved along rays up to this distance (m)
+  double carve_range = 5.0;    ///< free space is carved along rays up to this distance (m)
   bool eager_octree = false;   ///< update the OcTree at every scan instead of on demand
 };
-
-/// Loads and validates a sensor file; throws InputError.
-SensorParams LoadSensorParams(const std::string& path);
 
 /// One ray's result: where it ended, and whether it hit a surface (false: max range).
 struct Return {

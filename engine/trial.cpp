@@ -1,7 +1,8 @@
 #include "engine/trial.h"
 
 #include "engine/errors.h"
-#include "engine/safety_config.h"
+#include "engine/assets.h"
+#include "engine/param_table.h"
 
 #include <nlohmann/json.hpp>
 
@@ -31,35 +32,27 @@ const char* MethodName(safety::Method m) {
   return "?";
 }
 
-namespace {
-std::string AssetPath(const std::string& name) {
-  const char* env = std::getenv("SKYSTOP_ASSETS");
-  return std::string(env ? env : SKYSTOP_ASSETS_DIR) + "/" + name;
-}
-}  // namespace
-
 TrialConfig MakeTrialConfig(const std::string& world, const std::string& pilot,
-                            safety::Method method, uint64_t seed, double max_time) {
+                            safety::Method method, uint64_t seed, double max_time,
+                            const Overrides& overrides) {
   TrialConfig c;
   c.world = LoadWorld(world, seed);
   c.pilot = pilot;
   c.method = method;
   c.seed = seed;
   c.max_time = max_time;
-  c.vehicle = LoadVehicleParams(AssetPath("vehicle.yaml"));
-  c.sensor = LoadSensorParams(AssetPath("sensor.yaml"));
-  c.safety = LoadSafetyParams(AssetPath("safety.yaml"));
-  // The safety module knows the vehicle it protects (derived here, the one place: the
-  // controller's limits with feedback headroom, as safety/README.md states).
-  c.safety.vehicle_radius = c.vehicle.Radius();
-  c.safety.max_thrust_accel = 0.9 * c.vehicle.MaxThrust() / c.vehicle.mass;
-  c.safety.min_thrust_accel = 0.3 * c.safety.gravity;  // the controller floors it at 0.2 g
-  c.safety.max_tilt = 0.9 * c.vehicle.control.max_tilt;
+  c.overrides = overrides;
+  c.vehicle = LoadVehicleParams(AssetPath("vehicle.yaml"), overrides);
+  c.sensor = LoadSensorParams(AssetPath("sensor.yaml"), overrides);
+  c.safety = LoadSafetyParams(AssetPath("safety.yaml"), overrides);
+  // The safety module knows the vehicle it protects (the derived parameters; never in a file).
+  DeriveSafetyFromVehicle(c.vehicle, &c.safety);
   return c;
 }
 
 Trial::Trial(const TrialConfig& config, std::function<long()> clock_us)
-    : Trial(config, MakePilot(config.pilot, config.seed, config.vehicle), std::move(clock_us)) {}
+    : Trial(config, MakePilot(config.pilot, config.seed, config.vehicle,
+                                    OverridesOf(config.overrides, "operator")), std::move(clock_us)) {}
 
 Trial::Trial(const TrialConfig& config, std::unique_ptr<Pilot> pilot, std::function<long()> clock_us)
     : config_(config),
@@ -85,6 +78,7 @@ Trial::Trial(const TrialConfig& config, std::unique_ptr<Pilot> pilot, std::funct
   summary_.pilot = pilot_->Kind();
   summary_.safety = MethodName(config_.method);
   summary_.seed = config_.seed;
+  summary_.overrides = config_.overrides;
   summary_.has_obstacles = !config_.world.obstacles.empty();
   summary_.min_obstacle_distance_m = std::numeric_limits<double>::infinity();
   obstacle_distance_ = index_.NearestDistance(body_.p_W);
@@ -296,6 +290,9 @@ std::string SummaryJson(const TrialSummary& s, int indent) {
     for (const auto& c : s.safety_changes) ch.push_back({{"t", R(c.first)}, {"safety", c.second}});
     j["safety_changes"] = ch;
   }
+  ordered_json ov = ordered_json::object();
+  for (const Override& o : s.overrides) ov[o.Name()] = ordered_json::parse(o.value);
+  j["overrides"] = ov;
   j["stops_issued"] = s.stops.size();
   ordered_json stops = ordered_json::array();
   for (const StopEvent& e : s.stops) {

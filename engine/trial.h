@@ -39,11 +39,15 @@ struct TrialConfig {
   uint64_t seed = 0;
   double max_time = 0;  ///< s; 0 means the world's max_time
   bool sensing = true;  ///< false: no sensor, empty map (physics-and-control benchmarks)
+  Overrides overrides;  ///< the `--set` in force (applied already; recorded in the summary)
 };
 
 /// Loads the default asset files (vehicle, sensor, safety) and the world; throws InputError.
+/// `overrides` (from ParseOverrides) are applied over the asset files; operator.* ones reach
+/// the pilot when the Trial builds it.
 TrialConfig MakeTrialConfig(const std::string& world, const std::string& pilot,
-                            safety::Method method, uint64_t seed, double max_time);
+                            safety::Method method, uint64_t seed, double max_time,
+                            const Overrides& overrides = {});
 
 /// The first contact, as the summary reports it.
 struct CollisionInfo {
@@ -98,6 +102,9 @@ struct TrialSummary {
   /// Where the speed goes (extensions): time the controller flew the supervisor's stop or
   /// hold instead of the pilot's command, and the mean speed over the rest of the trial.
   double intervention_time_s = 0, controlled_mean_speed_mps = 0;
+  /// The `--set` overrides in force, in the order given (summary key `overrides`, an object
+  /// of "SECTION.KEY": value; interfaces.md section 6).
+  Overrides overrides;
 };
 
 /// One row of trajectory.csv.

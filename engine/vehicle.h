@@ -23,7 +23,7 @@ struct ControlParams {
   double max_accel_xy = 4.0;       ///< velocity-mode horizontal acceleration limit (m/s^2)
   double max_accel_z = 3.0;        ///< velocity-mode vertical acceleration limit (m/s^2)
   double velocity_time_constant = 0.25;  ///< velocity-mode reference lag (s)
-  double max_yaw_rate = 3.0;       ///< envelope on any commanded yaw rate (rad/s)
+  double max_yaw_rate = 170.0 * M_PI / 180.0;  ///< envelope on any commanded yaw rate (rad/s)
   double leash = 0.6;              ///< max position-reference lead in velocity mode (m)
 };
 
@@ -32,7 +32,7 @@ struct TeleopParams {
   double forward_speed = 2.0;   ///< m/s
   double lateral_speed = 2.0;   ///< m/s
   double vertical_speed = 1.0;  ///< m/s
-  double yaw_rate = 0.75;       ///< rad/s
+  double yaw_rate = 43.0 * M_PI / 180.0;  ///< rad/s (0.75)
 };
 
 /// Everything constant about the vehicle (assets/vehicle.yaml).
@@ -62,9 +62,6 @@ struct VehicleParams {
   Eigen::Vector3d RotorPosition(int i) const;  ///< body frame, relative to the centre of mass
   double RotorSpin(int i) const { return (i % 2 == 0) ? 1.0 : -1.0; }  ///< +1: CCW from above
 };
-
-/// Loads and validates assets/vehicle.yaml (or another file); throws InputError.
-VehicleParams LoadVehicleParams(const std::string& path);
 
 /// The four rotors' state: speeds, spin angles (for drawing), and their first-order response.
 struct RotorState {

@@ -4,7 +4,6 @@ add_library(skystop_safety
   limiter.cpp
   local_obstacles.cpp
   monitor.cpp
-  params.cpp
   polynomial.cpp
   stop_planner.cpp
   supervisor.cpp)

@@ -6,7 +6,6 @@
 
 #include <array>
 #include <cstdint>
-#include <string>
 
 namespace skystop::safety {
 
@@ -28,17 +27,17 @@ struct SafetyParams {
   double always_stop_distance = 0.5;
   /// The always-stop rule only looks at points with proj >= this (0: the half-space ahead,
   /// -1: every direction). Points behind are being left and would trap a backing vehicle.
-  double always_stop_min_proj = 0.0;
+  double always_stop_min_proj = 0.5;
   /// m/s; the always-stop rule needs at least this speed. Slow flight near obstacles is
   /// left to C_stop (the paper: "the vehicle does not stop when it is near obstacles at low
   /// velocity"); without it, a vehicle holding next to a wall drifts at a few mm/s and the
   /// rule fires on the drift's direction, stop after stop.
-  double always_stop_min_speed = 0.0;
+  double always_stop_min_speed = 0.3;
   /// When true the always-stop rule only counts points on the vehicle's swept path: within
   /// vehicle_radius + collision_margin of the velocity line. A vehicle hovering 0.3 m above a
   /// pallet otherwise sees surface points within 0.5 m in every horizontal direction and can
   /// never be handed back (seen: a warehouse trial held for 90 s).
-  bool always_stop_on_path_only = false;
+  bool always_stop_on_path_only = true;
 
   // ---- Swept-path trigger (ours, beside C_stop; see monitor.h) ----
   /// Stop when the vehicle's hull, swept straight along the velocity for the stopping
@@ -69,7 +68,7 @@ struct SafetyParams {
   /// its stopping distance plus vehicle_radius + collision_margin fits within this range
   /// (the range the map carves free, where escape points and stop paths can be certified).
   /// 0: no envelope.
-  double envelope_range = 0.0;
+  double envelope_range = 5.0;
 
   // ---- Escape grid ----
   double grid_spacing = 0.3;  ///< m between grid points
@@ -104,7 +103,7 @@ struct SafetyParams {
   /// m/s^3, bound on |jerk| over the whole trajectory (ours; 0 = none). Jerk is how fast the
   /// thrust vector must turn (body rate ~ |j| / |a + g|): a 0.28 s stop from 0.8 m/s asked
   /// 100 m/s^3, the rotors went bang-bang and the vehicle left its plan by 0.15 m.
-  double j_max = 0.0;
+  double j_max = 80.0;
   /// m/s^2, bound on |a + g e_z| (collective thrust / mass): 2.5 g thrust-to-weight x 0.9.
   double max_thrust_accel = 2.5 * 9.81 * 0.9;
   double gravity = 9.81;           ///< m/s^2
@@ -154,10 +153,6 @@ struct SafetyParams {
   double limiter_column_radius = 0.3;     ///< m; horizontal distance <= this: above/below
 
   uint64_t seed = 0;  ///< seeds the stratified sampling (mixed with the stop's index)
-
-  /// "" when every field is valid, else "field 'NAME': expected ..., got ..." for the first
-  /// bad field. NaN is rejected everywhere; negatives where meaningless.
-  std::string Check() const;
 };
 
 }  // namespace skystop::safety

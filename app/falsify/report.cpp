@@ -30,6 +30,7 @@ std::string FalsifyMetaJson(const FalsifyMeta& m) {
   j["command"] = m.command;
   j["hull_radius_m"] = m.hull_radius;
   j["required_start_clearance_m"] = m.required_start_clearance;
+  j["overrides"] = m.overrides;
   return j.dump(2) + "\n";
 }
 
@@ -49,6 +50,7 @@ FalsifyMeta ReadFalsifyMeta(const std::string& path) {
     m.command = j.value("command", "");
     m.hull_radius = j.at("hull_radius_m").get<double>();
     m.required_start_clearance = j.at("required_start_clearance_m").get<double>();
+    m.overrides = j.value("overrides", std::vector<std::string>{});
     return m;
   } catch (const std::exception& e) {
     throw InputError(path + ": not a valid falsify.json (" + std::string(e.what()) + ")");
@@ -88,9 +90,10 @@ void SortCaseRows(const std::vector<std::string>& modes, CsvTable* t) {
 
 std::string FailureDirName(const std::string& case_id, const std::string& mode) { return case_id + "-" + mode; }
 
-std::string ReplayCommand(const std::string& mode, const std::string& seed, const std::string& max_time) {
+std::string ReplayCommand(const std::string& mode, const std::string& seed, const std::string& max_time,
+                          const std::vector<std::string>& overrides) {
   return "skystop run --world world.yaml --pilot pilot.yaml --safety " + mode + " --seed " + seed +
-         " --max-time " + max_time + " --json";
+         " --max-time " + max_time + SetArgs(overrides) + " --json";
 }
 
 Totals CountTotals(const CsvTable& t) {
@@ -282,7 +285,7 @@ bool WriteFalsifyReport(const std::string& dir, const FalsifyMeta& m, const CsvT
     ++nfail;
     ft << "| " << r[cc] << " | " << r[cm] << " | " << (r[cob] == "true" ? "yes" : "no (" + r[cx] + ")") << " | "
        << r[cobj] << " | " << r[ct] << " | " << r[cv] << " | " << r[cfm] << " | " << r[cpar] << " | `"
-       << ReplayCommand(r[cm], r[cseed], r[cmt]) << "` |\n";
+       << ReplayCommand(r[cm], r[cseed], r[cmt], m.overrides) << "` |\n";
   }
   if (nfail == 0) md << "None.\n";
   else md << nfail << " collisions (observable and not), by case:\n\n" << ft.str();

@@ -24,6 +24,7 @@ struct FalsifyMeta {
   std::string command;
   double hull_radius = 0;               ///< m, the vehicle's
   double required_start_clearance = 0;  ///< m, hull clearance a case must start with
+  std::vector<std::string> overrides;   ///< the `--set` in force, canonical "S.K=V"
 };
 
 std::string FalsifyMetaJson(const FalsifyMeta& m);
@@ -39,7 +40,8 @@ void SortCaseRows(const std::vector<std::string>& modes, CsvTable* t);
 
 /// The failure directory's name and its replay command (run from inside that directory).
 std::string FailureDirName(const std::string& case_id, const std::string& mode);
-std::string ReplayCommand(const std::string& mode, const std::string& seed, const std::string& max_time);
+std::string ReplayCommand(const std::string& mode, const std::string& seed, const std::string& max_time,
+                          const std::vector<std::string>& overrides = {});
 
 /// The figures of the last line.
 struct Totals {

@@ -67,11 +67,12 @@ int CellsOfObjectNear(const Trial& trial, const Eigen::Vector3d& p_W, double rad
 }  // namespace
 
 Run FlyCase(const std::string& world_path, const std::string& pilot_path, const CaseSpec& spec,
-            const std::string& mode, const VehicleLimits& v, std::function<long()> clock_us) {
+            const std::string& mode, const VehicleLimits& v, std::function<long()> clock_us,
+            const Overrides& overrides) {
   safety::Method method;
   SKYSTOP_CHECK(ParseMethod(mode, &method));
-  // Exactly what `skystop run --world W --pilot P --safety MODE --seed N --max-time T` does.
-  const TrialConfig cfg = MakeTrialConfig(world_path, pilot_path, method, spec.seed, spec.max_time);
+  // Exactly what `skystop run --world W --pilot P --safety MODE --seed N --max-time T --set ...` does.
+  const TrialConfig cfg = MakeTrialConfig(world_path, pilot_path, method, spec.seed, spec.max_time, overrides);
   Trial trial(cfg, std::move(clock_us));
   Run r;
   r.mode = mode;

@@ -66,7 +66,8 @@ struct Run {
 /// Flies the case whose files are at world_path / pilot_path under `mode`, step by step, as
 /// `skystop run` would. `clock_us` (may be empty) times the stop plans (plan_time_us only).
 Run FlyCase(const std::string& world_path, const std::string& pilot_path, const CaseSpec& spec,
-            const std::string& mode, const VehicleLimits& v, std::function<long()> clock_us = {});
+            const std::string& mode, const VehicleLimits& v, std::function<long()> clock_us = {},
+            const Overrides& overrides = {});
 
 /// The hull clearance at the start, ground included (m).
 double StartClearance(const World& w, double radius);

@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include "engine/assets.h"
 #include "engine/errors.h"
 
 #include <nlohmann/json.hpp>
@@ -26,10 +27,7 @@ using nlohmann::json;
 
 namespace {
 
-std::string AssetFile(const std::string& name) {
-  const char* env = std::getenv("SKYSTOP_ASSETS");
-  return std::string(env ? env : SKYSTOP_ASSETS_DIR) + "/" + name;
-}
+std::string AssetFile(const std::string& name) { return AssetPath(name); }
 
 void WriteAtomic(const std::string& path, const std::string& content) {
   const std::string tmp = path + ".tmp." + std::to_string(getpid());

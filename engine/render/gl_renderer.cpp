@@ -1,5 +1,7 @@
 #include "engine/render/gl_renderer.h"
 
+#include "engine/assets.h"
+
 #include "engine/render/font.h"
 
 #include <glad/gl.h>
@@ -14,16 +16,9 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#ifndef SKYSTOP_ASSETS_DIR
-#define SKYSTOP_ASSETS_DIR "assets"
-#endif
-
 namespace skystop::render {
 
-std::string AssetsDir() {
-  if (const char* e = std::getenv("SKYSTOP_ASSETS"); e && *e) return e;
-  return SKYSTOP_ASSETS_DIR;
-}
+std::string AssetsDir() { return skystop::AssetsDir(); }
 
 namespace {
 

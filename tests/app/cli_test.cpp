@@ -329,7 +329,7 @@ TEST_F(Cli, SizesThatHungOrBrokeTheSimulationAreRefused) {
   fs::copy(SKYSTOP_ASSETS_DIR, assets, fs::copy_options::recursive);
   std::ofstream(assets + "/vehicle.yaml", std::ios::app) << "";
   std::string v = Slurp(assets + "/vehicle.yaml");
-  v.replace(v.find("mass: 1.0"), 9, "mass: 1e300");
+  v.replace(v.find("\nmass: 1 ") + 1, 7, "mass: 1e300");
   std::ofstream(assets + "/vehicle.yaml", std::ios::binary) << v;
   ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_}, {"SKYSTOP_ASSETS=" + assets}),
                  {"vehicle.yaml", "mass"});
@@ -456,6 +456,51 @@ std::vector<std::string> Split(const std::string& line) {
   return f;
 }
 
+// interfaces.md section 6: --set changes the behaviour and is recorded in the summary; a bad
+// one exits 2 naming it; `skystop params` lists every parameter and writes the files.
+TEST_F(Cli, SetOverridesChangeTheTrialAndAreRecorded) {
+  const Result plain = RunSkystop({"run", "--world", world_, "--pilot", "operator", "--seed", "2", "--json"});
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  const Result slow = RunSkystop({"run", "--world", world_, "--pilot", "operator", "--seed", "2", "--json",
+                                  "--set", "operator.speed=0.8", "--set", "safety.beta=0.250"});
+  ASSERT_EQ(slow.code, 0) << slow.err;
+  const json a = json::parse(plain.out), b = json::parse(slow.out);
+  EXPECT_EQ(a["overrides"], json::object());
+  EXPECT_EQ(b["overrides"], json({{"operator.speed", 0.8}, {"safety.beta", 0.25}}));
+  EXPECT_LT(b["max_speed_mps"].get<double>(), a["max_speed_mps"].get<double>()) << "the override took effect";
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--set", "safety.betta=1"}),
+                 {"--set safety.betta=1", "did you mean 'beta'"});
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--set", "sensor.rays=0"}),
+                 {"sensor.rays", "an integer in [1, 200000]"});
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--set", "safety.vehicle_radius=1"}),
+                 {"derived"});
+  // operator.* needs the operator model.
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--set", "operator.speed=1"}),
+                 {"operator.speed", "not the operator model"});
+}
+
+TEST_F(Cli, ParamsListsEveryParameterAndWritesTheShippedFiles) {
+  const Result r = RunSkystop({"params"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* name : {"vehicle.mass", "vehicle.control.max_tilt_deg", "sensor.rays", "safety.beta",
+                           "safety.w1", "safety.vehicle_radius", "operator.lookahead"})
+    EXPECT_NE(r.out.find(name), std::string::npos) << name;
+  const std::string out = dir_.path() + "/written";
+  ASSERT_EQ(RunSkystop({"params", "--write", out}).code, 0);
+  EXPECT_EQ(Slurp(out + "/safety.yaml"), Slurp(std::string(SKYSTOP_ASSETS_DIR) + "/safety.yaml"));
+  EXPECT_EQ(Slurp(out + "/operator.yaml"), Slurp(std::string(SKYSTOP_ASSETS_DIR) + "/pilots/operator.yaml"));
+}
+
+TEST_F(Cli, RunOutOverARunRefusesUnlessForce) {
+  const std::string out = dir_.path() + "/r";
+  const std::vector<std::string> args = {"run", "--world", world_, "--pilot", pilot_, "--out", out};
+  ASSERT_EQ(RunSkystop(args).code, 0);
+  ExpectBadInput(RunSkystop(args), {"--out", "already holds a run"});
+  std::vector<std::string> forced = args;
+  forced.push_back("--force");
+  EXPECT_EQ(RunSkystop(forced).code, 0);
+}
+
 TEST_F(Cli, OutWritesSummaryAndTrajectory) {
   const std::string out = dir_.path() + "/results/run1";  // not there yet
   const Result r = RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--seed", "1", "--out", out, "--json"});
@@ -499,7 +544,7 @@ TEST_F(Cli, OutWritesSummaryAndTrajectory) {
   // Nothing half-written is left behind.
   for (const auto& e : fs::directory_iterator(out)) {
     const std::string n = e.path().filename().string();
-    EXPECT_TRUE(n == "summary.json" || n == "trajectory.csv") << "stray file " << n;
+    EXPECT_TRUE(n == "summary.json" || n == "trajectory.csv" || n == "manifest.json") << "stray file " << n;
   }
 }
 

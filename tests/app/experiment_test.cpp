@@ -276,3 +276,76 @@ TEST(Report, NamesWithCommasAndQuotesRoundTripThroughQuotedCsv) {
 }
 
 }  // namespace
+
+namespace {
+
+// interfaces.md section 6: a sweep of two values flies the same seeds at both, one column
+// per swept key, two rows per cell; the report has the sweep's table and plot.
+TEST(Experiment, SweepOfTwoValuesGivesTwoRowsPerCellWithTheValue) {
+  TempDir d;
+  const std::string world = d.Write("lane.yaml", kWorld);
+  const std::string pilot = d.Write("push.yaml", "type: timeline\ncommands:\n  - {t: 0.3, forward: 2.0}\n");
+  const std::string out = d.path() + "/sweep";
+  const Result r = RunSkystop({"experiment", "--worlds", world, "--trials", "1", "--safety", "off,on", "--pilot",
+                               pilot, "--quiet", "--jobs", "2", "--sweep", "safety.beta=0.2,0.5",
+                               "--set", "safety.always_stop_distance=0.4", "--out", out});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Csv t = ReadCsv(out + "/trials.csv");
+  const int cb = t.Col("safety.beta"), cs = t.Col("safety");
+  ASSERT_GE(cb, 0) << "no column for the swept key";
+  std::map<std::string, std::set<std::string>> values;  // mode -> beta values
+  for (const auto& row : t.rows) values[row[cs]].insert(row[cb]);
+  EXPECT_EQ(t.rows.size(), 4u);
+  EXPECT_EQ(values["on"], (std::set<std::string>{"0.2", "0.5"}));
+  EXPECT_EQ(values["off"], (std::set<std::string>{"0.2", "0.5"}));
+  const std::string report = Slurp(out + "/report.md");
+  EXPECT_NE(report.find("## Parameter sweep"), std::string::npos);
+  EXPECT_NE(report.find("`safety.always_stop_distance=0.4`"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out + "/plots/sweep_safety_beta.png"));
+  const std::string meta = Slurp(out + "/experiment.json");
+  EXPECT_NE(meta.find("\"safety.always_stop_distance=0.4\""), std::string::npos) << meta;
+  // A bad sweep is refused before anything is written.
+  const std::string bad = d.path() + "/bad";
+  ExpectBadInput(RunSkystop({"experiment", "--worlds", world, "--trials", "1", "--sweep", "safety.beta=0.2,abc",
+                             "--out", bad}),
+                 {"--sweep", "safety.beta"});
+  ExpectBadInput(RunSkystop({"experiment", "--worlds", world, "--trials", "1", "--sweep", "safety.beta=0.2",
+                             "--set", "safety.beta=0.3", "--out", bad}),
+                 {"also given with --set"});
+  EXPECT_FALSE(fs::exists(bad));
+}
+
+// An --out that holds a run is refused unless --force; --force empties only what skystop
+// wrote; an interrupted run (manifest not complete) is not accepted by report.
+TEST(Experiment, OutOverARunRefusesUnlessForceAndReportRefusesAnUnfinishedRun) {
+  TempDir d;
+  const std::string world = d.Write("lane.yaml", kWorld);
+  const std::string pilot = d.Write("push.yaml", "type: timeline\ncommands:\n  - {t: 0.3, forward: 2.0}\n");
+  const std::string out = d.path() + "/exp";
+  const std::vector<std::string> args = {"experiment", "--worlds", world, "--trials", "1", "--safety", "off",
+                                         "--pilot", pilot, "--quiet", "--out", out};
+  ASSERT_EQ(RunSkystop(args).code, 0);
+  EXPECT_NE(Slurp(out + "/manifest.json").find("\"complete\": true"), std::string::npos);
+  ExpectBadInput(RunSkystop(args), {"--out", "already holds a run", "--force"});
+  std::vector<std::string> forced = args;
+  forced.push_back("--force");
+  std::ofstream(out + "/stale.txt") << "from before";
+  ASSERT_EQ(RunSkystop(forced).code, 0);
+  EXPECT_FALSE(fs::exists(out + "/stale.txt")) << "--force empties the directory first";
+  // A directory skystop did not write is never emptied.
+  const std::string mine = d.path() + "/mine";
+  fs::create_directories(mine);
+  std::ofstream(mine + "/thesis.tex") << "precious";
+  std::vector<std::string> into_mine = forced;
+  into_mine[into_mine.size() - 2] = mine;
+  ExpectBadInput(RunSkystop(into_mine), {"--out", "left alone"});
+  EXPECT_TRUE(fs::exists(mine + "/thesis.tex"));
+  // A run that did not finish: report refuses its files.
+  std::string manifest = Slurp(out + "/manifest.json");
+  manifest.replace(manifest.find("\"complete\": true"), 16, "\"complete\": false");
+  std::ofstream(out + "/manifest.json") << manifest;
+  ExpectBadInput(RunSkystop({"report", out, "--out", d.path() + "/merged"}), {"manifest.json", "did not finish"});
+  EXPECT_FALSE(fs::exists(d.path() + "/merged/report.md"));
+}
+
+}  // namespace

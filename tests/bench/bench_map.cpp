@@ -4,6 +4,7 @@
 // (forest and warehouse, the operator pilot, safety on): every scan of the trial raycast
 // again from the flown positions, and all of them integrated into a fresh map.
 #include "engine/observed_map.h"
+#include "engine/param_table.h"
 #include "engine/sensor.h"
 #include "engine/trial.h"
 #include "engine/world.h"

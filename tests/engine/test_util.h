@@ -4,6 +4,7 @@
 
 #include "engine/controller.h"
 #include "engine/physics.h"
+#include "engine/param_table.h"
 #include "engine/vehicle.h"
 #include "engine/world.h"
 #include "safety/types.h"

@@ -6,6 +6,7 @@
 #include "app/falsify/families.h"
 #include "app/falsify/search.h"
 #include "engine/errors.h"
+#include "engine/param_table.h"
 #include "engine/pilots.h"
 #include "engine/trial.h"
 #include "engine/world.h"

@@ -9,6 +9,18 @@
 namespace skystop::safety {
 namespace {
 
+// The paper's plain always-stop rule (any point ahead, any speed) and no speed envelope: the
+// shipped defaults narrow the rule (always_stop_min_proj, _min_speed, _on_path_only) and
+// add the envelope; these tests are about the rule itself.
+SafetyParams Plain() {
+  SafetyParams p;
+  p.always_stop_min_proj = 0.0;
+  p.always_stop_min_speed = 0.0;
+  p.always_stop_on_path_only = false;
+  p.envelope_range = 0.0;
+  return p;
+}
+
 using testing::TestMap;
 constexpr double kDeg = M_PI / 180.0;
 
@@ -87,7 +99,7 @@ TEST(Monitor, PointsBehindAreDiscarded) {
 }
 
 TEST(Monitor, BelowTheSpeedFloorNothingStops) {
-  SafetyParams p;
+  SafetyParams p = Plain();
   PointMap map;
   map.Add({0.2, 0, 1.5});
   Monitor m(p);
@@ -110,7 +122,7 @@ TEST(Monitor, SlowFlightNearAnObstacleDoesNotStop) {
 }
 
 TEST(Monitor, AlwaysStopDistanceAppliesAheadOnly) {
-  SafetyParams p;
+  SafetyParams p = Plain();
   Monitor m(p);
   PointMap side;
   side.Add({0.0, 0.4, 1.5});  // proj = 0: ahead half-space; C_stop = 0.24 - 0.8 + 1.88 > beta
@@ -130,7 +142,7 @@ TEST(Monitor, AlwaysStopDistanceAppliesAheadOnly) {
 TEST(Monitor, AlwaysStopOnPathOnlyIgnoresASurfaceBelowButNotOneAhead) {
   // Hovering 0.3 m over a flat pallet top and flying level at 0.5 m/s: surface points lie
   // within 0.5 m in front (at 37 deg below the motion) but off the swept path.
-  SafetyParams p;
+  SafetyParams p = Plain();
   p.always_stop_min_proj = 0.5;
   p.always_stop_min_speed = 0.3;
   PointMap pallet;
@@ -192,13 +204,7 @@ TEST(Monitor, QueryRadiusIsTheExactTriggerBound) {
 
 // The always-stop rule as assets/safety.yaml sets it (0.3 m/s, 60 deg, on the path only),
 // so that these tests see the swept-path trigger and not the prototype's 0.5 m sphere.
-SafetyParams Product() {
-  SafetyParams p;
-  p.always_stop_min_speed = 0.3;
-  p.always_stop_min_proj = 0.5;
-  p.always_stop_on_path_only = true;
-  return p;
-}
+SafetyParams Product() { return SafetyParams(); }  // the shipped defaults
 
 TEST(PathTrigger, ASlowGrazeTheAngleTermLetsThroughStops) {
   // 0.2 m/s, a point 0.5 m away 20 deg off the velocity: C_stop = 0.3 - 0.08 + 1.2 * 0.349
@@ -269,7 +275,8 @@ TEST(PathTrigger, FastFlightSeesPastTheSearchRadius) {
 
 TEST(PathTrigger, EnvelopeSpeedStopsWithinTheRange) {
   SafetyParams p = Product();
-  EXPECT_TRUE(std::isinf(EnvelopeSpeed(p)));  // no envelope by default in the struct
+  p.envelope_range = 0.0;
+  EXPECT_TRUE(std::isinf(EnvelopeSpeed(p)));  // 0: no envelope
   p.envelope_range = 5.0;
   const double v = EnvelopeSpeed(p);
   EXPECT_NEAR(StoppingDistance(p, v) + p.vehicle_radius + p.collision_margin, 5.0, 1e-9);
