@@ -1,9 +1,11 @@
 // `skystop replay SESSION_DIR` (re-fly a recorded flight, compare its summary, optionally
 // render it) and `skystop sessions` (the training log: every flight, the trend, best times).
+#include "app/campaign.h"
 #include "app/commands.h"
 #include "app/game/session.h"
 #include "app/video_capture.h"
 #include "engine/errors.h"
+#include "engine/param_table.h"
 
 #include <cmath>
 #include <cstdio>
@@ -18,10 +20,14 @@ struct ReplayOptions {
   std::string dir, video, camera = "follow", size = "1280x720";
   double fps = 30;
   bool quiet = false;
+  std::vector<std::string> sets;
 };
 
 int Replay(const ReplayOptions& o) {
   try {
+    const Overrides extra = ParseOverrides(o.sets);
+    for (const Override& v : extra)
+      if (v.section == "operator") throw InputError("--set " + v.Text() + ": operator.* does not apply to a replay (the pilot is the recording)");
     const game::Session s = game::LoadSession(o.dir, true);
     // The engine's files may have changed since the recording: say so before re-flying.
     const game::SessionInfo now =
@@ -44,7 +50,7 @@ int Replay(const ReplayOptions& o) {
       }
       video->Frame(t);
     };
-    const std::unique_ptr<Trial> trial = game::ReplaySession(s, on_step);
+    const std::unique_ptr<Trial> trial = game::ReplaySession(s, on_step, extra);
     if (video) video->Finish(*trial);
     const TrialSummary& r = trial->Summary();
     std::printf("replayed %s: %s, %s, safety %s, seed %llu: %s in %.2f s, %zu stops\n", o.dir.c_str(),
@@ -157,6 +163,9 @@ void RegisterReplay(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--fps", o->fps, "video frames per second of sim time")->capture_default_str();
   sub->add_option("--camera", o->camera, "follow | fpv | top")->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "no progress on stderr");
+  AddSetOption(sub, &o->sets);
+  sub->footer("Example: skystop replay ~/.local/share/skystop/sessions/player/20261216-101500\n"
+              "         (--set replays the same sticks with a parameter changed: a what-if; it diverges)");
   commands->push_back({sub, [o] { return Replay(*o); }});
 }
 

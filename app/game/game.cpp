@@ -102,7 +102,7 @@ void Game::StartCountdown() {
 void Game::StartFlight() {
   safety::Method method;
   ParseMethod(opt_.safety, &method);
-  config_ = MakeTrialConfig(opt_.arenas[opt_.arena], "player", method, opt_.seed, opt_.max_time);
+  config_ = MakeTrialConfig(opt_.arenas[opt_.arena], "player", method, opt_.seed, opt_.max_time, opt_.overrides);
   config_.world = world_;  // with the start screen's forest density
   config_.vehicle.teleop.forward_speed = opt_.max_speed;
   config_.vehicle.teleop.lateral_speed = opt_.max_speed;

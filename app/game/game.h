@@ -40,6 +40,7 @@ struct GameOptions {
   int max_steps_per_frame = 25;  ///< catch-up cap (0.1 s of sim per frame)
   double countdown = 3.0;        ///< s
   double max_time = 0;           ///< flight time limit (s); 0: the world's
+  Overrides overrides;           ///< `--set` (vehicle, sensor, safety; operator.* is refused)
 };
 
 /// The phases of the game.

@@ -4,6 +4,7 @@
 
 #include "engine/assets.h"
 #include "engine/errors.h"
+#include "engine/param_table.h"
 
 #include <nlohmann/json.hpp>
 
@@ -126,6 +127,7 @@ SessionInfo DescribeTrial(const TrialConfig& c, const std::string& world_arg,
   s.max_speed = max_speed;
   s.max_time = c.max_time > 0 ? c.max_time : c.world.max_time;
   s.dt = c.vehicle.Dt();
+  for (const Override& o : c.overrides) s.overrides.push_back(o.Text());
   return s;
 }
 
@@ -165,6 +167,12 @@ std::string WriteSession(const std::string& root, const std::string& stamp, cons
   j["input"] = info.input;
   j["started"] = info.started;
   j["forest_density"] = info.forest_density;
+  json ov = json::object();
+  for (const std::string& o : info.overrides) {
+    const size_t eq = o.find('=');
+    ov[o.substr(0, eq)] = json::parse(o.substr(eq + 1));
+  }
+  j["overrides"] = ov;
   json changes = json::array();
   for (const auto& c : info.safety_changes) changes.push_back({{"step", c.first}, {"safety", c.second}});
   j["safety_changes"] = changes;
@@ -224,6 +232,18 @@ Session LoadSession(const std::string& dir, bool with_inputs) {
     if (!(i.forest_density >= 0.25 && i.forest_density <= 2.0))
       throw InputError(sp + ":" + std::to_string(KeyLine(text, "forest_density")) +
                        ": field 'forest_density': expected a scale in [0.25, 2]");
+  }
+  if (j.contains("overrides")) {  // optional: sessions recorded before --set had none
+    const std::string where = sp + ":" + std::to_string(KeyLine(text, "overrides")) + ": field 'overrides'";
+    const json& ov = j["overrides"];
+    if (!ov.is_object()) throw InputError(where + ": expected an object of \"SECTION.KEY\": value");
+    std::vector<std::string> args;
+    for (auto it = ov.begin(); it != ov.end(); ++it) args.push_back(it.key() + "=" + it.value().dump());
+    try {
+      for (const Override& o : ParseOverrides(args, "overrides:")) i.overrides.push_back(o.Text());
+    } catch (const InputError& e) {
+      throw InputError(where + ": " + e.what());
+    }
   }
   if (j.contains("safety_changes")) {  // optional: sessions recorded before the toggle had none
     const std::string where = sp + ":" + std::to_string(KeyLine(text, "safety_changes")) + ": field 'safety_changes'";
@@ -314,12 +334,21 @@ std::vector<Session> ListSessions(const std::string& root, const std::string& op
   return out;
 }
 
-std::unique_ptr<Trial> ReplaySession(const Session& s, std::function<void(const Trial&)> on_step) {
+std::unique_ptr<Trial> ReplaySession(const Session& s, std::function<void(const Trial&)> on_step,
+                                     const Overrides& extra) {
   safety::Method method;
   if (!ParseMethod(s.info.safety, &method))
     throw InputError(s.dir + "/session.json: unknown safety '" + s.info.safety + "'");
   const std::string world = fs::exists(s.info.world_file) ? s.info.world_file : s.info.world;
-  TrialConfig cfg = MakeTrialConfig(world, "player", method, s.info.seed, s.info.max_time);
+  // The recorded overrides, then the replay's own (a what-if: they replace the same keys).
+  Overrides overrides;
+  for (const Override& o : ParseOverrides(s.info.overrides, "overrides:")) {
+    bool replaced = false;
+    for (const Override& e : extra) replaced = replaced || e.Name() == o.Name();
+    if (!replaced) overrides.push_back(o);
+  }
+  overrides.insert(overrides.end(), extra.begin(), extra.end());
+  TrialConfig cfg = MakeTrialConfig(world, "player", method, s.info.seed, s.info.max_time, overrides);
   if (s.info.forest_density != 1.0) {
     WorldOptions wo;
     wo.forest_density = s.info.forest_density;

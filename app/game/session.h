@@ -44,6 +44,9 @@ struct SessionInfo {
   double forest_density = 1.0;  ///< the start screen's scale on the trunk count
   /// Mid-flight safety toggles: (steps flown when requested, method), in order.
   std::vector<std::pair<long, std::string>> safety_changes;
+  /// The `--set` in force, canonical "SECTION.KEY=VALUE" (session.json key `overrides`, an
+  /// object of "SECTION.KEY": value; optional: older sessions had none).
+  std::vector<std::string> overrides;
 };
 
 /// A loaded session directory.
@@ -99,7 +102,9 @@ class ReplayPilot : public Pilot {
 
 /// Re-flies a session: the same config, its inputs, aborted at the recorded step if it was.
 /// Returns the trial (finished). Throws InputError for a bad session.
-std::unique_ptr<Trial> ReplaySession(const Session& s, std::function<void(const Trial&)> on_step = {});
+/// `extra`: the replay's own --set, over the recorded ones (same key: the replay's wins).
+std::unique_ptr<Trial> ReplaySession(const Session& s, std::function<void(const Trial&)> on_step = {},
+                                     const Overrides& extra = {});
 
 /// Compares two summary JSON texts ignoring stops[*].plan_time_us and top-level fields the
 /// recording does not have (added by a newer build; safety_changes excepted). Returns ""

@@ -159,3 +159,32 @@ TEST(PlayFlags, BadInputExits2) {
 }
 
 }  // namespace
+
+namespace {
+
+// interfaces.md section 6: play records its --set in session.json; replay flies with them
+// (matching), and a replay's own --set is a what-if that diverges.
+TEST(SessionOverrides, PlayRecordsThemAndReplayUsesThem) {
+  TempDir d;
+  const std::string script = d.Write("s.csv", "0.1,confirm\n3.2,forward,0.8\n5.0,cancel\n5.1,quit\n");
+  Result r = RunSkystop({"play", "--script", script, "--size", "128x72", "--operator", "bo", "--world",
+                         "warehouse", "--seed", "3", "--set", "vehicle.control.max_accel_xy=2.5"},
+                        {Env(d), "SDL_VIDEODRIVER=offscreen"});
+  if (r.code == 1 && r.err.find("window") != std::string::npos) GTEST_SKIP() << "no GL window: " << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::string session;
+  for (const auto& e : fs::directory_iterator(d.path() + "/xdg/skystop/sessions/bo")) session = e.path().string();
+  ASSERT_FALSE(session.empty());
+  EXPECT_NE(Slurp(session + "/session.json").find("\"vehicle.control.max_accel_xy\": 2.5"), std::string::npos)
+      << Slurp(session + "/session.json");
+  r = RunSkystop({"replay", session});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("replay matches"), std::string::npos) << r.out << r.err;
+  r = RunSkystop({"replay", session, "--set", "vehicle.control.max_accel_xy=1.0"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("replay diverged"), std::string::npos) << r.out << r.err;
+  ExpectBadInput(RunSkystop({"play", "--script", script, "--set", "operator.speed=1"}, {Env(d), "SDL_VIDEODRIVER=offscreen"}),
+                 {"operator.speed", "does not apply to play"});
+}
+
+}  // namespace
