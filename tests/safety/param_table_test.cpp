@@ -272,5 +272,16 @@ TEST(ParamTable, ReferenceListsEveryParameter) {
   EXPECT_NE(md.find("| `safety.beta` |  | 0.3 | [0, 100] |"), std::string::npos) << md.substr(0, 2000);
 }
 
+// The README's reference is the generated one (so it never drifts from the code).
+TEST(ParamTable, ReadmeReferenceIsTheGeneratedOne) {
+  const std::string readme = ReadText(SKYSTOP_ROOT_DIR "/README.md");
+  const std::string begin = "<!-- params:begin -->\n", end = "<!-- params:end -->";
+  const size_t b = readme.find(begin), e = readme.find(end);
+  ASSERT_NE(b, std::string::npos);
+  ASSERT_NE(e, std::string::npos);
+  EXPECT_EQ(readme.substr(b + begin.size(), e - b - begin.size()), ParamReferenceMarkdown())
+      << "regenerate: build/bin/skystop params --markdown";
+}
+
 }  // namespace
 }  // namespace skystop
