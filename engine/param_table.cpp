@@ -259,12 +259,7 @@ std::string FileNum(const ParamDecl& d, double stored) {
 void* Field(const ParamDecl& d, void* obj) { return d.field(obj); }
 const void* Field(const ParamDecl& d, const void* obj) { return d.field(const_cast<void*>(obj)); }
 
-std::string Describe(const YAML::Node& n) {
-  if (!n.IsDefined() || n.IsNull()) return "nothing";
-  if (n.IsSequence()) return "a list";
-  if (n.IsMap()) return "a mapping";
-  return "'" + n.Scalar() + "'";
-}
+std::string Describe(const YAML::Node& n) { return DescribeNode(n); }
 
 bool ParseNumber(const YAML::Node& n, double* out) {
   if (!n.IsScalar()) return false;

@@ -6,14 +6,16 @@
 #include <sstream>
 
 namespace skystop {
-namespace {
-
-std::string Describe(const YAML::Node& n) {
+std::string DescribeNode(const YAML::Node& n) {
   if (!n.IsDefined() || n.IsNull()) return "nothing";
   if (n.IsSequence()) return "a list";
   if (n.IsMap()) return "a mapping";
   return "'" + n.Scalar() + "'";
 }
+
+namespace {
+
+std::string Describe(const YAML::Node& n) { return DescribeNode(n); }
 
 bool ParseDouble(const YAML::Node& n, double* out) {
   if (!n.IsScalar()) return false;

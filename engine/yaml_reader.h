@@ -13,6 +13,9 @@
 
 namespace skystop {
 
+/// What a node holds, for messages: "'text'", "a list", "a mapping" or "nothing".
+std::string DescribeNode(const YAML::Node& n);
+
 /// Wraps a YAML mapping node with the file name and a dotted field path for messages.
 class YamlReader {
  public:
