@@ -183,14 +183,26 @@ void FinishProgress(size_t done, size_t total, const std::string& status, long t
   Progress(done, total, status, (WallMicros() - t0_us) * 1e-6, true);
 }
 
-std::string CommandLine(const CLI::App* sub) {
+std::string CommandLine(const CLI::App* sub, const std::vector<std::string>& skip) {
   std::string c = "skystop " + sub->get_name();
-  for (const auto* opt : sub->get_options())
-    if (opt->count() && opt->get_name() != "--help") {
+  auto quote = [](const std::string& v) {
+    return v.find_first_of(" '\"\\$`;&|<>()*?[]{}!#~") == std::string::npos && !v.empty() ? v : ShellQuote(v);
+  };
+  for (const auto* opt : sub->get_options()) {
+    if (!opt->count() || opt->get_name() == "--help") continue;
+    if (std::find(skip.begin(), skip.end(), opt->get_name()) != skip.end()) continue;
+    if (opt->get_expected_min() <= 0) {
       c += " " + opt->get_name();
-      if (opt->get_expected_min() > 0)
-        for (const std::string& v : opt->as<std::vector<std::string>>()) c += " " + v;
+      continue;
     }
+    const std::vector<std::string> values = opt->as<std::vector<std::string>>();
+    if (opt->get_expected_max() == 1) {  // one value per occurrence: --set a=1 --set b=2
+      for (const std::string& v : values) c += " " + opt->get_name() + " " + quote(v);
+    } else {
+      c += " " + opt->get_name();
+      for (const std::string& v : values) c += " " + quote(v);
+    }
+  }
   return c;
 }
 

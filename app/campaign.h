@@ -56,6 +56,8 @@ void AddSetOption(CLI::App* sub, std::vector<std::string>* sets);
 std::string SetArgs(const std::vector<std::string>& texts);
 
 /// "skystop <name> --flag value ...": the options the user gave to `sub`, for reports.
-std::string CommandLine(const CLI::App* sub);
+/// Options named in `skip` are left out (a resume's key). An option given several times
+/// (--set) is written once per value.
+std::string CommandLine(const CLI::App* sub, const std::vector<std::string>& skip = {});
 
 }  // namespace skystop::app

@@ -40,6 +40,11 @@ struct Job {
   long long seed;
   bool keep_track;  ///< write tracks/ for this trial (the first trial of each cell)
   size_t point = 0;  ///< the sweep grid point (0 without a sweep)
+  size_t world_index = 0;
+  /// Names the job's progress files: world index, grid point, seed, mode.
+  std::string Id() const {
+    return "w" + std::to_string(world_index) + "-p" + std::to_string(point) + "-s" + std::to_string(seed) + "-" + mode;
+  }
 };
 
 struct Result {
@@ -157,6 +162,40 @@ std::vector<SweepAxis> ParseSweeps(const std::vector<std::string>& args, const O
   return axes;
 }
 
+/// Writes one finished trial: its tracks (the first trial of a cell), its stop rows, then
+/// its trial row (last: its presence marks the trial done for --resume).
+void WriteJobProgress(const Job& job, const Result& res, const std::vector<std::string>& point,
+                      const std::vector<std::string>& trial_header, const std::vector<std::string>& stop_header,
+                      const std::string& out, const std::string& done_file) {
+  const TrialSummary& s = res.summary;
+  if (job.keep_track) {
+    const std::string base = out + "/tracks/" + s.world + "-" + std::to_string(s.seed);
+    WriteFileAtomic(base + "-" + s.safety + "-traj.csv", res.track_csv);
+    WriteFileAtomic(base + "-" + s.safety + "-queried.csv", res.queried_csv);
+    WriteFileAtomic(base + "-circles.dat", res.circles);
+    WriteFileAtomic(base + "-boxes.dat", res.boxes);
+  }
+  CsvTable trials{trial_header, {}}, stops{stop_header, {}};
+  trials.rows.push_back(TrialRow(s));
+  trials.rows.back().insert(trials.rows.back().end(), point.begin(), point.end());
+  for (const StopEvent& e : s.stops) {
+    const safety::StopRecord& r = e.record;
+    stops.rows.push_back({s.world, s.pilot, s.safety, std::to_string(s.seed), Fixed(r.t, 3),
+                          Fixed(r.speed_mps), Fixed(r.obstacle_distance_m), Fixed(r.angle_deg, 2), Fixed(r.c_stop),
+                          r.kind, std::to_string(e.plan_time_us), std::to_string(r.candidates_tried),
+                          Fixed(r.p_W.x(), 3), Fixed(r.p_W.y(), 3), Fixed(r.p_W.z(), 3),
+                          Fixed(e.cost.stop_s, 3), Fixed(e.cost.await_neutral_s, 3),
+                          Fixed(e.cost.recovery_s, 3), Fixed(e.cost.refused_s, 3),
+                          std::to_string(e.cost.refusals), Fixed(e.cost.HeldS(), 3),
+                          std::isfinite(e.cost.handback_t) ? "true" : "false",
+                          e.cost.restop ? "true" : "false", r.trigger,
+                          Fixed(e.cost.since_handback_s, 3)});
+    stops.rows.back().insert(stops.rows.back().end(), point.begin(), point.end());
+  }
+  WriteFileAtomic(done_file.substr(0, done_file.size() - 10) + ".stops.csv", CsvText(stops));
+  WriteFileAtomic(done_file, CsvText(trials));
+}
+
 struct ExperimentOptions {
   std::string worlds = "forest,warehouse", safety = "off,on", pilot = "operator", shard, out;
   std::vector<std::string> sets, sweeps;
@@ -165,9 +204,12 @@ struct ExperimentOptions {
   int jobs = 0;
   bool quiet = false;
   bool force = false;
+  bool resume = false;
 };
 
-int Experiment(const ExperimentOptions& o, const std::string& command) {
+/// `resume_key`: the command without the flags that may differ on a resume (--resume,
+/// --force, --jobs, --quiet).
+int Experiment(const ExperimentOptions& o, const std::string& command, const std::string& resume_key) {
   try {
     // Validate everything before any work or any file.
     if (o.trials < 1) throw InputError("--trials: expected at least 1, got " + std::to_string(o.trials));
@@ -211,16 +253,47 @@ int Experiment(const ExperimentOptions& o, const std::string& command) {
     }
     const int jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
     meta.jobs = jobs;
-    PrepareRunDir(o.out, "--out", o.force, "experiment", command);
-
     std::vector<Job> work;
-    for (const std::string& w : worlds)
+    for (size_t wi = 0; wi < worlds.size(); ++wi)
       for (size_t g = 0; g < grid.size(); ++g)
         for (int i = 0; i < o.trials; ++i) {
           if (i % shard_n != shard_i) continue;
-          for (const std::string& m : modes) work.push_back({w, m, o.seed + i, i == shard_i && g == 0, g});
+          for (const std::string& m : modes) work.push_back({worlds[wi], m, o.seed + i, i == shard_i && g == 0, g, wi});
         }
-    std::vector<Result> results(work.size());
+    // Each finished trial's rows go to DIR/.progress/ at once (tracks to tracks/); the
+    // tables are assembled from there, so an interrupted run can be finished by --resume
+    // and gives the same files as one that was not interrupted.
+    const std::string progress = o.out + "/.progress";
+    auto done_file = [&](const Job& j) { return progress + "/" + j.Id() + ".trial.csv"; };
+    size_t kept = 0;
+    if (o.resume) {
+      if (ResumeRunDir(o.out, "--out", "experiment", resume_key)) {
+        std::fprintf(stderr, "skystop experiment: %s is complete; nothing to resume\n", o.out.c_str());
+        return 0;
+      }
+      for (const Job& j : work) kept += fs::exists(done_file(j));
+    } else {
+      PrepareRunDir(o.out, "--out", o.force, "experiment", command, resume_key);
+    }
+    fs::create_directories(progress);
+    fs::create_directories(o.out + "/tracks");
+    std::vector<size_t> todo;
+    for (size_t k = 0; k < work.size(); ++k)
+      if (!o.resume || !fs::exists(done_file(work[k]))) todo.push_back(k);
+    if (o.resume && !o.quiet)
+      std::fprintf(stderr, "skystop experiment: resuming %s: %zu of %zu trials kept, %zu to fly\n", o.out.c_str(),
+                   kept, work.size(), todo.size());
+
+    const std::vector<std::string> trial_header = [&] {
+      std::vector<std::string> h = kTrialColumns;
+      for (const SweepAxis& a : meta.sweep) h.push_back(a.name);  // one column per swept parameter
+      return h;
+    }();
+    const std::vector<std::string> stop_header = [&] {
+      std::vector<std::string> h = kStopColumns;
+      for (const SweepAxis& a : meta.sweep) h.push_back(a.name);
+      return h;
+    }();
     std::atomic<int> success{0}, finished{0};
     const long t0 = WallMicros();
     auto status = [&] {
@@ -229,54 +302,42 @@ int Experiment(const ExperimentOptions& o, const std::string& command) {
       std::snprintf(b, sizeof b, "%.0f %% success so far", d ? 100.0 * success / d : 0.0);
       return std::string(b);
     };
-    RunParallel(work.size(), jobs, [&](size_t k) {
-      RunJob(work[k], o.pilot, point_overrides[work[k].point], &results[k]);
-      success += results[k].summary.outcome == "success";
+    try {
+    RunParallel(todo.size(), jobs, [&](size_t q) {
+      const Job& job = work[todo[q]];
+      Result res;
+      RunJob(job, o.pilot, point_overrides[job.point], &res);
+      std::vector<std::string> point;
+      for (const Override& v : grid[job.point]) point.push_back(v.value);
+      WriteJobProgress(job, res, point, trial_header, stop_header, o.out, done_file(job));
+      success += res.summary.outcome == "success";
       ++finished;
-    }, o.quiet, status, t0);
+    }, o.quiet, status, t0, kept, work.size());
+    } catch (const Interruption&) {
+      throw Interruption(std::to_string(kept + finished) + " of " + std::to_string(work.size()) +
+                         " trials are kept in " + progress + "; finish with the same command and --resume");
+    }
     if (!o.quiet) FinishProgress(work.size(), work.size(), status(), t0);
     meta.wall_s = (WallMicros() - t0) * 1e-6;
 
-    CsvTable trials{kTrialColumns, {}}, stops{kStopColumns, {}};
-    for (const SweepAxis& a : meta.sweep) {  // one column per swept parameter
-      trials.header.push_back(a.name);
-      stops.header.push_back(a.name);
-    }
-    fs::create_directories(o.out + "/tracks");
-    for (size_t k = 0; k < work.size(); ++k) {
-      const TrialSummary& s = results[k].summary;
-      std::vector<std::string> point;
-      for (const Override& v : grid[work[k].point]) point.push_back(v.value);
-      trials.rows.push_back(TrialRow(s));
-      trials.rows.back().insert(trials.rows.back().end(), point.begin(), point.end());
-      for (const StopEvent& e : s.stops) {
-        const safety::StopRecord& r = e.record;
-        stops.rows.push_back({s.world, s.pilot, s.safety, std::to_string(s.seed), Fixed(r.t, 3),
-                              Fixed(r.speed_mps), Fixed(r.obstacle_distance_m), Fixed(r.angle_deg, 2), Fixed(r.c_stop),
-                              r.kind, std::to_string(e.plan_time_us), std::to_string(r.candidates_tried),
-                              Fixed(r.p_W.x(), 3), Fixed(r.p_W.y(), 3), Fixed(r.p_W.z(), 3),
-                              Fixed(e.cost.stop_s, 3), Fixed(e.cost.await_neutral_s, 3),
-                              Fixed(e.cost.recovery_s, 3), Fixed(e.cost.refused_s, 3),
-                              std::to_string(e.cost.refusals), Fixed(e.cost.HeldS(), 3),
-                              std::isfinite(e.cost.handback_t) ? "true" : "false",
-                              e.cost.restop ? "true" : "false", r.trigger,
-                              Fixed(e.cost.since_handback_s, 3)});
-        stops.rows.back().insert(stops.rows.back().end(), point.begin(), point.end());
-      }
-      if (work[k].keep_track) {
-        const std::string base = o.out + "/tracks/" + s.world + "-" + std::to_string(s.seed);
-        WriteFileAtomic(base + "-" + s.safety + "-traj.csv", results[k].track_csv);
-        WriteFileAtomic(base + "-" + s.safety + "-queried.csv", results[k].queried_csv);
-        WriteFileAtomic(base + "-circles.dat", results[k].circles);
-        WriteFileAtomic(base + "-boxes.dat", results[k].boxes);
-      }
+    CsvTable trials{trial_header, {}}, stops{stop_header, {}};
+    for (const Job& j : work) {
+      const std::string f = done_file(j);
+      const CsvTable t = ReadCsv(f);
+      const CsvTable st = ReadCsv(f.substr(0, f.size() - 10) + ".stops.csv");
+      if (t.header != trial_header || st.header != stop_header || t.rows.size() != 1)
+        throw InputError(f + ": not a trial of this experiment (resume with the same command, or --force)");
+      trials.rows.push_back(t.rows[0]);
+      stops.rows.insert(stops.rows.end(), st.rows.begin(), st.rows.end());
     }
     SortRows(meta, &trials, &stops);
     WriteFileAtomic(o.out + "/trials.csv", CsvText(trials));
     WriteFileAtomic(o.out + "/stops.csv", CsvText(stops));
     WriteFileAtomic(o.out + "/experiment.json", MetaJson(meta));
     WriteReport(o.out, meta);
-    CompleteRunDir(o.out, "experiment", command);
+    std::error_code ec;
+    fs::remove_all(progress, ec);
+    CompleteRunDir(o.out, "experiment", command, resume_key);
     if (!o.quiet)
       std::fprintf(stderr, "skystop experiment: %zu trials in %.1f s; report in %s/report.md\n",
                    work.size(), meta.wall_s, o.out.c_str());
@@ -402,6 +463,8 @@ void RegisterExperiment(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--out", o->out, "output directory")->required();
   sub->add_flag("--quiet", o->quiet, "no progress bar");
   sub->add_flag("--force", o->force, "--out may hold an earlier run: empty it first");
+  sub->add_flag("--resume", o->resume,
+                "finish an interrupted run in --out (the same command): fly only the trials it lacks");
   AddSetOption(sub, &o->sets);
   sub->add_option("--sweep", o->sweeps,
                   "SECTION.KEY=V1,V2,...: fly the same paired seeds at every value (repeatable: the "
@@ -412,7 +475,14 @@ void RegisterExperiment(CLI::App& root, std::vector<Command>* commands) {
               "  skystop experiment --worlds forest --trials 50 --safety off,on,brake --seed 1000 --out runs/f\n"
               "  skystop experiment --worlds forest --safety on --trials 20 \\\n"
               "      --sweep safety.beta=0.2,0.3,0.4 --sweep safety.w3=0.8,1.2 --out runs/sweep");
-  commands->push_back({sub, [o, sub] { return Experiment(*o, CommandLine(sub)); }});
+  commands->push_back({sub, [o, sub] {
+                         if (o->resume && o->force) {
+                           std::fprintf(stderr, "skystop experiment: --resume and --force: choose one\n");
+                           return 2;
+                         }
+                         return Experiment(*o, CommandLine(sub),
+                                           CommandLine(sub, {"--resume", "--force", "--jobs", "--quiet"}));
+                       }});
   auto r = std::make_shared<ReportOptions>();
   CLI::App* rep = root.add_subcommand("report", "Merge experiment (shard) directories and regenerate the report");
   rep->add_option("dirs", r->dirs, "experiment directories")->required();

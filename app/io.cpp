@@ -49,12 +49,13 @@ void PrepareOutputDir(const std::string& dir, const std::string& flag) {
 namespace {
 
 std::string ManifestJson(const std::string& dir, const std::string& kind, const std::string& command,
-                         bool complete) {
+                         bool complete, const std::string& resume_key) {
   namespace fs = std::filesystem;
   nlohmann::ordered_json j;
   j["kind"] = kind;
   j["command"] = command;
   j["complete"] = complete;
+  if (!resume_key.empty()) j["resume_key"] = resume_key;
   std::vector<std::string> files;
   if (complete) {
     std::error_code ec;
@@ -73,14 +74,15 @@ std::string ManifestJson(const std::string& dir, const std::string& kind, const 
 }  // namespace
 
 void PrepareRunDir(const std::string& dir, const std::string& flag, bool force, const std::string& kind,
-                   const std::string& command) {
+                   const std::string& command, const std::string& resume_key) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::is_directory(dir, ec) && !fs::is_empty(dir, ec)) {
     const bool ours = fs::is_regular_file(dir + "/manifest.json", ec);
     if (!force)
       throw InputError(flag + " " + dir + ": the directory already holds " +
-                       (ours ? "a run" : "files") + "; give another directory, or --force to empty it first");
+                       (ours ? "a run" : "files") + "; give another directory, or --force to empty it first" +
+                       (ours && kind == "experiment" ? " (or --resume to finish an interrupted one)" : ""));
     if (!ours)
       throw InputError(flag + " " + dir + ": --force empties only a directory skystop wrote (with a "
                        "manifest.json); this one has none, so it is left alone");
@@ -88,11 +90,34 @@ void PrepareRunDir(const std::string& dir, const std::string& flag, bool force, 
     if (ec) throw InputError(flag + " " + dir + ": cannot empty it (" + ec.message() + ")");
   }
   PrepareOutputDir(dir, flag);
-  WriteFileAtomic(dir + "/manifest.json", ManifestJson(dir, kind, command, false));
+  WriteFileAtomic(dir + "/manifest.json", ManifestJson(dir, kind, command, false, resume_key));
 }
 
-void CompleteRunDir(const std::string& dir, const std::string& kind, const std::string& command) {
-  WriteFileAtomic(dir + "/manifest.json", ManifestJson(dir, kind, command, true));
+void CompleteRunDir(const std::string& dir, const std::string& kind, const std::string& command,
+                    const std::string& resume_key) {
+  WriteFileAtomic(dir + "/manifest.json", ManifestJson(dir, kind, command, true, resume_key));
+}
+
+bool ResumeRunDir(const std::string& dir, const std::string& flag, const std::string& kind,
+                  const std::string& resume_key) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const std::string path = dir + "/manifest.json";
+  if (!fs::exists(path, ec))
+    throw InputError(flag + " " + dir + ": --resume: no run to resume here (no manifest.json)");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ReadInputFile(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": not a valid manifest (" + std::string(e.what()) + ")");
+  }
+  if (!j.is_object() || j.value("kind", "") != kind)
+    throw InputError(path + ": field 'kind': expected \"" + kind + "\" to resume");
+  if (j.value("resume_key", "") != resume_key)
+    throw InputError(path + ": field 'command': --resume needs the same command; the run here is `" +
+                     j.value("resume_key", std::string("?")) + "`, this one is `" + resume_key + "`");
+  if (access(dir.c_str(), W_OK) != 0) throw InputError(flag + " " + dir + ": the directory is not writable");
+  return j.value("complete", false);
 }
 
 void CheckRunDirComplete(const std::string& dir, const std::string& kind) {

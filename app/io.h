@@ -13,10 +13,16 @@ void PrepareOutputDir(const std::string& dir, const std::string& flag);
 /// already holds files is refused unless `force`, which empties it first; only a directory
 /// skystop wrote (one with a manifest.json) or an empty one is ever emptied. Then writes
 /// DIR/manifest.json: {"kind", "command", "complete": false}. Throws InputError naming `flag`.
+/// `resume_key` (optional) is kept in the manifest for ResumeRunDir.
 void PrepareRunDir(const std::string& dir, const std::string& flag, bool force, const std::string& kind,
-                   const std::string& command);
+                   const std::string& command, const std::string& resume_key = "");
 /// Rewrites DIR/manifest.json with "complete": true and the files the directory now holds.
-void CompleteRunDir(const std::string& dir, const std::string& kind, const std::string& command);
+void CompleteRunDir(const std::string& dir, const std::string& kind, const std::string& command,
+                    const std::string& resume_key = "");
+/// For --resume: DIR must hold an unfinished run of `kind` with the same resume key (else
+/// InputError naming `flag`). True when that run is in fact complete (nothing to do).
+bool ResumeRunDir(const std::string& dir, const std::string& flag, const std::string& kind,
+                  const std::string& resume_key);
 /// When DIR/manifest.json exists: throws InputError unless it is of `kind` and complete (an
 /// interrupted run's files are not a run). A directory without one (older runs) passes.
 void CheckRunDirComplete(const std::string& dir, const std::string& kind);

@@ -349,3 +349,50 @@ TEST(Experiment, OutOverARunRefusesUnlessForceAndReportRefusesAnUnfinishedRun) {
 }
 
 }  // namespace
+
+namespace {
+
+// interfaces.md section 6: an experiment interrupted (SIGINT) keeps the trials it finished;
+// --resume with the same command flies only the rest, and the result is the uninterrupted
+// run's, byte for byte; another command cannot resume it, and report refuses it meanwhile.
+TEST(Experiment, InterruptedRunResumesToTheUninterruptedResult) {
+  TempDir d;
+  const std::string world = d.Write("lane.yaml", kWorld);
+  const std::string a = d.path() + "/a", b = d.path() + "/b";
+  const std::vector<std::string> args = {"experiment", "--worlds", world, "--trials", "60", "--safety", "off,on",
+                                         "--seed", "7", "--quiet"};
+  std::string cmd = "timeout --preserve-status -s INT 2.5 " + Quote(SKYSTOP_BINARY);
+  for (const std::string& x : args) cmd += " " + Quote(x);
+  cmd += " --jobs 1 --out " + Quote(a) + " >/dev/null 2>" + Quote(d.path() + "/int.err");
+  const int st = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(st));
+  ASSERT_EQ(WEXITSTATUS(st), 130) << "the run must be interrupted mid-way: " << Slurp(d.path() + "/int.err");
+  EXPECT_NE(Slurp(d.path() + "/int.err").find("--resume"), std::string::npos) << Slurp(d.path() + "/int.err");
+  size_t kept = 0;
+  for (const auto& e : fs::directory_iterator(a + "/.progress")) kept += e.path().string().find(".trial.csv") != std::string::npos;
+  EXPECT_GT(kept, 0u);
+  EXPECT_LT(kept, 120u);
+  ExpectBadInput(RunSkystop({"report", a, "--out", d.path() + "/rep"}), {"did not finish"});
+  std::vector<std::string> again = args;
+  again.insert(again.end(), {"--out", a});
+  ExpectBadInput(RunSkystop(again), {"--resume"});  // refused without it
+  std::vector<std::string> other = again;
+  other[4] = "59";
+  other.push_back("--resume");
+  ExpectBadInput(RunSkystop(other), {"the same command"});
+  again.push_back("--resume");
+  const Result r = RunSkystop(again);
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::vector<std::string> fresh = args;
+  fresh.insert(fresh.end(), {"--out", b});
+  ASSERT_EQ(RunSkystop(fresh).code, 0);
+  EXPECT_EQ(Slurp(a + "/trials.csv"), Slurp(b + "/trials.csv"));
+  EXPECT_EQ(StopsWithoutClock(a + "/stops.csv"), StopsWithoutClock(b + "/stops.csv"));
+  EXPECT_FALSE(fs::exists(a + "/.progress"));
+  // Resuming a complete run does nothing and says so.
+  const Result again_done = RunSkystop(again);
+  EXPECT_EQ(again_done.code, 0);
+  EXPECT_NE(again_done.err.find("nothing to resume"), std::string::npos) << again_done.err;
+}
+
+}  // namespace
