@@ -2,6 +2,7 @@
 
 #include "app/io.h"
 #include "engine/errors.h"
+#include "engine/param_table.h"
 #include "engine/trial.h"
 
 #include <algorithm>
@@ -65,17 +66,30 @@ const CLI::Validator& FiniteNonNegativeCheck() {
   return v;
 }
 
-void AddSetOption(CLI::App* sub, std::vector<std::string>* sets) {
+void AddSetOption(CLI::App* sub, std::vector<std::string>* sets, std::vector<std::string>* faults) {
   sub->add_option("--set", *sets,
                   "SECTION.KEY=VALUE: override a parameter for this command (repeatable; "
                   "`skystop params` lists them), e.g. --set safety.beta=0.25")
       ->take_all()
       ->allow_extra_args(false);
+  sub->add_option("--fault", *faults,
+                  "NAME=VALUE: inject a fault (repeatable; `skystop params --section fault` lists "
+                  "them), e.g. --fault sensor.dropout=0.5 --fault wind.speed=3")
+      ->take_all()
+      ->allow_extra_args(false);
+}
+
+Overrides ParseSetsAndFaults(const std::vector<std::string>& sets, const std::vector<std::string>& faults) {
+  Overrides all = ParseOverrides(sets);
+  const Overrides f = ParseOverrides(faults, "--fault");
+  all.insert(all.end(), f.begin(), f.end());
+  return all;
 }
 
 std::string SetArgs(const std::vector<std::string>& texts) {
   std::string out;
-  for (const std::string& t : texts) out += " --set " + ShellQuote(t);
+  for (const std::string& t : texts)
+    out += t.rfind("fault.", 0) == 0 ? " --fault " + ShellQuote(t.substr(6)) : " --set " + ShellQuote(t);
   return out;
 }
 

@@ -3,6 +3,8 @@
 // shard flags, number formatting for CSV, a pool of worker threads with a progress bar on
 // stderr, and the command line as the user typed it.
 
+#include "engine/override.h"
+
 #include <CLI/CLI.hpp>
 
 #include <cstddef>
@@ -50,8 +52,11 @@ void RunParallel(size_t n, int jobs, const std::function<void(size_t)>& work, bo
 /// Ends a progress bar drawn by RunParallel (prints the final state and a newline).
 void FinishProgress(size_t done, size_t total, const std::string& status, long t0_us);
 
-/// Adds `--set SECTION.KEY=VALUE` (repeatable; interfaces.md section 6) to `sub`.
-void AddSetOption(CLI::App* sub, std::vector<std::string>* sets);
+/// Adds `--set SECTION.KEY=VALUE` and `--fault NAME=VALUE` (repeatable; interfaces.md
+/// section 6) to `sub`.
+void AddSetOption(CLI::App* sub, std::vector<std::string>* sets, std::vector<std::string>* faults);
+/// Parses both (faults become section "fault"); throws InputError naming the argument.
+Overrides ParseSetsAndFaults(const std::vector<std::string>& sets, const std::vector<std::string>& faults);
 /// " --set 'a.b=1' --set ..." for a command line that replays the overrides.
 std::string SetArgs(const std::vector<std::string>& texts);
 

@@ -121,7 +121,7 @@ std::vector<Overrides> SweepGrid(const std::vector<SweepAxis>& axes) {
     for (const Overrides& g : grid)
       for (const std::string& v : a.values) {
         Overrides p = g;
-        p.push_back(ParseOverrides({a.name + "=" + v}, "--sweep").front());
+        p.push_back(ParseOverrides({a.name + "=" + v}, "--sweep", true).front());
         next.push_back(p);
       }
     grid = next;
@@ -131,30 +131,41 @@ std::vector<Overrides> SweepGrid(const std::vector<SweepAxis>& axes) {
 
 /// Parses `--sweep SECTION.KEY=V1,V2,...` (each value checked like --set; list-valued keys
 /// cannot be swept); an axis given twice or also under --set is refused.
-std::vector<SweepAxis> ParseSweeps(const std::vector<std::string>& args, const Overrides& sets) {
+/// `fault_args`: `--fault-sweep NAME=V1,V2,...`, axes named "fault.NAME".
+std::vector<SweepAxis> ParseSweeps(const std::vector<std::string>& param_args,
+                                   const std::vector<std::string>& fault_args, const Overrides& sets) {
   std::vector<SweepAxis> axes;
   size_t points = 1;
-  for (const std::string& a : args) {
+  std::vector<std::pair<std::string, bool>> args;
+  for (const std::string& a : param_args) args.emplace_back(a, false);
+  for (const std::string& a : fault_args) args.emplace_back(a, true);
+  for (const auto& [a, is_fault] : args) {
+    const char* flag = is_fault ? "--fault-sweep" : "--sweep";
     const size_t eq = a.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 >= a.size())
-      throw InputError("--sweep " + a + ": expected SECTION.KEY=V1,V2,... (e.g. safety.beta=0.2,0.3,0.4)");
+      throw InputError(std::string(flag) + " " + a +
+                       (is_fault ? ": expected NAME=V1,V2,... (e.g. sensor.dropout=0,0.2,0.5,0.8)"
+                                 : ": expected SECTION.KEY=V1,V2,... (e.g. safety.beta=0.2,0.3,0.4)"));
     SweepAxis axis;
-    axis.name = a.substr(0, eq);
+    axis.name = (is_fault ? "fault." : "") + a.substr(0, eq);
     for (const std::string& v : SplitList(a.substr(eq + 1))) {
-      const Override o = ParseOverrides({axis.name + "=" + v}, "--sweep").front();
+      if (!is_fault && axis.name.rfind("fault.", 0) == 0)
+        throw InputError("--sweep " + a + ": faults are swept with --fault-sweep NAME=V1,V2,...");
+      const Override o = ParseOverrides({axis.name + "=" + v}, flag, is_fault).front();
       if (v.find('[') != std::string::npos)
-        throw InputError("--sweep " + a + ": a list-valued parameter cannot be swept");
+        throw InputError(std::string(flag) + " " + a + ": a list-valued parameter cannot be swept");
       if (std::find(axis.values.begin(), axis.values.end(), o.value) != axis.values.end())
-        throw InputError("--sweep " + a + ": the value " + o.value + " is listed twice");
+        throw InputError(std::string(flag) + " " + a + ": the value " + o.value + " is listed twice");
       axis.values.push_back(o.value);
       axis.name = o.Name();
     }
-    if (axis.values.empty()) throw InputError("--sweep " + a + ": expected at least one value");
+    if (axis.values.empty()) throw InputError(std::string(flag) + " " + a + ": expected at least one value");
     for (const SweepAxis& b : axes)
-      if (b.name == axis.name) throw InputError("--sweep " + a + ": " + axis.name + " is swept twice");
+      if (b.name == axis.name) throw InputError(std::string(flag) + " " + a + ": " + axis.name + " is swept twice");
     for (const Override& s : sets)
       if (s.Name() == axis.name)
-        throw InputError("--sweep " + a + ": " + axis.name + " is also given with --set");
+        throw InputError(std::string(flag) + " " + a + ": " + axis.name + " is also given with " +
+                         (is_fault ? "--fault" : "--set"));
     points *= axis.values.size();
     if (points > 1000) throw InputError("--sweep: the grid has more than 1000 points");
     axes.push_back(axis);
@@ -198,7 +209,7 @@ void WriteJobProgress(const Job& job, const Result& res, const std::vector<std::
 
 struct ExperimentOptions {
   std::string worlds = "forest,warehouse", safety = "off,on", pilot = "operator", shard, out;
-  std::vector<std::string> sets, sweeps;
+  std::vector<std::string> sets, faults, sweeps, fault_sweeps;
   int trials = 10;
   long long seed = 1;
   int jobs = 0;
@@ -227,9 +238,9 @@ int Experiment(const ExperimentOptions& o, const std::string& command, const std
     meta.trials = o.trials;
     meta.shards = {shard.Text()};
     meta.command = command;
-    const Overrides sets = ParseOverrides(o.sets);
+    const Overrides sets = ParseSetsAndFaults(o.sets, o.faults);
     for (const Override& v : sets) meta.overrides.push_back(v.Text());
-    meta.sweep = ParseSweeps(o.sweeps, sets);
+    meta.sweep = ParseSweeps(o.sweeps, o.fault_sweeps, sets);
     const std::vector<Overrides> grid = SweepGrid(meta.sweep);
     if (static_cast<long long>(grid.size()) * o.trials * static_cast<long long>(worlds.size() * modes.size()) > 10000000)
       throw InputError("--sweep/--trials: more than 10,000,000 trials in all");
@@ -465,16 +476,21 @@ void RegisterExperiment(CLI::App& root, std::vector<Command>* commands) {
   sub->add_flag("--force", o->force, "--out may hold an earlier run: empty it first");
   sub->add_flag("--resume", o->resume,
                 "finish an interrupted run in --out (the same command): fly only the trials it lacks");
-  AddSetOption(sub, &o->sets);
+  AddSetOption(sub, &o->sets, &o->faults);
   sub->add_option("--sweep", o->sweeps,
                   "SECTION.KEY=V1,V2,...: fly the same paired seeds at every value (repeatable: the "
                   "cartesian product); trials.csv gains a column per swept key")
+      ->allow_extra_args(false);
+  sub->add_option("--fault-sweep", o->fault_sweeps,
+                  "NAME=V1,V2,...: fly the same paired seeds at every level of a fault (repeatable, "
+                  "combines with --sweep); the report plots success, collisions and stops against it")
       ->allow_extra_args(false);
   sub->footer("Examples:\n"
               "  skystop experiment --out runs/paper                       (the paper's protocol)\n"
               "  skystop experiment --worlds forest --trials 50 --safety off,on,brake --seed 1000 --out runs/f\n"
               "  skystop experiment --worlds forest --safety on --trials 20 \\\n"
-              "      --sweep safety.beta=0.2,0.3,0.4 --sweep safety.w3=0.8,1.2 --out runs/sweep");
+              "      --sweep safety.beta=0.2,0.3,0.4 --sweep safety.w3=0.8,1.2 --out runs/sweep\n"
+              "  skystop experiment --safety off,on,brake --trials 20 --fault-sweep sensor.dropout=0,0.2,0.5,0.8 --out runs/dropout");
   commands->push_back({sub, [o, sub] {
                          if (o->resume && o->force) {
                            std::fprintf(stderr, "skystop experiment: --resume and --force: choose one\n");

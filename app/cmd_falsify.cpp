@@ -37,7 +37,7 @@ struct FalsifyOptions {
   bool jobs_given = false;
   bool quiet = false;
   bool record_off = false;  ///< also write failures/<case>-off/ for collisions with safety off
-  std::vector<std::string> sets;
+  std::vector<std::string> sets, faults;
   bool force = false;
 };
 
@@ -263,7 +263,7 @@ int Falsify(const FalsifyOptions& o, const std::string& command) {
     CampaignSetup setup;
     const std::vector<std::string> families = ParseFamilies(o.families);
     setup.modes = ParseModes(o.modes, "--modes");
-    setup.overrides = ParseOverrides(o.sets);
+    setup.overrides = ParseSetsAndFaults(o.sets, o.faults);
     if (o.trials < 1 || o.trials > 100000)
       throw InputError("--trials: expected a number of cases from 1 to 100000, got " + std::to_string(o.trials));
     if (o.seed < 0) throw InputError("--seed: expected a seed >= 0, got " + std::to_string(o.seed));
@@ -402,7 +402,7 @@ void RegisterFalsify(CLI::App& root, std::vector<Command>* commands) {
   sub->add_flag("--quiet", o->quiet, "no progress bar");
   sub->add_flag("--record-off", o->record_off,
                 "also write failures/<case>-off/ for the collisions with safety off (what the unassisted pilot hits)");
-  AddSetOption(sub, &o->sets);
+  AddSetOption(sub, &o->sets, &o->faults);
   sub->add_flag("--force", o->force, "--out may hold an earlier campaign: empty it first");
   sub->footer(
       "Writes DIR/cases.csv, DIR/report.md, DIR/falsify.json, DIR/plots/ and, for every collision\n"

@@ -21,9 +21,11 @@ struct ParamsOptions {
 int Params(const ParamsOptions& o) {
   try {
     const auto& sections = ParamSections();
-    if (!o.section.empty() &&
+    if (!o.section.empty() && o.section != "fault" &&
         std::find(sections.begin(), sections.end(), o.section) == sections.end())
-      throw InputError("--section: expected vehicle, sensor, safety or operator, got '" + o.section + "'");
+      throw InputError("--section: expected vehicle, sensor, safety, operator or fault, got '" + o.section + "'");
+    if (!o.write.empty() && o.section == "fault")
+      throw InputError("--section fault --write: faults have no file; they are given with --fault NAME=VALUE");
     if (!o.write.empty()) {
       PrepareOutputDir(o.write, "--write");
       for (const std::string& s : sections) {
@@ -67,7 +69,7 @@ void RegisterParams(CLI::App& root, std::vector<Command>* commands) {
   CLI::App* sub = root.add_subcommand(
       "params", "List every parameter (name, unit, default, range, meaning), or write the files");
   sub->add_option("--write", o->write, "write the commented parameter files (vehicle, sensor, safety, operator) into DIR");
-  sub->add_option("--section", o->section, "only this section: vehicle | sensor | safety | operator");
+  sub->add_option("--section", o->section, "only this section: vehicle | sensor | safety | operator | fault");
   sub->add_flag("--markdown", o->markdown, "print the reference as a Markdown table");
   sub->footer("Example: skystop params --section safety\n"
               "         skystop params --write my-assets && SKYSTOP_ASSETS=... (copy assets/, edit)\n"

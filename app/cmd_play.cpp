@@ -39,7 +39,7 @@ struct PlayOptions {
   double forest_density = 1.0;
   double render_scale = 1.0;
   long frames = 0;
-  std::vector<std::string> sets;
+  std::vector<std::string> sets, faults;
 };
 
 void ParseSize(const std::string& s, int* w, int* h) {
@@ -102,7 +102,7 @@ int Play(const PlayOptions& o) {
     go.safety = o.safety;
     go.max_speed = o.max_speed;
     go.forest_density = o.forest_density;
-    go.overrides = ParseOverrides(o.sets);
+    go.overrides = ParseSetsAndFaults(o.sets, o.faults);
     for (const Override& v : go.overrides)
       if (v.section == "operator") throw InputError("--set " + v.Text() + ": operator.* does not apply to play (the pilot is you)");
     go.seed = o.seed;
@@ -251,7 +251,7 @@ void RegisterPlay(CLI::App& root, std::vector<Command>* commands) {
   sub->add_flag("--fullscreen", o->fullscreen, "full-screen window");
   sub->add_option("--seed", o->seed, "arena and sensor seed")->check(SeedCheck())->capture_default_str();
   sub->add_option("--max-speed", o->max_speed, "full-stick forward/sideways speed (m/s)")->capture_default_str();
-  AddSetOption(sub, &o->sets);
+  AddSetOption(sub, &o->sets, &o->faults);
   sub->add_option("--forest-density", o->forest_density,
                   "scale on a forest arena's number of trunks (0.25..2; also on the start screen)")
       ->capture_default_str();

@@ -22,7 +22,7 @@ struct RunOptions {
   uint64_t seed = 0;
   double max_time = 0;
   double fps = 30;
-  std::vector<std::string> sets;
+  std::vector<std::string> sets, faults;
   bool json = false;
   bool quiet = false;
   bool force = false;
@@ -55,7 +55,7 @@ int Run(const RunOptions& o) {
     if (!ParseMethod(o.safety, &method))
       throw InputError("--safety: expected off, on, brake or limiter, got '" + o.safety + "'");
     if (o.max_time < 0) throw InputError("--max-time: expected a positive number of seconds");
-    const Overrides overrides = ParseOverrides(o.sets);
+    const Overrides overrides = ParseSetsAndFaults(o.sets, o.faults);
     const TrialConfig cfg = MakeTrialConfig(o.world, o.pilot, method, o.seed, o.max_time, overrides);
     Trial trial(cfg, WallMicros);
     std::unique_ptr<VideoCapture> video;
@@ -133,7 +133,7 @@ void RegisterRun(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--fps", o->fps, "video frames per second of sim time")->capture_default_str();
   sub->add_option("--camera", o->camera, "follow | fpv | top")->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "no progress on stderr");
-  AddSetOption(sub, &o->sets);
+  AddSetOption(sub, &o->sets, &o->faults);
   sub->add_flag("--force", o->force, "--out may hold an earlier run: empty it first");
   sub->footer("Example: skystop run --world forest --pilot operator --safety on --seed 3 --json\n"
               "         skystop run --world warehouse --pilot operator --set safety.beta=0.25 --out run1");

@@ -20,12 +20,12 @@ struct ReplayOptions {
   std::string dir, video, camera = "follow", size = "1280x720";
   double fps = 30;
   bool quiet = false;
-  std::vector<std::string> sets;
+  std::vector<std::string> sets, faults;
 };
 
 int Replay(const ReplayOptions& o) {
   try {
-    const Overrides extra = ParseOverrides(o.sets);
+    const Overrides extra = ParseSetsAndFaults(o.sets, o.faults);
     for (const Override& v : extra)
       if (v.section == "operator") throw InputError("--set " + v.Text() + ": operator.* does not apply to a replay (the pilot is the recording)");
     const game::Session s = game::LoadSession(o.dir, true);
@@ -163,7 +163,7 @@ void RegisterReplay(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--fps", o->fps, "video frames per second of sim time")->capture_default_str();
   sub->add_option("--camera", o->camera, "follow | fpv | top")->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "no progress on stderr");
-  AddSetOption(sub, &o->sets);
+  AddSetOption(sub, &o->sets, &o->faults);
   sub->footer("Example: skystop replay ~/.local/share/skystop/sessions/player/20261216-101500\n"
               "         (--set replays the same sticks with a parameter changed: a what-if; it diverges)");
   commands->push_back({sub, [o] { return Replay(*o); }});

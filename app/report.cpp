@@ -510,7 +510,7 @@ std::string SweepSection(const CsvTable& trials, const ExperimentMeta& m, const 
       if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
     const std::string data = pd + "/data/sweep_" + slug + ".dat";
     std::ofstream d(data);
-    d << "# value, then per world/mode: success_pct speed_mean stops_mean\n";
+    d << "# value, then per world/mode: success_pct collision_pct speed_mean stops_mean\n";
     std::vector<std::string> series;
     for (const std::string& w : m.world_names)
       for (const std::string& mode : m.modes) series.push_back(w + "/" + mode);
@@ -523,28 +523,31 @@ std::string SweepSection(const CsvTable& trials, const ExperimentMeta& m, const 
             if (key[0] != w || key[1] != mode || key[2 + ai] != v) continue;
             sum.n += c.n;
             sum.success += c.success;
+            sum.collisions += c.collisions;
             sum.speed.insert(sum.speed.end(), c.speed.begin(), c.speed.end());
             sum.stops.insert(sum.stops.end(), c.stops.begin(), c.stops.end());
           }
-          if (sum.n == 0) d << " NaN NaN NaN";
-          else d << " " << 100.0 * sum.success / sum.n << " " << MeanSd(sum.speed).mean << " " << MeanSd(sum.stops).mean;
+          if (sum.n == 0) d << " NaN NaN NaN NaN";
+          else
+            d << " " << 100.0 * sum.success / sum.n << " " << 100.0 * sum.collisions / sum.n << " "
+              << MeanSd(sum.speed).mean << " " << MeanSd(sum.stops).mean;
         }
       d << "\n";
     }
     const std::string png = "sweep_" + slug + ".png";
-    gp << "unset title\nset output '" << pd << "/" << png << "'\nset multiplot layout 1,3 title 'Sweep of " << a.name
+    gp << "unset title\nset output '" << pd << "/" << png << "'\nset multiplot layout 2,2 title 'Sweep of " << a.name
        << (m.sweep.size() > 1 ? " (averaged over the other swept parameters)" : "") << "' noenhanced\n"
        << "set key noenhanced bottom left font ',8'\nset xlabel '" << a.name << "' noenhanced\n";
-    const char* what[3] = {"success (%)", "mean speed (m/s)", "stops per trial"};
-    for (int q = 0; q < 3; ++q) {
-      gp << "set ylabel '" << what[q] << "'\n" << (q == 0 ? "set yrange [0:105]\n" : "set yrange [0:*]\n") << "plot ";
+    const char* what[4] = {"success (%)", "collisions (% of trials)", "mean speed (m/s)", "stops per trial"};
+    for (int q = 0; q < 4; ++q) {
+      gp << "set ylabel '" << what[q] << "'\n" << (q < 2 ? "set yrange [0:105]\n" : "set yrange [0:*]\n") << "plot ";
       for (size_t si = 0; si < series.size(); ++si)
-        gp << (si ? ", " : "") << "'" << data << "' using 1:" << 2 + 3 * si + q << " with linespoints lw 2 title '"
+        gp << (si ? ", " : "") << "'" << data << "' using 1:" << 2 + 4 * si + q << " with linespoints lw 2 title '"
            << series[si] << "'";
       gp << "\n";
     }
     gp << "unset multiplot\nset yrange [*:*]\nunset xlabel\nunset ylabel\nset key default\n";
-    plots->push_back("- `plots/" + png + "`: success, mean speed and stops per trial against `" + a.name +
+    plots->push_back("- `plots/" + png + "`: success, collisions, mean speed and stops per trial against `" + a.name +
                      "`, per world and mode" +
                      (m.sweep.size() > 1 ? " (averaged over the other swept parameters)" : "") + ".\n");
   }

@@ -211,6 +211,20 @@ std::vector<ParamDecl> BuildTable() {
   add(OP(commit_time, "s", 0, 600, "time it keeps its escape heading after a hand-back"));
   add(OP(turn_anticipation, "m", 0, 100, "distance before a route point where it slows for the turn"));
 #undef OP
+  using F = Faults;
+#define FP(key, expr, unit, lo, hi, m) SKYSTOP_P(F, "fault", key, expr, unit, lo, hi, m)
+  // ---- faults (--fault NAME=VALUE; engine/faults.h says what each does) ----
+  add(FP("sensor.dropout", sensor_dropout, "", 0, 0.99, "extra probability that a ray returns nothing"));
+  add(FP("sensor.noise", sensor_noise, "m", 0, 10, "extra range noise (standard deviation)"));
+  add(FP("map.latency", map_latency, "s", 0, 10, "each scan reaches the observed map this late"));
+  add(FP("state.noise", state_noise, "m", 0, 10, "noise on the position (m) and velocity (m/s) the safety module sees"));
+  add(FP("state.bias", state_bias, "m", 0, 10, "constant horizontal position bias of that estimate"));
+  add(FP("rotor.efficiency", rotor_efficiency, "", 0, 1, "thrust factor of rotor 0 (front left)"));
+  add(FP("rotor.fail_at", rotor_fail_at, "s", 0, 1e9, "rotor 0 gives no thrust from this time on (default: never)"));
+  add(FP("wind.speed", wind_speed, "m/s", 0, 30, "steady horizontal wind, direction from the seed"));
+  add(FP("wind.gust", wind_gust, "m/s", 0, 30, "gusts: standard deviation per horizontal axis, 2 s correlation"));
+  add(FP("gamepad.unplug_at", gamepad_unplug_at, "s", 0, 1e9, "the pilot's sticks are neutral from this time on (default: never)"));
+#undef FP
   return t;
 }
 #undef SKYSTOP_P
@@ -221,6 +235,8 @@ const void* DefaultStruct(const std::string& section) {
   static const SensorParams n;
   static const safety::SafetyParams s;
   static const OperatorParams o;
+  static const Faults f;
+  if (section == "fault") return &f;
   if (section == "vehicle") return &v;
   if (section == "sensor") return &n;
   if (section == "safety") return &s;
@@ -267,11 +283,11 @@ bool ParseNumber(const YAML::Node& n, double* out) {
   if (s.empty()) return false;
   char* end = nullptr;
   *out = std::strtod(s.c_str(), &end);
-  return end == s.c_str() + s.size() && std::isfinite(*out);
+  return end == s.c_str() + s.size() && !std::isnan(*out);  // inf only where the range allows it
 }
 
 bool InRange(const ParamDecl& d, double v) {
-  return std::isfinite(v) && (d.lo_open ? v > d.lo : v >= d.lo) && v <= d.hi;
+  return !std::isnan(v) && (std::isfinite(v) || d.hi == kInf) && (d.lo_open ? v > d.lo : v >= d.lo) && v <= d.hi;
 }
 
 // Where a value came from, for messages: a file and line, or an override.
@@ -494,10 +510,13 @@ const ParamDecl* FindParam(const std::string& section, const std::string& key) {
   return nullptr;
 }
 
-std::vector<Override> ParseOverrides(const std::vector<std::string>& args, const char* flag) {
+std::vector<Override> ParseOverrides(const std::vector<std::string>& args, const char* flag, bool allow_faults) {
   std::vector<Override> out;
-  for (const std::string& a : args) {
-    const std::string where = std::string(flag) + " " + a;
+  for (const std::string& given : args) {
+    // --fault NAME=VALUE is section "fault" of the table.
+    const bool fault_flag = std::string(flag) == "--fault";
+    const std::string a = fault_flag ? "fault." + given : given;
+    const std::string where = std::string(flag) + " " + given;
     const size_t eq = a.find('=');
     const size_t dot = a.find('.');
     if (eq == std::string::npos || dot == std::string::npos || dot > eq)
@@ -507,10 +526,15 @@ std::vector<Override> ParseOverrides(const std::vector<std::string>& args, const
     o.key = a.substr(dot + 1, eq - dot - 1);
     o.value = a.substr(eq + 1);
     const auto& sections = ParamSections();
-    if (std::find(sections.begin(), sections.end(), o.section) == sections.end())
+    const bool fault = o.section == "fault" && (allow_faults || fault_flag);
+    if (!fault && std::find(sections.begin(), sections.end(), o.section) == sections.end())
       throw InputError(where + ": unknown section '" + o.section +
-                       "' (expected vehicle, sensor, safety or operator)");
+                       "' (expected vehicle, sensor, safety or operator" +
+                       (o.section == "fault" ? "; faults are given with --fault NAME=VALUE)" : ")"));
     const ParamDecl* d = FindParam(o.section, o.key);
+    if (d == nullptr && fault)
+      throw InputError(where + ": unknown fault '" + o.key + "'" + Suggest("fault", o.key) +
+                       " (`skystop params --section fault` lists them)");
     if (d == nullptr)
       throw InputError(where + ": unknown " + o.section + " parameter '" + o.key + "'" +
                        Suggest(o.section, o.key) + " (`skystop params` lists them)");
@@ -531,11 +555,13 @@ std::vector<Override> ParseOverrides(const std::vector<std::string>& args, const
     SensorParams s;
     safety::SafetyParams f;
     OperatorParams op;
-    void* obj = o.section == "vehicle" ? static_cast<void*>(&v)
+    Faults fa;
+    void* obj = o.section == "fault" ? static_cast<void*>(&fa)
+                : o.section == "vehicle" ? static_cast<void*>(&v)
                 : o.section == "sensor" ? static_cast<void*>(&s)
                 : o.section == "safety" ? static_cast<void*>(&f)
                                         : static_cast<void*>(&op);
-    SetValue(*d, n, Origin{std::string(flag) + " " + o.Text(), 0}, d->Name(), obj);
+    SetValue(*d, n, Origin{where, 0}, fault ? o.key : d->Name(), obj);
     o.value = ParamValueText(*d, obj);  // canonical: "0.250" -> "0.25"; JSON-compatible
     out.push_back(o);
   }
@@ -573,6 +599,17 @@ OperatorParams ReadOperatorParams(const YAML::Node& root, const std::string& fil
   OperatorParams p;
   LoadSection("operator", root, file, extra, overrides, &p);
   return p;
+}
+
+Faults LoadFaults(const std::vector<Override>& overrides) {
+  Faults f;
+  for (const Override& o : overrides) {
+    if (o.section != "fault") continue;
+    const ParamDecl* d = FindParam(o.section, o.key);
+    SKYSTOP_CHECK(d != nullptr);
+    SetValue(*d, YAML::Load(o.value), Origin{"--fault " + o.key + "=" + o.value, 0}, o.key, &f);
+  }
+  return f;
 }
 
 void DeriveSafetyFromVehicle(const VehicleParams& v, safety::SafetyParams* s) {

@@ -11,6 +11,7 @@
 // limits) are declared here too, marked derived, and computed in one place
 // (DeriveSafetyFromVehicle); a file or an override that sets one is refused.
 
+#include "engine/faults.h"
 #include "engine/override.h"
 #include "engine/sensor.h"
 #include "engine/vehicle.h"
@@ -54,7 +55,10 @@ const std::vector<std::string>& ParamSections();
 
 /// Parses and validates `--set` arguments (section, key, type and range; InputError naming
 /// the argument otherwise). A key given twice is refused.
-std::vector<Override> ParseOverrides(const std::vector<std::string>& args, const char* flag = "--set");
+/// With flag "--fault", each argument is NAME=VALUE of section "fault" (sensor.dropout=0.5);
+/// `allow_faults` also accepts "fault.NAME=VALUE" among others (recorded lists, sweeps).
+std::vector<Override> ParseOverrides(const std::vector<std::string>& args, const char* flag = "--set",
+                                     bool allow_faults = false);
 /// The overrides of one section.
 std::vector<Override> OverridesOf(const std::vector<Override>& all, const std::string& section);
 
@@ -68,6 +72,9 @@ safety::SafetyParams LoadSafetyParams(const std::string& file,
 OperatorParams ReadOperatorParams(const YAML::Node& root, const std::string& file,
                                   const std::vector<std::string>& extra,
                                   const std::vector<Override>& overrides);
+
+/// The faults among `overrides` (section "fault"); all off when there are none.
+Faults LoadFaults(const std::vector<Override>& overrides);
 
 /// The derived safety parameters from the vehicle (the one place they are computed).
 void DeriveSafetyFromVehicle(const VehicleParams& v, safety::SafetyParams* s);

@@ -1,5 +1,7 @@
 #include "engine/physics.h"
 
+#include <array>
+
 #include <btBulletCollisionCommon.h>
 #include <btBulletDynamicsCommon.h>
 
@@ -30,6 +32,8 @@ struct Physics::Impl {
   std::unique_ptr<btDefaultMotionState> motion;
   std::unique_ptr<btRigidBody> body;
   bool rotor_forces = true;
+  std::array<double, 4> rotor_factor = {1.0, 1.0, 1.0, 1.0};
+  btVector3 wind{0, 0, 0};
 
   Impl(const World& w, const VehicleParams& p) : world(&w), params(p) {
     dynamics.setGravity(btVector3(0, 0, -9.81));
@@ -122,13 +126,16 @@ void Physics::Reset(const Eigen::Vector3d& p, double yaw, RotorState* rotors) {
 }
 
 void Physics::SetRotorForcesEnabled(bool enabled) { impl_->rotor_forces = enabled; }
+void Physics::SetRotorFactor(int i, double factor) { impl_->rotor_factor.at(static_cast<size_t>(i)) = factor; }
+void Physics::SetWind(const Eigen::Vector3d& wind_W) { impl_->wind = Bt(wind_W); }
 
 void Physics::Step(const RotorState& rotors, double dt) {
   btRigidBody& b = *impl_->body;
   const VehicleParams& p = impl_->params;
   const btMatrix3x3 R = b.getWorldTransform().getBasis();
   if (impl_->rotor_forces) {
-    const auto f = RotorThrusts(p, rotors);
+    auto f = RotorThrusts(p, rotors);
+    for (int i = 0; i < 4; ++i) f[i] *= impl_->rotor_factor[i];  // 1 unless a rotor fault
     double yaw_torque = 0;
     for (int i = 0; i < 4; ++i) {
       const btVector3 force = R * btVector3(0, 0, f[i]);
@@ -138,7 +145,7 @@ void Physics::Step(const RotorState& rotors, double dt) {
     b.applyTorque(R * btVector3(0, 0, yaw_torque));
   }
   // Linear aerodynamic drag in body axes.
-  const btVector3 v_B = R.transpose() * b.getLinearVelocity();
+  const btVector3 v_B = R.transpose() * (b.getLinearVelocity() - impl_->wind);
   const btVector3 drag_B(-p.linear_drag.x() * v_B.x(), -p.linear_drag.y() * v_B.y(),
                          -p.linear_drag.z() * v_B.z());
   b.applyCentralForce(R * drag_B);

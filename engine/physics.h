@@ -37,6 +37,10 @@ class Physics {
   Contact FirstContact() const;
   /// Turns gravity-only free flight on (rotor forces ignored) for tests.
   void SetRotorForcesEnabled(bool enabled);
+  /// Faults (engine/faults.h): rotor i gives `factor` of its thrust (and drag torque); the
+  /// air moves at wind_W, and the drag acts on the velocity relative to it.
+  void SetRotorFactor(int i, double factor);
+  void SetWind(const Eigen::Vector3d& wind_W);
 
  private:
   struct Impl;

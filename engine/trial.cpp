@@ -13,6 +13,18 @@
 
 namespace skystop {
 
+namespace {
+
+/// The sensor as the faults leave it: dropout combined as independent losses, range noise
+/// added in quadrature (unchanged, bit for bit, without those faults).
+SensorParams SensorWithFaults(SensorParams s, const Faults& f) {
+  if (f.sensor_dropout > 0) s.dropout = 1.0 - (1.0 - s.dropout) * (1.0 - f.sensor_dropout);
+  if (f.sensor_noise > 0) s.range_noise = std::hypot(s.range_noise, f.sensor_noise);
+  return s;
+}
+
+}  // namespace
+
 bool ParseMethod(const std::string& s, safety::Method* m) {
   if (s == "off") *m = safety::Method::kOff;
   else if (s == "on") *m = safety::Method::kOn;
@@ -47,6 +59,7 @@ TrialConfig MakeTrialConfig(const std::string& world, const std::string& pilot,
   c.safety = LoadSafetyParams(AssetPath("safety.yaml"), overrides);
   // The safety module knows the vehicle it protects (the derived parameters; never in a file).
   DeriveSafetyFromVehicle(c.vehicle, &c.safety);
+  c.faults = LoadFaults(overrides);
   return c;
 }
 
@@ -60,9 +73,20 @@ Trial::Trial(const TrialConfig& config, std::unique_ptr<Pilot> pilot, std::funct
       dt_(config.vehicle.Dt()),
       index_(config_.world, 1.0),
       physics_(config_.world, config_.vehicle),
-      sensor_(config_.sensor, config_.seed) {
+      sensor_(SensorWithFaults(config_.sensor, config_.faults), config_.seed),
+      fault_rng_(config_.seed ^ 0xFA017C0FFEEull) {
   pilot_ = std::move(pilot);
   SKYSTOP_CHECK(pilot_ != nullptr);
+  const Faults& f = config_.faults;
+  if (f.wind_speed > 0 || f.wind_gust > 0) {
+    const double a = fault_rng_.Uniform(0, 2 * M_PI);
+    wind_dir_W_ = Eigen::Vector3d(std::cos(a), std::sin(a), 0);
+  }
+  if (f.state_bias > 0) {
+    const double a = fault_rng_.Uniform(0, 2 * M_PI);
+    bias_W_ = f.state_bias * Eigen::Vector3d(std::cos(a), std::sin(a), 0);
+  }
+  if (f.rotor_efficiency != 1) physics_.SetRotorFactor(0, f.rotor_efficiency);
   if (config_.max_time <= 0) config_.max_time = config_.world.max_time;
   log_every_ = std::max(1, static_cast<int>(std::floor(0.02 / dt_ + 1e-9)));
   physics_.Reset(config_.world.start_W, config_.world.start_yaw, &rotors_);
@@ -104,12 +128,32 @@ void Trial::Step() {
     summary_.safety_changes.emplace_back(t_, MethodName(method_));
   }
   // Sense at the sensor's rate, from where the vehicle is now.
+  const Faults& f = config_.faults;
   bool map_updated = false;
   if (config_.sensing && t_ + 1e-9 >= next_scan_) {
     sensor_.Take(index_, body_.p_W, &scan_);
-    map_->Insert(scan_);
+    if (f.map_latency > 0) {
+      late_scans_.emplace_back(t_ + f.map_latency, scan_);
+    } else {
+      map_->Insert(scan_);
+      map_updated = true;
+    }
     next_scan_ += 1.0 / config_.sensor.rate_hz;
+  }
+  while (!late_scans_.empty() && late_scans_.front().first <= t_ + 1e-9) {
+    map_->Insert(late_scans_.front().second);
+    late_scans_.pop_front();
     map_updated = true;
+  }
+  if (!rotor_failed_ && t_ + 1e-9 >= f.rotor_fail_at) {
+    physics_.SetRotorFactor(0, 0.0);
+    rotor_failed_ = true;
+  }
+  if (f.wind_speed > 0 || f.wind_gust > 0) {
+    // Gusts: an Ornstein-Uhlenbeck process per horizontal axis, 2 s correlation time.
+    const double tau = 2.0, k = std::sqrt(2 * dt_ / tau) * f.wind_gust;
+    for (int i = 0; i < 2; ++i) gust_[i] += -gust_[i] * dt_ / tau + k * fault_rng_.Normal();
+    physics_.SetWind(f.wind_speed * wind_dir_W_ + Eigen::Vector3d(gust_.x(), gust_.y(), 0));
   }
   // The pilot sees the screen; its command goes to the supervisor, not the controller.
   PilotView view;
@@ -120,11 +164,22 @@ void Trial::Step() {
   view.index = &index_;
   view.safety_state = supervisor_->state();
   stick_ = pilot_->Command(view);
+  if (t_ + 1e-9 >= f.gamepad_unplug_at) stick_ = StickCommand{};  // the pad is gone: neutral
   pilot_cmd_ = ToWorld(stick_, vstate_.yaw);
 
+  // What the safety module believes (the state estimate, with its faults).
+  safety::VehicleState seen = vstate_;
+  if (f.state_noise > 0 || f.state_bias > 0) {
+    seen.p_W += bias_W_;
+    if (f.state_noise > 0)
+      for (int i = 0; i < 3; ++i) {
+        seen.p_W[i] += f.state_noise * fault_rng_.Normal();
+        seen.v_W[i] += f.state_noise * fault_rng_.Normal();
+      }
+  }
   const long t0 = clock_us_ ? clock_us_() : 0;
   const safety::SupervisorOutput out =
-      supervisor_->Step(t_, vstate_, pilot_cmd_, *map_, map_updated);
+      supervisor_->Step(t_, seen, pilot_cmd_, *map_, map_updated);
   if (out.stop_issued) {
     StopEvent ev;
     ev.record = supervisor_->LastStop();
@@ -290,9 +345,11 @@ std::string SummaryJson(const TrialSummary& s, int indent) {
     for (const auto& c : s.safety_changes) ch.push_back({{"t", R(c.first)}, {"safety", c.second}});
     j["safety_changes"] = ch;
   }
-  ordered_json ov = ordered_json::object();
-  for (const Override& o : s.overrides) ov[o.Name()] = ordered_json::parse(o.value);
+  ordered_json ov = ordered_json::object(), faults = ordered_json::object();
+  for (const Override& o : s.overrides)
+    (o.section == "fault" ? faults[o.key] : ov[o.Name()]) = ordered_json::parse(o.value);
   j["overrides"] = ov;
+  j["faults"] = faults;
   j["stops_issued"] = s.stops.size();
   ordered_json stops = ordered_json::array();
   for (const StopEvent& e : s.stops) {

@@ -6,6 +6,7 @@
 // from a clock the caller injects.
 
 #include "engine/controller.h"
+#include "engine/faults.h"
 #include "engine/observed_map.h"
 #include "engine/physics.h"
 #include "engine/pilots.h"
@@ -16,6 +17,7 @@
 #include "safety/supervisor.h"
 
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <iosfwd>
 #include <memory>
@@ -39,7 +41,8 @@ struct TrialConfig {
   uint64_t seed = 0;
   double max_time = 0;  ///< s; 0 means the world's max_time
   bool sensing = true;  ///< false: no sensor, empty map (physics-and-control benchmarks)
-  Overrides overrides;  ///< the `--set` in force (applied already; recorded in the summary)
+  Overrides overrides;  ///< the `--set` and `--fault` in force (recorded in the summary)
+  Faults faults;        ///< from the fault.* overrides (engine/faults.h); all off by default
 };
 
 /// Loads the default asset files (vehicle, sensor, safety) and the world; throws InputError.
@@ -102,8 +105,9 @@ struct TrialSummary {
   /// Where the speed goes (extensions): time the controller flew the supervisor's stop or
   /// hold instead of the pilot's command, and the mean speed over the rest of the trial.
   double intervention_time_s = 0, controlled_mean_speed_mps = 0;
-  /// The `--set` overrides in force, in the order given (summary key `overrides`, an object
-  /// of "SECTION.KEY": value; interfaces.md section 6).
+  /// The `--set` overrides and `--fault`s in force, in the order given (summary keys
+  /// `overrides`, an object of "SECTION.KEY": value, and `faults`, of "NAME": value;
+  /// interfaces.md section 6).
   Overrides overrides;
 };
 
@@ -194,6 +198,13 @@ class Trial {
   safety::Phase last_phase_ = safety::Phase::kFree;
   double controlled_time_ = 0, controlled_distance_ = 0;
   safety::Method method_ = safety::Method::kOn, pending_method_ = safety::Method::kOn;
+  // Faults (engine/faults.h): their own random stream, so that a trial without faults draws
+  // exactly what it drew before they existed.
+  Rng fault_rng_;
+  std::deque<std::pair<double, Scan>> late_scans_;  ///< map.latency: (due time, scan)
+  Eigen::Vector3d wind_dir_W_ = Eigen::Vector3d::UnitX(), bias_W_ = Eigen::Vector3d::Zero();
+  Eigen::Vector2d gust_ = Eigen::Vector2d::Zero();
+  bool rotor_failed_ = false;
 };
 
 /// Writes the summary as one JSON object (deterministic byte for byte for the same inputs,

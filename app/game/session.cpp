@@ -240,7 +240,7 @@ Session LoadSession(const std::string& dir, bool with_inputs) {
     std::vector<std::string> args;
     for (auto it = ov.begin(); it != ov.end(); ++it) args.push_back(it.key() + "=" + it.value().dump());
     try {
-      for (const Override& o : ParseOverrides(args, "overrides:")) i.overrides.push_back(o.Text());
+      for (const Override& o : ParseOverrides(args, "overrides:", true)) i.overrides.push_back(o.Text());
     } catch (const InputError& e) {
       throw InputError(where + ": " + e.what());
     }
@@ -342,7 +342,7 @@ std::unique_ptr<Trial> ReplaySession(const Session& s, std::function<void(const 
   const std::string world = fs::exists(s.info.world_file) ? s.info.world_file : s.info.world;
   // The recorded overrides, then the replay's own (a what-if: they replace the same keys).
   Overrides overrides;
-  for (const Override& o : ParseOverrides(s.info.overrides, "overrides:")) {
+  for (const Override& o : ParseOverrides(s.info.overrides, "overrides:", true)) {
     bool replaced = false;
     for (const Override& e : extra) replaced = replaced || e.Name() == o.Name();
     if (!replaced) overrides.push_back(o);

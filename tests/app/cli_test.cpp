@@ -479,6 +479,44 @@ TEST_F(Cli, SetOverridesChangeTheTrialAndAreRecorded) {
                  {"operator.speed", "not the operator model"});
 }
 
+// interfaces.md section 6, issue 13: each fault changes the flight the way it says, a fault
+// at its off value changes nothing, and the summary records them under `faults`.
+TEST_F(Cli, FaultsChangeTheFlightAsTheySayAndAreRecorded) {
+  const std::string hover = dir_.Write("hover.yaml", "type: timeline\ncommands:\n  - {t: 0.0}\n");
+  auto run = [&](const std::string& pilot, std::vector<std::string> extra) {
+    std::vector<std::string> a = {"run", "--world", world_, "--pilot", pilot, "--seed", "3", "--json"};
+    a.insert(a.end(), extra.begin(), extra.end());
+    const Result r = RunSkystop(a);
+    EXPECT_EQ(r.code, 0) << r.err;
+    return r.code == 0 ? json::parse(r.out) : json::object();
+  };
+  auto strip = [](json j) {
+    j.erase("faults");
+    for (auto& st : j["stops"]) st.erase("plan_time_us");
+    return j;
+  };
+  const json calm = run(hover, {});
+  EXPECT_EQ(calm["faults"], json::object());
+  // Off values change nothing.
+  EXPECT_EQ(strip(run(hover, {"--fault", "wind.speed=0", "--fault", "rotor.efficiency=1"})), strip(calm));
+  // Wind pushes a hovering vehicle off its spot (the position loop holds it against the drag).
+  const json windy = run(hover, {"--fault", "wind.speed=5"});
+  EXPECT_EQ(windy["faults"], json({{"wind.speed", 5}}));
+  EXPECT_GT(windy["distance_flown_m"].get<double>(), calm["distance_flown_m"].get<double>() + 0.05);
+  // A dead rotor brings it down.
+  const json dead = run(hover, {"--fault", "rotor.fail_at=1"});
+  EXPECT_TRUE(dead["collided"].get<bool>() || dead["outcome"] == "out_of_bounds") << dead.dump();
+  // A pulled-out pad leaves the sticks neutral: the operator stops flying to the goal.
+  const json flown = run("operator", {});
+  const json unplugged = run("operator", {"--fault", "gamepad.unplug_at=0.5"});
+  EXPECT_LT(unplugged["distance_flown_m"].get<double>(), 0.5 * flown["distance_flown_m"].get<double>());
+  // (Dropout and latency starving the map: tests/engine/faults_test.cpp.)
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", hover, "--fault", "wind.sped=3"}),
+                 {"--fault wind.sped=3", "did you mean 'wind.speed'"});
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", hover, "--fault", "sensor.dropout=1.5"}),
+                 {"sensor.dropout", "[0, 0.99]"});
+}
+
 TEST_F(Cli, ParamsListsEveryParameterAndWritesTheShippedFiles) {
   const Result r = RunSkystop({"params"});
   ASSERT_EQ(r.code, 0) << r.err;

@@ -313,6 +313,23 @@ TEST(Experiment, SweepOfTwoValuesGivesTwoRowsPerCellWithTheValue) {
                              "--set", "safety.beta=0.3", "--out", bad}),
                  {"also given with --set"});
   EXPECT_FALSE(fs::exists(bad));
+  // A fault sweep: the same, with the fault's column, and the fault recorded in the summary's terms.
+  const std::string fo = d.path() + "/faults";
+  const Result f = RunSkystop({"experiment", "--worlds", world, "--trials", "1", "--safety", "on", "--pilot", pilot,
+                               "--quiet", "--fault-sweep", "sensor.dropout=0,0.5", "--fault", "wind.speed=1",
+                               "--out", fo});
+  ASSERT_EQ(f.code, 0) << f.err;
+  const Csv ft = ReadCsv(fo + "/trials.csv");
+  const int cf = ft.Col("fault.sensor.dropout");
+  ASSERT_GE(cf, 0);
+  ASSERT_EQ(ft.rows.size(), 2u);
+  EXPECT_EQ(ft.rows[0][cf], "0");
+  EXPECT_EQ(ft.rows[1][cf], "0.5");
+  EXPECT_NE(Slurp(fo + "/report.md").find("`fault.sensor.dropout`"), std::string::npos);
+  EXPECT_NE(Slurp(fo + "/experiment.json").find("fault.wind.speed=1"), std::string::npos);
+  ExpectBadInput(RunSkystop({"experiment", "--worlds", world, "--trials", "1", "--fault-sweep", "sensor.dropout=2",
+                             "--out", bad}),
+                 {"--fault-sweep", "sensor.dropout"});
 }
 
 // An --out that holds a run is refused unless --force; --force empties only what skystop
