@@ -31,6 +31,17 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
+# The version `skystop --version` prints and sessions record: the project's, with the git
+# revision at configure time (only engine/version.cpp sees it, so a new revision rebuilds one file).
+execute_process(COMMAND git describe --always --dirty --abbrev=10
+                WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                OUTPUT_VARIABLE SKYSTOP_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT SKYSTOP_GIT_REVISION)
+  set(SKYSTOP_GIT_REVISION "unknown revision")
+endif()
+set(SKYSTOP_VERSION_STRING "${PROJECT_VERSION} (${SKYSTOP_GIT_REVISION})")
+
 # All project includes are rooted at the source tree: #include "engine/world.h".
 set(SKYSTOP_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 add_compile_definitions(SKYSTOP_ASSETS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/assets"

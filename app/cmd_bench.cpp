@@ -132,6 +132,7 @@ void RegisterBench(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--pilot", o->pilot, "pilot")->capture_default_str();
   sub->add_option("--trials", o->trials, "trials per configuration")->check(IntRangeCheck(1, 10000))->capture_default_str();
   sub->add_option("--seed", o->seed, "first seed")->check(SeedCheck())->capture_default_str();
+  sub->footer("Example: skystop bench --trials 3   (the real-time factors of the README)");
   commands->push_back({sub, [o] { return Bench(*o); }});
 }
 

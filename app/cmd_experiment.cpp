@@ -411,8 +411,18 @@ int Report(const ReportOptions& o, const std::string& command) {
       meta.wall_s += m.wall_s;
       const int cw = t.Col("world"), cs = t.Col("safety"), cd = t.Col("seed");
       if (cw < 0 || cs < 0 || cd < 0) throw InputError(d + "/trials.csv: missing world, safety or seed columns");
+      // A sweep's trials are told apart by their grid point too (one column per axis).
+      std::vector<int> axes;
+      std::vector<CsvColumn> axis_columns;
+      for (const SweepAxis& a : m.sweep) {
+        axes.push_back(t.Col(a.name));
+        axis_columns.push_back({a.name.c_str(), CsvKind::kNumber});
+      }
+      ValidateCsv(t, d + "/trials.csv", axis_columns);
+      ValidateCsv(s, d + "/stops.csv", axis_columns);
       for (const auto& r : t.rows) {
-        const std::string key = r[cw] + "/" + r[cs] + "/" + r[cd];
+        std::string key = r[cw] + "/" + r[cs] + "/" + r[cd];
+        for (size_t ai = 0; ai < axes.size(); ++ai) key += "/" + m.sweep[ai].name + "=" + r[axes[ai]];
         if (!keys.insert(key).second)
           throw InputError(d + "/trials.csv: trial " + key + " appears in two parts");
         trials.rows.push_back(r);

@@ -393,7 +393,7 @@ void RegisterFalsify(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--modes", o->modes, "comma-separated safety modes to fly every case under (off, on, brake, limiter) or all")
       ->capture_default_str();
   sub->add_option("--trials", o->trials, "number of cases (split evenly over the families)")->check(IntRangeCheck(1, 1000000))->capture_default_str();
-  sub->add_option("--seed", o->seed, "campaign seed: the same seed gives the same cases")->capture_default_str();
+  sub->add_option("--seed", o->seed, "campaign seed: the same seed gives the same cases")->check(SeedCheck())->capture_default_str();
   CLI::Option* jobs = sub->add_option("--jobs", o->jobs, "parallel trials (default: the number of hardware threads)");
   sub->add_option("--shard", o->shard, "I/N: fly only the islands of cases with island mod N == I");
   sub->add_option("--merge", o->merge, "merge these falsify (shard) directories into --out instead of flying")
@@ -417,7 +417,7 @@ void RegisterFalsify(CLI::App& root, std::vector<Command>* commands) {
                          o->jobs_given = jobs->count() > 0;
                          if (!o->merge.empty()) {
                            std::vector<std::string> other;
-                           for (const char* f : {"--families", "--modes", "--trials", "--seed", "--shard", "--jobs", "--set"})
+                           for (const char* f : {"--families", "--modes", "--trials", "--seed", "--shard", "--jobs", "--set", "--fault"})
                              if (sub->count(f)) other.push_back(f);
                            return Merge(*o, CommandLine(sub), other);
                          }

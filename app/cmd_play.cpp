@@ -77,11 +77,12 @@ double Percentile(std::vector<double> v, double q) {
 
 int Play(const PlayOptions& o) {
   try {
+    if (!o.screenshot.empty()) RequireExtension(o.screenshot, "--screenshot", ".png", "a PNG image");
     int w = 0, h = 0;
     ParseSize(o.size, &w, &h);
     if (!ValidOperator(o.op))
       throw InputError("--operator: expected a name of letters, digits, '-', '_' or '.', got '" + o.op + "'");
-    if (o.frames < 0) throw InputError("--frames: expected a number of frames >= 0");
+    if (o.frames < 0) throw InputError("--max-frames: expected a number of frames >= 0");
     if (!(o.render_scale >= 0.25 && o.render_scale <= 1.0))
       throw InputError("--render-scale: expected a number in [0.25, 1], got " + std::to_string(o.render_scale));
     const game::InputMode mode = game::ParseInputMode(o.input);
@@ -257,13 +258,16 @@ void RegisterPlay(CLI::App& root, std::vector<Command>* commands) {
       ->capture_default_str();
   sub->add_option("--gamepad", o->gamepad, "gamepad settings file (default assets/gamepad.yaml)");
   sub->add_option("--script", o->script, "timed synthetic input events (CSV t,input,value or YAML) instead of devices");
-  sub->add_option("--frames", o->frames, "quit after N frames");
-  sub->add_option("--screenshot", o->screenshot, "with --frames: save the last frame as this PNG");
+  sub->add_option("--max-frames", o->frames, "quit after N frames (--frames is a directory of PNGs in run)");
+  sub->add_option("--screenshot", o->screenshot, "with --max-frames: save the last frame as this PNG");
   sub->add_flag("--no-record", o->no_record, "do not record the flights as training sessions");
   sub->add_option("--render-scale", o->render_scale,
                   "resolution of the 3-D view relative to the window (0.25..1; the HUD stays sharp)")
       ->capture_default_str();
   sub->add_flag("--bench", o->bench, "measure frame time and input-to-physics delay on a scripted flight");
+  sub->footer("Examples: skystop play\n"
+              "          skystop play --world warehouse --safety off --operator ana --input gamepad\n"
+              "          skystop play --set safety.beta=0.4 --fault wind.speed=3   (a windy what-if)");
   commands->push_back({sub, [o] { return Play(*o); }});
 }
 

@@ -17,7 +17,7 @@ namespace skystop::app {
 namespace {
 
 struct RunOptions {
-  std::string world, pilot, safety = "on", out, video, video_size = "1280x720", camera = "follow",
+  std::string world, pilot = "operator", safety = "on", out, video, video_size = "1280x720", camera = "follow",
                                frames, map_out;
   uint64_t seed = 0;
   double max_time = 0;
@@ -119,7 +119,7 @@ void RegisterRun(CLI::App& root, std::vector<Command>* commands) {
   auto o = std::make_shared<RunOptions>();
   CLI::App* sub = root.add_subcommand("run", "Fly one headless trial and print its summary");
   sub->add_option("--world", o->world, "built-in world (forest, warehouse, thicket) or a world file")->required();
-  sub->add_option("--pilot", o->pilot, "built-in pilot (operator, careful) or a pilot file")->required();
+  sub->add_option("--pilot", o->pilot, "built-in pilot (operator, careful) or a pilot file")->capture_default_str();
   sub->add_option("--safety", o->safety, "off | on (the paper's method) | brake | limiter")
       ->capture_default_str();
   sub->add_option("--seed", o->seed, "seeds everything random in the trial")->check(SeedCheck())->capture_default_str();
@@ -129,7 +129,7 @@ void RegisterRun(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--map-out", o->map_out, "write the observed map as an OctoMap .bt file (octovis reads it)");
   sub->add_option("--video", o->video, "render the trial offscreen to this MP4 file");
   sub->add_option("--frames", o->frames, "render the trial to PNG frames in this directory");
-  sub->add_option("--video-size", o->video_size, "video size WxH")->capture_default_str();
+  sub->add_option("--size,--video-size", o->video_size, "video size WxH")->capture_default_str();
   sub->add_option("--fps", o->fps, "video frames per second of sim time")->capture_default_str();
   sub->add_option("--camera", o->camera, "follow | fpv | top")->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "no progress on stderr");

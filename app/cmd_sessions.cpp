@@ -159,7 +159,7 @@ void RegisterReplay(CLI::App& root, std::vector<Command>* commands) {
   CLI::App* sub = root.add_subcommand("replay", "Re-fly a recorded play session and check it gives the same summary");
   sub->add_option("session", o->dir, "session directory (see `skystop sessions`)")->required();
   sub->add_option("--video", o->video, "render the replay offscreen to this MP4 file");
-  sub->add_option("--video-size", o->size, "video size WxH")->capture_default_str();
+  sub->add_option("--size,--video-size", o->size, "video size WxH")->capture_default_str();
   sub->add_option("--fps", o->fps, "video frames per second of sim time")->capture_default_str();
   sub->add_option("--camera", o->camera, "follow | fpv | top")->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "no progress on stderr");
@@ -174,6 +174,7 @@ void RegisterSessions(CLI::App& root, std::vector<Command>* commands) {
   CLI::App* sub = root.add_subcommand("sessions", "List recorded play sessions, the trend and best times");
   sub->add_option("--operator", o->op, "only this operator's sessions");
   sub->add_option("--root", o->root, "sessions directory (default $XDG_DATA_HOME/skystop/sessions)");
+  sub->footer("Example: skystop sessions --operator ana");
   commands->push_back({sub, [o] { return Sessions(*o); }});
 }
 

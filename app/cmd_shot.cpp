@@ -2,6 +2,7 @@
 // start pose, and writes it as a PNG. Needs no display (OSMesa).
 #include "app/campaign.h"
 #include "app/commands.h"
+#include "app/io.h"
 #include "engine/errors.h"
 #include "engine/render/offscreen.h"
 #include "engine/render/scene_builder.h"
@@ -37,6 +38,7 @@ int Shot(const ShotOptions& o) {
     const std::string dir = DirOf(o.out);
     if (o.out.empty() || o.out.back() == '/')
       throw InputError("--out: expected a PNG file name, got '" + o.out + "'");
+    RequireExtension(o.out, "--out", ".png", "a PNG image");
     if (::access(dir.c_str(), W_OK | X_OK) != 0)
       throw InputError(InputMessage(o.out, 0, "--out", "directory '" + dir + "' is missing or not writable"));
     if (const std::string bad = OutputTargetProblem(o.out); !bad.empty())
@@ -80,6 +82,7 @@ void RegisterShot(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--seed", o->seed, "seed for procedural worlds")->check(SeedCheck())->capture_default_str();
   sub->add_option("--out", o->out, "output PNG file")->required();
   sub->add_flag("!--no-hud", o->hud, "leave out the text overlay and the minimap");
+  sub->footer("Example: skystop shot --world warehouse --camera top --out warehouse.png");
   commands->push_back(Command{sub, [o] { return Shot(*o); }});
 }
 

@@ -1,10 +1,12 @@
 #include "app/io.h"
 
 #include "engine/errors.h"
+#include "engine/version.h"
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -53,6 +55,7 @@ std::string ManifestJson(const std::string& dir, const std::string& kind, const 
   namespace fs = std::filesystem;
   nlohmann::ordered_json j;
   j["kind"] = kind;
+  j["version"] = Version();
   j["command"] = command;
   j["complete"] = complete;
   if (!resume_key.empty()) j["resume_key"] = resume_key;
@@ -136,6 +139,17 @@ void CheckRunDirComplete(const std::string& dir, const std::string& kind) {
   if (!j.value("complete", false))
     throw InputError(path + ": field 'complete': the run that wrote " + dir +
                      " did not finish (interrupted?); its files are not a run. Fly it again with --force");
+}
+
+void RequireExtension(const std::string& path, const std::string& flag, const std::string& ext,
+                      const std::string& what) {
+  std::string tail = path.size() >= ext.size() ? path.substr(path.size() - ext.size()) : "";
+  for (char& c : tail) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (tail == ext) return;
+  const size_t dot = path.rfind('.');
+  const std::string given = dot == std::string::npos || path.find('/', dot) != std::string::npos ? "no extension" : "'" + path.substr(dot) + "'";
+  throw InputError(flag + " " + path + ": expected a file name ending in " + ext + " (skystop writes " + what +
+                   "), got " + given);
 }
 
 void WriteFileAtomic(const std::string& path, const std::string& content) {

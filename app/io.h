@@ -27,6 +27,11 @@ bool ResumeRunDir(const std::string& dir, const std::string& flag, const std::st
 /// interrupted run's files are not a run). A directory without one (older runs) passes.
 void CheckRunDirComplete(const std::string& dir, const std::string& kind);
 
+/// Output formats follow the file name: throws InputError naming `flag` unless `path` ends
+/// in `ext` (case-insensitive, e.g. ".mp4"); `what` names the format ("an MP4 video").
+void RequireExtension(const std::string& path, const std::string& flag, const std::string& ext,
+                      const std::string& what);
+
 /// Writes content to path via a temporary file and a rename; throws on failure.
 void WriteFileAtomic(const std::string& path, const std::string& content);
 /// The whole file as text; throws InputError naming it when it cannot be read.

@@ -4,6 +4,8 @@
 // rendering and encoding overlap on the two cores.
 #include "app/video_capture.h"
 
+#include "app/io.h"
+
 #include "engine/errors.h"
 #include "engine/render/offscreen.h"
 #include "engine/render/scene_builder.h"
@@ -35,6 +37,7 @@ VideoCapture::VideoCapture(const VideoOptions& o, const Trial& trial) : impl_(st
   m.opt = o;
   if (!o.mp4.empty() && !o.frames_dir.empty())
     throw InputError("--video and --frames: give one of them, not both");
+  if (!o.mp4.empty()) RequireExtension(o.mp4, "--video", ".mp4", "an MP4 video (H.264)");
   m.mode = render::ParseCameraMode(o.camera, "--camera");
   render::ParseVideoSize(o.size, &m.w, &m.h, "--video-size");
   if (!(o.fps > 0) || o.fps > 240 || !std::isfinite(o.fps))

@@ -2,8 +2,11 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 
 namespace skystop {
@@ -15,6 +18,60 @@ std::string InputMessage(const std::string& file, int line, const std::string& f
   if (!field.empty()) m += ": field '" + field + "'";
   m += ": " + what;
   return m;
+}
+
+std::string ClosestName(const std::string& given, const std::vector<std::string>& candidates) {
+  auto lower = [](std::string s) {
+    for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return s;
+  };
+  const std::string a = lower(given);
+  std::string best;
+  size_t best_d = std::max<size_t>(3, a.size() / 3 + 1);
+  for (const std::string& c : candidates) {
+    const std::string b = lower(c);
+    std::vector<size_t> row(b.size() + 1);
+    for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (size_t i = 1; i <= a.size(); ++i) {
+      size_t prev = row[0]++;
+      for (size_t j = 1; j <= b.size(); ++j) {
+        const size_t cur = row[j];
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, prev + (a[i - 1] != b[j - 1])});
+        prev = cur;
+      }
+    }
+    if (row[b.size()] < best_d) {
+      best_d = row[b.size()];
+      best = c;
+    }
+  }
+  return best;
+}
+
+std::string ResolveBuiltin(const std::string& dir, const std::string& name, const std::string& what) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.path().extension() == ".yaml") names.push_back(e.path().stem().string());
+  std::sort(names.begin(), names.end());
+  for (const std::string& n : names)  // exact, then case-insensitive
+    if (n == name) return dir + "/" + n + ".yaml";
+  for (const std::string& n : names) {
+    std::string a = n, b = name;
+    for (char& c : a) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    for (char& c : b) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (a == b) return dir + "/" + n + ".yaml";
+  }
+  std::string list;
+  for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+  throw InputError(what + " '" + name + "': no such built-in " + what + DidYouMean(name, names) +
+                   " (built-in: " + list + "; or give a file path)");
+}
+
+std::string DidYouMean(const std::string& given, const std::vector<std::string>& candidates) {
+  const std::string c = ClosestName(given, candidates);
+  return c.empty() ? "" : " (did you mean '" + c + "'?)";
 }
 
 void CheckFailed(const char* cond, const char* file, int line) {

@@ -3,6 +3,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace skystop {
 
@@ -30,6 +31,17 @@ std::string ReadInputFile(const std::string& path, long long max_bytes = kMaxInp
 /// what is there ("a device, FIFO or socket", "a directory", "a symbolic link to ..."):
 /// writing to a temporary sibling and renaming it over /dev/full replaced the device node.
 std::string OutputTargetProblem(const std::string& path);
+
+/// The candidate closest to `given` by edit distance (case-insensitive) when it is close
+/// (at most 2 edits, or a third of the length), else "".
+std::string ClosestName(const std::string& given, const std::vector<std::string>& candidates);
+/// " (did you mean 'X'?)" from ClosestName, or "".
+std::string DidYouMean(const std::string& given, const std::vector<std::string>& candidates);
+
+/// The file DIR/NAME.yaml of a built-in (a world, a pilot): NAME matched exactly, else
+/// case-insensitively; else InputError "WHAT 'NAME': no such built-in WHAT (did you mean
+/// ...?) (built-in: a, b, c; or give a file path)".
+std::string ResolveBuiltin(const std::string& dir, const std::string& name, const std::string& what);
 
 /// Always-on check for programmer errors (not user input): prints and aborts.
 #define SKYSTOP_CHECK(cond)                                                     \

@@ -397,31 +397,10 @@ std::pair<std::string, std::string> CrossCheck(const std::string& section, const
 }
 
 std::string Suggest(const std::string& section, const std::string& key) {
-  // The closest key by edit distance, when it is close.
-  auto distance = [](const std::string& a, const std::string& b) {
-    std::vector<size_t> row(b.size() + 1);
-    for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-    for (size_t i = 1; i <= a.size(); ++i) {
-      size_t prev = row[0]++;
-      for (size_t j = 1; j <= b.size(); ++j) {
-        const size_t cur = row[j];
-        row[j] = std::min({row[j] + 1, row[j - 1] + 1, prev + (a[i - 1] != b[j - 1])});
-        prev = cur;
-      }
-    }
-    return row[b.size()];
-  };
-  std::string best;
-  size_t best_d = 3;
-  for (const ParamDecl& d : ParamTable()) {
-    if (d.section != section || !d.derived.empty()) continue;
-    const size_t dist = distance(key, d.key);
-    if (dist < best_d) {
-      best_d = dist;
-      best = d.key;
-    }
-  }
-  return best.empty() ? "" : " (did you mean '" + best + "'?)";
+  std::vector<std::string> keys;
+  for (const ParamDecl& d : ParamTable())
+    if (d.section == section && d.derived.empty()) keys.push_back(d.key);
+  return DidYouMean(key, keys);
 }
 
 // Reads a section's mapping (recursing into nested maps like `control:`) into obj.

@@ -322,7 +322,7 @@ std::unique_ptr<Pilot> MakePilot(const std::string& name, uint64_t seed, const V
                                  const Overrides& overrides) {
   std::string file = name;
   if (name.find('/') == std::string::npos && name.find('.') == std::string::npos) {
-    file = AssetPath("pilots/" + name + ".yaml");
+    file = ResolveBuiltin(AssetPath("pilots"), name, "pilot");
   }
   const YAML::Node root = YamlReader::LoadFile(file);
   const YamlReader r(root, file);

@@ -163,7 +163,8 @@ std::vector<std::string> BuiltinWorlds() { return {"forest", "warehouse", "thick
 std::string ResolveWorldPath(const std::string& name) {
   if (name.find('/') == std::string::npos && name.find('.') == std::string::npos) {
     const char* env = std::getenv("SKYSTOP_WORLDS");
-    return std::string(env ? env : SKYSTOP_WORLDS_DIR) + "/" + name + ".yaml";
+    const std::string dir = env && *env ? env : SKYSTOP_WORLDS_DIR;
+    return ResolveBuiltin(dir, name, "world");
   }
   return name;
 }

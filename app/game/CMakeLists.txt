@@ -5,4 +5,3 @@ add_library(skystop_game STATIC input.cpp game.cpp session.cpp)
 target_include_directories(skystop_game PUBLIC ${SKYSTOP_ROOT})
 target_link_libraries(skystop_game PUBLIC skystop_engine skystop_render SDL2::SDL2
   PRIVATE nlohmann_json::nlohmann_json)
-target_compile_definitions(skystop_game PRIVATE SKYSTOP_VERSION="${PROJECT_VERSION}")

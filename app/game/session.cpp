@@ -4,6 +4,7 @@
 
 #include "engine/assets.h"
 #include "engine/errors.h"
+#include "engine/version.h"
 #include "engine/param_table.h"
 
 #include <nlohmann/json.hpp>
@@ -17,10 +18,6 @@
 #include <fstream>
 #include <sstream>
 #include <unistd.h>
-
-#ifndef SKYSTOP_VERSION
-#define SKYSTOP_VERSION "unknown"
-#endif
 
 namespace skystop::game {
 namespace fs = std::filesystem;
@@ -86,7 +83,7 @@ T Get(const json& j, const std::string& text, const std::string& path, const cha
 
 }  // namespace
 
-const char* Version() { return SKYSTOP_VERSION; }
+const char* Version() { return skystop::Version(); }
 
 std::string SessionsRoot() {
   const char* xdg = std::getenv("XDG_DATA_HOME");

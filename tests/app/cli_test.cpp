@@ -517,6 +517,26 @@ TEST_F(Cli, FaultsChangeTheFlightAsTheySayAndAreRecorded) {
                  {"sensor.dropout", "[0, 0.99]"});
 }
 
+// Issue 14 item 5: the command line helps instead of failing opaquely.
+TEST_F(Cli, NamesFlagsVersionAndFormatsHelp) {
+  const Result v = RunSkystop({"--version"});
+  EXPECT_EQ(v.code, 0);
+  EXPECT_EQ(v.out.rfind("skystop 0.", 0), 0u) << v.out;
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--saftey", "on"}), {"did you mean --safety?"});
+  ExpectBadInput(RunSkystop({"rnu"}), {"did you mean 'run'?"});
+  ExpectBadInput(RunSkystop({"run", "--world", "forrest"}), {"world 'forrest'", "did you mean 'forest'?", "forest, thicket, warehouse"});
+  ExpectBadInput(RunSkystop({"run", "--world", "forest", "--pilot", "operatr"}), {"pilot 'operatr'", "did you mean 'operator'?"});
+  const Result cased = RunSkystop({"run", "--world", "Forest", "--max-time", "0.2", "--json"});  // --pilot: operator
+  ASSERT_EQ(cased.code, 0) << cased.err;
+  EXPECT_EQ(json::parse(cased.out)["world"], "forest");
+  EXPECT_EQ(json::parse(cased.out)["pilot"], "operator");
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--video", dir_.path() + "/v.avi"}),
+                 {"--video", "ending in .mp4", "'.avi'"});
+  EXPECT_FALSE(fs::exists(dir_.path() + "/v.avi"));
+  ExpectBadInput(RunSkystop({"shot", "--world", world_, "--out", dir_.path() + "/s.jpg"}), {"--out", "ending in .png"});
+  ExpectBadInput(RunSkystop({"falsify", "--seed", "-1", "--out", dir_.path() + "/f"}), {"--seed"});
+}
+
 TEST_F(Cli, ParamsListsEveryParameterAndWritesTheShippedFiles) {
   const Result r = RunSkystop({"params"});
   ASSERT_EQ(r.code, 0) << r.err;

@@ -302,6 +302,13 @@ TEST(Experiment, SweepOfTwoValuesGivesTwoRowsPerCellWithTheValue) {
   EXPECT_NE(report.find("## Parameter sweep"), std::string::npos);
   EXPECT_NE(report.find("`safety.always_stop_distance=0.4`"), std::string::npos);
   EXPECT_TRUE(fs::exists(out + "/plots/sweep_safety_beta.png"));
+  // report re-makes the same from the files (the grid point tells the trials apart).
+  const std::string again = d.path() + "/again";
+  const Result rep = RunSkystop({"report", out, "--out", again});
+  ASSERT_EQ(rep.code, 0) << rep.err;
+  EXPECT_EQ(Slurp(again + "/trials.csv"), Slurp(out + "/trials.csv"));
+  auto sweep_table = [](const std::string& md) { return md.substr(md.find("## Parameter sweep"), md.find("## Table I") - md.find("## Parameter sweep")); };
+  EXPECT_EQ(sweep_table(Slurp(again + "/report.md")), sweep_table(report));
   const std::string meta = Slurp(out + "/experiment.json");
   EXPECT_NE(meta.find("\"safety.always_stop_distance=0.4\""), std::string::npos) << meta;
   // A bad sweep is refused before anything is written.

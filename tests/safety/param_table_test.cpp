@@ -122,9 +122,11 @@ TEST(ParamTable, EveryDefaultIsInItsRangeAndKeysAreUnique) {
     EXPECT_TRUE(names.insert(d.Name()).second) << d.Name();
     EXPECT_FALSE(d.meaning.empty()) << d.Name();
     if (!d.derived.empty()) continue;
-    // The default, written to a file and read back, is accepted and unchanged.
+    // The default, written to a file and read back, is accepted and unchanged (but a
+    // fault's "never", inf, which is its off value and not a value one gives).
     const std::string text = ParamDefaultText(d);
-    Overrides o = ParseOverrides({d.Name() + "=" + text});
+    if (d.section == "fault" && text == "inf") continue;
+    Overrides o = ParseOverrides({d.Name() + "=" + text}, "--set", d.section == "fault");
     ASSERT_EQ(o.size(), 1u);
     EXPECT_EQ(o[0].value, text) << d.Name();
   }
@@ -171,7 +173,7 @@ std::string ReadBackOther(const ParamDecl& d, std::string* other) {
 TEST(ParamTable, EveryFileKeyTakesEffect) {
   int checked = 0;
   for (const ParamDecl& d : ParamTable()) {
-    if (!d.derived.empty()) continue;
+    if (!d.derived.empty() || d.section == "fault") continue;  // faults have no file
     std::string other;
     std::string got;
     try {
