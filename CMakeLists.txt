@@ -15,6 +15,10 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(SKYSTOP_BUILD_TESTS "Build the test suite" ON)
 option(SKYSTOP_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+# scripts/sanitize: the whole suite under AddressSanitizer + UndefinedBehaviorSanitizer, and
+# the libFuzzer harnesses of tests/fuzz (clang), in a build of its own.
+option(SKYSTOP_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(SKYSTOP_FUZZ "Build the libFuzzer harnesses (clang; implies instrumented code)" OFF)
 
 find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -30,6 +34,16 @@ pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(SKYSTOP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(SKYSTOP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SKYSTOP_FUZZ needs clang (libFuzzer): CXX=clang++ CC=clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 # The version `skystop --version` prints and sessions record: the project's, with the git
 # revision at configure time (only engine/version.cpp sees it, so a new revision rebuilds one file).

@@ -5,11 +5,17 @@ add_library(skystop_falsify STATIC falsify/families.cpp falsify/search.cpp)
 target_include_directories(skystop_falsify PUBLIC ${SKYSTOP_ROOT})
 target_link_libraries(skystop_falsify PUBLIC skystop_engine)
 
-add_executable(skystop main.cpp io.cpp campaign.cpp cmd_run.cpp cmd_bench.cpp cmd_experiment.cpp report.cpp
+# The experiment directory's reading, checking and report, the output helpers and the
+# campaign helpers: a library so that the fuzz harnesses reach the same code.
+add_library(skystop_report STATIC report.cpp io.cpp campaign.cpp)
+target_include_directories(skystop_report PUBLIC ${SKYSTOP_ROOT})
+target_link_libraries(skystop_report PUBLIC skystop_engine CLI11::CLI11 Threads::Threads)
+
+add_executable(skystop main.cpp cmd_run.cpp cmd_bench.cpp cmd_experiment.cpp
   video_capture.cpp cmd_shot.cpp
   cmd_play.cpp
   cmd_sessions.cpp
   cmd_falsify.cpp falsify/report.cpp cmd_params.cpp)
 target_include_directories(skystop PRIVATE ${SKYSTOP_ROOT})
-target_link_libraries(skystop PRIVATE skystop_engine skystop_falsify skystop_render CLI11::CLI11 Threads::Threads)
+target_link_libraries(skystop PRIVATE skystop_engine skystop_report skystop_falsify skystop_render CLI11::CLI11 Threads::Threads)
 target_link_libraries(skystop PRIVATE skystop_game)

@@ -11,6 +11,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <csignal>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -313,6 +315,10 @@ int Experiment(const ExperimentOptions& o, const std::string& command, const std
       std::snprintf(b, sizeof b, "%.0f %% success so far", d ? 100.0 * success / d : 0.0);
       return std::string(b);
     };
+    // For tests: a real SIGINT, raised on ourselves after this many trials (a deterministic
+    // Ctrl-C, where a timer would race the machine's speed).
+    const char* stop_after = std::getenv("SKYSTOP_TEST_SIGINT_AFTER_TRIALS");
+    const int sigint_after = stop_after ? std::atoi(stop_after) : -1;
     try {
     RunParallel(todo.size(), jobs, [&](size_t q) {
       const Job& job = work[todo[q]];
@@ -322,7 +328,7 @@ int Experiment(const ExperimentOptions& o, const std::string& command, const std
       for (const Override& v : grid[job.point]) point.push_back(v.value);
       WriteJobProgress(job, res, point, trial_header, stop_header, o.out, done_file(job));
       success += res.summary.outcome == "success";
-      ++finished;
+      if (++finished == sigint_after) std::raise(SIGINT);
     }, o.quiet, status, t0, kept, work.size());
     } catch (const Interruption&) {
       throw Interruption(std::to_string(kept + finished) + " of " + std::to_string(work.size()) +

@@ -1,8 +1,11 @@
 #include "engine/yaml_reader.h"
 
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <set>
+#include <vector>
+#include <cstdio>
 #include <sstream>
 
 namespace skystop {
@@ -62,8 +65,111 @@ void CheckStrict(const YAML::Node& n, const std::string& file) {
 
 }  // namespace
 
+namespace {
+
+// Checks the text before yaml-cpp sees it. yaml-cpp 0.7 hangs for minutes and allocates
+// gigabytes on some malformed flow collections (the world fuzzer found a 506-byte file whose
+// stray '}' closes nothing: `skystop run` was killed by the OOM killer after 2 minutes), and
+// recurses without bound on deep nesting. So: only printable characters (the YAML spec's
+// c-printable; tabs and line breaks allowed), and flow brackets that match, nested at most
+// kMaxFlowDepth deep. Brackets count where YAML reads them as flow indicators: anywhere
+// inside a flow collection, and at the start of a value outside one.
+// The key a line starts with ("  name: x" -> "name"), for messages; "" when none.
+std::string LineKey(const std::string& text, size_t line_start) {
+  const size_t end = text.find('\n', line_start);
+  const std::string l = text.substr(line_start, end == std::string::npos ? std::string::npos : end - line_start);
+  const size_t a = l.find_first_not_of(" -");
+  const size_t colon = l.find(':');
+  if (a == std::string::npos || colon == std::string::npos || colon <= a) return "";
+  const std::string k = l.substr(a, colon - a);
+  for (char c : k)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') return "";
+  return k;
+}
+
+void CheckYamlText(const std::string& text, const std::string& file) {
+  constexpr size_t kMaxFlowDepth = 32;
+  size_t line_start = 0;
+  std::vector<std::pair<char, int>> open;  // bracket, line
+  char quote = 0;
+  int line = 1;
+  bool value_start = true;  // block context: at the start of a value (after "key: ", "- ")
+  char prev = '\n';
+  for (size_t i = 0; i < text.size(); ++i) {
+    const unsigned char u = static_cast<unsigned char>(text[i]);
+    const char c = text[i];
+    if ((u < 0x20 && c != '\t' && c != '\n' && c != '\r') || u == 0x7f)
+      throw InputError(InputMessage(file, line, LineKey(text, line_start), "expected text (YAML allows no control character 0x" +
+                                                        [&] { char b[8]; std::snprintf(b, sizeof b, "%02X", u); return std::string(b); }() + ")"));
+    if (u >= 0x80) {  // UTF-8 (YAML's encoding): a lead byte and its continuation bytes
+      const int n = (u >> 5) == 0x6 ? 2 : (u >> 4) == 0xe ? 3 : (u >> 3) == 0x1e ? 4 : 0;
+      bool ok = n > 0 && i + n <= text.size();
+      for (int k = 1; ok && k < n; ++k) ok = (static_cast<unsigned char>(text[i + k]) & 0xc0) == 0x80;
+      if (!ok) throw InputError(InputMessage(file, line, LineKey(text, line_start), "expected UTF-8 text (YAML's encoding)"));
+      i += n - 1;
+      prev = 'a';
+      if (open.empty()) value_start = false;
+      continue;
+    }
+    if (c == '\n') {
+      ++line;
+      line_start = i + 1;
+      if (open.empty() && !quote) value_start = true;
+      prev = c;
+      continue;
+    }
+    if (quote) {
+      if (quote == '"' && c == '\\') { ++i; prev = 0; continue; }
+      if (c == quote) {
+        if (quote == '\'' && i + 1 < text.size() && text[i + 1] == '\'') { ++i; continue; }
+        quote = 0;
+      }
+      prev = c;
+      continue;
+    }
+    if (c == '#' && (prev == ' ' || prev == '\t' || prev == '\n')) {  // a comment to the line's end
+      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
+      continue;
+    }
+    const bool in_flow = !open.empty();
+    if ((c == '"' || c == '\'') && (in_flow ? (prev == '[' || prev == '{' || prev == ',' || prev == ' ' || prev == ':') : value_start)) {
+      quote = c;
+    } else if ((c == '[' || c == '{') && (in_flow || value_start)) {
+      open.emplace_back(c, line);
+      if (open.size() > kMaxFlowDepth)
+        throw InputError(InputMessage(file, line, "", "expected flow collections nested at most " +
+                                                          std::to_string(kMaxFlowDepth) + " deep"));
+    } else if ((c == ']' || c == '}') && in_flow) {
+      const char want = open.back().first == '[' ? ']' : '}';
+      if (c != want)
+        throw InputError(InputMessage(file, line, "", std::string("YAML syntax error: '") + c + "' closes the '" +
+                                                          open.back().first + "' opened at line " +
+                                                          std::to_string(open.back().second)));
+      open.pop_back();
+    } else if ((c == ']' || c == '}') && value_start) {
+      throw InputError(InputMessage(file, line, "", std::string("YAML syntax error: '") + c + "' closes nothing"));
+    } else if (c == ',' && !in_flow && value_start) {
+      // No plain scalar starts with ','; yaml-cpp 0.7 loops for ever on one (a file holding
+      // just "," hung `skystop run`: the fuzzer's find).
+      throw InputError(InputMessage(file, line, "", "YAML syntax error: ',' outside a flow collection"));
+    } else if (!in_flow && c != ' ' && c != '\t') {
+      // "key: " and "- " (and "? ") start a value; anything else is inside a plain scalar.
+      const bool indicator = (c == ':' || c == '-' || c == '?') &&
+                             (i + 1 >= text.size() || text[i + 1] == ' ' || text[i + 1] == '\n');
+      value_start = indicator;
+    }
+    prev = c;
+  }
+  if (!open.empty())
+    throw InputError(InputMessage(file, open.back().second, "", std::string("YAML syntax error: the '") +
+                                                                   open.back().first + "' opened here is never closed"));
+}
+
+}  // namespace
+
 YAML::Node YamlReader::LoadDocument(const std::string& file) {
   const std::string text = ReadInputFile(file);
+  CheckYamlText(text, file);
   try {
     std::vector<YAML::Node> docs = YAML::LoadAll(text);
     if (docs.size() > 1)

@@ -61,6 +61,8 @@ json ParseJsonFile(const std::string& path, std::string* text) {
   } catch (const json::parse_error& e) {
     throw InputError(path + ":" + std::to_string(LineOf(*text, e.byte > 0 ? e.byte - 1 : 0)) +
                      ": corrupt or truncated JSON (" + e.what() + ")");
+  } catch (const json::exception& e) {  // e.g. a number out of range: 1e44444444 (fuzzer)
+    throw InputError(path + ": expected JSON with representable values (" + std::string(e.what()) + ")");
   }
 }
 

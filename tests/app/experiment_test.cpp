@@ -383,25 +383,25 @@ TEST(Experiment, InterruptedRunResumesToTheUninterruptedResult) {
   TempDir d;
   const std::string world = d.Write("lane.yaml", kWorld);
   const std::string a = d.path() + "/a", b = d.path() + "/b";
-  const std::vector<std::string> args = {"experiment", "--worlds", world, "--trials", "60", "--safety", "off,on",
+  const std::vector<std::string> args = {"experiment", "--worlds", world, "--trials", "5", "--safety", "off,on",
                                          "--seed", "7", "--quiet"};
-  std::string cmd = "timeout --preserve-status -s INT 2.5 " + Quote(SKYSTOP_BINARY);
-  for (const std::string& x : args) cmd += " " + Quote(x);
-  cmd += " --jobs 1 --out " + Quote(a) + " >/dev/null 2>" + Quote(d.path() + "/int.err");
-  const int st = std::system(cmd.c_str());
-  ASSERT_TRUE(WIFEXITED(st));
-  ASSERT_EQ(WEXITSTATUS(st), 130) << "the run must be interrupted mid-way: " << Slurp(d.path() + "/int.err");
-  EXPECT_NE(Slurp(d.path() + "/int.err").find("--resume"), std::string::npos) << Slurp(d.path() + "/int.err");
+  // A real SIGINT, raised by the run on itself after 4 of its 10 trials (a timer would race
+  // the machine: a sanitizer build is ten times slower).
+  std::vector<std::string> first = args;
+  first.insert(first.end(), {"--jobs", "1", "--out", a});
+  const Result interrupted = RunSkystop(first, {"SKYSTOP_TEST_SIGINT_AFTER_TRIALS=4"});
+  ASSERT_EQ(interrupted.code, 130) << "the run must be interrupted mid-way: " << interrupted.err;
+  EXPECT_NE(interrupted.err.find("4 of 10 trials are kept"), std::string::npos) << interrupted.err;
+  EXPECT_NE(interrupted.err.find("--resume"), std::string::npos) << interrupted.err;
   size_t kept = 0;
   for (const auto& e : fs::directory_iterator(a + "/.progress")) kept += e.path().string().find(".trial.csv") != std::string::npos;
-  EXPECT_GT(kept, 0u);
-  EXPECT_LT(kept, 120u);
+  EXPECT_EQ(kept, 4u);
   ExpectBadInput(RunSkystop({"report", a, "--out", d.path() + "/rep"}), {"did not finish"});
   std::vector<std::string> again = args;
   again.insert(again.end(), {"--out", a});
   ExpectBadInput(RunSkystop(again), {"--resume"});  // refused without it
   std::vector<std::string> other = again;
-  other[4] = "59";
+  other[4] = "4";
   other.push_back("--resume");
   ExpectBadInput(RunSkystop(other), {"the same command"});
   again.push_back("--resume");

@@ -1,0 +1,15 @@
+# libFuzzer harnesses (SKYSTOP_FUZZ=ON, clang): one executable per reader, run briefly by
+# scripts/sanitize and for as long as you like by hand (README: "Fuzzing").
+add_library(skystop_fuzz_harnesses STATIC harnesses.cpp)
+target_include_directories(skystop_fuzz_harnesses PUBLIC ${SKYSTOP_ROOT})
+target_link_libraries(skystop_fuzz_harnesses PUBLIC skystop_engine skystop_report skystop_game)
+foreach(pair World:world Pilot:pilot Params:params Session:session ExperimentDir:experiment)
+  string(REPLACE ":" ";" parts ${pair})
+  list(GET parts 0 t)
+  list(GET parts 1 name)
+  add_executable(fuzz_${name} fuzz_main.cpp)
+  target_compile_definitions(fuzz_${name} PRIVATE SKYSTOP_FUZZ_HARNESS=${t})
+  target_link_libraries(fuzz_${name} PRIVATE skystop_fuzz_harnesses)
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  set_target_properties(fuzz_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+endforeach()

@@ -1,0 +1,2 @@
+vehicle_radius: 9
+control: {kp_pos: [1, 2]}

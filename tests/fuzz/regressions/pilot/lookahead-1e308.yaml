@@ -1,0 +1,2 @@
+type: operator
+lookahead: 1e308

@@ -1,0 +1,3 @@
+type: timeline
+commands:
+  - {t: .nan, forward: 1e300}
