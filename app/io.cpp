@@ -101,6 +101,31 @@ void CompleteRunDir(const std::string& dir, const std::string& kind, const std::
   WriteFileAtomic(dir + "/manifest.json", ManifestJson(dir, kind, command, true, resume_key));
 }
 
+namespace {
+
+/// DIR/manifest.json, checked: an object of `kind` with a string resume_key and a bool
+/// complete (a wrong type is bad input, not an internal error).
+struct Manifest {
+  std::string resume_key;
+  bool complete = false;
+};
+
+Manifest ReadManifest(const std::string& path, const std::string& kind) {
+  Manifest m;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(ReadInputFile(path));
+    if (!j.is_object() || !j.contains("kind") || !j["kind"].is_string() || j["kind"] != kind)
+      throw InputError(path + ": field 'kind': expected \"" + kind + "\"");
+    m.resume_key = j.value("resume_key", std::string());
+    m.complete = j.value("complete", false);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": not a valid manifest (" + std::string(e.what()) + ")");
+  }
+  return m;
+}
+
+}  // namespace
+
 bool ResumeRunDir(const std::string& dir, const std::string& flag, const std::string& kind,
                   const std::string& resume_key) {
   namespace fs = std::filesystem;
@@ -108,19 +133,12 @@ bool ResumeRunDir(const std::string& dir, const std::string& flag, const std::st
   const std::string path = dir + "/manifest.json";
   if (!fs::exists(path, ec))
     throw InputError(flag + " " + dir + ": --resume: no run to resume here (no manifest.json)");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadInputFile(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": not a valid manifest (" + std::string(e.what()) + ")");
-  }
-  if (!j.is_object() || j.value("kind", "") != kind)
-    throw InputError(path + ": field 'kind': expected \"" + kind + "\" to resume");
-  if (j.value("resume_key", "") != resume_key)
+  const Manifest m = ReadManifest(path, kind);
+  if (m.resume_key != resume_key)
     throw InputError(path + ": field 'command': --resume needs the same command; the run here is `" +
-                     j.value("resume_key", std::string("?")) + "`, this one is `" + resume_key + "`");
+                     m.resume_key + "`, this one is `" + resume_key + "`");
   if (access(dir.c_str(), W_OK) != 0) throw InputError(flag + " " + dir + ": the directory is not writable");
-  return j.value("complete", false);
+  return m.complete;
 }
 
 void CheckRunDirComplete(const std::string& dir, const std::string& kind) {
@@ -128,15 +146,7 @@ void CheckRunDirComplete(const std::string& dir, const std::string& kind) {
   std::error_code ec;
   const std::string path = dir + "/manifest.json";
   if (!fs::exists(path, ec)) return;
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadInputFile(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": not a valid manifest (" + std::string(e.what()) + ")");
-  }
-  if (!j.is_object() || j.value("kind", "") != kind)
-    throw InputError(path + ": field 'kind': expected \"" + kind + "\"");
-  if (!j.value("complete", false))
+  if (!ReadManifest(path, kind).complete)
     throw InputError(path + ": field 'complete': the run that wrote " + dir +
                      " did not finish (interrupted?); its files are not a run. Fly it again with --force");
 }

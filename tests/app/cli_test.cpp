@@ -537,6 +537,46 @@ TEST_F(Cli, NamesFlagsVersionAndFormatsHelp) {
   ExpectBadInput(RunSkystop({"falsify", "--seed", "-1", "--out", dir_.path() + "/f"}), {"--seed"});
 }
 
+// Issue 13: every input that ever crashed or hung a reader (tests/fuzz/regressions), fed to
+// the real binary the way a user would: it exits 0 or 2 (never 1, a signal or a hang past
+// 10 s, which `timeout` turns into 124), and a refusal names the file.
+TEST_F(Cli, EveryRecordedHostileInputIsRefusedOrFlownNeverCrashesOrHangs) {
+  const fs::path root = fs::path(SKYSTOP_ASSETS_DIR) / "../tests/fuzz/regressions";
+  auto run = [&](const std::vector<std::string>& args, const std::vector<std::string>& env = {}) {
+    std::string cmd;
+    for (const auto& e : env) cmd += e + " ";
+    cmd += "timeout -k 2 10 " + Quote(SKYSTOP_BINARY);
+    for (const auto& a : args) cmd += " " + Quote(a);
+    cmd += " >/dev/null 2>" + Quote(dir_.path() + "/hostile.err") + " </dev/null";
+    const int st = std::system(cmd.c_str());
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+  };
+  int n = 0;
+  auto expect = [&](int code, const std::string& what, const std::string& name) {
+    ++n;
+    EXPECT_TRUE(code == 0 || code == 2) << what << ": exit " << code << "\n" << Slurp(dir_.path() + "/hostile.err");
+    if (code == 2) EXPECT_NE(Slurp(dir_.path() + "/hostile.err").find(name), std::string::npos) << what;
+  };
+  for (const auto& e : fs::directory_iterator(root / "world")) {
+    const std::string f = e.path().string();
+    expect(run({"run", "--world", f, "--max-time", "0.5"}), f, e.path().filename().string());
+  }
+  for (const auto& e : fs::directory_iterator(root / "pilot")) {
+    const std::string f = e.path().string();
+    expect(run({"run", "--world", world_, "--pilot", f, "--max-time", "0.5"}), f, e.path().filename().string());
+  }
+  for (const auto& e : fs::directory_iterator(root / "params"))
+    for (const char* which : {"vehicle.yaml", "sensor.yaml", "safety.yaml"}) {
+      const std::string assets = dir_.path() + "/hostile_assets";
+      fs::remove_all(assets);
+      fs::copy(SKYSTOP_ASSETS_DIR, assets, fs::copy_options::recursive);
+      fs::copy_file(e.path(), assets + "/" + which, fs::copy_options::overwrite_existing);
+      expect(run({"run", "--world", world_, "--pilot", pilot_, "--max-time", "0.5"}, {"SKYSTOP_ASSETS=" + Quote(assets)}),
+             e.path().string() + " as " + which, which);
+    }
+  EXPECT_GE(n, 10);
+}
+
 TEST_F(Cli, ParamsListsEveryParameterAndWritesTheShippedFiles) {
   const Result r = RunSkystop({"params"});
   ASSERT_EQ(r.code, 0) << r.err;
