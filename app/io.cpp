@@ -162,23 +162,6 @@ void RequireExtension(const std::string& path, const std::string& flag, const st
                    "), got " + given);
 }
 
-void WriteFileAtomic(const std::string& path, const std::string& content) {
-  if (const std::string bad = OutputTargetProblem(path); !bad.empty()) throw InputError(path + ": " + bad);
-  const std::string tmp = path + ".tmp." + std::to_string(getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << content;
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error("cannot write " + path);
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write " + path);
-  }
-}
-
 std::string ReadFile(const std::string& path) { return ReadInputFile(path); }
 
 std::string ReadFileOr(const std::string& path, const std::string& hint) {

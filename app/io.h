@@ -32,8 +32,6 @@ void CheckRunDirComplete(const std::string& dir, const std::string& kind);
 void RequireExtension(const std::string& path, const std::string& flag, const std::string& ext,
                       const std::string& what);
 
-/// Writes content to path via a temporary file and a rename; throws on failure.
-void WriteFileAtomic(const std::string& path, const std::string& content);
 /// The whole file as text; throws InputError naming it when it cannot be read.
 std::string ReadFile(const std::string& path);
 /// s quoted for a POSIX shell ('...').

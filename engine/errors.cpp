@@ -1,13 +1,18 @@
 #include "engine/errors.h"
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <cerrno>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 
 namespace skystop {
 
@@ -108,6 +113,29 @@ std::string ReadInputFile(const std::string& path, long long max_bytes) {
   in.read(text.data(), static_cast<std::streamsize>(text.size()));
   text.resize(static_cast<size_t>(in.gcount()));
   return text;
+}
+
+void WriteFileAtomic(const std::string& path, const std::string& content) {
+  if (const std::string bad = OutputTargetProblem(path); !bad.empty()) throw InputError(path + ": " + bad);
+  // The temporary is private to this call: trials in parallel threads may write the same
+  // file (the world's obstacle tables of one cell, once per safety mode), and a name shared
+  // by two writers would have one rename the other's file away from under it.
+  static std::atomic<unsigned long> serial{0};
+  const std::string tmp = path + ".tmp." + std::to_string(getpid()) + "." + std::to_string(serial++);
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << content;
+    if (!out) {
+      const std::string why = std::strerror(errno);
+      std::remove(tmp.c_str());
+      throw std::runtime_error("cannot write " + path + " (" + why + ")");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot write " + path + " (" + why + ")");
+  }
 }
 
 }  // namespace skystop

@@ -32,6 +32,12 @@ std::string ReadInputFile(const std::string& path, long long max_bytes = kMaxInp
 /// writing to a temporary sibling and renaming it over /dev/full replaced the device node.
 std::string OutputTargetProblem(const std::string& path);
 
+/// Writes content to path through a temporary sibling of its own and a rename, so a reader
+/// never sees half a file and an interrupted write leaves the old one. Throws InputError when
+/// the target is not a regular file (OutputTargetProblem), runtime_error when the write fails.
+/// The one way outputs are written; safe from parallel threads, even onto the same path.
+void WriteFileAtomic(const std::string& path, const std::string& content);
+
 /// The candidate closest to `given` by edit distance (case-insensitive) when it is close
 /// (at most 2 edits, or a third of the length), else "".
 std::string ClosestName(const std::string& given, const std::vector<std::string>& candidates);

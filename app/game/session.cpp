@@ -27,22 +27,6 @@ namespace {
 
 std::string AssetFile(const std::string& name) { return AssetPath(name); }
 
-void WriteAtomic(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp." + std::to_string(getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << content;
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error("cannot write " + path);
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write " + path);
-  }
-}
-
 std::string ReadAll(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) throw InputError(path + ": cannot open (missing from the session?)");
@@ -175,7 +159,7 @@ std::string WriteSession(const std::string& root, const std::string& stamp, cons
   json changes = json::array();
   for (const auto& c : info.safety_changes) changes.push_back({{"step", c.first}, {"safety", c.second}});
   j["safety_changes"] = changes;
-  WriteAtomic((tmp / "session.json").string(), j.dump(2) + "\n");
+  WriteFileAtomic((tmp / "session.json").string(), j.dump(2) + "\n");
 
   std::string csv = "step,forward,left,up,yaw_rate\n";
   char row[160];
@@ -184,11 +168,11 @@ std::string WriteSession(const std::string& root, const std::string& stamp, cons
     std::snprintf(row, sizeof row, "%zu,%.17g,%.17g,%.17g,%.17g\n", i, c.forward, c.left, c.up, c.yaw_rate);
     csv += row;
   }
-  WriteAtomic((tmp / "inputs.csv").string(), csv);
+  WriteFileAtomic((tmp / "inputs.csv").string(), csv);
   std::ostringstream st;
   WriteTrajectoryCsv(trial.Trajectory(), st);
-  WriteAtomic((tmp / "state.csv").string(), st.str());
-  WriteAtomic((tmp / "summary.json").string(), SummaryJson(trial.Summary(), 2) + "\n");
+  WriteFileAtomic((tmp / "state.csv").string(), st.str());
+  WriteFileAtomic((tmp / "summary.json").string(), SummaryJson(trial.Summary(), 2) + "\n");
   fs::rename(tmp, dir, ec);
   if (ec) throw std::runtime_error("cannot create " + dir.string() + ": " + ec.message());
   return dir.string();

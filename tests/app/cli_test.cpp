@@ -555,7 +555,9 @@ TEST_F(Cli, EveryRecordedHostileInputIsRefusedOrFlownNeverCrashesOrHangs) {
   auto expect = [&](int code, const std::string& what, const std::string& name) {
     ++n;
     EXPECT_TRUE(code == 0 || code == 2) << what << ": exit " << code << "\n" << Slurp(dir_.path() + "/hostile.err");
-    if (code == 2) EXPECT_NE(Slurp(dir_.path() + "/hostile.err").find(name), std::string::npos) << what;
+    if (code == 2) {
+      EXPECT_NE(Slurp(dir_.path() + "/hostile.err").find(name), std::string::npos) << what;
+    }
   };
   for (const auto& e : fs::directory_iterator(root / "world")) {
     const std::string f = e.path().string();
@@ -688,6 +690,45 @@ TEST(Help, NoSubcommandIsBadInput) {
   const Result r = RunSkystop({});
   EXPECT_EQ(r.code, 2);
   EXPECT_FALSE(r.err.empty());
+}
+
+}  // namespace
+
+#include <thread>
+
+#include "engine/errors.h"
+
+namespace {
+
+// Seen in CI: the two safety modes of an experiment's first cell write the same obstacle
+// tables (tracks/W-S-circles.dat) from two threads; with one temporary name per process,
+// one thread's rename took the other's file away and the run died "cannot write". Many
+// threads writing one path must all succeed, leave a whole file of one of them and no
+// temporary behind.
+TEST(WriteFileAtomic, ParallelWritersOfOnePathAllSucceedAndLeaveOneWholeFile) {
+  skystop_test::TempDir d;
+  const std::string path = d.path() + "/same.dat";
+  std::vector<std::string> contents;
+  for (int t = 0; t < 8; ++t) contents.push_back(std::string(20000 + t, static_cast<char>('a' + t)));
+  std::vector<std::string> errors(contents.size());
+  std::vector<std::thread> pool;
+  for (size_t t = 0; t < contents.size(); ++t)
+    pool.emplace_back([&, t] {
+      for (int k = 0; k < 200; ++k) {
+        try {
+          skystop::WriteFileAtomic(path, contents[t]);
+        } catch (const std::exception& e) {
+          errors[t] = e.what();
+        }
+      }
+    });
+  for (auto& th : pool) th.join();
+  for (const auto& e : errors) EXPECT_EQ(e, "");
+  const std::string got = skystop_test::Slurp(path);
+  EXPECT_NE(std::find(contents.begin(), contents.end(), got), contents.end()) << "a torn file of " << got.size();
+  size_t files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(d.path())) files += e.is_regular_file();
+  EXPECT_EQ(files, 1u) << "a temporary was left behind";
 }
 
 }  // namespace

@@ -409,7 +409,8 @@ TEST(Experiment, InterruptedRunResumesToTheUninterruptedResult) {
   ASSERT_EQ(r.code, 0) << r.err;
   std::vector<std::string> fresh = args;
   fresh.insert(fresh.end(), {"--out", b});
-  ASSERT_EQ(RunSkystop(fresh).code, 0);
+  const Result uninterrupted = RunSkystop(fresh);
+  ASSERT_EQ(uninterrupted.code, 0) << uninterrupted.err;
   EXPECT_EQ(Slurp(a + "/trials.csv"), Slurp(b + "/trials.csv"));
   EXPECT_EQ(StopsWithoutClock(a + "/stops.csv"), StopsWithoutClock(b + "/stops.csv"));
   EXPECT_FALSE(fs::exists(a + "/.progress"));
