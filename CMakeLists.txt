@@ -32,6 +32,8 @@ find_package(Threads REQUIRED)
 # pkg-config, and the double-precision build so that the physics runs in double like the rest.
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+# libyaml checks every YAML text before yaml-cpp reads it (engine/yaml_reader.cpp).
+pkg_check_modules(LIBYAML REQUIRED IMPORTED_TARGET yaml-0.1)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(SKYSTOP_SANITIZE)

@@ -3,7 +3,7 @@ add_library(skystop_world world.cpp errors.cpp yaml_reader.cpp assets.cpp versio
 set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS
   SKYSTOP_VERSION_STRING="${SKYSTOP_VERSION_STRING}")
 target_include_directories(skystop_world PUBLIC ${SKYSTOP_ROOT})
-target_link_libraries(skystop_world PUBLIC Eigen3::Eigen yaml-cpp)
+target_link_libraries(skystop_world PUBLIC Eigen3::Eigen yaml-cpp PRIVATE PkgConfig::LIBYAML)
 
 # The simulation: physics, vehicle, control, pilots, sensing, observed map, trials.
 add_library(skystop_engine

@@ -445,7 +445,7 @@ void LoadSection(const std::string& section, const YAML::Node& root, const std::
     const ParamDecl* d = FindParam(o.section, o.key);
     SKYSTOP_CHECK(d != nullptr);  // ParseOverrides validated it
     const Origin at{"--set " + o.Text(), 0};
-    SetValue(*d, YAML::Load(o.value), at, d->Name(), obj);
+    SetValue(*d, YamlReader::LoadText(o.value, at.file), at, d->Name(), obj);
     origins[o.key] = at;
   }
   const auto [key, what] = CrossCheck(section, obj);
@@ -526,8 +526,8 @@ std::vector<Override> ParseOverrides(const std::vector<std::string>& args, const
     // The value, checked as a file value would be (into a scratch struct of the section).
     YAML::Node n;
     try {
-      n = YAML::Load(o.value);
-    } catch (const YAML::Exception&) {
+      n = YamlReader::LoadText(o.value, where);
+    } catch (const InputError&) {
       throw InputError(where + ": expected " + d->Expected() + ", got '" + o.value + "'");
     }
     VehicleParams v;
@@ -586,7 +586,8 @@ Faults LoadFaults(const std::vector<Override>& overrides) {
     if (o.section != "fault") continue;
     const ParamDecl* d = FindParam(o.section, o.key);
     SKYSTOP_CHECK(d != nullptr);
-    SetValue(*d, YAML::Load(o.value), Origin{"--fault " + o.key + "=" + o.value, 0}, o.key, &f);
+    const Origin at{"--fault " + o.key + "=" + o.value, 0};
+    SetValue(*d, YamlReader::LoadText(o.value, at.file), at, o.key, &f);
   }
   return f;
 }

@@ -1,11 +1,15 @@
 #include "engine/yaml_reader.h"
 
+#include <yaml.h>
+
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <new>
 #include <set>
 #include <vector>
 #include <cstdio>
+#include <cstring>
 #include <sstream>
 
 namespace skystop {
@@ -47,7 +51,22 @@ namespace {
 
 // Refuses what yaml-cpp accepts silently: a key given twice (the first would win), a list or
 // map used as a key, and a second document after the first.
-void CheckStrict(const YAML::Node& n, const std::string& file) {
+// The most nodes a document may expand to, aliases counted at every use: "&a [*a]" made a
+// cycle that every walk of the tree followed until the stack overflowed (exit 139), and ten
+// lists of ten aliases of the one before expand to 10^10 nodes.
+constexpr size_t kMaxNodes = 1000000;
+
+void CheckStrict(const YAML::Node& n, const std::string& file, std::vector<YAML::Node>& path, size_t& count) {
+  if (++count > kMaxNodes)
+    throw InputError(InputMessage(file, n.Mark().line + 1, "",
+                                  "expected at most " + std::to_string(kMaxNodes) +
+                                      " YAML nodes, each use of an alias (*name) counted"));
+  if (!n.IsMap() && !n.IsSequence()) return;
+  for (const YAML::Node& a : path)
+    if (n.is(a))
+      throw InputError(InputMessage(file, n.Mark().line + 1, "",
+                                    "expected no alias (*name) inside the node it names (a cycle)"));
+  path.push_back(n);
   if (n.IsMap()) {
     std::set<std::string> seen;
     for (const auto& kv : n) {
@@ -56,24 +75,24 @@ void CheckStrict(const YAML::Node& n, const std::string& file) {
         throw InputError(InputMessage(file, line, "", "expected a plain key, got a list or a map used as a key"));
       if (!seen.insert(kv.first.Scalar()).second)
         throw InputError(InputMessage(file, line, kv.first.Scalar(), "given twice (each key once)"));
-      CheckStrict(kv.second, file);
+      CheckStrict(kv.second, file, path, count);
     }
-  } else if (n.IsSequence()) {
-    for (const auto& e : n) CheckStrict(e, file);
+  } else {
+    for (const auto& e : n) CheckStrict(e, file, path, count);
   }
+  path.pop_back();
+}
+
+void CheckStrict(const YAML::Node& n, const std::string& file) {
+  std::vector<YAML::Node> path;
+  size_t count = 0;
+  CheckStrict(n, file, path, count);
 }
 
 }  // namespace
 
 namespace {
 
-// Checks the text before yaml-cpp sees it. yaml-cpp 0.7 hangs for minutes and allocates
-// gigabytes on some malformed flow collections (the world fuzzer found a 506-byte file whose
-// stray '}' closes nothing: `skystop run` was killed by the OOM killer after 2 minutes), and
-// recurses without bound on deep nesting. So: only printable characters (the YAML spec's
-// c-printable; tabs and line breaks allowed), and flow brackets that match, nested at most
-// kMaxFlowDepth deep. Brackets count where YAML reads them as flow indicators: anywhere
-// inside a flow collection, and at the start of a value outside one.
 // The key a line starts with ("  name: x" -> "name"), for messages; "" when none.
 std::string LineKey(const std::string& text, size_t line_start) {
   const size_t end = text.find('\n', line_start);
@@ -87,101 +106,98 @@ std::string LineKey(const std::string& text, size_t line_start) {
   return k;
 }
 
-void CheckYamlText(const std::string& text, const std::string& file) {
-  constexpr size_t kMaxFlowDepth = 32;
+// Only YAML's printable characters (the spec's c-printable: tabs and line breaks allowed) in
+// valid UTF-8, with the line and key of the first that is not, in words a user can act on.
+void CheckCharacters(const std::string& text, const std::string& file) {
   size_t line_start = 0;
-  std::vector<std::pair<char, int>> open;  // bracket, line
-  char quote = 0;
   int line = 1;
-  bool value_start = true;  // block context: at the start of a value (after "key: ", "- ")
-  char prev = '\n';
   for (size_t i = 0; i < text.size(); ++i) {
     const unsigned char u = static_cast<unsigned char>(text[i]);
-    const char c = text[i];
-    if ((u < 0x20 && c != '\t' && c != '\n' && c != '\r') || u == 0x7f)
-      throw InputError(InputMessage(file, line, LineKey(text, line_start), "expected text (YAML allows no control character 0x" +
-                                                        [&] { char b[8]; std::snprintf(b, sizeof b, "%02X", u); return std::string(b); }() + ")"));
-    if (u >= 0x80) {  // UTF-8 (YAML's encoding): a lead byte and its continuation bytes
+    if (u == '\n') {
+      ++line;
+      line_start = i + 1;
+    } else if ((u < 0x20 && u != '\t' && u != '\r') || u == 0x7f) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "%02X", u);
+      throw InputError(InputMessage(file, line, LineKey(text, line_start),
+                                    std::string("expected text (YAML allows no control character 0x") + hex + ")"));
+    } else if (u >= 0x80) {  // a lead byte and its continuation bytes
       const int n = (u >> 5) == 0x6 ? 2 : (u >> 4) == 0xe ? 3 : (u >> 3) == 0x1e ? 4 : 0;
       bool ok = n > 0 && i + n <= text.size();
       for (int k = 1; ok && k < n; ++k) ok = (static_cast<unsigned char>(text[i + k]) & 0xc0) == 0x80;
-      if (!ok) throw InputError(InputMessage(file, line, LineKey(text, line_start), "expected UTF-8 text (YAML's encoding)"));
+      if (!ok)
+        throw InputError(InputMessage(file, line, LineKey(text, line_start), "expected UTF-8 text (YAML's encoding)"));
       i += n - 1;
-      prev = 'a';
-      if (open.empty()) value_start = false;
-      continue;
     }
-    if (c == '\n') {
-      ++line;
-      line_start = i + 1;
-      if (open.empty() && !quote) value_start = true;
-      prev = c;
-      continue;
-    }
-    if (quote) {
-      if (quote == '"' && c == '\\') { ++i; prev = 0; continue; }
-      if (c == quote) {
-        if (quote == '\'' && i + 1 < text.size() && text[i + 1] == '\'') { ++i; continue; }
-        quote = 0;
-      }
-      prev = c;
-      continue;
-    }
-    if (c == '#' && (prev == ' ' || prev == '\t' || prev == '\n')) {  // a comment to the line's end
-      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
-      continue;
-    }
-    const bool in_flow = !open.empty();
-    if ((c == '"' || c == '\'') && (in_flow ? (prev == '[' || prev == '{' || prev == ',' || prev == ' ' || prev == ':') : value_start)) {
-      quote = c;
-    } else if ((c == '[' || c == '{') && (in_flow || value_start)) {
-      open.emplace_back(c, line);
-      if (open.size() > kMaxFlowDepth)
-        throw InputError(InputMessage(file, line, "", "expected flow collections nested at most " +
-                                                          std::to_string(kMaxFlowDepth) + " deep"));
-    } else if ((c == ']' || c == '}') && in_flow) {
-      const char want = open.back().first == '[' ? ']' : '}';
-      if (c != want)
-        throw InputError(InputMessage(file, line, "", std::string("YAML syntax error: '") + c + "' closes the '" +
-                                                          open.back().first + "' opened at line " +
-                                                          std::to_string(open.back().second)));
-      open.pop_back();
-    } else if ((c == ']' || c == '}') && value_start) {
-      throw InputError(InputMessage(file, line, "", std::string("YAML syntax error: '") + c + "' closes nothing"));
-    } else if (c == ',' && !in_flow && value_start) {
-      // No plain scalar starts with ','; yaml-cpp 0.7 loops for ever on one (a file holding
-      // just "," hung `skystop run`: the fuzzer's find).
-      throw InputError(InputMessage(file, line, "", "YAML syntax error: ',' outside a flow collection"));
-    } else if (!in_flow && c != ' ' && c != '\t') {
-      // "key: " and "- " (and "? ") start a value; anything else is inside a plain scalar.
-      const bool indicator = (c == ':' || c == '-' || c == '?') &&
-                             (i + 1 >= text.size() || text[i + 1] == ' ' || text[i + 1] == '\n');
-      value_start = indicator;
-    }
-    prev = c;
   }
-  if (!open.empty())
-    throw InputError(InputMessage(file, open.back().second, "", std::string("YAML syntax error: the '") +
-                                                                   open.back().first + "' opened here is never closed"));
+}
+
+constexpr int kMaxDepth = 32;  // collections inside collections, flow or block
+
+// Checks the text before yaml-cpp sees it. yaml-cpp 0.7 loops for ever, allocating until
+// the OOM killer comes, on many malformed documents (the fuzzers found ",", "!tag ,", a stray
+// '}', invalid UTF-8 in a comment, a bad block scalar header, ...), and recurses without
+// bound on deep nesting. libyaml, YAML's reference C parser, reads the same text as events
+// first: any syntax error is reported from there (its line and its words), and what reaches
+// yaml-cpp is one well-formed document nested at most kMaxDepth deep.
+void CheckYamlText(const std::string& text, const std::string& file) {
+  CheckCharacters(text, file);
+  yaml_parser_t parser;
+  if (!yaml_parser_initialize(&parser)) throw std::bad_alloc();
+  struct Guard {
+    yaml_parser_t* p;
+    ~Guard() { yaml_parser_delete(p); }
+  } guard{&parser};
+  yaml_parser_set_input_string(&parser, reinterpret_cast<const unsigned char*>(text.data()), text.size());
+  int depth = 0, documents = 0;
+  for (bool end = false; !end;) {
+    yaml_event_t event;
+    if (!yaml_parser_parse(&parser, &event)) {
+      std::string what = std::string("YAML syntax error: ") + (parser.problem ? parser.problem : "unreadable");
+      if (parser.context) what += std::string(" (") + parser.context + ")";
+      throw InputError(InputMessage(file, static_cast<int>(parser.problem_mark.line) + 1, "", what));
+    }
+    const int line = static_cast<int>(event.start_mark.line) + 1;
+    const yaml_event_type_t type = event.type;
+    yaml_event_delete(&event);
+    switch (type) {
+      case YAML_DOCUMENT_START_EVENT:
+        if (++documents > 1)
+          throw InputError(InputMessage(file, line, "", "expected one YAML document, got a second one"));
+        break;
+      case YAML_SEQUENCE_START_EVENT:
+      case YAML_MAPPING_START_EVENT:
+        if (++depth > kMaxDepth)
+          throw InputError(InputMessage(file, line, "", "expected lists and mappings nested at most " +
+                                                            std::to_string(kMaxDepth) + " deep"));
+        break;
+      case YAML_SEQUENCE_END_EVENT:
+      case YAML_MAPPING_END_EVENT:
+        --depth;
+        break;
+      case YAML_STREAM_END_EVENT:
+        end = true;
+        break;
+      default:
+        break;
+    }
+  }
 }
 
 }  // namespace
 
-YAML::Node YamlReader::LoadDocument(const std::string& file) {
-  const std::string text = ReadInputFile(file);
+YAML::Node YamlReader::LoadText(const std::string& text, const std::string& file) {
   CheckYamlText(text, file);
   try {
-    std::vector<YAML::Node> docs = YAML::LoadAll(text);
-    if (docs.size() > 1)
-      throw InputError(InputMessage(file, docs[1].Mark().line + 1, "",
-                                    "expected one YAML document, got a second one"));
-    YAML::Node n = docs.empty() ? YAML::Node() : docs[0];
+    YAML::Node n = YAML::Load(text);
     CheckStrict(n, file);
     return n;
   } catch (const YAML::Exception& e) {
     throw InputError(InputMessage(file, e.mark.line + 1, "", "YAML syntax error: " + e.msg));
   }
 }
+
+YAML::Node YamlReader::LoadDocument(const std::string& file) { return LoadText(ReadInputFile(file), file); }
 
 YAML::Node YamlReader::LoadFile(const std::string& file) {
   YAML::Node n = LoadDocument(file);

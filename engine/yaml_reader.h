@@ -26,6 +26,9 @@ class YamlReader {
   static YAML::Node LoadFile(const std::string& file);
   /// The same checks, any top level (an empty file is a null node).
   static YAML::Node LoadDocument(const std::string& file);
+  /// The same checks on text (a file's, or a command-line value's); `file` names it in
+  /// messages. The one way YAML is parsed: yaml-cpp never sees unchecked text.
+  static YAML::Node LoadText(const std::string& text, const std::string& file);
 
   /// Throws if the node is not a mapping, or has a key outside `known`.
   void RequireKeys(std::initializer_list<const char*> known) const;

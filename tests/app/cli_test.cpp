@@ -213,6 +213,50 @@ TEST_F(Cli, DuplicateKeysSecondDocumentsAndListKeysAreRefused) {
                  {"bad_world.yaml", "'radius'", "twice"});
 }
 
+// libyaml reads every YAML text before yaml-cpp, which loops for ever on some malformed
+// ones ("," and "!tag ," where a value starts, "|--": the fuzzers' finds). Valid YAML still
+// reads: a block scalar's text may hold commas and brackets, tags and anchors may stand
+// before a value.
+TEST_F(Cli, BlockScalarsTagsAndAnchorsAreStillReadAndTheHangingFormsRefused) {
+  const std::string ok = dir_.Write("ok_pilot.yaml",
+                                    "description: |\n"
+                                    "  , a line that starts with a comma ] and brackets {\n"
+                                    "\n"
+                                    "  [ more\n"
+                                    "type: !!str timeline\n"
+                                    "commands: &cmds\n"
+                                    "  - {t: 0.0}\n"
+                                    "  - {t: 0.5, forward: 2.0}\n");
+  const Result r = RunSkystop({"run", "--world", world_, "--pilot", ok, "--max-time", "1"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  for (const char* text : {"!a ,", "!.typfl0, up]e1", "&a ,", "description: >\n  x\n, y\n", "k:1`\n|-- #\n ,$o\n"}) {
+    SCOPED_TRACE(text);
+    const std::string bad = dir_.Write("hang_pilot.yaml", text);
+    ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", bad}), {"hang_pilot.yaml", "YAML syntax error"});
+  }
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", dir_.Write("two.yaml", "k: v\n--- !a ,\n")}),
+                 {"two.yaml:2", "one YAML document"});
+  // A command-line value is YAML too, and passes the same check.
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", ok, "--set", "safety.beta=!a ,"}),
+                 {"--set", "safety.beta"});
+  // Aliases: a cycle overflowed the stack (exit 139); nested lists of aliases expand
+  // exponentially. A plain alias still reads.
+  std::string laughs = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i < 10; ++i) {
+    laughs += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [";
+    for (int k = 0; k < 10; ++k) laughs += (k ? ", *a" : "*a") + std::to_string(i - 1);
+    laughs += "]\n";
+  }
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", dir_.Write("laughs.yaml", laughs)}),
+                 {"laughs.yaml", "1000000 YAML nodes"});
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", dir_.Write("cycle.yaml", "&a [*a, *a]\n")}),
+                 {"cycle.yaml", "cycle"});
+  const std::string alias = dir_.Write("alias_pilot.yaml",
+                                       "type: timeline\ncommands:\n  - {t: 0.5, forward: &v 2.0}\n  - {t: 0.8, forward: *v}\n");
+  const Result aliased = RunSkystop({"run", "--world", world_, "--pilot", alias, "--max-time", "1"});
+  EXPECT_EQ(aliased.code, 0) << aliased.err;
+}
+
 TEST_F(BadAssets, DuplicateKeyInTheSafetyFile) {
   const std::string assets = CopyAssetsWith("beta: 0.3 ", "beta: 0.3\nbeta: 0.9 ");
   const Result r = RunSkystop({"run", "--world", world_, "--pilot", pilot_}, {"SKYSTOP_ASSETS=" + assets});
