@@ -53,16 +53,16 @@ const CLI::Validator& SeedCheck() {
   return v;
 }
 
-const CLI::Validator& FiniteNonNegativeCheck() {
+const CLI::Validator& MaxTimeCheck() {
   static const CLI::Validator v(
       [](std::string& s) -> std::string {
         char* end = nullptr;
         const double d = std::strtod(s.c_str(), &end);
-        if (s.empty() || !end || *end != '\0' || !std::isfinite(d) || d < 0)
-          return "expected a finite number >= 0, got '" + s + "'";
+        if (s.empty() || !end || *end != '\0' || !std::isfinite(d) || d < 0 || d > kMaxFlightTime)
+          return "expected seconds in [0, " + std::to_string(static_cast<int>(kMaxFlightTime)) + "], got '" + s + "'";
         return "";
       },
-      "NUMBER >= 0");
+      "SECONDS");
   return v;
 }
 

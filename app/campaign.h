@@ -18,7 +18,8 @@ namespace skystop::app {
 /// negative one used to wrap to 18446744073709551615 or end in an internal error); a time
 /// or count is a finite number >= 0 (NaN passed CLI11's own NonNegativeNumber).
 const CLI::Validator& SeedCheck();
-const CLI::Validator& FiniteNonNegativeCheck();
+/// --max-time: seconds in [0, kMaxFlightTime].
+const CLI::Validator& MaxTimeCheck();
 /// An integer in [lo, hi] (counts and sizes: `--trials` has a cap, stated in the message).
 CLI::Validator IntRangeCheck(long long lo, long long hi);
 

@@ -123,7 +123,7 @@ void RegisterRun(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--safety", o->safety, "off | on (the paper's method) | brake | limiter")
       ->capture_default_str();
   sub->add_option("--seed", o->seed, "seeds everything random in the trial")->check(SeedCheck())->capture_default_str();
-  sub->add_option("--max-time", o->max_time, "time limit in seconds (default: the world's)")->check(FiniteNonNegativeCheck());
+  sub->add_option("--max-time", o->max_time, "time limit in seconds (default: the world's; at most an hour)")->check(MaxTimeCheck());
   sub->add_option("--out", o->out, "write DIR/summary.json and DIR/trajectory.csv");
   sub->add_flag("--json", o->json, "print the summary as one JSON object on stdout");
   sub->add_option("--map-out", o->map_out, "write the observed map as an OctoMap .bt file (octovis reads it)");

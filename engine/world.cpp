@@ -354,7 +354,11 @@ World LoadWorld(const std::string& name_or_path, uint64_t seed, const WorldOptio
   if ((w.start_W - w.goal_W).norm() <= w.goal_radius)
     g.Fail("radius", "expected the start outside the goal sphere (the start is " +
                          std::to_string((w.start_W - w.goal_W).norm()) + " m from its centre)");
-  if (r.Has("max_time")) w.max_time = r.PositiveNumber("max_time");
+  if (r.Has("max_time")) {
+    w.max_time = r.PositiveNumber("max_time");
+    if (w.max_time > kMaxFlightTime)
+      r.Fail("max_time", "expected at most " + std::to_string(static_cast<int>(kMaxFlightTime)) + " s");
+  }
 
   if (r.Has("route")) {
     const YamlReader route = r.Child("route");

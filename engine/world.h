@@ -32,6 +32,10 @@ struct Obstacle {
   bool Raycast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max, double* t) const;
 };
 
+/// The longest flight a world or --max-time may ask for, in simulated seconds (an hour: a
+/// minute of wall time at the simulator's speed). `--max-time 1e308` flew for ever.
+constexpr double kMaxFlightTime = 3600.0;
+
 /// A loaded arena (constant during a trial).
 struct World {
   std::string name;
@@ -42,7 +46,7 @@ struct World {
   double start_yaw = 0.0;  ///< rad
   Eigen::Vector3d goal_W = Eigen::Vector3d::Zero();
   double goal_radius = 1.0;
-  double max_time = 60.0;  ///< s
+  double max_time = 60.0;  ///< s, at most kMaxFlightTime
   std::vector<Obstacle> obstacles;
   /// Optional hints for the operator model: points a person would fly through on the way to
   /// the goal (a warehouse's aisles). Extension of the contract's format (key `route`).

@@ -269,6 +269,9 @@ TEST_F(BadAssets, DuplicateKeyInTheSafetyFile) {
 TEST_F(Cli, CommandLineNumbersAreCheckedAndCapped) {
   ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--seed", "-1"}), {"--seed", "-1"});
   ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--max-time", "nan"}), {"--max-time", "nan"});
+  // A flight is at most an hour of sim time: --max-time 1e308 flew for ever.
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--max-time", "1e308"}), {"--max-time", "3600"});
+  ExpectBadInput(RunWorld(Replace(kWorld, "max_time: 4", "max_time: 1e9")), {"bad_world.yaml:5", "max_time", "3600"});
   const std::string out = dir_.path() + "/never";
   ExpectBadInput(RunSkystop({"experiment", "--seed", "-1", "--trials", "1", "--out", out}), {"--seed"});
   ExpectBadInput(RunSkystop({"experiment", "--shard", "0/99999999999", "--trials", "1", "--out", out}), {"--shard"});
