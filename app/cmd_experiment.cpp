@@ -485,7 +485,7 @@ void RegisterExperiment(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--safety", o->safety, "comma-separated modes (off, on, brake, limiter) or all")->capture_default_str();
   sub->add_option("--pilot", o->pilot, "built-in pilot or pilot file")->capture_default_str();
   sub->add_option("--seed", o->seed, "base seed: trial i flies seed BASE + i")->check(SeedCheck())->capture_default_str();
-  sub->add_option("--jobs", o->jobs, "parallel trials (default: the number of cores)");
+  sub->add_option("--jobs", o->jobs, "parallel trials, 1..256 (default: the number of cores)")->check(IntRangeCheck(1, 256));
   sub->add_option("--shard", o->shard, "I/N: run only trials i with i mod N == I");
   sub->add_option("--out", o->out, "output directory")->required();
   sub->add_flag("--quiet", o->quiet, "no progress bar");

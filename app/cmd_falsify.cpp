@@ -394,7 +394,8 @@ void RegisterFalsify(CLI::App& root, std::vector<Command>* commands) {
       ->capture_default_str();
   sub->add_option("--trials", o->trials, "number of cases (split evenly over the families)")->check(IntRangeCheck(1, 1000000))->capture_default_str();
   sub->add_option("--seed", o->seed, "campaign seed: the same seed gives the same cases")->check(SeedCheck())->capture_default_str();
-  CLI::Option* jobs = sub->add_option("--jobs", o->jobs, "parallel trials (default: the number of hardware threads)");
+  CLI::Option* jobs = sub->add_option("--jobs", o->jobs, "parallel trials, 1..256 (default: the number of hardware threads)")
+                         ->check(IntRangeCheck(1, 256));
   sub->add_option("--shard", o->shard, "I/N: fly only the islands of cases with island mod N == I");
   sub->add_option("--merge", o->merge, "merge these falsify (shard) directories into --out instead of flying")
       ->expected(1, -1);

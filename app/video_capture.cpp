@@ -40,8 +40,11 @@ VideoCapture::VideoCapture(const VideoOptions& o, const Trial& trial) : impl_(st
   if (!o.mp4.empty()) RequireExtension(o.mp4, "--video", ".mp4", "an MP4 video (H.264)");
   m.mode = render::ParseCameraMode(o.camera, "--camera");
   render::ParseVideoSize(o.size, &m.w, &m.h, "--video-size");
-  if (!(o.fps > 0) || o.fps > 240 || !std::isfinite(o.fps))
-    throw InputError("--fps: expected frames per second in (0, 240], got " + std::to_string(o.fps));
+  if (!(o.fps > 0) || o.fps > 240 || !std::isfinite(o.fps)) {
+    char got[32];
+    std::snprintf(got, sizeof got, "%g", o.fps);
+    throw InputError(std::string("--fps: expected frames per second in (0, 240], got ") + got);
+  }
   m.rig = render::CameraRig(m.mode);
   render::VideoOptions vo;
   vo.path = o.mp4.empty() ? o.frames_dir : o.mp4;

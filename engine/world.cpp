@@ -243,7 +243,11 @@ void GenerateForest(const YamlReader& r, uint64_t trial_seed, double density_sca
   }
   count = std::llround(static_cast<double>(count) * density_scale);
   // The generator's gap test is quadratic: 100000 trunks with min_gap 0 ran for minutes.
-  if (count > 20000) r.Fail("count", "expected at most 20000 trunks (after the density scale)");
+  if (count > kMaxObstacles) r.Fail("count", "expected at most " + std::to_string(kMaxObstacles) + " trunks (after the density scale)");
+  // And so is the world in all: 40 generators of 20000 trunks ran for minutes.
+  if (count + static_cast<long long>(out->size()) > kMaxObstacles)
+    r.Fail("count", "expected at most " + std::to_string(kMaxObstacles) + " obstacles in the world, explicit and generated (" +
+                        std::to_string(out->size()) + " before this generator, " + std::to_string(count) + " here)");
   double rmin = 0.15, rmax = 0.35;
   if (r.Has("radius")) {
     const YamlReader rr = r.Child("radius");
@@ -371,7 +375,8 @@ World LoadWorld(const std::string& name_or_path, uint64_t seed, const WorldOptio
   if (r.Has("obstacles")) {
     const YamlReader obs = r.Child("obstacles");
     // 700k explicit obstacles loaded for minutes: 20000 is a large warehouse many times over.
-    if (obs.Size() > 20000) r.Fail("obstacles", "expected at most 20000 obstacles, got " + std::to_string(obs.Size()));
+    if (obs.Size() > static_cast<size_t>(kMaxObstacles))
+      r.Fail("obstacles", "expected at most " + std::to_string(kMaxObstacles) + " obstacles, got " + std::to_string(obs.Size()));
     for (size_t i = 0; i < obs.Size(); ++i) w.obstacles.push_back(ReadObstacle(obs.At(i), int(i)));
   }
   if (r.Has("generators")) {

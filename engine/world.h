@@ -35,6 +35,9 @@ struct Obstacle {
 /// The longest flight a world or --max-time may ask for, in simulated seconds (an hour: a
 /// minute of wall time at the simulator's speed). `--max-time 1e308` flew for ever.
 constexpr double kMaxFlightTime = 3600.0;
+/// The most obstacles a world may hold, explicit and generated together (a large warehouse
+/// many times over; the generators' gap test is quadratic in it).
+constexpr long long kMaxObstacles = 20000;
 
 /// A loaded arena (constant during a trial).
 struct World {

@@ -280,6 +280,16 @@ TEST_F(Cli, CommandLineNumbersAreCheckedAndCapped) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// The obstacle cap holds for the world in all: 40 generators of 20000 trunks each ran for
+// minutes (each generator was capped, their sum was not).
+TEST_F(Cli, ManyGeneratorsTogetherAreCappedLikeOne) {
+  std::string w = std::string(kWorld) + "generators:\n";
+  for (int i = 0; i < 3; ++i)
+    w += "  - {type: forest, seed: " + std::to_string(i) +
+         ", region: {min: [-9, -9], max: [9, 9]}, count: 8000, radius: 0.01, height: 1, min_gap: 0}\n";
+  ExpectBadInput(RunWorld(w), {"bad_world.yaml", "generators[2].count", "20000 obstacles in the world"});
+}
+
 TEST_F(Cli, StartInsideTheGoalIsRefused) {
   ExpectBadInput(RunWorld(Replace(kWorld, "goal: {position: [8, 6, 1.5], radius: 1.0}",
                                   "goal: {position: [-6, 0.5, 1.5], radius: 1.0}")),

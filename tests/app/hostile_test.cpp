@@ -264,7 +264,7 @@ TEST_F(Hostile, ExtremeCommandLineValuesAreRefusedNamingTheFlag) {
   const std::string world = dir_.Write("world.yaml", kWorld);
   const std::string pilot = dir_.Write("pilot.yaml", kPilot);
   const std::vector<std::string> values = {"-1", "0", "1e308", "nan", "inf", "", "99999999999999999999",
-                                           "1/0", "x", "-0", "0x10", " 1", "1,2"};
+                                           "1/0", "x", "-0", "0x10", " 1", "1,2", "1000000"};
   const std::vector<std::pair<std::vector<std::string>, std::string>> flags = {
       {{"run", "--world", world, "--pilot", pilot, "--max-time", "0.3", "--seed"}, "--seed"},
       {{"run", "--world", world, "--pilot", pilot, "--max-time"}, "--max-time"},
