@@ -3,6 +3,7 @@
 #include "app/commands.h"
 #include "app/io.h"
 #include "engine/errors.h"
+#include "engine/columns.h"
 #include "engine/param_table.h"
 
 #include <algorithm>
@@ -15,7 +16,7 @@ namespace {
 
 struct ParamsOptions {
   std::string write, section;
-  bool markdown = false;
+  bool markdown = false, columns = false;
 };
 
 int Params(const ParamsOptions& o) {
@@ -33,6 +34,15 @@ int Params(const ParamsOptions& o) {
         const std::string name = s == "operator" ? "operator.yaml" : s + ".yaml";
         WriteFileAtomic(o.write + "/" + name, SectionYaml(s));
         std::printf("wrote %s/%s\n", o.write.c_str(), name.c_str());
+      }
+      return 0;
+    }
+    if (o.columns) {  // the CSV columns' units (every output manifest lists them per file)
+      std::printf("%-26s %-6s %s\n", "column", "unit", "meaning");
+      for (const std::string& n : ColumnNames()) {
+        ColumnInfo c;
+        DescribeColumn(n, &c);
+        std::printf("%-26s %-6s %s\n", n.c_str(), c.unit.empty() ? "-" : c.unit.c_str(), c.meaning.c_str());
       }
       return 0;
     }
@@ -71,6 +81,7 @@ void RegisterParams(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--write", o->write, "write the commented parameter files (vehicle, sensor, safety, operator) into DIR");
   sub->add_option("--section", o->section, "only this section: vehicle | sensor | safety | operator | fault");
   sub->add_flag("--markdown", o->markdown, "print the reference as a Markdown table");
+  sub->add_flag("--columns", o->columns, "list every CSV column skystop writes, with its unit and meaning");
   sub->footer("Example: skystop params --section safety\n"
               "         skystop params --write my-assets && SKYSTOP_ASSETS=... (copy assets/, edit)\n"
               "Override any of them for one command: --set safety.beta=0.25");

@@ -1,5 +1,6 @@
 #include "app/io.h"
 
+#include "engine/columns.h"
 #include "engine/errors.h"
 #include "engine/version.h"
 
@@ -71,6 +72,16 @@ std::string ManifestJson(const std::string& dir, const std::string& kind, const 
     std::sort(files.begin(), files.end());
   }
   j["files"] = files;
+  // The units of every CSV here (the CSVs stay plain: a header row, then data).
+  nlohmann::ordered_json columns = nlohmann::ordered_json::object();
+  for (const std::string& f : files) {
+    if (f.size() < 4 || f.compare(f.size() - 4, 4, ".csv") != 0) continue;
+    std::ifstream in(dir + "/" + f, std::ios::binary);
+    std::string header;
+    std::getline(in, header);
+    columns[f] = ColumnsJson(header);
+  }
+  if (complete) j["columns"] = columns;
   return j.dump(2) + "\n";
 }
 

@@ -380,9 +380,13 @@ std::string SummaryJson(const TrialSummary& s, int indent) {
   return j.dump(indent);
 }
 
+std::string TrajectoryCsvHeader() {
+  return "t,x,y,z,vx,vy,vz,yaw,safety_state,c_stop_min,speed,obstacle_distance,cmd_vx,cmd_vy,"
+         "cmd_vz,cmd_yaw_rate,c_stop_point_distance,c_stop_point_angle_deg";
+}
+
 void WriteTrajectoryCsv(const std::vector<TrajectoryRow>& rows, std::ostream& out) {
-  out << "t,x,y,z,vx,vy,vz,yaw,safety_state,c_stop_min,speed,obstacle_distance,cmd_vx,cmd_vy,"
-         "cmd_vz,cmd_yaw_rate,c_stop_point_distance,c_stop_point_angle_deg\n";
+  out << TrajectoryCsvHeader() << "\n";
   char buf[512];
   for (const TrajectoryRow& r : rows) {
     std::snprintf(buf, sizeof buf,

@@ -210,6 +210,8 @@ class Trial {
 /// Writes the summary as one JSON object (deterministic byte for byte for the same inputs,
 /// except stops[*].plan_time_us).
 std::string SummaryJson(const TrialSummary& s, int indent = -1);
+/// trajectory.csv's header row (no newline); engine/columns.h gives each column's unit.
+std::string TrajectoryCsvHeader();
 /// Writes trajectory.csv (header row first).
 void WriteTrajectoryCsv(const std::vector<TrajectoryRow>& rows, std::ostream& out);
 

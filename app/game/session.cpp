@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include "engine/assets.h"
+#include "engine/columns.h"
 #include "engine/errors.h"
 #include "engine/version.h"
 #include "engine/param_table.h"
@@ -159,9 +160,12 @@ std::string WriteSession(const std::string& root, const std::string& stamp, cons
   json changes = json::array();
   for (const auto& c : info.safety_changes) changes.push_back({{"step", c.first}, {"safety", c.second}});
   j["safety_changes"] = changes;
+  const std::string inputs_header = "step,forward,left,up,yaw_rate";
+  // The units of the session's CSVs (an extension; the CSVs stay plain).
+  j["columns"] = {{"inputs.csv", ColumnsJson(inputs_header)}, {"state.csv", ColumnsJson(TrajectoryCsvHeader())}};
   WriteFileAtomic((tmp / "session.json").string(), j.dump(2) + "\n");
 
-  std::string csv = "step,forward,left,up,yaw_rate\n";
+  std::string csv = inputs_header + "\n";
   char row[160];
   for (size_t i = 0; i < inputs.size(); ++i) {
     const StickCommand& c = inputs[i];

@@ -4,9 +4,11 @@
 #include "cli_util.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <map>
+#include <regex>
 #include <set>
 
 namespace {
@@ -418,6 +420,63 @@ TEST(Experiment, InterruptedRunResumesToTheUninterruptedResult) {
   const Result again_done = RunSkystop(again);
   EXPECT_EQ(again_done.code, 0);
   EXPECT_NE(again_done.err.find("nothing to resume"), std::string::npos) << again_done.err;
+}
+
+}  // namespace
+
+namespace {
+
+// Issue 14 item 5: units for every CSV. Each output directory's manifest.json describes
+// every CSV in it, column by column in the header's order, each with a unit (a swept
+// parameter's column takes its parameter's) and a meaning; none is left undeclared.
+void ExpectEveryCsvDescribed(const std::string& dir, size_t at_least) {
+  const nlohmann::json m = nlohmann::json::parse(Slurp(dir + "/manifest.json"));
+  ASSERT_TRUE(m.contains("columns")) << dir;
+  size_t csvs = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.path().extension() != ".csv") continue;
+    ++csvs;
+    const std::string rel = fs::relative(e.path(), dir).string();
+    ASSERT_TRUE(m["columns"].contains(rel)) << dir << ": " << rel << " has no columns in the manifest";
+    std::ifstream in(e.path());
+    std::string header;
+    std::getline(in, header);
+    std::string names;
+    for (const auto& c : m["columns"][rel]) {
+      names += (names.empty() ? "" : ",") + c["name"].get<std::string>();
+      EXPECT_TRUE(c["unit"].is_string()) << rel << ": column " << c["name"] << " has no unit";
+      EXPECT_FALSE(c.value("meaning", std::string()).empty()) << rel << ": column " << c["name"];
+    }
+    EXPECT_EQ(names, header) << rel;
+  }
+  EXPECT_GE(csvs, at_least) << dir;
+}
+
+TEST(Columns, EveryCsvOfEveryOutputDirectoryHasItsUnitsInTheManifest) {
+  TempDir d;
+  const std::string world = d.Write("lane.yaml", kWorld);
+  const std::string run = d.path() + "/run", exp = d.path() + "/exp", rep = d.path() + "/rep",
+                    fal = d.path() + "/fal";
+  ASSERT_EQ(RunSkystop({"run", "--world", world, "--max-time", "2", "--out", run}).code, 0);
+  ExpectEveryCsvDescribed(run, 1);
+  const Result e = RunSkystop({"experiment", "--worlds", world, "--trials", "1", "--safety", "off,on", "--quiet",
+                               "--sweep", "safety.beta=0.3,0.4", "--fault-sweep", "wind.speed=0,1", "--out", exp});
+  ASSERT_EQ(e.code, 0) << e.err;
+  ExpectEveryCsvDescribed(exp, 4);
+  const nlohmann::json m = nlohmann::json::parse(Slurp(exp + "/manifest.json"));
+  bool beta = false;
+  for (const auto& c : m["columns"]["trials.csv"])
+    if (c["name"] == "safety.beta") beta = c["meaning"].get<std::string>().find("swept") != std::string::npos;
+  EXPECT_TRUE(beta) << "the swept parameter's column is described as one";
+  ASSERT_EQ(RunSkystop({"report", exp, "--out", rep}).code, 0);
+  ExpectEveryCsvDescribed(rep, 2);
+  const Result f = RunSkystop({"falsify", "--trials", "4", "--families", "pole", "--quiet", "--out", fal});
+  ASSERT_EQ(f.code, 0) << f.err;
+  ExpectEveryCsvDescribed(fal, 1);
+  const Result table = RunSkystop({"params", "--columns"});
+  ASSERT_EQ(table.code, 0) << table.err;
+  EXPECT_NE(table.out.find("plan_time_us"), std::string::npos) << table.out;
+  EXPECT_TRUE(std::regex_search(table.out, std::regex("\nc_stop_point_angle_deg +deg +its angle"))) << table.out;
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include "tests/app/cli_util.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -50,6 +51,19 @@ class Sessions : public ::testing::Test {
 TEST_F(Sessions, RecordedFlightReplaysAndLists) {
   for (const char* f : {"session.json", "inputs.csv", "state.csv", "summary.json"})
     EXPECT_TRUE(fs::exists(session_ + "/" + f)) << f;
+  // The units of the session's CSVs, column by column (issue 14: units for every CSV).
+  const nlohmann::json sj = nlohmann::json::parse(Slurp(session_ + "/session.json"));
+  for (const char* f : {"inputs.csv", "state.csv"}) {
+    ASSERT_TRUE(sj.contains("columns") && sj["columns"].contains(f)) << f;
+    std::ifstream in(session_ + "/" + f);
+    std::string header, names;
+    std::getline(in, header);
+    for (const auto& c : sj["columns"][f]) {
+      names += (names.empty() ? "" : ",") + c["name"].get<std::string>();
+      EXPECT_TRUE(c["unit"].is_string()) << f << ": " << c["name"];
+    }
+    EXPECT_EQ(names, header) << f;
+  }
   EXPECT_TRUE(std::regex_search(fs::path(session_).filename().string(), std::regex("^\\d{8}-\\d{6}-3$")))
       << session_;
   Result r = RunSkystop({"replay", session_});
