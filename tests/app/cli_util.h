@@ -52,6 +52,18 @@ inline std::string Quote(const std::string& s) {
   return q + "'";
 }
 
+/// A small world of every obstacle kind (the CLI suites' arena).
+inline const char* kHallWorld =
+    "name: hall\n"
+    "bounds: {min: [-10, -10, 0], max: [10, 10, 5]}\n"
+    "start: {position: [-6, 0, 1.5], yaw_deg: 0}\n"
+    "goal: {position: [8, 6, 1.5], radius: 1.0}\n"
+    "max_time: 4\n"
+    "obstacles:\n"
+    "  - {type: cylinder, base: [-2, 0, 0], radius: 0.3, height: 5, name: pillar}\n"
+    "  - {type: box, center: [4, -5, 1], size: [1, 2, 2], yaw_deg: 30}\n"
+    "  - {type: sphere, center: [2, 5, 2], radius: 0.5}\n";
+
 struct Result {
   int code = -1;
   std::string out, err;

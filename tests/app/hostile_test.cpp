@@ -22,19 +22,11 @@ namespace {
 
 using namespace skystop_test;
 
-const char* kWorld =
-    "name: hall\n"
-    "bounds: {min: [-10, -10, 0], max: [10, 10, 5]}\n"
-    "start: {position: [-6, 0, 1.5], yaw_deg: 0}\n"
-    "goal: {position: [8, 6, 1.5], radius: 1.0}\n"
-    "max_time: 4\n"
-    "obstacles:\n"
-    "  - {type: cylinder, base: [-2, 0, 0], radius: 0.3, height: 5, name: pillar}\n"
-    "  - {type: box, center: [4, -5, 1], size: [1, 2, 2], yaw_deg: 30}\n"
-    "  - {type: sphere, center: [2, 5, 2], radius: 0.5}\n"
-    "generators:\n"
-    "  - {type: forest, seed: 3, region: {min: [-4, -8], max: [6, 8]}, count: 6, radius: [0.15, 0.25],\n"
-    "     height: 4, min_gap: 1.0, keep_clear: {points: [[-6, 0], [8, 6]], radius: 1.5}}\n";
+// The CLI suites' hall, with a forest generator (so generator fields are mutated too).
+const std::string kWorld = std::string(kHallWorld) +
+                           "generators:\n"
+                           "  - {type: forest, seed: 3, region: {min: [-4, -8], max: [6, 8]}, count: 6, radius: [0.15, 0.25],\n"
+                           "     height: 4, min_gap: 1.0, keep_clear: {points: [[-6, 0], [8, 6]], radius: 1.5}}\n";
 
 const char* kPilot =
     "type: timeline\n"
@@ -135,7 +127,9 @@ class Hostile : public ::testing::Test {
         EXPECT_NE(o.err.find(n), std::string::npos) << shown << "\n" << o.err;
       }
       EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << "one message, one line: " << shown << "\n" << o.err;
-      if (!out.empty()) EXPECT_FALSE(fs::exists(out)) << "a refused run wrote " << out << ": " << shown;
+      if (!out.empty()) {
+        EXPECT_FALSE(fs::exists(out)) << "a refused run wrote " << out << ": " << shown;
+      }
     }
     for (const auto& e : fs::recursive_directory_iterator(scratch_)) {
       const std::string n = e.path().filename().string();
