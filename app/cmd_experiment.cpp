@@ -34,7 +34,7 @@ const std::vector<std::string> kStopColumns = {
     "world", "pilot", "safety", "seed", "t", "speed_mps", "obstacle_distance_m", "angle_deg",
     "c_stop", "kind", "plan_time_us", "candidates_tried", "x", "y", "z", "stop_s",
     "await_neutral_s", "recovery_s", "refused_s", "refusals", "held_s", "handed_back", "restop",
-    "trigger", "since_handback_s"};
+    "trigger", "since_handback_s", "trigger_x", "trigger_y", "trigger_z"};
 
 struct Job {
   std::string world_arg;
@@ -69,7 +69,7 @@ void RunJob(const Job& job, const std::string& pilot, const Overrides& overrides
     trial.Step();
     if (job.keep_track && ++step % 25 == 0) {
       for (const Eigen::Vector3d& p : trial.supervisor().diagnostics().queried_W) {
-        if (p.z() < 0.25) continue;  // the floor: every step queries it; it hides the rest
+        if (p.z() < kFloorPointMaxZ) continue;  // the floor: every step queries it; it hides the rest
         const auto key = std::make_tuple(int(std::floor(p.x() * 10)), int(std::floor(p.y() * 10)),
                                          int(std::floor(p.z() * 10)));
         if (queried.insert(key).second) q << Fixed(p.x(), 2) << "," << Fixed(p.y(), 2) << "," << Fixed(p.z(), 2) << "\n";
@@ -202,7 +202,8 @@ void WriteJobProgress(const Job& job, const Result& res, const std::vector<std::
                           std::to_string(e.cost.refusals), Fixed(e.cost.HeldS(), 3),
                           std::isfinite(e.cost.handback_t) ? "true" : "false",
                           e.cost.restop ? "true" : "false", r.trigger,
-                          Fixed(e.cost.since_handback_s, 3)});
+                          Fixed(e.cost.since_handback_s, 3), Fixed(r.trigger_W.x(), 3),
+                          Fixed(r.trigger_W.y(), 3), Fixed(r.trigger_W.z(), 3)});
     stops.rows.back().insert(stops.rows.back().end(), point.begin(), point.end());
   }
   WriteFileAtomic(done_file.substr(0, done_file.size() - 10) + ".stops.csv", CsvText(stops));
@@ -369,6 +370,13 @@ struct ReportOptions {
   std::vector<std::string> dirs;
   std::string out;
   bool force = false;
+  std::vector<int> trials;  ///< --trial N: draw these trials (1-based)
+};
+
+/// A trial `report --trial N` must re-fly to draw it (its tracks were not kept).
+struct Refly {
+  Job job;
+  std::string world_name;
 };
 
 int Report(const ReportOptions& o, const std::string& command) {
@@ -388,6 +396,11 @@ int Report(const ReportOptions& o, const std::string& command) {
       ValidateCsv(t, d + "/trials.csv", TrialCsvColumns());
       ValidateCsv(s, d + "/stops.csv", StopCsvColumns());
       if (s.Col("stop_s") >= 0) ValidateCsv(s, d + "/stops.csv", StopCostCsvColumns());
+      // Columns the figures read, where the file has them (older files lack some).
+      for (const char* c : {"x", "y", "z", "trigger_x", "trigger_y", "trigger_z"})
+        if (s.Col(c) >= 0) ValidateCsv(s, d + "/stops.csv", {{c, CsvKind::kNumber}});
+      for (const char* c : {"collision_object"})
+        if (t.Col(c) >= 0) ValidateCsv(t, d + "/trials.csv", {{c, CsvKind::kText}});
       if (i == 0) {
         meta = m;
         meta.shards.clear();
@@ -437,12 +450,19 @@ int Report(const ReportOptions& o, const std::string& command) {
       if (fs::is_directory(d + "/tracks"))
         for (const auto& e : fs::directory_iterator(d + "/tracks")) {
           const std::string name = e.path().filename().string();
-          if (name.find("-traj.csv") != std::string::npos)
-            ValidateCsv(ReadCsv(e.path().string()), e.path().string(),
+          if (name.find("-traj.csv") != std::string::npos) {
+            const CsvTable tr = ReadCsv(e.path().string());
+            ValidateCsv(tr, e.path().string(),
                         {{"t", CsvKind::kNumber}, {"x", CsvKind::kNumber}, {"y", CsvKind::kNumber},
-                         {"safety_state", CsvKind::kText},
+                         {"safety_state", CsvKind::kText}, {"c_stop_min", CsvKind::kNumber},
                          {"c_stop_point_distance", CsvKind::kNumber},
                          {"c_stop_point_angle_deg", CsvKind::kNumber}});
+            if (tr.Col("c_stop_point_z") >= 0)
+              ValidateCsv(tr, e.path().string(), {{"c_stop_point_z", CsvKind::kNumber}});
+          } else if (name.find("-queried.csv") != std::string::npos) {
+            ValidateCsv(ReadCsv(e.path().string()), e.path().string(),
+                        {{"x", CsvKind::kNumber}, {"y", CsvKind::kNumber}});
+          }
           tracks.emplace_back(e.path().string(), name);
         }
     }
@@ -453,6 +473,33 @@ int Report(const ReportOptions& o, const std::string& command) {
       std::error_code ec;
       in_place = in_place || fs::equivalent(d, o.out, ec);
     }
+    // --trial N: the trials to draw, and those of them to re-fly (every trial is
+    // deterministic: the recorded worlds, pilot, seed and parameters fly it again).
+    std::vector<long long> draw;
+    std::vector<Refly> refly;
+    for (int n : o.trials) {
+      if (n < 1 || n > meta.trials)
+        throw InputError("--trial: expected a trial in [1, " + std::to_string(meta.trials) + "], got " +
+                         std::to_string(n));
+      const long long seed = meta.seed + n - 1;
+      if (std::find(draw.begin(), draw.end(), seed) != draw.end()) continue;
+      draw.push_back(seed);
+      if (meta.worlds.size() != meta.world_names.size())
+        throw InputError("--trial: the parts fly different worlds; draw a trial from one part");
+      for (size_t wi = 0; wi < meta.worlds.size(); ++wi)
+        for (const std::string& mode : meta.modes) {
+          const std::string name = meta.world_names[wi] + "-" + std::to_string(seed) + "-" + mode + "-traj.csv";
+          if (std::any_of(tracks.begin(), tracks.end(), [&](const auto& t) { return t.second == name; })) continue;
+          Refly r{{meta.worlds[wi], mode, seed, true, 0, wi}, meta.world_names[wi]};
+          // The world and pilot must still load (their files may have moved since).
+          try {
+            MakeTrialConfig(r.job.world_arg, meta.pilot, safety::Method::kOn, seed, 0, FlownOverrides(meta));
+          } catch (const InputError& e) {
+            throw InputError(std::string("--trial ") + std::to_string(n) + ": cannot fly it again to draw it: " + e.what());
+          }
+          refly.push_back(r);
+        }
+    }
     if (in_place) PrepareOutputDir(o.out, "--out");  // regenerating a part's report where it is
     else PrepareRunDir(o.out, "--out", o.force, "experiment", command);
     SortRows(meta, &trials, &stops);
@@ -461,10 +508,46 @@ int Report(const ReportOptions& o, const std::string& command) {
       const std::string dst = o.out + "/tracks/" + name;
       if (fs::absolute(src) != fs::absolute(dst)) fs::copy_file(src, dst, fs::copy_options::overwrite_existing);
     }
+    if (!refly.empty()) {
+      const Overrides flown = FlownOverrides(meta);
+      std::vector<Result> results(refly.size());
+      RunParallel(refly.size(), std::max(1u, std::thread::hardware_concurrency()),
+                  [&](size_t i) { RunJob(refly[i].job, meta.pilot, flown, &results[i]); }, true,
+                  [] { return std::string(); }, WallMicros());
+      for (size_t i = 0; i < refly.size(); ++i) {
+        const TrialSummary& s = results[i].summary;
+        const std::string base = o.out + "/tracks/" + refly[i].world_name + "-" + std::to_string(s.seed);
+        WriteFileAtomic(base + "-" + s.safety + "-traj.csv", results[i].track_csv);
+        WriteFileAtomic(base + "-" + s.safety + "-queried.csv", results[i].queried_csv);
+        WriteFileAtomic(base + "-circles.dat", results[i].circles);
+        WriteFileAtomic(base + "-boxes.dat", results[i].boxes);
+        // The same trial as trials.csv's row, unless the build or the assets changed since.
+        const std::vector<std::string> row = TrialRow(s);
+        const int cw = trials.Col("world"), cs = trials.Col("safety"), cd = trials.Col("seed");
+        bool same = false;
+        for (const auto& r : trials.rows) {
+          if (r[cw] != refly[i].world_name || r[cs] != s.safety || r[cd] != std::to_string(s.seed)) continue;
+          bool first_point = true;
+          for (const SweepAxis& a : meta.sweep) first_point = first_point && r[trials.Col(a.name)] == a.values.front();
+          if (!first_point) continue;
+          same = true;
+          for (size_t c = 0; c < row.size() && c < kTrialColumns.size(); ++c) {
+            const int k = trials.Col(kTrialColumns[c]);
+            same = same && (k < 0 || r[k] == row[c]);
+          }
+        }
+        if (!same)
+          std::fprintf(stderr,
+                       "skystop report: warning: %s seed %lld under %s, flown again to draw it, differs from "
+                       "trials.csv (the binary or the assets changed since the experiment); the figure shows "
+                       "the trial as flown now\n",
+                       refly[i].world_name.c_str(), static_cast<long long>(s.seed), s.safety.c_str());
+      }
+    }
     WriteFileAtomic(o.out + "/trials.csv", CsvText(trials));
     WriteFileAtomic(o.out + "/stops.csv", CsvText(stops));
     WriteFileAtomic(o.out + "/experiment.json", MetaJson(meta));
-    WriteReport(o.out, meta);
+    WriteReport(o.out, meta, draw);
     CompleteRunDir(o.out, "experiment", command);
     std::fprintf(stderr, "skystop report: %zu trials from %zu parts; report in %s/report.md\n",
                  trials.rows.size(), o.dirs.size(), o.out.c_str());
@@ -520,7 +603,13 @@ void RegisterExperiment(CLI::App& root, std::vector<Command>* commands) {
   rep->add_option("dirs", r->dirs, "experiment directories")->required();
   rep->add_option("--out", r->out, "output directory (one of the parts: regenerate its report there)")->required();
   rep->add_flag("--force", r->force, "--out may hold an earlier run: empty it first");
-  rep->footer("Example: skystop report runs/s0 runs/s1 --out runs/merged");
+  rep->add_option("--trial", r->trials,
+                  "draw trial N's track and C_stop figures (repeatable; 1-based; flown again when its tracks "
+                  "were not kept)")
+      ->check(IntRangeCheck(1, 100000));
+  rep->footer("Examples:\n"
+              "  skystop report runs/s0 runs/s1 --out runs/merged\n"
+              "  skystop report runs/paper --out runs/paper --trial 4     (draw trial 4 too)");
   commands->push_back({rep, [r, rep] { return Report(*r, CommandLine(rep)); }});
 }
 

@@ -1,6 +1,7 @@
 #include "app/report.h"
 
 #include "app/campaign.h"
+#include "app/figures.h"
 #include "app/io.h"
 #include "engine/assets.h"
 #include "engine/errors.h"
@@ -31,6 +32,21 @@ int CsvTable::Col(const std::string& name) const {
 
 CsvTable ReadCsv(const std::string& path) {
   const std::string text = ReadFile(path);
+  // Names and labels reach manifest.json and the figures: text, in UTF-8.
+  const size_t bad = FirstInvalidUtf8(text);
+  if (bad != std::string::npos) {
+    // Name the column by counting the commas before the byte (the message's only use).
+    const size_t start = text.rfind('\n', bad) == std::string::npos ? 0 : text.rfind('\n', bad) + 1;
+    const long col = std::count(text.begin() + start, text.begin() + bad, ',');
+    std::string name;
+    const std::string first = text.substr(0, text.find('\n'));
+    std::stringstream header(first);
+    for (long i = 0; std::getline(header, name, ',') && i < col; ++i) {}
+    const int line = LineOf(text, bad);
+    throw InputError(path + ":" + std::to_string(line) + ": " +
+                     (line > 1 && FirstInvalidUtf8(first) == std::string::npos ? "column '" + name + "': " : "") +
+                     "expected UTF-8 text");
+  }
   CsvTable t;
   std::vector<std::string> row;
   std::string cur;
@@ -370,8 +386,7 @@ namespace {
 
 /// The report's "Where a stop's time goes" section and its plot data (stops.csv written
 /// before the per-stop cost columns existed: the section says so and is empty).
-std::string StopCostSection(const CsvTable& stops, const ExperimentMeta& m,
-                            const std::string& dat_path) {
+std::string StopCostSection(const CsvTable& stops, const ExperimentMeta& m) {
   std::ostringstream md;
   md << "\n## Where a stop's time goes\n\n";
   if (stops.Col("stop_s") < 0) {
@@ -389,8 +404,6 @@ std::string StopCostSection(const CsvTable& stops, const ExperimentMeta& m,
         "re-stop is a stop issued within 2 s of the previous stop's hand-back.\n\n";
   md << "| world | mode | stops | stop trajectory (s) | before sticks centred (s) | recovery yaw (s) | refused (s) | refusals per stop | held per stop (s) | whole stop (s) | re-stops within 2 s | never handed back |\n";
   md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  std::ofstream dat(dat_path);
-  dat << "# cell stop_s await_neutral_s recovery_s refused_s (means per stop)\n";
   for (const std::string& w : m.world_names) {
     for (const std::string& mode : m.modes) {
       if (mode != "on" && mode != "brake") continue;
@@ -415,8 +428,6 @@ std::string StopCostSection(const CsvTable& stops, const ExperimentMeta& m,
          << " | " << Fmt(MeanSd(await)) << " | " << Fmt(MeanSd(rec)) << " | " << Fmt(MeanSd(ref))
          << " | " << Fmt(MeanSd(nref)) << " | " << Fmt(MeanSd(held)) << " | "
          << Fmt(MeanSd(whole)) << " | " << rs << " | " << never << " |\n";
-      dat << '"' << w << "/" << mode << "\" " << MeanSd(stop).mean << " " << MeanSd(await).mean
-          << " " << MeanSd(rec).mean << " " << MeanSd(ref).mean << "\n";
     }
   }
   return md.str();
@@ -430,11 +441,9 @@ std::string StopCostSection(const CsvTable& stops, const ExperimentMeta& m,
 
 namespace {
 
-/// The sweep's table (one row per world, mode and grid point) and, per swept parameter, a
-/// plot of success, speed and stops per trial against it (averaged over the other axes'
-/// values, which the caption says); "" without a sweep. Appends the plots to `gp`.
-std::string SweepSection(const CsvTable& trials, const ExperimentMeta& m, const std::string& pd,
-                         std::ostream& gp, std::vector<std::string>* plots) {
+/// The sweep's table (one row per world, mode and grid point; figures.cpp plots it against
+/// each swept parameter); "" without a sweep.
+std::string SweepSection(const CsvTable& trials, const ExperimentMeta& m) {
   if (m.sweep.empty()) return "";
   const int cw = trials.Col("world"), cs = trials.Col("safety"), co = trials.Col("outcome"),
             cv = trials.Col("mean_speed_mps"), cn = trials.Col("stops_issued"),
@@ -502,61 +511,21 @@ std::string SweepSection(const CsvTable& trials, const ExperimentMeta& m, const 
            << Fmt(MeanSd(c.stops), 1) << " |\n";
       }
   md << "\n";
-  // One plot per axis: its value on x, one line per world and mode, averaged over the rest.
-  for (size_t ai = 0; ai < m.sweep.size(); ++ai) {
-    const SweepAxis& a = m.sweep[ai];
-    std::string slug = a.name;
-    for (char& ch : slug)
-      if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-    const std::string data = pd + "/data/sweep_" + slug + ".dat";
-    std::ofstream d(data);
-    d << "# value, then per world/mode: success_pct collision_pct speed_mean stops_mean\n";
-    std::vector<std::string> series;
-    for (const std::string& w : m.world_names)
-      for (const std::string& mode : m.modes) series.push_back(w + "/" + mode);
-    for (const std::string& v : a.values) {
-      d << v;
-      for (const std::string& w : m.world_names)
-        for (const std::string& mode : m.modes) {
-          Cell sum;
-          for (const auto& [key, c] : cells) {
-            if (key[0] != w || key[1] != mode || key[2 + ai] != v) continue;
-            sum.n += c.n;
-            sum.success += c.success;
-            sum.collisions += c.collisions;
-            sum.speed.insert(sum.speed.end(), c.speed.begin(), c.speed.end());
-            sum.stops.insert(sum.stops.end(), c.stops.begin(), c.stops.end());
-          }
-          if (sum.n == 0) d << " NaN NaN NaN NaN";
-          else
-            d << " " << 100.0 * sum.success / sum.n << " " << 100.0 * sum.collisions / sum.n << " "
-              << MeanSd(sum.speed).mean << " " << MeanSd(sum.stops).mean;
-        }
-      d << "\n";
-    }
-    const std::string png = "sweep_" + slug + ".png";
-    gp << "unset title\nset output '" << pd << "/" << png << "'\nset multiplot layout 2,2 title 'Sweep of " << a.name
-       << (m.sweep.size() > 1 ? " (averaged over the other swept parameters)" : "") << "' noenhanced\n"
-       << "set key noenhanced bottom left font ',8'\nset xlabel '" << a.name << "' noenhanced\n";
-    const char* what[4] = {"success (%)", "collisions (% of trials)", "mean speed (m/s)", "stops per trial"};
-    for (int q = 0; q < 4; ++q) {
-      gp << "set ylabel '" << what[q] << "'\n" << (q < 2 ? "set yrange [0:105]\n" : "set yrange [0:*]\n") << "plot ";
-      for (size_t si = 0; si < series.size(); ++si)
-        gp << (si ? ", " : "") << "'" << data << "' using 1:" << 2 + 4 * si + q << " with linespoints lw 2 title '"
-           << series[si] << "'";
-      gp << "\n";
-    }
-    gp << "unset multiplot\nset yrange [*:*]\nunset xlabel\nunset ylabel\nset key default\n";
-    plots->push_back("- `plots/" + png + "`: success, collisions, mean speed and stops per trial against `" + a.name +
-                     "`, per world and mode" +
-                     (m.sweep.size() > 1 ? " (averaged over the other swept parameters)" : "") + ".\n");
-  }
   return md.str();
 }
 
 }  // namespace
 
-bool WriteReport(const std::string& dir, const ExperimentMeta& m) {
+Overrides FlownOverrides(const ExperimentMeta& m) {
+  Overrides flown = ParseOverrides(m.overrides, "experiment.json: field 'overrides'", true);
+  for (const SweepAxis& a : m.sweep)
+    flown.push_back(ParseOverrides({a.name + "=" + a.values.front()}, "experiment.json: field 'sweep'", true).front());
+  return flown;
+}
+
+bool WriteReport(const std::string& dir, const ExperimentMeta& m, const std::vector<long long>& draw_seeds) {
+  // The figures are derived from the tables alone: none of an earlier report's may stay.
+  fs::remove_all(dir + "/plots");
   const CsvTable trials = ReadCsv(dir + "/trials.csv");
   const CsvTable stops = ReadCsv(dir + "/stops.csv");
   const int cw = trials.Col("world"), cs = trials.Col("safety"), co = trials.Col("outcome"),
@@ -586,11 +555,7 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m) {
     for (const std::string& o : m.overrides) md << " `" << o << "`";
     md << ".\n\n";
   }
-  const std::string pd = dir + "/plots";
-  fs::create_directories(pd + "/data");
-  std::ostringstream sweep_gp;
-  std::vector<std::string> sweep_plots;
-  md << SweepSection(trials, m, pd, sweep_gp, &sweep_plots);
+  md << SweepSection(trials, m);
 
   // Table I
   md << "## Table I: task completion\n\n";
@@ -689,8 +654,7 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m) {
     }
   }
 
-  fs::create_directories(dir + "/plots/data");
-  md << StopCostSection(stops, m, dir + "/plots/data/stop_cost.dat");
+  md << StopCostSection(stops, m);
 
   // Outcomes and failure modes
   md << "\n## Outcomes and how trials failed\n\n";
@@ -722,134 +686,13 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m) {
         "an unobserved obstacle, or one the trigger judged safe), *timeout while held* (the "
         "operator kept asking for directions the hand-back rule refused), *timeout in flight*.\n";
 
-  // Plots
-  md << "\n## Plots (gnuplot)\n\n";
+  // Figures: the parameters the drawn trials flew (the sweep's first grid point).
+  md << "\n## Figures (gnuplot)\n\n";
+  FigureInputs fig{dir, m, trials, stops, {}, {}};
+  fig.params = LoadSafetyParams(AssetPath("safety.yaml"), OverridesOf(FlownOverrides(m), "safety"));
+  fig.draw_seeds = draw_seeds;
   bool ok = true;
-  {
-    // Success and speed per mode.
-    std::ofstream d(pd + "/data/modes.dat");
-    d << "# world mode success_pct speed_mean speed_sd\n";
-    for (const std::string& w : m.world_names)
-      for (const std::string& mode : m.modes) {
-        int n = 0, k = 0;
-        std::vector<double> vel;
-        for (const auto& r : trials.rows)
-          if (r[cw] == w && r[cs] == mode) {
-            ++n;
-            k += r[co] == "success";
-            vel.push_back(std::stod(r[cv]));
-          }
-        if (!n) continue;
-        const Stat s = MeanSd(vel);
-        d << '"' << w << "/" << mode << "\" " << 100.0 * k / n << " " << s.mean << " " << s.sd << "\n";
-      }
-  }
-  {
-    // Stop / no-stop scatter: stops from stops.csv, no-stop samples from the tracks.
-    std::ofstream d(pd + "/data/stops.dat");
-    const int sa = stops.Col("angle_deg");
-    for (const auto& r : stops.rows) d << r[sd] << " " << r[sa] << "\n";
-  }
-  std::vector<std::string> track_worlds;
-  {
-    std::ofstream ns(pd + "/data/nostop.dat");
-    if (fs::is_directory(dir + "/tracks")) {
-      std::vector<fs::path> files;
-      for (const auto& e : fs::directory_iterator(dir + "/tracks")) files.push_back(e.path());
-      std::sort(files.begin(), files.end());
-      for (const auto& f : files) {
-        const std::string name = f.filename().string();
-        if (name.find("-traj.csv") == std::string::npos) continue;
-        const CsvTable t = ReadCsv(f.string());
-        const int st = t.Col("safety_state"), dd = t.Col("c_stop_point_distance"),
-                  aa = t.Col("c_stop_point_angle_deg");
-        for (size_t i = 0; i < t.rows.size(); i += 5)
-          if (t.rows[i][st] == "monitoring" && t.rows[i][dd] != "nan")
-            ns << t.rows[i][dd] << " " << t.rows[i][aa] << "\n";
-      }
-    }
-  }
-  std::ostringstream gp;
-  gp << "set terminal pngcairo size 900,560 font 'DejaVu Sans,11'\nset grid\n";
-  gp << "set output '" << pd << "/success_speed.png'\nset multiplot layout 1,2 title 'Success and speed per safety mode'\n"
-     << "set style fill solid 0.7\nset boxwidth 0.6\nset xtics rotate by -35\nset yrange [0:105]\n"
-     << "set ylabel 'success (%)'\nplot '" << pd << "/data/modes.dat' using 0:2:xtic(1) with boxes lc rgb '#33aa77' notitle\n"
-     << "set yrange [0:*]\nset ylabel 'mean speed (m/s)'\nplot '" << pd
-     << "/data/modes.dat' using 0:3:xtic(1) with boxes lc rgb '#3377aa' notitle, '' using 0:3:4 with yerrorbars lc rgb 'black' pt 0 notitle\n"
-     << "unset multiplot\nset xtics norotate\nset style fill empty\nset yrange [*:*]\nunset ylabel\n";
-  gp << "set output '" << pd << "/stop_cost.png'\nset title \"Where a stop's time goes (mean per stop)\"\n"
-     << "set style data histograms\nset style histogram rowstacked\nset style fill solid 0.8 border -1\n"
-     << "set boxwidth 0.6\nset ylabel 'seconds per stop'\nset yrange [0:*]\nset key outside right top\n"
-     << "plot '" << pd << "/data/stop_cost.dat' using 2:xtic(1) lc rgb '#dd5522' title 'stop trajectory', "
-     << "'' using 3 lc rgb '#eeaa33' title 'before sticks centred', '' using 4 lc rgb '#3377aa' title 'recovery yaw', "
-     << "'' using 5 lc rgb '#888888' title 'refused'\n"
-     << "set style data points\nset style fill empty\nunset ylabel\nset yrange [*:*]\nset key default\n";
-  gp << "set output '" << pd << "/stop_scatter.png'\nset title 'Stop / no-stop conditions (C_stop point distance vs angle)'\n"
-     << "set xlabel 'obstacle distance (m)'\nset ylabel 'angle to velocity (deg)'\nset xrange [0:3.2]\nset yrange [0:90]\n"
-     << "plot '" << pd << "/data/nostop.dat' with points pt 7 ps 0.3 lc rgb '#bbbbbb' title 'no stop', '"
-     << pd << "/data/stops.dat' with points pt 7 ps 0.9 lc rgb '#dd2222' title 'stop issued'\n"
-     << "unset xrange\nunset yrange\n";
-  // beta as the tracks flew it: the shipped parameters with the experiment's --set (tracks
-  // are kept for the sweep's first grid point only, so its first value of a swept beta).
-  std::string beta = Fixed(LoadSafetyParams(AssetPath("safety.yaml")).beta, 3);
-  for (const std::string& o : m.overrides)
-    if (o.rfind("safety.beta=", 0) == 0) beta = o.substr(12);
-  for (const SweepAxis& a : m.sweep)
-    if (a.name == "safety.beta") beta = a.values.front();
-  // Per world: the top-down track and C_stop over time of the first trial with tracks.
-  if (fs::is_directory(dir + "/tracks")) {
-    for (const std::string& w : m.world_names) {
-      std::vector<std::string> trajs;
-      for (const auto& e : fs::directory_iterator(dir + "/tracks")) {
-        const std::string n = e.path().filename().string();
-        if (n.rfind(w + "-", 0) == 0 && n.find("-traj.csv") != std::string::npos) trajs.push_back(n);
-      }
-      if (trajs.empty()) continue;
-      std::sort(trajs.begin(), trajs.end());
-      // <world>-<seed>-<mode>-traj.csv; pick the lowest seed, all modes.
-      const std::string first = trajs.front();
-      const std::string seed = first.substr(w.size() + 1, first.find('-', w.size() + 1) - w.size() - 1);
-      const std::string base = dir + "/tracks/" + w + "-" + seed;
-      gp << "set output '" << pd << "/track_" << w << ".png'\nset size ratio -1\nset title 'Top-down track, "
-         << w << " seed " << seed << ": obstacles, queried points and stops'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
-         << "set datafile separator ','\nset key outside bottom horizontal\nset style fill solid 0.6\n"
-         << "plot '" << base << "-circles.dat' using 1:2:3 with circles lc rgb '#8b5a2b' notitle";
-      gp << ", '" << base << "-boxes.dat' using 1:2 with lines lc rgb '#555555' notitle";
-      const char* colours[] = {"#dd2222", "#0077cc", "#ee9900", "#22aa22"};
-      int ci = 0;
-      for (const std::string& mode : m.modes) {
-        const std::string tr = base + "-" + mode + "-traj.csv";
-        if (!fs::exists(tr)) continue;
-        gp << ", '" << tr << "' using 2:3 every ::1 with lines lw 2 lc rgb '" << colours[ci % 4] << "' title 'safety " << mode << "'";
-        const std::string q = base + "-" + mode + "-queried.csv";
-        if (mode == "on" && fs::exists(q))
-          gp << ", '" << q << "' using 1:2 every ::1 with points pt 7 ps 0.25 lc rgb '#ff00aa' title 'queried points (on)'";
-        ++ci;
-      }
-      gp << ", '" << dir << "/stops.csv' using ((strcol(1) eq '" << w << "' && strcol(3) eq 'on' && strcol(4) eq '"
-         << seed << "') ? $13 : NaN):14 every ::1 with points pt 6 ps 1.6 lw 2 lc rgb 'black' title 'stops (on)'\n";
-      gp << "set size noratio\nset title 'C_stop over time, " << w << " seed " << seed << " (safety on)'\n"
-         << "set output '" << pd << "/cstop_" << w << ".png'\nset xlabel 't (s)'\nset ylabel 'C_stop (min over points ahead)'\nset yrange [-1:3]\n";
-      const std::string on = base + "-on-traj.csv";
-      if (fs::exists(on))
-        gp << "plot '" << on << "' using 1:10 every ::1 with lines lc rgb '#0077cc' title 'C_stop min', " << beta << " with lines dt 2 lc rgb '#dd2222' title 'beta', '"
-           << dir << "/stops.csv' using ((strcol(1) eq '" << w << "' && strcol(3) eq 'on' && strcol(4) eq '" << seed
-           << "') ? $5 : NaN):9 every ::1 with points pt 7 ps 1.2 lc rgb 'black' title 'stops'\n";
-      gp << "unset yrange\nset datafile separator whitespace\nset key default\nset style fill empty\n";
-      track_worlds.push_back(w);
-    }
-  }
-  gp << sweep_gp.str();
-  ok = RunGnuplot(pd, gp.str());
-  for (const std::string& line : sweep_plots) md << line;
-  md << "- `plots/success_speed.png`: success rate and mean speed per world and safety mode.\n";
-  md << "- `plots/stop_cost.png`: where a stop's time goes, per world and mode (the table above).\n";
-  md << "- `plots/stop_scatter.png`: the distance and angle of the C_stop point where stops "
-        "were issued (red) and where they were not (grey): the paper's stop / no-stop figure.\n";
-  for (const std::string& w : track_worlds)
-    md << "- `plots/track_" << w << ".png`, `plots/cstop_" << w << ".png`: the first trial's "
-          "top-down track under each mode with the obstacles, the points the monitor queried "
-          "and the stops; its C_stop over time against beta with the stops marked.\n";
+  md << WriteFigures(fig, &ok);
   WriteFileAtomic(dir + "/report.md", md.str());
   return ok;
 }

@@ -4,6 +4,8 @@
 // them. `skystop experiment` writes them; `skystop report` merges shard directories and
 // regenerates the report from the merged files alone.
 
+#include "engine/override.h"
+
 #include <string>
 #include <vector>
 
@@ -75,8 +77,14 @@ double Percentile(std::vector<double> v, double q);
 /// False, with a message on stderr, when gnuplot failed or is missing.
 bool RunGnuplot(const std::string& plot_dir, const std::string& script);
 
-/// Writes report.md and plots/ in dir from trials.csv, stops.csv and tracks/ there.
+/// The --set and --fault of the experiment with, for a sweep, its first grid point's
+/// values: what the kept tracks flew.
+Overrides FlownOverrides(const ExperimentMeta& m);
+
+/// Writes report.md and plots/ in dir from trials.csv, stops.csv and tracks/ there, with the
+/// track and C_stop figures, per world, of the lowest seed that has tracks and of the seeds
+/// `draw_seeds` (their tracks must be in tracks/). plots/ is emptied first.
 /// Returns false (with a message on stderr) if gnuplot failed; the tables are written anyway.
-bool WriteReport(const std::string& dir, const ExperimentMeta& m);
+bool WriteReport(const std::string& dir, const ExperimentMeta& m, const std::vector<long long>& draw_seeds = {});
 
 }  // namespace skystop::app

@@ -70,6 +70,10 @@ const Column kColumns[] = {
     {"cmd_yaw_rate", "rad/s", "the commanded yaw rate"},
     {"c_stop_point_distance", "m", "|r| of the point with the least C_stop"},
     {"c_stop_point_angle_deg", "deg", "its angle to the velocity"},
+    {"c_stop_point_z", "m", "its height (floor points sit near 0: the report plots them apart)"},
+    {"trigger_x", "m", "the observed point that triggered the stop, world frame x"},
+    {"trigger_y", "m", "that point, world frame y"},
+    {"trigger_z", "m", "that point, world frame z (up; floor points sit near 0)"},
     // A falsification case (cases.csv).
     {"case", "", "the case's id: family-island-index"},
     {"family", "", "the scenario family"},

@@ -138,4 +138,34 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
   }
 }
 
+size_t FirstInvalidUtf8(const std::string& text) {
+  static const uint32_t kMin[5] = {0, 0, 0x80, 0x800, 0x10000};  // the shortest form's floor
+  for (size_t i = 0; i < text.size();) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    int n = 0;
+    uint32_t cp = 0;
+    if ((c >> 5) == 0x6) n = 2, cp = c & 0x1f;
+    else if ((c >> 4) == 0xe) n = 3, cp = c & 0x0f;
+    else if ((c >> 3) == 0x1e) n = 4, cp = c & 0x07;
+    else return i;
+    if (i + n > text.size()) return i;
+    for (int k = 1; k < n; ++k) {
+      const unsigned char cc = static_cast<unsigned char>(text[i + k]);
+      if ((cc & 0xc0) != 0x80) return i;
+      cp = (cp << 6) | (cc & 0x3f);
+    }
+    if (cp < kMin[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return i;
+    i += n;
+  }
+  return std::string::npos;
+}
+
+int LineOf(const std::string& text, size_t offset) {
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + std::min(offset, text.size()), '\n'));
+}
+
 }  // namespace skystop

@@ -27,6 +27,13 @@ constexpr long long kMaxInputBytes = 256ll << 20;
 /// InputError naming the file otherwise. The one way input files are read.
 std::string ReadInputFile(const std::string& path, long long max_bytes = kMaxInputBytes);
 
+/// The byte offset of the first byte of `text` that is not valid UTF-8 (a bad lead or
+/// continuation byte, a cut sequence, an overlong form, a surrogate, beyond U+10FFFF), or
+/// std::string::npos when it all is.
+size_t FirstInvalidUtf8(const std::string& text);
+/// The 1-based line of byte `offset` of `text`.
+int LineOf(const std::string& text, size_t offset);
+
 /// "" when an output may be renamed over `path`: nothing is there, or a regular file. Else
 /// what is there ("a device, FIFO or socket", "a directory", "a symbolic link to ..."):
 /// writing to a temporary sibling and renaming it over /dev/full replaced the device node.

@@ -297,6 +297,7 @@ void Trial::Log() {
   r.c_stop_min = supervisor_->diagnostics().c_stop_min;
   r.c_stop_distance = supervisor_->diagnostics().c_stop_distance;
   r.c_stop_angle = supervisor_->diagnostics().c_stop_angle;
+  r.c_stop_point_z = supervisor_->diagnostics().c_stop_point_W.z();
   r.obstacle_distance = obstacle_distance_;
   r.cmd = pilot_cmd_;
   rows_.push_back(r);
@@ -382,7 +383,7 @@ std::string SummaryJson(const TrialSummary& s, int indent) {
 
 std::string TrajectoryCsvHeader() {
   return "t,x,y,z,vx,vy,vz,yaw,safety_state,c_stop_min,speed,obstacle_distance,cmd_vx,cmd_vy,"
-         "cmd_vz,cmd_yaw_rate,c_stop_point_distance,c_stop_point_angle_deg";
+         "cmd_vz,cmd_yaw_rate,c_stop_point_distance,c_stop_point_angle_deg,c_stop_point_z";
 }
 
 void WriteTrajectoryCsv(const std::vector<TrajectoryRow>& rows, std::ostream& out) {
@@ -391,11 +392,11 @@ void WriteTrajectoryCsv(const std::vector<TrajectoryRow>& rows, std::ostream& ou
   for (const TrajectoryRow& r : rows) {
     std::snprintf(buf, sizeof buf,
                   "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.3f,"
-                  "%.4f,%.2f\n",
+                  "%.4f,%.2f,%.3f\n",
                   r.t, r.p.x(), r.p.y(), r.p.z(), r.v.x(), r.v.y(), r.v.z(), r.yaw,
                   safety::ToString(r.state), r.c_stop_min, r.v.norm(), r.obstacle_distance,
                   r.cmd.v_W.x(), r.cmd.v_W.y(), r.cmd.v_W.z(), r.cmd.yaw_rate, r.c_stop_distance,
-                  r.c_stop_angle * 180.0 / M_PI);
+                  r.c_stop_angle * 180.0 / M_PI, r.c_stop_point_z);
     out << buf;
   }
 }

@@ -118,6 +118,7 @@ struct TrajectoryRow {
   double yaw;
   safety::SupervisorState state;
   double c_stop_min, c_stop_distance, c_stop_angle, obstacle_distance;
+  double c_stop_point_z;  ///< height of the point with the least C_stop (floor points sit near 0)
   safety::VelocityCommand cmd;
 };
 

@@ -38,6 +38,9 @@ constexpr double kMaxFlightTime = 3600.0;
 /// The most obstacles a world may hold, explicit and generated together (a large warehouse
 /// many times over; the generators' gap test is quadratic in it).
 constexpr long long kMaxObstacles = 20000;
+/// Observed points below this height (m) are the floor's: the ground is z = 0 and the map's
+/// floor voxels lie within a cell of it. Plots and the queried-point tracks keep them apart.
+constexpr double kFloorPointMaxZ = 0.25;
 
 /// A loaded arena (constant during a trial).
 struct World {

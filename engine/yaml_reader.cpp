@@ -121,14 +121,13 @@ void CheckCharacters(const std::string& text, const std::string& file) {
       std::snprintf(hex, sizeof hex, "%02X", u);
       throw InputError(InputMessage(file, line, LineKey(text, line_start),
                                     std::string("expected text (YAML allows no control character 0x") + hex + ")"));
-    } else if (u >= 0x80) {  // a lead byte and its continuation bytes
-      const int n = (u >> 5) == 0x6 ? 2 : (u >> 4) == 0xe ? 3 : (u >> 3) == 0x1e ? 4 : 0;
-      bool ok = n > 0 && i + n <= text.size();
-      for (int k = 1; ok && k < n; ++k) ok = (static_cast<unsigned char>(text[i + k]) & 0xc0) == 0x80;
-      if (!ok)
-        throw InputError(InputMessage(file, line, LineKey(text, line_start), "expected UTF-8 text (YAML's encoding)"));
-      i += n - 1;
     }
+  }
+  const size_t bad = FirstInvalidUtf8(text);
+  if (bad != std::string::npos) {
+    const size_t start = text.rfind('\n', bad);
+    throw InputError(InputMessage(file, LineOf(text, bad), LineKey(text, start == std::string::npos ? 0 : start + 1),
+                                  "expected UTF-8 text (YAML's encoding)"));
   }
 }
 

@@ -146,6 +146,7 @@ MonitorResult Monitor::Evaluate(const Eigen::Vector3d& p_W, const Eigen::Vector3
     out.c_stop_min = best;
     out.min_distance = best_dist;
     out.min_angle = best_angle;
+    out.min_point_W = points_[best_i];
   }
   if (best_i >= 0 && best < params_.beta) {
     out.stop = true;

@@ -53,6 +53,7 @@ struct MonitorResult {
   int evaluated = 0;          ///< points ahead that were evaluated
   double min_distance = kNaN; ///< |r| of the point with c_stop_min (m)
   double min_angle = kNaN;    ///< its acos(proj) (rad)
+  Eigen::Vector3d min_point_W = Eigen::Vector3d::Constant(kNaN);  ///< that point
   // The triggering point (valid when stop):
   Eigen::Vector3d trigger_W = Eigen::Vector3d::Constant(kNaN);
   double trigger_distance = kNaN;  ///< |r| (m)

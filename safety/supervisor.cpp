@@ -140,6 +140,7 @@ SupervisorOutput Supervisor::Step(double t, const VehicleState& state,
   m.diag.c_stop_min = verdict.c_stop_min;
   m.diag.c_stop_distance = verdict.min_distance;
   m.diag.c_stop_angle = verdict.min_angle;
+  m.diag.c_stop_point_W = verdict.min_point_W;
 
   SupervisorOutput out;
   out.velocity = pilot;

@@ -68,6 +68,7 @@ struct Diagnostics {
   double c_stop_min = kNaN;                  ///< min C_stop this step (NaN: nothing ahead)
   double c_stop_distance = kNaN;             ///< |r| of the point with c_stop_min (m)
   double c_stop_angle = kNaN;                ///< its angle to the velocity (rad)
+  Eigen::Vector3d c_stop_point_W = Eigen::Vector3d::Constant(kNaN);  ///< that point
   std::vector<Eigen::Vector3d> queried_W;    ///< observed points the monitor evaluated
   // Last plan (cleared when a new plan starts):
   std::vector<Eigen::Vector3d> grid_W;       ///< escape grid points kept after filtering

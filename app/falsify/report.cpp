@@ -1,5 +1,7 @@
 #include "app/falsify/report.h"
 
+#include "app/figures.h"
+
 #include "app/campaign.h"
 #include "app/io.h"
 #include "engine/errors.h"
@@ -314,9 +316,7 @@ bool WriteFalsifyReport(const std::string& dir, const FalsifyMeta& m, const CsvT
   } else {
     fs::create_directories(pd + "/data");
     std::ostringstream gp;
-    gp << "set terminal pngcairo size 900,560 font 'DejaVu Sans,11'\nset grid\n"
-       << "set output '" << pd << "/clearance_hist.png'\n"
-       << "set title 'Smallest hull clearance per case (ground excluded), per mode'\n"
+    gp << "set title 'Smallest hull clearance per case (ground excluded), per mode'\n"
        << "set xlabel 'min clearance (m), clipped to [-0.2, 3]'\nset ylabel 'cases'\n"
        << "bw = 0.05\nbin(x) = bw * floor(x / bw) + bw / 2\nset xrange [-0.2:3]\nset boxwidth bw absolute\nset style fill transparent solid 0.35\n"
        << "plot ";
@@ -331,8 +331,11 @@ bool WriteFalsifyReport(const std::string& dir, const FalsifyMeta& m, const CsvT
          << colours[i % 4] << "' title '" << m.modes[i] << "'";
     }
     gp << "\n";
-    ok = RunGnuplot(pd, gp.str());
-    md << "- `plots/clearance_hist.png`: histogram of `min_clearance_m` per mode (0.05 m bins).\n";
+    Figure hist;
+    hist.name = "clearance_hist";
+    hist.body = gp.str();
+    ok = RunGnuplot(pd, FigureScript(pd, {hist}));
+    md << "- `plots/clearance_hist.png` (and `.svg`, `.pdf`): histogram of `min_clearance_m` per mode (0.05 m bins).\n";
   }
   WriteFileAtomic(dir + "/report.md", md.str());
   return ok;

@@ -780,3 +780,19 @@ TEST(WriteFileAtomic, ParallelWritersOfOnePathAllSucceedAndLeaveOneWholeFile) {
 }
 
 }  // namespace
+
+TEST(FirstInvalidUtf8, FindsTheFirstBadByteAndAcceptsEveryValidForm) {
+  using skystop::FirstInvalidUtf8;
+  const size_t ok = std::string::npos;
+  EXPECT_EQ(FirstInvalidUtf8("plain ascii, tabs\tand\nlines"), ok);
+  EXPECT_EQ(FirstInvalidUtf8("β = 0.3, C\u2082, \U0001F681"), ok);  // 2, 3 and 4 byte forms
+  EXPECT_EQ(FirstInvalidUtf8("ab\xff"), 2u);                           // never a lead byte
+  EXPECT_EQ(FirstInvalidUtf8("a\x80"), 1u);                            // a lone continuation
+  EXPECT_EQ(FirstInvalidUtf8("a\xce"), 1u);                            // cut at the end
+  EXPECT_EQ(FirstInvalidUtf8("a\xce" "b"), 1u);                        // cut by ASCII
+  EXPECT_EQ(FirstInvalidUtf8("\xc0\x80"), 0u);                         // overlong NUL
+  EXPECT_EQ(FirstInvalidUtf8("x\xe0\x80\xaf"), 1u);                    // overlong '/'
+  EXPECT_EQ(FirstInvalidUtf8("\xed\xa0\x80"), 0u);                     // a surrogate
+  EXPECT_EQ(FirstInvalidUtf8("\xf4\x90\x80\x80"), 0u);                 // beyond U+10FFFF
+  EXPECT_EQ(skystop::LineOf("a\nb\nc", 4), 3);
+}

@@ -51,8 +51,8 @@ TEST(Experiment, TwoTrialsEndToEndFilesPresentTablesParseCountsAddUp) {
                                "--pilot", pilot, "--seed", "5", "--jobs", "2", "--out", out});
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* f : {"trials.csv", "stops.csv", "report.md", "experiment.json",
-                        "plots/success_speed.png", "plots/stop_scatter.png", "plots/track_lane.png",
-                        "plots/cstop_lane.png", "plots/stop_cost.png"})
+                        "plots/success_speed.png", "plots/stop_scatter_lane.png", "plots/track_lane_trial1.png",
+                        "plots/cstop_lane_trial1.png", "plots/stop_cost.png"})
     EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
 
   const Csv trials = ReadCsv(out + "/trials.csv");
@@ -242,6 +242,11 @@ TEST(Report, CorruptPartsExitTwoNamingFileLineAndColumnAndWriteNothing) {
       {"stops.csv", "held_s", "long", false, ":2: column 'held_s'"},
       {"stops.csv", "restop", "maybe", false, ":2: column 'restop'"},
       {"stops.csv", "refusals", "-2", false, ":2: column 'refusals'"},
+      // Columns the figures read: a stop's position and the point it stopped for.
+      {"stops.csv", "x", ".inf", false, ":2: column 'x'"},
+      {"stops.csv", "trigger_z", "high", false, ":2: column 'trigger_z'"},
+      // Not UTF-8: a column name reaches manifest.json (it threw there: exit 1).
+      {"stops.csv", "kind", "esc\xffape", false, ":2: column 'kind': expected UTF-8 text"},
   };
   for (const Bad& b : bad) {
     SCOPED_TRACE(b.file + " " + b.column + " " + b.value);

@@ -1,0 +1,664 @@
+#include "app/figures.h"
+
+#include "app/campaign.h"
+#include "engine/errors.h"
+#include "engine/world.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace skystop::app {
+namespace fs = std::filesystem;
+
+bool ParseTrackName(const std::string& name, std::string* world, long long* seed, std::string* mode) {
+  const std::string suffix = "-traj.csv";
+  if (name.size() <= suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+    return false;
+  const std::string stem = name.substr(0, name.size() - suffix.size());  // W-S-M
+  const size_t m = stem.rfind('-');
+  if (m == std::string::npos || m == 0) return false;
+  const size_t s = stem.rfind('-', m - 1);
+  if (s == std::string::npos || s == 0) return false;
+  const std::string digits = stem.substr(s + 1, m - s - 1);
+  if (digits.empty() || digits.size() > 18 ||
+      !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    return false;
+  *world = stem.substr(0, s);
+  *seed = std::stoll(digits);
+  *mode = stem.substr(m + 1);
+  return true;
+}
+
+std::string GnuplotText(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '\'') {
+      out += "''";
+      continue;
+    }
+    if (c == '_' || c == '^' || c == '@' || c == '&' || c == '~' || c == '{' || c == '}' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+namespace {
+
+/// A path inside a single-quoted gnuplot string (no enhanced-text escapes: it is not text).
+std::string PathText(const std::string& s) {
+  std::string out;
+  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out;
+}
+
+std::string Num(double x, int prec = 4) { return Fixed(x, prec); }
+
+/// The plot command of a figure, clause by clause (series with no data are left out: an
+/// empty data file is a gnuplot error).
+class Plot {
+ public:
+  void Add(const std::string& clause) { clauses_.push_back(clause); }
+  bool empty() const { return clauses_.empty(); }
+  std::string Text() const {
+    std::string s = "plot ";
+    for (size_t i = 0; i < clauses_.size(); ++i) s += (i ? ", \\\n     " : "") + clauses_[i];
+    return s + "\n";
+  }
+
+ private:
+  std::vector<std::string> clauses_;
+};
+
+/// The data of one series: rows of whitespace-separated values (text fields quoted).
+class Series {
+ public:
+  Series(std::string path, std::string header) : path_(std::move(path)), text_("# " + header + "\n") {}
+  void Row(const std::vector<std::string>& fields) {
+    for (size_t i = 0; i < fields.size(); ++i) text_ += (i ? " " : "") + fields[i];
+    text_ += "\n";
+    ++rows_;
+  }
+  void Break() { text_ += "\n"; }  ///< a gap in a line (a new box outline)
+  int rows() const { return rows_; }
+  /// Writes the file; returns its quoted path for a plot clause, "" when it has no rows.
+  std::string Write() const {
+    if (rows_ == 0) return "";
+    WriteFileAtomic(path_, text_);
+    return "'" + PathText(path_) + "'";
+  }
+
+ private:
+  std::string path_, text_;
+  int rows_ = 0;
+};
+
+std::string Quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? '\'' : c;
+  return out + "\"";
+}
+
+/// Safe name of a world or parameter for a file name.
+std::string Slug(const std::string& s) {
+  std::string out = s;
+  for (char& c : out)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-') c = '_';
+  return out;
+}
+
+/// A stop's letter in its trial: A..Z, then A2..Z2, ...
+std::string Letter(size_t i) {
+  std::string s(1, static_cast<char>('A' + i % 26));
+  if (i >= 26) s += std::to_string(i / 26 + 1);
+  return s;
+}
+
+double Mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? NAN : s / v.size();
+}
+
+bool StopsIn(const std::string& mode) { return mode == "on" || mode == "brake"; }
+
+/// The rows of the first grid point of a sweep (all rows without one): the drawn trials,
+/// the scatter's stops and the boundaries all belong to that point's parameters.
+std::vector<const std::vector<std::string>*> FirstPoint(const CsvTable& t, const ExperimentMeta& m) {
+  std::vector<std::pair<int, std::string>> axes;
+  for (const SweepAxis& a : m.sweep) axes.push_back({t.Col(a.name), a.values.front()});
+  std::vector<const std::vector<std::string>*> rows;
+  for (const auto& r : t.rows) {
+    bool keep = true;
+    for (const auto& [c, v] : axes) keep = keep && c >= 0 && r[c] == v;
+    if (keep) rows.push_back(&r);
+  }
+  return rows;
+}
+
+/// The style of a mode's track: no safety wide and translucent under the others, the rest
+/// thin and dashed apart, so that every mode stays visible where the tracks overlap.
+std::string TrackStyle(const std::string& mode) {
+  if (mode == "off") return "lw 6 lc rgb '#77dd2222'";
+  if (mode == "on") return "lw 2 lc rgb '#0077cc'";
+  if (mode == "brake") return "lw 2 dt 2 lc rgb '#ee8800'";
+  return "lw 1.5 dt 3 lc rgb '#22aa22'";
+}
+
+// ---------------------------------------------------------------- the figures
+
+Figure ModesFigure(const FigureInputs& in, const std::string& pd) {
+  const CsvTable& t = in.trials;
+  const int cw = t.Col("world"), cs = t.Col("safety"), co = t.Col("outcome"), cv = t.Col("mean_speed_mps");
+  Series d(pd + "/data/modes.dat", "cell success_pct speed_mean speed_sd");
+  for (const std::string& w : in.meta.world_names)
+    for (const std::string& mode : in.meta.modes) {
+      int n = 0, k = 0;
+      std::vector<double> v;
+      for (const auto& r : t.rows)
+        if (r[cw] == w && r[cs] == mode) {
+          ++n;
+          k += r[co] == "success";
+          v.push_back(std::stod(r[cv]));
+        }
+      if (!n) continue;
+      double ss = 0;
+      const double mean = Mean(v);
+      for (double x : v) ss += (x - mean) * (x - mean);
+      d.Row({Quoted(w + "/" + mode), Num(100.0 * k / n, 2), Num(mean), Num(v.size() > 1 ? std::sqrt(ss / (v.size() - 1)) : 0)});
+    }
+  Figure f;
+  f.name = "success_speed";
+  f.caption = "success rate and mean speed (± sd) per world and safety mode";
+  const std::string file = d.Write();
+  std::ostringstream b;
+  b << "set multiplot layout 1,2 title 'Success and speed per safety mode'\n"
+    << "set style fill solid 0.7\nset boxwidth 0.6\nset xtics rotate by -35 noenhanced\nset yrange [0:105]\n"
+    << "set ylabel 'success (%)'\n";
+  if (!file.empty())
+    b << "plot " << file << " using 0:2:xtic(1) with boxes lc rgb '#33aa77' notitle\n"
+      << "set yrange [0:*]\nset ylabel 'mean speed (m/s)'\n"
+      << "plot " << file << " using 0:3:xtic(1) with boxes lc rgb '#3377aa' notitle, '' using 0:3:4 with yerrorbars lc rgb 'black' pt 0 notitle\n";
+  b << "unset multiplot\n";
+  f.body = b.str();
+  if (file.empty()) f.body.clear();
+  return f;
+}
+
+Figure StopCostFigure(const FigureInputs& in, const std::string& pd) {
+  Figure f;
+  f.name = "stop_cost";
+  f.caption = "where a stop's time goes, per world and mode (the table above)";
+  const CsvTable& s = in.stops;
+  if (s.Col("stop_s") < 0) return f;
+  const int sw = s.Col("world"), ss = s.Col("safety"), st = s.Col("stop_s"), sa = s.Col("await_neutral_s"),
+            sr = s.Col("recovery_s"), sf = s.Col("refused_s");
+  Series d(pd + "/data/stop_cost.dat", "cell stop_s await_neutral_s recovery_s refused_s (means per stop)");
+  for (const std::string& w : in.meta.world_names)
+    for (const std::string& mode : in.meta.modes) {
+      if (!StopsIn(mode)) continue;
+      std::vector<double> c[4];
+      for (const auto& r : s.rows) {
+        if (r[sw] != w || r[ss] != mode) continue;
+        const int cols[4] = {st, sa, sr, sf};
+        for (int k = 0; k < 4; ++k) c[k].push_back(std::stod(r[cols[k]]));
+      }
+      if (c[0].empty()) continue;
+      d.Row({Quoted(w + "/" + mode), Num(Mean(c[0])), Num(Mean(c[1])), Num(Mean(c[2])), Num(Mean(c[3]))});
+    }
+  const std::string file = d.Write();
+  if (file.empty()) return f;
+  f.body = "set title \"Where a stop's time goes (mean per stop)\"\n"
+           "set style data histograms\nset style histogram rowstacked\nset style fill solid 0.8 border -1\n"
+           "set boxwidth 0.6\nset ylabel 'seconds per stop'\nset yrange [0:*]\nset key outside right top\n"
+           "set xtics noenhanced\n"
+           "plot " + file + " using 2:xtic(1) lc rgb '#dd5522' title 'stop trajectory', "
+           "'' using 3 lc rgb '#eeaa33' title 'before sticks centred', '' using 4 lc rgb '#3377aa' title 'recovery yaw', "
+           "'' using 5 lc rgb '#888888' title 'refused'\n";
+  return f;
+}
+
+/// The paper's stop / no-stop figure for one world: where (distance, angle) the C_stop
+/// point was when a stop was issued and when none was, with the boundary C_stop = beta at
+/// the world's median stop speed; floor points and the rules beside C_stop apart.
+Figure ScatterFigure(const FigureInputs& in, const std::string& pd, const std::string& world) {
+  Figure f;
+  f.name = "stop_scatter_" + Slug(world);
+  const std::string dd = pd + "/data/" + f.name;
+  const CsvTable& s = in.stops;
+  const int sw = s.Col("world"), ss = s.Col("safety"), sd = s.Col("obstacle_distance_m"), sa = s.Col("angle_deg"),
+            sv = s.Col("speed_mps"), sg = s.Col("trigger"), sz = s.Col("trigger_z");
+  Series c_stop(dd + "-c_stop.dat", "obstacle_distance_m angle_deg: stops by C_stop < beta");
+  Series always(dd + "-always.dat", "obstacle_distance_m angle_deg: stops by the always-stop rule");
+  Series path(dd + "-path.dat", "obstacle_distance_m angle_deg: stops by the swept-path trigger");
+  Series floor_stop(dd + "-floor-stop.dat", "obstacle_distance_m angle_deg: stops on a floor point");
+  std::vector<double> speeds;
+  double xmax = 3.2;
+  for (const auto* rp : FirstPoint(s, in.meta)) {
+    const auto& r = *rp;
+    if (r[sw] != world || !StopsIn(r[ss])) continue;
+    speeds.push_back(std::stod(r[sv]));
+    const std::vector<std::string> p = {r[sd], r[sa]};
+    xmax = std::max(xmax, 1.05 * std::stod(r[sd]));
+    const bool on_floor = sz >= 0 && r[sz] != "nan" && std::stod(r[sz]) < kFloorPointMaxZ;
+    const std::string trig = sg >= 0 ? r[sg] : "c_stop";
+    if (on_floor) floor_stop.Row(p);
+    else if (trig == "always_stop") always.Row(p);
+    else if (trig == "path") path.Row(p);
+    else c_stop.Row(p);
+  }
+  // No-stop samples: every 5th monitoring row of the world's tracks under modes that stop.
+  Series nostop(dd + "-nostop.dat", "c_stop_point_distance c_stop_point_angle_deg: no stop");
+  Series nostop_floor(dd + "-nostop-floor.dat", "c_stop_point_distance c_stop_point_angle_deg: no stop, floor point");
+  if (fs::is_directory(in.dir + "/tracks")) {
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(in.dir + "/tracks")) files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    for (const auto& file : files) {
+      std::string w, mode;
+      long long seed;
+      if (!ParseTrackName(file.filename().string(), &w, &seed, &mode) || w != world || !StopsIn(mode)) continue;
+      const CsvTable t = ReadCsv(file.string());
+      const int st = t.Col("safety_state"), td = t.Col("c_stop_point_distance"), ta = t.Col("c_stop_point_angle_deg"),
+                tz = t.Col("c_stop_point_z");
+      for (size_t i = 0; i < t.rows.size(); i += 5) {
+        const auto& r = t.rows[i];
+        if (r[st] != "monitoring" || r[td] == "nan") continue;
+        const bool on_floor = tz >= 0 && r[tz] != "nan" && std::stod(r[tz]) < kFloorPointMaxZ;
+        (on_floor ? nostop_floor : nostop).Row({r[td], r[ta]});
+      }
+    }
+  }
+  const double v_med = Percentile(speeds, 0.5);
+  const safety::SafetyParams& p = in.params;
+  Series always_line(dd + "-always-line.dat", "distance angle_deg: the always-stop distance");
+  const double a_max = std::acos(std::clamp(p.always_stop_min_proj, -1.0, 1.0)) * 180.0 / M_PI;
+  always_line.Row({Num(p.always_stop_distance), "0"});
+  always_line.Row({Num(p.always_stop_distance), Num(std::min(90.0, a_max), 2)});
+  char v_text[32];
+  std::snprintf(v_text, sizeof v_text, "%.2f", v_med);
+  std::ostringstream b;
+  b << "set title '" << GnuplotText(world) << ": where stops were issued (C_{stop} point distance and angle)'\n"
+    << "set xlabel 'distance to the C_{stop} point |r| (m)'\nset ylabel 'angle between v and r (deg)'\n"
+    << "set xrange [0:" << Num(xmax, 2) << "]\nset yrange [0:90]\nset key below horizontal maxcols 3 font ',9'\n"
+    << "set samples 400\n";
+  Plot plot;
+  auto add = [&](const Series& ser, const std::string& style, const std::string& title) {
+    const std::string file = ser.Write();
+    if (!file.empty()) plot.Add(file + " using 1:2 " + style + " title '" + title + "'");
+  };
+  add(nostop, "with points pt 7 ps 0.3 lc rgb '#bbbbbb'", "no stop");
+  add(nostop_floor, "with points pt 6 ps 0.3 lc rgb '#99bbdd'", "no stop, floor point");
+  add(c_stop, "with points pt 7 ps 0.9 lc rgb '#dd2222'", "stop: C_{stop} < β");
+  add(always, "with points pt 9 ps 1.1 lc rgb '#8833cc'", "stop: always-stop (closer than " + Num(p.always_stop_distance, 2) + " m)");
+  add(path, "with points pt 5 ps 0.8 lc rgb '#ee8800'", "stop: swept path");
+  add(floor_stop, "with points pt 6 ps 1.0 lw 2 lc rgb '#dd2222'", "stop on a floor point");
+  if (std::isfinite(v_med)) {
+    // C_stop = w1 d - w2 |v| + w3 angle = beta, solved for the angle (deg) at |v| = v_med.
+    plot.Add("(" + Num(p.beta, 6) + " + " + Num(p.w2, 6) + " * " + Num(v_med, 6) + " - " + Num(p.w1, 6) +
+             " * x) / " + Num(p.w3, 6) + " * 180 / pi with lines lw 2 lc rgb 'black' title 'C_{stop} = β at |v| = " +
+             v_text + " m/s (median stop speed)'");
+  }
+  if (p.always_stop_distance > 0) add(always_line, "with lines lw 2.5 dt 3 lc rgb '#8833cc'", "always-stop distance");
+  if (speeds.empty() && nostop.rows() + nostop_floor.rows() == 0) return f;
+  f.body = b.str() + plot.Text();
+  f.width = 1000;
+  f.caption = "the paper's stop / no-stop figure for " + world +
+              ": the distance and angle of the C_stop point where stops were issued (by rule; floor points "
+              "apart) and, in grey, where the monitor saw no stop; the black line is C_stop = beta at the "
+              "median stop speed (" + std::string(v_text) +
+              " m/s): below and left of it a point stops at that speed (faster stops lie further right)";
+  return f;
+}
+
+/// The extent of a top-down figure (m).
+struct Extent {
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  void Add(double x, double y, double r = 0) {
+    if (!std::isfinite(x) || !std::isfinite(y)) return;
+    x0 = std::min(x0, x - r), x1 = std::max(x1, x + r), y0 = std::min(y0, y - r), y1 = std::max(y1, y + r);
+  }
+  bool valid() const { return x1 > x0 && y1 > y0; }
+};
+
+/// Copies a comma-separated data file (x,y[,radius] rows) with its commas as spaces, adding
+/// its points to `extent`; returns the copy's quoted path, "" when the source is absent or
+/// holds no data.
+std::string WhitespaceCopy(const std::string& from, const std::string& to, Extent* extent) {
+  if (!fs::exists(from)) return "";
+  std::string text = ReadInputFile(from);
+  bool data = false;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    data = true;
+    double v[3] = {NAN, NAN, 0};
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream f(line);
+    f >> v[0] >> v[1] >> v[2];
+    extent->Add(v[0], v[1], std::isfinite(v[2]) ? v[2] : 0);
+  }
+  if (!data) return "";
+  std::replace(text.begin(), text.end(), ',', ' ');
+  WriteFileAtomic(to, text);
+  return "'" + PathText(to) + "'";
+}
+
+struct DrawnStop {
+  std::string letter, trigger;
+  double t, x, y, c_stop, tx, ty;
+};
+
+/// The track and C_stop figures of one trial (seed) of one world: every mode's track over
+/// the obstacles, the stops of the paper's method lettered A, B, C on both figures, the
+/// collisions marked.
+std::vector<Figure> TrialFigures(const FigureInputs& in, const std::string& pd, const std::string& world,
+                                 long long seed) {
+  std::vector<Figure> figs;
+  const std::string base = in.dir + "/tracks/" + world + "-" + std::to_string(seed);
+  const long long trial = seed - in.meta.seed + 1;
+  const std::string tag = Slug(world) + "_trial" + std::to_string(trial);
+  const std::string dd = pd + "/data/" + tag;
+  const std::string label = GnuplotText(world) + ", trial " + std::to_string(trial) + " (seed " + std::to_string(seed) + ")";
+  // The trial's stops (first grid point), per mode, in time order.
+  const CsvTable& s = in.stops;
+  const int sw = s.Col("world"), ss = s.Col("safety"), sd = s.Col("seed"), st = s.Col("t"), sx = s.Col("x"),
+            sy = s.Col("y"), sc = s.Col("c_stop"), sg = s.Col("trigger"), tx = s.Col("trigger_x"), ty = s.Col("trigger_y");
+  std::map<std::string, std::vector<DrawnStop>> stops;
+  for (const auto* rp : FirstPoint(s, in.meta)) {
+    const auto& r = *rp;
+    if (r[sw] != world || r[sd] != std::to_string(seed)) continue;
+    DrawnStop d;
+    d.t = std::stod(r[st]);
+    d.x = sx >= 0 ? std::stod(r[sx]) : NAN;
+    d.y = sy >= 0 ? std::stod(r[sy]) : NAN;
+    d.c_stop = std::stod(r[sc]);
+    d.trigger = sg >= 0 ? r[sg] : "c_stop";
+    d.tx = tx >= 0 && r[tx] != "nan" ? std::stod(r[tx]) : NAN;
+    d.ty = ty >= 0 && r[ty] != "nan" ? std::stod(r[ty]) : NAN;
+    stops[r[ss]].push_back(d);
+  }
+  for (auto& [mode, v] : stops) {
+    std::sort(v.begin(), v.end(), [](const DrawnStop& a, const DrawnStop& b) { return a.t < b.t; });
+    for (size_t i = 0; i < v.size(); ++i) v[i].letter = Letter(i);
+  }
+  // Collisions from trials.csv, placed at the track's last point.
+  const CsvTable& t = in.trials;
+  const int cw = t.Col("world"), cs = t.Col("safety"), cd = t.Col("seed"), ck = t.Col("collided"),
+            cb = t.Col("collision_object");
+  std::map<std::string, std::string> collided;  // mode -> object
+  for (const auto* rp : FirstPoint(t, in.meta)) {
+    const auto& r = *rp;
+    if (r[cw] == world && r[cd] == std::to_string(seed) && r[ck] == "true") collided[r[cs]] = cb >= 0 ? r[cb] : "";
+  }
+
+  // ---- the track
+  Plot plot;
+  Extent extent;
+  {
+    // The obstacles' files are comma separated: rewritten with spaces beside the rest.
+    const std::string circles = WhitespaceCopy(base + "-circles.dat", dd + "-circles.dat", &extent);
+    const std::string boxes = WhitespaceCopy(base + "-boxes.dat", dd + "-boxes.dat", &extent);
+    if (!circles.empty())
+      plot.Add(circles + " using 1:2:3 with circles lc rgb '#8b5a2b' fs solid 0.5 noborder title 'obstacles'");
+    if (!boxes.empty()) plot.Add(boxes + " using 1:2 with lines lc rgb '#555555' notitle");
+  }
+  Series collisions(dd + "-collisions.dat", "x y label: collisions");
+  Series start(dd + "-start.dat", "x y: the start");
+  std::string cstop_on;  // the C_stop series of the paper's method (or the first stopping mode)
+  std::vector<std::pair<double, double>> held;  // intervals not under the pilot's control (on)
+  std::string cstop_mode;
+  for (size_t mi = 0; mi < in.meta.modes.size(); ++mi) {
+    const std::string& mode = in.meta.modes[mi];
+    const std::string tr = base + "-" + mode + "-traj.csv";
+    if (!fs::exists(tr)) continue;
+    const CsvTable traj = ReadCsv(tr);
+    const int x = traj.Col("x"), y = traj.Col("y"), tt = traj.Col("t"), st2 = traj.Col("safety_state"),
+              cm = traj.Col("c_stop_min");
+    if (traj.rows.empty() || x < 0 || y < 0) continue;
+    Series xy(dd + "-" + mode + "-xy.dat", "x y: the track under safety " + mode);
+    for (const auto& r : traj.rows) {
+      xy.Row({r[x], r[y]});
+      extent.Add(std::stod(r[x]), std::stod(r[y]));
+    }
+    plot.Add(xy.Write() + " using 1:2 with lines " + TrackStyle(mode) + " title 'safety " + mode + "'");
+    if (start.rows() == 0) start.Row({traj.rows.front()[x], traj.rows.front()[y]});
+    auto c = collided.find(mode);
+    if (c != collided.end())
+      collisions.Row({traj.rows.back()[x], traj.rows.back()[y],
+                      Quoted("collision (" + mode + ")" + (c->second.empty() ? "" : ": " + c->second))});
+    if (cstop_mode.empty() && StopsIn(mode) && tt >= 0 && cm >= 0) {
+      cstop_mode = mode;
+      Series cs2(dd + "-" + mode + "-cstop.dat", "t c_stop_min");
+      double held_from = NAN;
+      for (const auto& r : traj.rows) {
+        cs2.Row({r[tt], r[cm] == "nan" ? "NaN" : r[cm]});
+        const bool free = r[st2] == "monitoring";
+        if (!free && !std::isfinite(held_from)) held_from = std::stod(r[tt]);
+        if (free && std::isfinite(held_from)) held.push_back({held_from, std::stod(r[tt])}), held_from = NAN;
+      }
+      if (std::isfinite(held_from)) held.push_back({held_from, std::stod(traj.rows.back()[tt])});
+      cstop_on = cs2.Write();
+    }
+  }
+  if (plot.empty()) return figs;
+  {
+    const std::string q = base + "-on-queried.csv";
+    if (fs::exists(q)) {
+      const CsvTable qt = ReadCsv(q);
+      Series qs(dd + "-queried.dat", "x y: observed points the monitor queried (on; floor left out)");
+      const int qx = qt.Col("x"), qy = qt.Col("y");
+      if (qx >= 0 && qy >= 0)
+        for (const auto& r : qt.rows) qs.Row({r[qx], r[qy]});
+      const std::string file = qs.Write();
+      if (!file.empty()) plot.Add(file + " using 1:2 with points pt 7 ps 0.25 lc rgb '#ff00aa' title 'queried points (on)'");
+    }
+  }
+  const std::string start_file = start.Write();
+  if (!start_file.empty()) plot.Add(start_file + " using 1:2 with points pt 5 ps 1.5 lc rgb '#22aa22' title 'start'");
+  // Stops: on's lettered (the C_stop figure carries the same letters); brake's as triangles.
+  Series stop_pts(dd + "-stops-on.dat", "x y letter trigger_x trigger_y: the stops of the paper's method");
+  Series brake_pts(dd + "-stops-brake.dat", "x y: the stops of the brake baseline");
+  for (const DrawnStop& d : stops["on"])
+    if (std::isfinite(d.x)) stop_pts.Row({Num(d.x), Num(d.y), Quoted(d.letter), Num(d.tx), Num(d.ty)});
+  for (const DrawnStop& d : stops["brake"])
+    if (std::isfinite(d.x)) brake_pts.Row({Num(d.x), Num(d.y)});
+  const std::string sp = stop_pts.Write(), bp = brake_pts.Write();
+  if (!sp.empty()) {
+    plot.Add(sp + " using 1:2:($4-$1):($5-$2) with vectors nohead lw 1 lc rgb '#444444' title 'stop to its trigger point'");
+    plot.Add(sp + " using 1:2 with points pt 6 ps 1.6 lw 2 lc rgb 'black' title 'stops (on)'");
+    plot.Add(sp + " using 1:2:3 with labels offset 1.0,1.0 font ',10' tc rgb 'black' notitle");
+  }
+  if (!bp.empty()) plot.Add(bp + " using 1:2 with points pt 8 ps 1.3 lw 2 lc rgb '#ee8800' title 'stops (brake)'");
+  const std::string cf = collisions.Write();
+  if (!cf.empty()) {
+    plot.Add(cf + " using 1:2 with points pt 2 ps 3 lw 3 lc rgb '#cc0000' title 'collision'");
+    plot.Add(cf + " using 1:2:3 with labels offset 0,-1.4 font ',9' tc rgb '#cc0000' noenhanced notitle");
+  }
+  Figure track;
+  track.name = "track_" + tag;
+  track.width = 1100;
+  // A frame of the arena's proportions (the plot area is about 950 px wide, the title and
+  // the key below take about 230).
+  std::string range;
+  if (extent.valid()) {
+    const double m = 1.0;
+    const double dx = extent.x1 - extent.x0 + 2 * m, dy = extent.y1 - extent.y0 + 2 * m;
+    track.height = std::clamp(static_cast<int>(230 + 950 * dy / dx), 450, 1400);
+    range = "set xrange [" + Num(extent.x0 - m, 2) + ":" + Num(extent.x1 + m, 2) + "]\nset yrange [" +
+            Num(extent.y0 - m, 2) + ":" + Num(extent.y1 + m, 2) + "]\n";
+  }
+  track.body = range + "set size ratio -1\nset title 'Top-down track, " + label +
+               ": every mode, the stops and what they stopped for'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
+               "set key below horizontal font ',9'\n" + plot.Text();
+  track.caption = "trial " + std::to_string(trial) + " of " + world +
+                  " from above under every mode (no safety wide and translucent, so overlapping tracks stay visible), "
+                  "with the obstacles, the points the monitor queried, the paper's method's stops lettered A, B, "
+                  "C (a line to the point each stopped for), the brake baseline's stops, and collisions";
+  figs.push_back(track);
+
+  // ---- C_stop over time, the same letters
+  if (cstop_on.empty()) return figs;
+  const std::vector<DrawnStop>& lettered = stops[cstop_mode];
+  Series by_cstop(dd + "-cstop-stops.dat", "t c_stop letter: stops by C_stop < beta");
+  Series by_rule(dd + "-cstop-rule.dat", "t c_stop letter: stops by the always-stop rule or the swept path");
+  double ymax = 3;
+  for (const DrawnStop& d : lettered) {
+    const double c = std::isfinite(d.c_stop) ? d.c_stop : in.params.beta;
+    ymax = std::max(ymax, c + 0.5);
+    (d.trigger == "c_stop" ? by_cstop : by_rule).Row({Num(d.t, 3), Num(c), Quoted(d.letter)});
+  }
+  std::ostringstream b;
+  b << "set title 'C_{stop} over time, " << label << ", safety " << cstop_mode << "'\n"
+    << "set xlabel 't (s)'\nset ylabel 'C_{stop} (least over the points ahead)'\nset yrange [-1:" << Num(ymax, 1) << "]\n"
+    << "set key below horizontal font ',9'\n";
+  for (const auto& [a, z] : held)
+    b << "set object rect from " << Num(a, 3) << ", graph 0 to " << Num(z, 3)
+      << ", graph 1 fc rgb '#e8e8e8' fs solid 1.0 noborder behind\n";
+  Plot cp;
+  cp.Add(cstop_on + " using 1:2 with lines lc rgb '#0077cc' title 'C_{stop} (least)'");
+  cp.Add(Num(in.params.beta, 6) + " with lines dt 2 lw 2 lc rgb '#dd2222' title 'β = " + Num(in.params.beta, 3) + "'");
+  // The shaded spans' legend entry: an empty box series drawn off the chart.
+  if (!held.empty()) cp.Add("NaN with boxes fs solid 1.0 lc rgb '#e8e8e8' title 'stopping or held'");
+  const std::string f1 = by_cstop.Write(), f2 = by_rule.Write();
+  if (!f1.empty()) {
+    cp.Add(f1 + " using 1:2 with points pt 7 ps 1.2 lc rgb 'black' title 'stop: C_{stop} < β'");
+    cp.Add(f1 + " using 1:2:3 with labels offset 0,1.0 font ',10' notitle");
+  }
+  if (!f2.empty()) {
+    cp.Add(f2 + " using 1:2 with points pt 9 ps 1.4 lc rgb '#8833cc' title 'stop by the always-stop rule or the "
+                "swept path (its C_{stop} may be above β)'");
+    cp.Add(f2 + " using 1:2:3 with labels offset 0,1.0 font ',10' tc rgb '#8833cc' notitle");
+  }
+  Figure cf2;
+  cf2.name = "cstop_" + tag;
+  cf2.width = 1100;
+  cf2.body = b.str() + cp.Text();
+  cf2.caption = "C_stop over time in the same trial (safety " + cstop_mode +
+                ") against beta, the stops lettered as on the track, the time stopping or held shaded; a "
+                "stop above beta was issued by the always-stop rule or the swept-path trigger";
+  figs.push_back(cf2);
+  return figs;
+}
+
+std::vector<Figure> SweepFigures(const FigureInputs& in, const std::string& pd) {
+  std::vector<Figure> figs;
+  const ExperimentMeta& m = in.meta;
+  const CsvTable& t = in.trials;
+  const int cw = t.Col("world"), cs = t.Col("safety"), co = t.Col("outcome"), cv = t.Col("mean_speed_mps"),
+            cn = t.Col("stops_issued"), ck = t.Col("collided");
+  for (const SweepAxis& a : m.sweep) {
+    const int ca = t.Col(a.name);
+    if (ca < 0) continue;
+    const std::string slug = Slug(a.name);
+    Series d(pd + "/data/sweep_" + slug + ".dat",
+             "value, then per world/mode: success_pct collision_pct speed_mean stops_mean");
+    std::vector<std::string> series;
+    for (const std::string& w : m.world_names)
+      for (const std::string& mode : m.modes) series.push_back(w + "/" + mode);
+    for (const std::string& v : a.values) {
+      std::vector<std::string> row = {v};
+      for (const std::string& w : m.world_names)
+        for (const std::string& mode : m.modes) {
+          int n = 0, k = 0, c = 0;
+          std::vector<double> speed, stops;
+          for (const auto& r : t.rows) {
+            if (r[cw] != w || r[cs] != mode || r[ca] != v) continue;
+            ++n;
+            k += r[co] == "success";
+            c += r[ck] == "true";
+            speed.push_back(std::stod(r[cv]));
+            stops.push_back(std::stod(r[cn]));
+          }
+          if (n == 0) row.insert(row.end(), {"NaN", "NaN", "NaN", "NaN"});
+          else row.insert(row.end(), {Num(100.0 * k / n, 2), Num(100.0 * c / n, 2), Num(Mean(speed)), Num(Mean(stops))});
+        }
+      d.Row(row);
+    }
+    const std::string file = d.Write();
+    if (file.empty()) continue;
+    const std::string others = m.sweep.size() > 1 ? " (averaged over the other swept parameters)" : "";
+    std::ostringstream b;
+    b << "set multiplot layout 2,2 title 'Sweep of " << GnuplotText(a.name) << others << "'\n"
+      << "set key bottom left font ',8' noenhanced\nset xlabel '" << GnuplotText(a.name) << "'\n";
+    const char* what[4] = {"success (%)", "collisions (% of trials)", "mean speed (m/s)", "stops per trial"};
+    for (int q = 0; q < 4; ++q) {
+      b << "set ylabel '" << what[q] << "'\n" << (q < 2 ? "set yrange [0:105]\n" : "set yrange [0:*]\n");
+      Plot p;
+      for (size_t si = 0; si < series.size(); ++si)
+        p.Add((si ? std::string("''") : file) + " using 1:" + std::to_string(2 + 4 * si + q) +
+              " with linespoints lw 2 title '" + PathText(series[si]) + "'");
+      b << p.Text();
+    }
+    b << "unset multiplot\n";
+    Figure f;
+    f.name = "sweep_" + slug;
+    f.body = b.str();
+    f.caption = "success, collisions, mean speed and stops per trial against `" + a.name + "`, per world and mode" + others;
+    figs.push_back(f);
+  }
+  return figs;
+}
+
+}  // namespace
+
+std::string FigureScript(const std::string& pd, const std::vector<Figure>& figs) {
+  std::ostringstream gp;
+  for (const Figure& f : figs) {
+    if (f.body.empty()) continue;
+    const std::string out = PathText(pd + "/" + f.name);
+    char pdf_size[64];
+    std::snprintf(pdf_size, sizeof pdf_size, "%.2fin,%.2fin", f.width / 150.0, f.height / 150.0);
+    const std::string terms[3][2] = {
+        {"pngcairo size " + std::to_string(f.width) + "," + std::to_string(f.height) + " enhanced font 'DejaVu Sans,11'", ".png"},
+        {"svg size " + std::to_string(f.width) + "," + std::to_string(f.height) + " enhanced font 'DejaVu Sans,11' background '#ffffff'", ".svg"},
+        {"pdfcairo size " + std::string(pdf_size) + " enhanced font 'DejaVu Sans,8'", ".pdf"}};
+    for (const auto& term : terms)
+      gp << "reset\nset terminal " << term[0] << "\nset output '" << out << term[1]
+         << "'\nset grid\nset datafile separator whitespace\n" << f.body << "unset output\n";
+  }
+  return gp.str();
+}
+
+std::string WriteFigures(const FigureInputs& in, bool* ok) {
+  const std::string pd = in.dir + "/plots";
+  fs::create_directories(pd + "/data");
+  std::vector<Figure> figs = SweepFigures(in, pd);
+  figs.push_back(ModesFigure(in, pd));
+  figs.push_back(StopCostFigure(in, pd));
+  for (const std::string& w : in.meta.world_names) figs.push_back(ScatterFigure(in, pd, w));
+  // The drawn trials: the given seeds, or per world the lowest seed with tracks.
+  for (const std::string& w : in.meta.world_names) {
+    std::vector<long long> seeds;
+    if (fs::is_directory(in.dir + "/tracks")) {
+      long long lowest = -1;
+      for (const auto& e : fs::directory_iterator(in.dir + "/tracks")) {
+        std::string tw, mode;
+        long long seed;
+        if (ParseTrackName(e.path().filename().string(), &tw, &seed, &mode) && tw == w && (lowest < 0 || seed < lowest))
+          lowest = seed;
+      }
+      if (lowest >= 0) seeds.push_back(lowest);
+    }
+    for (long long seed : in.draw_seeds)
+      if (std::find(seeds.begin(), seeds.end(), seed) == seeds.end()) seeds.push_back(seed);
+    for (long long seed : seeds)
+      for (Figure& f : TrialFigures(in, pd, w, seed)) figs.push_back(std::move(f));
+  }
+  *ok = RunGnuplot(pd, FigureScript(pd, figs));
+  std::ostringstream md;
+  md << "Each figure is in `plots/` as PNG, SVG and PDF (same name); its data in `plots/data/`.";
+  if (!in.meta.sweep.empty())
+    md << " The stop scatter and the trial figures show the sweep's first grid point only.";
+  md << "\n\n";
+  for (const Figure& f : figs)
+    if (!f.body.empty()) md << "- `plots/" << f.name << ".png`: " << f.caption << ".\n";
+  return md.str();
+}
+
+}  // namespace skystop::app
