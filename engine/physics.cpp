@@ -164,6 +164,19 @@ BodyState Physics::Body() const {
   return s;
 }
 
+void Physics::SetBody(const BodyState& s) {
+  btTransform tf = btTransform::getIdentity();
+  tf.setOrigin(Bt(s.p_W));
+  const Eigen::Quaterniond q = s.q_WB.normalized();
+  tf.setRotation(btQuaternion(q.x(), q.y(), q.z(), q.w()));
+  btRigidBody& b = *impl_->body;
+  b.setCenterOfMassTransform(tf);  // the world inertia tensor follows the new attitude
+  impl_->motion->setWorldTransform(tf);
+  b.setLinearVelocity(Bt(s.v_W));
+  b.setAngularVelocity(tf.getBasis() * Bt(s.w_B));
+  b.clearForces();
+}
+
 Contact Physics::FirstContact() const {
   Contact c;
   btCollisionDispatcher& d = impl_->dispatcher;

@@ -33,6 +33,9 @@ class Physics {
   /// one fixed step dt.
   void Step(const RotorState& rotors, double dt);
   BodyState Body() const;
+  /// Places the vehicle in `state` (pose, velocity, body rates), forces cleared: the inverse
+  /// of Body() (Body() after SetBody(s) gives s, up to the quaternion's rounding).
+  void SetBody(const BodyState& state);
   /// The first contact of the vehicle with anything after the last Step().
   Contact FirstContact() const;
   /// Turns gravity-only free flight on (rotor forces ignored) for tests.
