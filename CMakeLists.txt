@@ -35,7 +35,13 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 # libyaml checks every YAML text before yaml-cpp reads it (engine/yaml_reader.cpp).
 pkg_check_modules(LIBYAML REQUIRED IMPORTED_TARGET yaml-0.1)
 
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Warnings are a gate: scripts/bootstrap and scripts/sanitize (what the README and CI run)
+# build with SKYSTOP_WERROR=ON, so a warning fails the build.
+option(SKYSTOP_WERROR "Treat compiler warnings as errors" OFF)
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(SKYSTOP_WERROR)
+  add_compile_options(-Werror)
+endif()
 if(SKYSTOP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)

@@ -379,93 +379,195 @@ struct Refly {
   std::string world_name;
 };
 
+/// The parts of one experiment, read, checked against each other and merged (nothing is
+/// written): InputError naming the file, line and column of the first problem.
+struct Parts {
+  ExperimentMeta meta;
+  CsvTable trials, stops;
+  std::vector<std::pair<std::string, std::string>> tracks;  ///< source path, file name
+};
+
+/// A part after the first must be of the same experiment as the merged ones `p`.
+void CheckSameExperiment(const std::string& d, const ExperimentMeta& m, const CsvTable& t, const CsvTable& s,
+                         const std::string& first, const Parts& p) {
+  if (m.pilot != p.meta.pilot || m.seed != p.meta.seed || m.trials != p.meta.trials)
+    throw InputError(d + "/experiment.json: field 'pilot'/'seed'/'trials': expected the same as in " +
+                     first + " (parts of one experiment)");
+  if (m.overrides != p.meta.overrides)
+    throw InputError(d + "/experiment.json: field 'overrides': expected the same --set as in " + first);
+  if (m.sweep.size() != p.meta.sweep.size() ||
+      !std::equal(m.sweep.begin(), m.sweep.end(), p.meta.sweep.begin(), [](const SweepAxis& a, const SweepAxis& b) {
+        return a.name == b.name && a.values == b.values;
+      }))
+    throw InputError(d + "/experiment.json: field 'sweep': expected the same --sweep as in " + first);
+  if (t.header != p.trials.header || s.header != p.stops.header)
+    throw InputError(d + ": CSV columns differ from " + first);
+}
+
+/// Checks the track files of part `d` the figures read and lists them (source path, name).
+void ReadTracks(const std::string& d, std::vector<std::pair<std::string, std::string>>* tracks) {
+  if (fs::is_directory(d + "/tracks"))
+    for (const auto& e : fs::directory_iterator(d + "/tracks")) {
+      const std::string name = e.path().filename().string();
+      if (name.find("-traj.csv") != std::string::npos) {
+        const CsvTable tr = ReadCsv(e.path().string());
+        ValidateCsv(tr, e.path().string(),
+                    {{"t", CsvKind::kNumber}, {"x", CsvKind::kNumber}, {"y", CsvKind::kNumber},
+                     {"safety_state", CsvKind::kText}, {"c_stop_min", CsvKind::kNumber},
+                     {"c_stop_point_distance", CsvKind::kNumber},
+                     {"c_stop_point_angle_deg", CsvKind::kNumber}});
+        if (tr.Col("c_stop_point_z") >= 0)
+          ValidateCsv(tr, e.path().string(), {{"c_stop_point_z", CsvKind::kNumber}});
+      } else if (name.find("-queried.csv") != std::string::npos) {
+        ValidateCsv(ReadCsv(e.path().string()), e.path().string(),
+                    {{"x", CsvKind::kNumber}, {"y", CsvKind::kNumber}});
+      }
+      tracks->emplace_back(e.path().string(), name);
+    }
+}
+
+Parts ReadParts(const std::vector<std::string>& dirs) {
+  Parts p;
+  ExperimentMeta& meta = p.meta;
+  CsvTable &trials = p.trials, &stops = p.stops;
+  std::vector<std::pair<std::string, std::string>>& tracks = p.tracks;
+  std::set<std::string> keys;
+  for (size_t i = 0; i < dirs.size(); ++i) {
+    const std::string& d = dirs[i];
+    CheckRunDirComplete(d, "experiment");
+    const ExperimentMeta m = ReadMeta(d + "/experiment.json");
+    const CsvTable t = ReadCsv(d + "/trials.csv");
+    const CsvTable s = ReadCsv(d + "/stops.csv");
+    ValidateCsv(t, d + "/trials.csv", TrialCsvColumns());
+    ValidateCsv(s, d + "/stops.csv", StopCsvColumns());
+    if (s.Col("stop_s") >= 0) ValidateCsv(s, d + "/stops.csv", StopCostCsvColumns());
+    // Columns the figures read, where the file has them (older files lack some).
+    for (const char* c : {"x", "y", "z", "trigger_x", "trigger_y", "trigger_z"})
+      if (s.Col(c) >= 0) ValidateCsv(s, d + "/stops.csv", {{c, CsvKind::kNumber}});
+    for (const char* c : {"collision_object"})
+      if (t.Col(c) >= 0) ValidateCsv(t, d + "/trials.csv", {{c, CsvKind::kText}});
+    if (i == 0) {
+      meta = m;
+      meta.shards.clear();
+      meta.wall_s = 0;
+      trials.header = t.header;
+      stops.header = s.header;
+    } else {
+      CheckSameExperiment(d, m, t, s, dirs[0], p);
+      for (const auto& w : m.world_names)
+        if (std::find(meta.world_names.begin(), meta.world_names.end(), w) == meta.world_names.end())
+          meta.world_names.push_back(w);
+      for (const auto& md : m.modes)
+        if (std::find(meta.modes.begin(), meta.modes.end(), md) == meta.modes.end()) meta.modes.push_back(md);
+    }
+    meta.shards.insert(meta.shards.end(), m.shards.begin(), m.shards.end());
+    meta.wall_s += m.wall_s;
+    const int cw = t.Col("world"), cs = t.Col("safety"), cd = t.Col("seed");
+    if (cw < 0 || cs < 0 || cd < 0) throw InputError(d + "/trials.csv: missing world, safety or seed columns");
+    // A sweep's trials are told apart by their grid point too (one column per axis).
+    std::vector<int> axes;
+    std::vector<CsvColumn> axis_columns;
+    for (const SweepAxis& a : m.sweep) {
+      axes.push_back(t.Col(a.name));
+      axis_columns.push_back({a.name.c_str(), CsvKind::kNumber});
+    }
+    ValidateCsv(t, d + "/trials.csv", axis_columns);
+    ValidateCsv(s, d + "/stops.csv", axis_columns);
+    for (const auto& r : t.rows) {
+      std::string key = r[cw] + "/" + r[cs] + "/" + r[cd];
+      for (size_t ai = 0; ai < axes.size(); ++ai) key += "/" + m.sweep[ai].name + "=" + r[axes[ai]];
+      if (!keys.insert(key).second)
+        throw InputError(d + "/trials.csv: trial " + key + " appears in two parts");
+      trials.rows.push_back(r);
+    }
+    stops.rows.insert(stops.rows.end(), s.rows.begin(), s.rows.end());
+    ReadTracks(d, &tracks);
+  }
+  return p;
+}
+
+/// `report --trial N`: the seeds to draw (into `draw`), and the trials among them to fly
+/// again (their tracks were not kept; every trial is deterministic, so the recorded worlds,
+/// pilot, seed and parameters fly it again). Checks that each still loads (InputError).
+std::vector<Refly> PlanReflies(const std::vector<int>& trial_numbers, const ExperimentMeta& meta,
+                               const std::vector<std::pair<std::string, std::string>>& tracks,
+                               std::vector<long long>* draw) {
+  std::vector<Refly> refly;
+  for (int n : trial_numbers) {
+    if (n < 1 || n > meta.trials)
+      throw InputError("--trial: expected a trial in [1, " + std::to_string(meta.trials) + "], got " +
+                       std::to_string(n));
+    const long long seed = meta.seed + n - 1;
+    if (std::find(draw->begin(), draw->end(), seed) != draw->end()) continue;
+    draw->push_back(seed);
+    if (meta.worlds.size() != meta.world_names.size())
+      throw InputError("--trial: the parts fly different worlds; draw a trial from one part");
+    for (size_t wi = 0; wi < meta.worlds.size(); ++wi)
+      for (const std::string& mode : meta.modes) {
+        const std::string name = meta.world_names[wi] + "-" + std::to_string(seed) + "-" + mode + "-traj.csv";
+        if (std::any_of(tracks.begin(), tracks.end(), [&](const auto& t) { return t.second == name; })) continue;
+        Refly r{{meta.worlds[wi], mode, seed, true, 0, wi}, meta.world_names[wi]};
+        // The world and pilot must still load (their files may have moved since).
+        try {
+          MakeTrialConfig(r.job.world_arg, meta.pilot, safety::Method::kOn, seed, 0, FlownOverrides(meta));
+        } catch (const InputError& e) {
+          throw InputError(std::string("--trial ") + std::to_string(n) + ": cannot fly it again to draw it: " + e.what());
+        }
+        refly.push_back(r);
+      }
+  }
+  return refly;
+}
+
+/// Flies the planned trials again into out/tracks/, warning for each that flies differently
+/// from its row of trials.csv (the binary or the assets changed since the experiment).
+void FlyAgain(const std::vector<Refly>& refly, const ExperimentMeta& meta, const CsvTable& trials,
+              const std::string& out) {
+  if (refly.empty()) return;
+  const Overrides flown = FlownOverrides(meta);
+  std::vector<Result> results(refly.size());
+  RunParallel(refly.size(), std::max(1u, std::thread::hardware_concurrency()),
+              [&](size_t i) { RunJob(refly[i].job, meta.pilot, flown, &results[i]); }, true,
+              [] { return std::string(); }, WallMicros());
+  for (size_t i = 0; i < refly.size(); ++i) {
+    const TrialSummary& s = results[i].summary;
+    const std::string base = out + "/tracks/" + refly[i].world_name + "-" + std::to_string(s.seed);
+    WriteFileAtomic(base + "-" + s.safety + "-traj.csv", results[i].track_csv);
+    WriteFileAtomic(base + "-" + s.safety + "-queried.csv", results[i].queried_csv);
+    WriteFileAtomic(base + "-circles.dat", results[i].circles);
+    WriteFileAtomic(base + "-boxes.dat", results[i].boxes);
+    // The same trial as trials.csv's row, unless the build or the assets changed since.
+    const std::vector<std::string> row = TrialRow(s);
+    const int cw = trials.Col("world"), cs = trials.Col("safety"), cd = trials.Col("seed");
+    bool same = false;
+    for (const auto& r : trials.rows) {
+      if (r[cw] != refly[i].world_name || r[cs] != s.safety || r[cd] != std::to_string(s.seed)) continue;
+      bool first_point = true;
+      for (const SweepAxis& a : meta.sweep) first_point = first_point && r[trials.Col(a.name)] == a.values.front();
+      if (!first_point) continue;
+      same = true;
+      for (size_t c = 0; c < row.size() && c < kTrialColumns.size(); ++c) {
+        const int k = trials.Col(kTrialColumns[c]);
+        same = same && (k < 0 || r[k] == row[c]);
+      }
+    }
+    if (!same)
+      std::fprintf(stderr,
+                   "skystop report: warning: %s seed %lld under %s, flown again to draw it, differs from "
+                   "trials.csv (the binary or the assets changed since the experiment); the figure shows "
+                   "the trial as flown now\n",
+                   refly[i].world_name.c_str(), static_cast<long long>(s.seed), s.safety.c_str());
+  }
+}
+
 int Report(const ReportOptions& o, const std::string& command) {
   try {
     if (o.dirs.empty()) throw InputError("expected at least one experiment directory");
     // Read and check every part before writing anything.
-    ExperimentMeta meta;
-    CsvTable trials, stops;
-    std::set<std::string> keys;
-    std::vector<std::pair<std::string, std::string>> tracks;  // source, name
-    for (size_t i = 0; i < o.dirs.size(); ++i) {
-      const std::string& d = o.dirs[i];
-      CheckRunDirComplete(d, "experiment");
-      const ExperimentMeta m = ReadMeta(d + "/experiment.json");
-      const CsvTable t = ReadCsv(d + "/trials.csv");
-      const CsvTable s = ReadCsv(d + "/stops.csv");
-      ValidateCsv(t, d + "/trials.csv", TrialCsvColumns());
-      ValidateCsv(s, d + "/stops.csv", StopCsvColumns());
-      if (s.Col("stop_s") >= 0) ValidateCsv(s, d + "/stops.csv", StopCostCsvColumns());
-      // Columns the figures read, where the file has them (older files lack some).
-      for (const char* c : {"x", "y", "z", "trigger_x", "trigger_y", "trigger_z"})
-        if (s.Col(c) >= 0) ValidateCsv(s, d + "/stops.csv", {{c, CsvKind::kNumber}});
-      for (const char* c : {"collision_object"})
-        if (t.Col(c) >= 0) ValidateCsv(t, d + "/trials.csv", {{c, CsvKind::kText}});
-      if (i == 0) {
-        meta = m;
-        meta.shards.clear();
-        meta.wall_s = 0;
-        trials.header = t.header;
-        stops.header = s.header;
-      } else {
-        if (m.pilot != meta.pilot || m.seed != meta.seed || m.trials != meta.trials)
-          throw InputError(d + "/experiment.json: field 'pilot'/'seed'/'trials': expected the same as in " +
-                           o.dirs[0] + " (parts of one experiment)");
-        if (m.overrides != meta.overrides)
-          throw InputError(d + "/experiment.json: field 'overrides': expected the same --set as in " + o.dirs[0]);
-        if (m.sweep.size() != meta.sweep.size() ||
-            !std::equal(m.sweep.begin(), m.sweep.end(), meta.sweep.begin(), [](const SweepAxis& a, const SweepAxis& b) {
-              return a.name == b.name && a.values == b.values;
-            }))
-          throw InputError(d + "/experiment.json: field 'sweep': expected the same --sweep as in " + o.dirs[0]);
-        if (t.header != trials.header || s.header != stops.header)
-          throw InputError(d + ": CSV columns differ from " + o.dirs[0]);
-        for (const auto& w : m.world_names)
-          if (std::find(meta.world_names.begin(), meta.world_names.end(), w) == meta.world_names.end())
-            meta.world_names.push_back(w);
-        for (const auto& md : m.modes)
-          if (std::find(meta.modes.begin(), meta.modes.end(), md) == meta.modes.end()) meta.modes.push_back(md);
-      }
-      meta.shards.insert(meta.shards.end(), m.shards.begin(), m.shards.end());
-      meta.wall_s += m.wall_s;
-      const int cw = t.Col("world"), cs = t.Col("safety"), cd = t.Col("seed");
-      if (cw < 0 || cs < 0 || cd < 0) throw InputError(d + "/trials.csv: missing world, safety or seed columns");
-      // A sweep's trials are told apart by their grid point too (one column per axis).
-      std::vector<int> axes;
-      std::vector<CsvColumn> axis_columns;
-      for (const SweepAxis& a : m.sweep) {
-        axes.push_back(t.Col(a.name));
-        axis_columns.push_back({a.name.c_str(), CsvKind::kNumber});
-      }
-      ValidateCsv(t, d + "/trials.csv", axis_columns);
-      ValidateCsv(s, d + "/stops.csv", axis_columns);
-      for (const auto& r : t.rows) {
-        std::string key = r[cw] + "/" + r[cs] + "/" + r[cd];
-        for (size_t ai = 0; ai < axes.size(); ++ai) key += "/" + m.sweep[ai].name + "=" + r[axes[ai]];
-        if (!keys.insert(key).second)
-          throw InputError(d + "/trials.csv: trial " + key + " appears in two parts");
-        trials.rows.push_back(r);
-      }
-      stops.rows.insert(stops.rows.end(), s.rows.begin(), s.rows.end());
-      if (fs::is_directory(d + "/tracks"))
-        for (const auto& e : fs::directory_iterator(d + "/tracks")) {
-          const std::string name = e.path().filename().string();
-          if (name.find("-traj.csv") != std::string::npos) {
-            const CsvTable tr = ReadCsv(e.path().string());
-            ValidateCsv(tr, e.path().string(),
-                        {{"t", CsvKind::kNumber}, {"x", CsvKind::kNumber}, {"y", CsvKind::kNumber},
-                         {"safety_state", CsvKind::kText}, {"c_stop_min", CsvKind::kNumber},
-                         {"c_stop_point_distance", CsvKind::kNumber},
-                         {"c_stop_point_angle_deg", CsvKind::kNumber}});
-            if (tr.Col("c_stop_point_z") >= 0)
-              ValidateCsv(tr, e.path().string(), {{"c_stop_point_z", CsvKind::kNumber}});
-          } else if (name.find("-queried.csv") != std::string::npos) {
-            ValidateCsv(ReadCsv(e.path().string()), e.path().string(),
-                        {{"x", CsvKind::kNumber}, {"y", CsvKind::kNumber}});
-          }
-          tracks.emplace_back(e.path().string(), name);
-        }
-    }
+    Parts parts = ReadParts(o.dirs);
+    ExperimentMeta& meta = parts.meta;
+    CsvTable &trials = parts.trials, &stops = parts.stops;
+    const auto& tracks = parts.tracks;
     if (o.out.empty()) throw InputError("--out: required");
     bool in_place = false;
     for (const std::string& d : o.dirs)
@@ -473,33 +575,8 @@ int Report(const ReportOptions& o, const std::string& command) {
       std::error_code ec;
       in_place = in_place || fs::equivalent(d, o.out, ec);
     }
-    // --trial N: the trials to draw, and those of them to re-fly (every trial is
-    // deterministic: the recorded worlds, pilot, seed and parameters fly it again).
     std::vector<long long> draw;
-    std::vector<Refly> refly;
-    for (int n : o.trials) {
-      if (n < 1 || n > meta.trials)
-        throw InputError("--trial: expected a trial in [1, " + std::to_string(meta.trials) + "], got " +
-                         std::to_string(n));
-      const long long seed = meta.seed + n - 1;
-      if (std::find(draw.begin(), draw.end(), seed) != draw.end()) continue;
-      draw.push_back(seed);
-      if (meta.worlds.size() != meta.world_names.size())
-        throw InputError("--trial: the parts fly different worlds; draw a trial from one part");
-      for (size_t wi = 0; wi < meta.worlds.size(); ++wi)
-        for (const std::string& mode : meta.modes) {
-          const std::string name = meta.world_names[wi] + "-" + std::to_string(seed) + "-" + mode + "-traj.csv";
-          if (std::any_of(tracks.begin(), tracks.end(), [&](const auto& t) { return t.second == name; })) continue;
-          Refly r{{meta.worlds[wi], mode, seed, true, 0, wi}, meta.world_names[wi]};
-          // The world and pilot must still load (their files may have moved since).
-          try {
-            MakeTrialConfig(r.job.world_arg, meta.pilot, safety::Method::kOn, seed, 0, FlownOverrides(meta));
-          } catch (const InputError& e) {
-            throw InputError(std::string("--trial ") + std::to_string(n) + ": cannot fly it again to draw it: " + e.what());
-          }
-          refly.push_back(r);
-        }
-    }
+    const std::vector<Refly> refly = PlanReflies(o.trials, meta, tracks, &draw);
     if (in_place) PrepareOutputDir(o.out, "--out");  // regenerating a part's report where it is
     else PrepareRunDir(o.out, "--out", o.force, "experiment", command);
     SortRows(meta, &trials, &stops);
@@ -508,42 +585,7 @@ int Report(const ReportOptions& o, const std::string& command) {
       const std::string dst = o.out + "/tracks/" + name;
       if (fs::absolute(src) != fs::absolute(dst)) fs::copy_file(src, dst, fs::copy_options::overwrite_existing);
     }
-    if (!refly.empty()) {
-      const Overrides flown = FlownOverrides(meta);
-      std::vector<Result> results(refly.size());
-      RunParallel(refly.size(), std::max(1u, std::thread::hardware_concurrency()),
-                  [&](size_t i) { RunJob(refly[i].job, meta.pilot, flown, &results[i]); }, true,
-                  [] { return std::string(); }, WallMicros());
-      for (size_t i = 0; i < refly.size(); ++i) {
-        const TrialSummary& s = results[i].summary;
-        const std::string base = o.out + "/tracks/" + refly[i].world_name + "-" + std::to_string(s.seed);
-        WriteFileAtomic(base + "-" + s.safety + "-traj.csv", results[i].track_csv);
-        WriteFileAtomic(base + "-" + s.safety + "-queried.csv", results[i].queried_csv);
-        WriteFileAtomic(base + "-circles.dat", results[i].circles);
-        WriteFileAtomic(base + "-boxes.dat", results[i].boxes);
-        // The same trial as trials.csv's row, unless the build or the assets changed since.
-        const std::vector<std::string> row = TrialRow(s);
-        const int cw = trials.Col("world"), cs = trials.Col("safety"), cd = trials.Col("seed");
-        bool same = false;
-        for (const auto& r : trials.rows) {
-          if (r[cw] != refly[i].world_name || r[cs] != s.safety || r[cd] != std::to_string(s.seed)) continue;
-          bool first_point = true;
-          for (const SweepAxis& a : meta.sweep) first_point = first_point && r[trials.Col(a.name)] == a.values.front();
-          if (!first_point) continue;
-          same = true;
-          for (size_t c = 0; c < row.size() && c < kTrialColumns.size(); ++c) {
-            const int k = trials.Col(kTrialColumns[c]);
-            same = same && (k < 0 || r[k] == row[c]);
-          }
-        }
-        if (!same)
-          std::fprintf(stderr,
-                       "skystop report: warning: %s seed %lld under %s, flown again to draw it, differs from "
-                       "trials.csv (the binary or the assets changed since the experiment); the figure shows "
-                       "the trial as flown now\n",
-                       refly[i].world_name.c_str(), static_cast<long long>(s.seed), s.safety.c_str());
-      }
-    }
+    FlyAgain(refly, meta, trials, o.out);
     WriteFileAtomic(o.out + "/trials.csv", CsvText(trials));
     WriteFileAtomic(o.out + "/stops.csv", CsvText(stops));
     WriteFileAtomic(o.out + "/experiment.json", MetaJson(meta));

@@ -86,7 +86,7 @@ int Run(const RunOptions& o) {
       if (video) video->Frame(trial);
       if (trial.t() >= 0 && (std::lround(trial.t() / trial.dt()) % 25) == 0) ThrowIfInterrupted();
     }
-    if (video) video->Finish(trial);
+    if (video) video->Finish();
     const TrialSummary& s = trial.Summary();
     if (!o.out.empty()) {
       WriteFileAtomic(o.out + "/summary.json", SummaryJson(s, 2) + "\n");

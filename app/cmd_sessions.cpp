@@ -51,7 +51,7 @@ int Replay(const ReplayOptions& o) {
       video->Frame(t);
     };
     const std::unique_ptr<Trial> trial = game::ReplaySession(s, on_step, extra);
-    if (video) video->Finish(*trial);
+    if (video) video->Finish();
     const TrialSummary& r = trial->Summary();
     std::printf("replayed %s: %s, %s, safety %s, seed %llu: %s in %.2f s, %zu stops\n", o.dir.c_str(),
                 s.info.operator_name.c_str(), r.world.c_str(), r.safety.c_str(),

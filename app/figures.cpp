@@ -354,120 +354,82 @@ struct DrawnStop {
   double t, x, y, c_stop, tx, ty;
 };
 
-/// The track and C_stop figures of one trial (seed) of one world: every mode's track over
-/// the obstacles, the stops of the paper's method lettered A, B, C on both figures, the
-/// collisions marked.
-std::vector<Figure> TrialFigures(const FigureInputs& in, const std::string& pd, const std::string& world,
-                                 long long seed) {
-  std::vector<Figure> figs;
-  const std::string base = in.dir + "/tracks/" + world + "-" + std::to_string(seed);
-  const long long trial = seed - in.meta.seed + 1;
-  const std::string tag = Slug(world) + "_trial" + std::to_string(trial);
-  const std::string dd = pd + "/data/" + tag;
-  const std::string label = GnuplotText(world) + ", trial " + std::to_string(trial) + " (seed " + std::to_string(seed) + ")";
-  // The trial's stops (first grid point), per mode, in time order.
+/// One drawn trial: where its files are, its stops per mode (first grid point) in time
+/// order and lettered, and the modes under which it collided, with the object hit.
+struct DrawnTrial {
+  std::string world, base, tag, dd, label;  ///< base: tracks/W-S; dd: plots/data/<tag>
+  long long seed = 0, trial = 0;
+  std::map<std::string, std::vector<DrawnStop>> stops;
+  std::map<std::string, std::string> collided;
+};
+
+DrawnTrial LoadTrial(const FigureInputs& in, const std::string& pd, const std::string& world, long long seed) {
+  DrawnTrial d;
+  d.world = world;
+  d.seed = seed;
+  d.trial = seed - in.meta.seed + 1;
+  d.base = in.dir + "/tracks/" + world + "-" + std::to_string(seed);
+  d.tag = Slug(world) + "_trial" + std::to_string(d.trial);
+  d.dd = pd + "/data/" + d.tag;
+  d.label = GnuplotText(world) + ", trial " + std::to_string(d.trial) + " (seed " + std::to_string(seed) + ")";
   const CsvTable& s = in.stops;
   const int sw = s.Col("world"), ss = s.Col("safety"), sd = s.Col("seed"), st = s.Col("t"), sx = s.Col("x"),
             sy = s.Col("y"), sc = s.Col("c_stop"), sg = s.Col("trigger"), tx = s.Col("trigger_x"), ty = s.Col("trigger_y");
-  std::map<std::string, std::vector<DrawnStop>> stops;
+  auto number = [](const std::vector<std::string>& r, int c) { return c >= 0 && r[c] != "nan" ? std::stod(r[c]) : NAN; };
   for (const auto* rp : FirstPoint(s, in.meta)) {
     const auto& r = *rp;
     if (r[sw] != world || r[sd] != std::to_string(seed)) continue;
-    DrawnStop d;
-    d.t = std::stod(r[st]);
-    d.x = sx >= 0 ? std::stod(r[sx]) : NAN;
-    d.y = sy >= 0 ? std::stod(r[sy]) : NAN;
-    d.c_stop = std::stod(r[sc]);
-    d.trigger = sg >= 0 ? r[sg] : "c_stop";
-    d.tx = tx >= 0 && r[tx] != "nan" ? std::stod(r[tx]) : NAN;
-    d.ty = ty >= 0 && r[ty] != "nan" ? std::stod(r[ty]) : NAN;
-    stops[r[ss]].push_back(d);
+    DrawnStop stop;
+    stop.t = std::stod(r[st]);
+    stop.x = number(r, sx);
+    stop.y = number(r, sy);
+    stop.c_stop = std::stod(r[sc]);
+    stop.trigger = sg >= 0 ? r[sg] : "c_stop";
+    stop.tx = number(r, tx);
+    stop.ty = number(r, ty);
+    d.stops[r[ss]].push_back(stop);
   }
-  for (auto& [mode, v] : stops) {
+  for (auto& [mode, v] : d.stops) {
     std::sort(v.begin(), v.end(), [](const DrawnStop& a, const DrawnStop& b) { return a.t < b.t; });
     for (size_t i = 0; i < v.size(); ++i) v[i].letter = Letter(i);
   }
-  // Collisions from trials.csv, placed at the track's last point.
   const CsvTable& t = in.trials;
   const int cw = t.Col("world"), cs = t.Col("safety"), cd = t.Col("seed"), ck = t.Col("collided"),
             cb = t.Col("collision_object");
-  std::map<std::string, std::string> collided;  // mode -> object
   for (const auto* rp : FirstPoint(t, in.meta)) {
     const auto& r = *rp;
-    if (r[cw] == world && r[cd] == std::to_string(seed) && r[ck] == "true") collided[r[cs]] = cb >= 0 ? r[cb] : "";
+    if (r[cw] == world && r[cd] == std::to_string(seed) && r[ck] == "true") d.collided[r[cs]] = cb >= 0 ? r[cb] : "";
   }
+  return d;
+}
 
-  // ---- the track
-  Plot plot;
-  Extent extent;
-  {
-    // The obstacles' files are comma separated: rewritten with spaces beside the rest.
-    const std::string circles = WhitespaceCopy(base + "-circles.dat", dd + "-circles.dat", &extent);
-    const std::string boxes = WhitespaceCopy(base + "-boxes.dat", dd + "-boxes.dat", &extent);
-    if (!circles.empty())
-      plot.Add(circles + " using 1:2:3 with circles lc rgb '#8b5a2b' fs solid 0.5 noborder title 'obstacles'");
-    if (!boxes.empty()) plot.Add(boxes + " using 1:2 with lines lc rgb '#555555' notitle");
-  }
-  Series collisions(dd + "-collisions.dat", "x y label: collisions");
-  Series start(dd + "-start.dat", "x y: the start");
-  std::string cstop_on;  // the C_stop series of the paper's method (or the first stopping mode)
-  std::vector<std::pair<double, double>> held;  // intervals not under the pilot's control (on)
-  std::string cstop_mode;
-  for (size_t mi = 0; mi < in.meta.modes.size(); ++mi) {
-    const std::string& mode = in.meta.modes[mi];
-    const std::string tr = base + "-" + mode + "-traj.csv";
-    if (!fs::exists(tr)) continue;
-    const CsvTable traj = ReadCsv(tr);
-    const int x = traj.Col("x"), y = traj.Col("y"), tt = traj.Col("t"), st2 = traj.Col("safety_state"),
-              cm = traj.Col("c_stop_min");
-    if (traj.rows.empty() || x < 0 || y < 0) continue;
-    Series xy(dd + "-" + mode + "-xy.dat", "x y: the track under safety " + mode);
-    for (const auto& r : traj.rows) {
-      xy.Row({r[x], r[y]});
-      extent.Add(std::stod(r[x]), std::stod(r[y]));
-    }
-    plot.Add(xy.Write() + " using 1:2 with lines " + TrackStyle(mode) + " title 'safety " + mode + "'");
-    if (start.rows() == 0) start.Row({traj.rows.front()[x], traj.rows.front()[y]});
-    auto c = collided.find(mode);
-    if (c != collided.end())
-      collisions.Row({traj.rows.back()[x], traj.rows.back()[y],
-                      Quoted("collision (" + mode + ")" + (c->second.empty() ? "" : ": " + c->second))});
-    if (cstop_mode.empty() && StopsIn(mode) && tt >= 0 && cm >= 0) {
-      cstop_mode = mode;
-      Series cs2(dd + "-" + mode + "-cstop.dat", "t c_stop_min");
-      double held_from = NAN;
-      for (const auto& r : traj.rows) {
-        cs2.Row({r[tt], r[cm] == "nan" ? "NaN" : r[cm]});
-        const bool free = r[st2] == "monitoring";
-        if (!free && !std::isfinite(held_from)) held_from = std::stod(r[tt]);
-        if (free && std::isfinite(held_from)) held.push_back({held_from, std::stod(r[tt])}), held_from = NAN;
-      }
-      if (std::isfinite(held_from)) held.push_back({held_from, std::stod(traj.rows.back()[tt])});
-      cstop_on = cs2.Write();
-    }
-  }
-  if (plot.empty()) return figs;
-  {
-    const std::string q = base + "-on-queried.csv";
-    if (fs::exists(q)) {
-      const CsvTable qt = ReadCsv(q);
-      Series qs(dd + "-queried.dat", "x y: observed points the monitor queried (on; floor left out)");
-      const int qx = qt.Col("x"), qy = qt.Col("y");
-      if (qx >= 0 && qy >= 0)
-        for (const auto& r : qt.rows) qs.Row({r[qx], r[qy]});
-      const std::string file = qs.Write();
-      if (!file.empty()) plot.Add(file + " using 1:2 with points pt 7 ps 0.25 lc rgb '#ff00aa' title 'queried points (on)'");
-    }
+/// The track figure's marks over the tracks: the points the monitor queried (on), the start,
+/// the paper's method's stops lettered (the C_stop figure carries the same letters) with a
+/// line to the point each stopped for, the brake's stops, and the collisions.
+void AddMarks(const DrawnTrial& d, const Series& start, const Series& collisions, Plot* plot_) {
+  Plot& plot = *plot_;
+  const std::string q = d.base + "-on-queried.csv";
+  if (fs::exists(q)) {
+    const CsvTable qt = ReadCsv(q);
+    Series qs(d.dd + "-queried.dat", "x y: observed points the monitor queried (on; floor left out)");
+    const int qx = qt.Col("x"), qy = qt.Col("y");
+    if (qx >= 0 && qy >= 0)
+      for (const auto& r : qt.rows) qs.Row({r[qx], r[qy]});
+    const std::string file = qs.Write();
+    if (!file.empty()) plot.Add(file + " using 1:2 with points pt 7 ps 0.25 lc rgb '#ff00aa' title 'queried points (on)'");
   }
   const std::string start_file = start.Write();
   if (!start_file.empty()) plot.Add(start_file + " using 1:2 with points pt 5 ps 1.5 lc rgb '#22aa22' title 'start'");
-  // Stops: on's lettered (the C_stop figure carries the same letters); brake's as triangles.
-  Series stop_pts(dd + "-stops-on.dat", "x y letter trigger_x trigger_y: the stops of the paper's method");
-  Series brake_pts(dd + "-stops-brake.dat", "x y: the stops of the brake baseline");
-  for (const DrawnStop& d : stops["on"])
-    if (std::isfinite(d.x)) stop_pts.Row({Num(d.x), Num(d.y), Quoted(d.letter), Num(d.tx), Num(d.ty)});
-  for (const DrawnStop& d : stops["brake"])
-    if (std::isfinite(d.x)) brake_pts.Row({Num(d.x), Num(d.y)});
+  Series stop_pts(d.dd + "-stops-on.dat", "x y letter trigger_x trigger_y: the stops of the paper's method");
+  Series brake_pts(d.dd + "-stops-brake.dat", "x y: the stops of the brake baseline");
+  auto stops_of = [&](const std::string& mode) {
+    auto it = d.stops.find(mode);
+    return it == d.stops.end() ? std::vector<DrawnStop>() : it->second;
+  };
+  for (const DrawnStop& s : stops_of("on"))
+    if (std::isfinite(s.x)) stop_pts.Row({Num(s.x), Num(s.y), Quoted(s.letter), Num(s.tx), Num(s.ty)});
+  for (const DrawnStop& s : stops_of("brake"))
+    if (std::isfinite(s.x)) brake_pts.Row({Num(s.x), Num(s.y)});
   const std::string sp = stop_pts.Write(), bp = brake_pts.Write();
   if (!sp.empty()) {
     plot.Add(sp + " using 1:2:($4-$1):($5-$2) with vectors nohead lw 1 lc rgb '#444444' title 'stop to its trigger point'");
@@ -480,9 +442,48 @@ std::vector<Figure> TrialFigures(const FigureInputs& in, const std::string& pd, 
     plot.Add(cf + " using 1:2 with points pt 2 ps 3 lw 3 lc rgb '#cc0000' title 'collision'");
     plot.Add(cf + " using 1:2:3 with labels offset 0,-1.4 font ',9' tc rgb '#cc0000' noenhanced notitle");
   }
+}
+
+/// The trial from above: every mode's track over the obstacles, the queried points, the
+/// paper's method's stops lettered (with a line to the point each stopped for), the brake's
+/// stops, and each collision marked at its track's end with the object hit. Empty body
+/// when the trial has no track.
+Figure TrackFigure(const FigureInputs& in, const DrawnTrial& d) {
   Figure track;
-  track.name = "track_" + tag;
+  track.name = "track_" + d.tag;
   track.width = 1100;
+  Plot plot;
+  Extent extent;
+  // The obstacles' files are comma separated: rewritten with spaces beside the rest.
+  const std::string circles = WhitespaceCopy(d.base + "-circles.dat", d.dd + "-circles.dat", &extent);
+  const std::string boxes = WhitespaceCopy(d.base + "-boxes.dat", d.dd + "-boxes.dat", &extent);
+  if (!circles.empty())
+    plot.Add(circles + " using 1:2:3 with circles lc rgb '#8b5a2b' fs solid 0.5 noborder title 'obstacles'");
+  if (!boxes.empty()) plot.Add(boxes + " using 1:2 with lines lc rgb '#555555' notitle");
+  Series collisions(d.dd + "-collisions.dat", "x y label: collisions");
+  Series start(d.dd + "-start.dat", "x y: the start");
+  bool any_track = false;
+  for (const std::string& mode : in.meta.modes) {
+    const std::string tr = d.base + "-" + mode + "-traj.csv";
+    if (!fs::exists(tr)) continue;
+    const CsvTable traj = ReadCsv(tr);
+    const int x = traj.Col("x"), y = traj.Col("y");
+    if (traj.rows.empty() || x < 0 || y < 0) continue;
+    Series xy(d.dd + "-" + mode + "-xy.dat", "x y: the track under safety " + mode);
+    for (const auto& r : traj.rows) {
+      xy.Row({r[x], r[y]});
+      extent.Add(std::stod(r[x]), std::stod(r[y]));
+    }
+    plot.Add(xy.Write() + " using 1:2 with lines " + TrackStyle(mode) + " title 'safety " + mode + "'");
+    any_track = true;
+    if (start.rows() == 0) start.Row({traj.rows.front()[x], traj.rows.front()[y]});
+    auto c = d.collided.find(mode);
+    if (c != d.collided.end())
+      collisions.Row({traj.rows.back()[x], traj.rows.back()[y],
+                      Quoted("collision (" + mode + ")" + (c->second.empty() ? "" : ": " + c->second))});
+  }
+  if (!any_track) return track;
+  AddMarks(d, start, collisions, &plot);
   // A frame of the arena's proportions (the plot area is about 950 px wide, the title and
   // the key below take about 230).
   std::string range;
@@ -493,35 +494,59 @@ std::vector<Figure> TrialFigures(const FigureInputs& in, const std::string& pd, 
     range = "set xrange [" + Num(extent.x0 - m, 2) + ":" + Num(extent.x1 + m, 2) + "]\nset yrange [" +
             Num(extent.y0 - m, 2) + ":" + Num(extent.y1 + m, 2) + "]\n";
   }
-  track.body = range + "set size ratio -1\nset title 'Top-down track, " + label +
+  track.body = range + "set size ratio -1\nset title 'Top-down track, " + d.label +
                ": every mode, the stops and what they stopped for'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
                "set key below horizontal font ',9'\n" + plot.Text();
-  track.caption = "trial " + std::to_string(trial) + " of " + world +
+  track.caption = "trial " + std::to_string(d.trial) + " of " + d.world +
                   " from above under every mode (no safety wide and translucent, so overlapping tracks stay visible), "
                   "with the obstacles, the points the monitor queried, the paper's method's stops lettered A, B, "
                   "C (a line to the point each stopped for), the brake baseline's stops, and collisions";
-  figs.push_back(track);
+  return track;
+}
 
-  // ---- C_stop over time, the same letters
-  if (cstop_on.empty()) return figs;
-  const std::vector<DrawnStop>& lettered = stops[cstop_mode];
-  Series by_cstop(dd + "-cstop-stops.dat", "t c_stop letter: stops by C_stop < beta");
-  Series by_rule(dd + "-cstop-rule.dat", "t c_stop letter: stops by the always-stop rule or the swept path");
-  double ymax = 3;
-  for (const DrawnStop& d : lettered) {
-    const double c = std::isfinite(d.c_stop) ? d.c_stop : in.params.beta;
-    ymax = std::max(ymax, c + 0.5);
-    (d.trigger == "c_stop" ? by_cstop : by_rule).Row({Num(d.t, 3), Num(c), Quoted(d.letter)});
+/// C_stop over time under the first mode that stops (the paper's method when flown), against
+/// beta, the stops lettered as on the track and split by the rule that fired, the time
+/// stopping or held shaded. Empty body when no such track exists.
+Figure CStopFigure(const FigureInputs& in, const DrawnTrial& d) {
+  Figure f;
+  f.name = "cstop_" + d.tag;
+  f.width = 1100;
+  std::string mode;
+  for (const std::string& m : in.meta.modes)
+    if (StopsIn(m) && fs::exists(d.base + "-" + m + "-traj.csv") && (mode.empty() || m == "on")) mode = m;
+  if (mode.empty()) return f;
+  const CsvTable traj = ReadCsv(d.base + "-" + mode + "-traj.csv");
+  const int tt = traj.Col("t"), st = traj.Col("safety_state"), cm = traj.Col("c_stop_min");
+  if (traj.rows.empty() || tt < 0 || cm < 0 || st < 0) return f;
+  Series line(d.dd + "-" + mode + "-cstop.dat", "t c_stop_min");
+  std::vector<std::pair<double, double>> held;  // spans not under the pilot's control
+  double held_from = NAN;
+  for (const auto& r : traj.rows) {
+    line.Row({r[tt], r[cm] == "nan" ? "NaN" : r[cm]});
+    const bool free = r[st] == "monitoring";
+    if (!free && !std::isfinite(held_from)) held_from = std::stod(r[tt]);
+    if (free && std::isfinite(held_from)) held.push_back({held_from, std::stod(r[tt])}), held_from = NAN;
   }
+  if (std::isfinite(held_from)) held.push_back({held_from, std::stod(traj.rows.back()[tt])});
+  Series by_cstop(d.dd + "-cstop-stops.dat", "t c_stop letter: stops by C_stop < beta");
+  Series by_rule(d.dd + "-cstop-rule.dat", "t c_stop letter: stops by the always-stop rule or the swept path");
+  double ymax = 3;
+  auto it = d.stops.find(mode);
+  if (it != d.stops.end())
+    for (const DrawnStop& s : it->second) {
+      const double c = std::isfinite(s.c_stop) ? s.c_stop : in.params.beta;
+      ymax = std::max(ymax, c + 0.5);
+      (s.trigger == "c_stop" ? by_cstop : by_rule).Row({Num(s.t, 3), Num(c), Quoted(s.letter)});
+    }
   std::ostringstream b;
-  b << "set title 'C_{stop} over time, " << label << ", safety " << cstop_mode << "'\n"
+  b << "set title 'C_{stop} over time, " << d.label << ", safety " << mode << "'\n"
     << "set xlabel 't (s)'\nset ylabel 'C_{stop} (least over the points ahead)'\nset yrange [-1:" << Num(ymax, 1) << "]\n"
     << "set key below horizontal font ',9'\n";
   for (const auto& [a, z] : held)
     b << "set object rect from " << Num(a, 3) << ", graph 0 to " << Num(z, 3)
       << ", graph 1 fc rgb '#e8e8e8' fs solid 1.0 noborder behind\n";
   Plot cp;
-  cp.Add(cstop_on + " using 1:2 with lines lc rgb '#0077cc' title 'C_{stop} (least)'");
+  cp.Add(line.Write() + " using 1:2 with lines lc rgb '#0077cc' title 'C_{stop} (least)'");
   cp.Add(Num(in.params.beta, 6) + " with lines dt 2 lw 2 lc rgb '#dd2222' title 'β = " + Num(in.params.beta, 3) + "'");
   // The shaded spans' legend entry: an empty box series drawn off the chart.
   if (!held.empty()) cp.Add("NaN with boxes fs solid 1.0 lc rgb '#e8e8e8' title 'stopping or held'");
@@ -535,15 +560,11 @@ std::vector<Figure> TrialFigures(const FigureInputs& in, const std::string& pd, 
                 "swept path (its C_{stop} may be above β)'");
     cp.Add(f2 + " using 1:2:3 with labels offset 0,1.0 font ',10' tc rgb '#8833cc' notitle");
   }
-  Figure cf2;
-  cf2.name = "cstop_" + tag;
-  cf2.width = 1100;
-  cf2.body = b.str() + cp.Text();
-  cf2.caption = "C_stop over time in the same trial (safety " + cstop_mode +
-                ") against beta, the stops lettered as on the track, the time stopping or held shaded; a "
-                "stop above beta was issued by the always-stop rule or the swept-path trigger";
-  figs.push_back(cf2);
-  return figs;
+  f.body = b.str() + cp.Text();
+  f.caption = "C_stop over time in the same trial (safety " + mode +
+              ") against beta, the stops lettered as on the track, the time stopping or held shaded; a "
+              "stop above beta was issued by the always-stop rule or the swept-path trigger";
+  return f;
 }
 
 std::vector<Figure> SweepFigures(const FigureInputs& in, const std::string& pd) {
@@ -647,8 +668,11 @@ std::string WriteFigures(const FigureInputs& in, bool* ok) {
     }
     for (long long seed : in.draw_seeds)
       if (std::find(seeds.begin(), seeds.end(), seed) == seeds.end()) seeds.push_back(seed);
-    for (long long seed : seeds)
-      for (Figure& f : TrialFigures(in, pd, w, seed)) figs.push_back(std::move(f));
+    for (long long seed : seeds) {
+      const DrawnTrial d = LoadTrial(in, pd, w, seed);
+      figs.push_back(TrackFigure(in, d));
+      if (!figs.back().body.empty()) figs.push_back(CStopFigure(in, d));
+    }
   }
   *ok = RunGnuplot(pd, FigureScript(pd, figs));
   std::ostringstream md;

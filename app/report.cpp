@@ -523,18 +523,10 @@ Overrides FlownOverrides(const ExperimentMeta& m) {
   return flown;
 }
 
-bool WriteReport(const std::string& dir, const ExperimentMeta& m, const std::vector<long long>& draw_seeds) {
-  // The figures are derived from the tables alone: none of an earlier report's may stay.
-  fs::remove_all(dir + "/plots");
-  const CsvTable trials = ReadCsv(dir + "/trials.csv");
-  const CsvTable stops = ReadCsv(dir + "/stops.csv");
-  const int cw = trials.Col("world"), cs = trials.Col("safety"), co = trials.Col("outcome"),
-            cv = trials.Col("mean_speed_mps"), cd = trials.Col("mean_obstacle_distance_m"),
-            cm = trials.Col("min_obstacle_distance_m"), cn = trials.Col("stops_issued"),
-            cf = trials.Col("failure_mode"), ct = trials.Col("time_s");
-  const int sw = stops.Col("world"), ss = stops.Col("safety"), sv = stops.Col("speed_mps"),
-            sd = stops.Col("obstacle_distance_m"), sp = stops.Col("plan_time_us"),
-            sk = stops.Col("kind"), sc = stops.Col("candidates_tried");
+namespace {
+
+/// The report's opening: what was flown, how the tables read, the overrides.
+std::string HeaderSection(const CsvTable& trials, const ExperimentMeta& m) {
   std::ostringstream md;
   md << "# skystop experiment report\n\n";
   md << "Pilot `" << m.pilot << "`, base seed " << m.seed << ", " << m.trials
@@ -555,8 +547,13 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m, const std::vec
     for (const std::string& o : m.overrides) md << " `" << o << "`";
     md << ".\n\n";
   }
-  md << SweepSection(trials, m);
+  return md.str();
+}
 
+/// Table I (task completion) per world and mode, with the paper's rows.
+std::string TableOneSection(const CsvTable& trials, const ExperimentMeta& m) {
+  const int cw = trials.Col("world"), cs = trials.Col("safety"), co = trials.Col("outcome"), cv = trials.Col("mean_speed_mps"), cd = trials.Col("mean_obstacle_distance_m"), cm = trials.Col("min_obstacle_distance_m");
+  std::ostringstream md;
   // Table I
   md << "## Table I: task completion\n\n";
   md << "| scenario | success rate | 95 % interval | velocity (m/s) | distance (m) | min distance (m) | n |\n";
@@ -590,6 +587,14 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m, const std::vec
     }
   }
 
+  return md.str();
+}
+
+/// Table II (stops issued) for the modes that stop, with the paper's rows and plan times.
+std::string TableTwoSection(const CsvTable& trials, const CsvTable& stops, const ExperimentMeta& m) {
+  const int cw = trials.Col("world"), cs = trials.Col("safety"), cn = trials.Col("stops_issued");
+  const int sw = stops.Col("world"), ss = stops.Col("safety"), sv = stops.Col("speed_mps"), sd = stops.Col("obstacle_distance_m"), sp = stops.Col("plan_time_us"), sk = stops.Col("kind"), sc = stops.Col("candidates_tried");
+  std::ostringstream md;
   // Table II
   md << "\n## Table II: stops issued (modes that stop)\n\n";
   md << "| environment | mode | stops per trial | velocity at stop (m/s) | obstacle distance at stop (m) | fallback stops | candidates tried | plan time median / p99 (µs) |\n";
@@ -623,6 +628,13 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m, const std::vec
     }
   }
 
+  return md.str();
+}
+
+/// Where the speed goes: trial speed against the speed under the pilot's control.
+std::string SpeedSection(const CsvTable& trials, const ExperimentMeta& m) {
+  const int cw = trials.Col("world"), cs = trials.Col("safety"), cv = trials.Col("mean_speed_mps"), ct = trials.Col("time_s");
+  std::ostringstream md;
   // Where the speed goes: the mean speed over a whole trial counts the time the vehicle was
   // being stopped or held; the speed under the pilot's control does not.
   const int ci = trials.Col("intervention_time_s"), cc = trials.Col("controlled_mean_speed_mps");
@@ -654,8 +666,13 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m, const std::vec
     }
   }
 
-  md << StopCostSection(stops, m);
+  return md.str();
+}
 
+/// Outcomes and the failure modes of the trials that failed.
+std::string OutcomesSection(const CsvTable& trials, const ExperimentMeta& m) {
+  const int cw = trials.Col("world"), cs = trials.Col("safety"), co = trials.Col("outcome"), cf = trials.Col("failure_mode"), ct = trials.Col("time_s");
+  std::ostringstream md;
   // Outcomes and failure modes
   md << "\n## Outcomes and how trials failed\n\n";
   md << "| world | mode | success | collision | timeout | out of bounds | failure modes | mean time (s) |\n";
@@ -686,6 +703,20 @@ bool WriteReport(const std::string& dir, const ExperimentMeta& m, const std::vec
         "an unobserved obstacle, or one the trigger judged safe), *timeout while held* (the "
         "operator kept asking for directions the hand-back rule refused), *timeout in flight*.\n";
 
+  return md.str();
+}
+
+}  // namespace
+
+bool WriteReport(const std::string& dir, const ExperimentMeta& m, const std::vector<long long>& draw_seeds) {
+  // The figures are derived from the tables alone: none of an earlier report's may stay.
+  fs::remove_all(dir + "/plots");
+  const CsvTable trials = ReadCsv(dir + "/trials.csv");
+  const CsvTable stops = ReadCsv(dir + "/stops.csv");
+  std::ostringstream md;
+  md << HeaderSection(trials, m) << SweepSection(trials, m) << TableOneSection(trials, m)
+     << TableTwoSection(trials, stops, m) << SpeedSection(trials, m) << StopCostSection(stops, m)
+     << OutcomesSection(trials, m);
   // Figures: the parameters the drawn trials flew (the sweep's first grid point).
   md << "\n## Figures (gnuplot)\n\n";
   FigureInputs fig{dir, m, trials, stops, {}, {}};

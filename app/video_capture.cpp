@@ -117,7 +117,7 @@ void VideoCapture::Frame(const Trial& trial) {
     std::fprintf(stderr, "\rvideo: %ld frames (sim t %.1f s)   ", m.frames, trial.t());
 }
 
-void VideoCapture::Finish(const Trial& trial) {
+void VideoCapture::Finish() {
   Impl& m = *impl_;
   // Hold the last frame for half a second so the outcome can be read.
   const long hold = std::lround(0.5 * m.opt.fps);

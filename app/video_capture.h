@@ -26,7 +26,7 @@ class VideoCapture {
   /// Renders a frame if sim time has reached the next frame time.
   void Frame(const Trial& trial);
   /// Finishes the file (renamed into place only now).
-  void Finish(const Trial& trial);
+  void Finish();
 
  private:
   struct Impl;

@@ -111,7 +111,7 @@ std::array<double, 4> VelocityStep(const VehicleParams& p, const safety::Velocit
 }
 
 std::array<double, 4> TrackingStep(const VehicleParams& p, const safety::TrackingReference& ref,
-                                   const BodyState& body, double dt, ControllerState* s) {
+                                   const BodyState& body, ControllerState* s) {
   const ControlParams& c = p.control;
   if (!s->initialised) ResetController(body, YawOf(body.q_WB), s);
   s->tracking = true;

@@ -49,10 +49,11 @@ std::array<double, 4> VelocityStep(const VehicleParams& params,
                                    const safety::VelocityCommand& cmd, const BodyState& body,
                                    double dt, ControllerState* state);
 
-/// One tracking-mode step: flies the given full reference exactly (feed-forward + feedback).
+/// One tracking-mode step: flies the given full reference exactly (feed-forward + feedback;
+/// nothing is integrated, so no time step).
 std::array<double, 4> TrackingStep(const VehicleParams& params,
                                    const safety::TrackingReference& ref, const BodyState& body,
-                                   double dt, ControllerState* state);
+                                   ControllerState* state);
 
 /// Yaw of a body attitude (rad, about world z, ZYX convention).
 double YawOf(const Eigen::Quaterniond& q_WB);

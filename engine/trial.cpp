@@ -121,30 +121,49 @@ void Trial::RequestMethod(safety::Method m) { pending_method_ = m; }
 
 void Trial::Step() {
   if (done_) return;
-  if (pending_method_ != method_ && supervisor_->state() == safety::SupervisorState::kMonitoring) {
-    method_ = pending_method_;
-    supervisor_ = std::make_unique<safety::Supervisor>(method_, config_.safety);
-    supervisor_->SetBounds(config_.world.bounds_min, config_.world.bounds_max);
-    summary_.safety_changes.emplace_back(t_, MethodName(method_));
-  }
-  // Sense at the sensor's rate, from where the vehicle is now.
+  ApplyPendingMethod();
+  Sense();
+  ApplyFaults();
+  AskPilot();
+  const safety::SupervisorOutput out = Supervise();
+  Actuate(out);
+  const Eigen::Vector3d p_prev = body_.p_W;
+  body_ = physics_.Body();
+  Estimate();
+  Measure(out.track, p_prev);
+  Judge();
+  if (done_ || step_ % log_every_ == 0) Log();
+}
+
+void Trial::ApplyPendingMethod() {
+  // A safety mode switched mid-flight (the game's toggle) takes over only while monitoring.
+  if (pending_method_ == method_ || supervisor_->state() != safety::SupervisorState::kMonitoring) return;
+  method_ = pending_method_;
+  supervisor_ = std::make_unique<safety::Supervisor>(method_, config_.safety);
+  supervisor_->SetBounds(config_.world.bounds_min, config_.world.bounds_max);
+  summary_.safety_changes.emplace_back(t_, MethodName(method_));
+}
+
+void Trial::Sense() {
+  // At the sensor's rate, from where the vehicle is now; a map latency fault delays the scan.
   const Faults& f = config_.faults;
-  bool map_updated = false;
   if (config_.sensing && t_ + 1e-9 >= next_scan_) {
     sensor_.Take(index_, body_.p_W, &scan_);
     if (f.map_latency > 0) {
       late_scans_.emplace_back(t_ + f.map_latency, scan_);
     } else {
       map_->Insert(scan_);
-      map_updated = true;
     }
     next_scan_ += 1.0 / config_.sensor.rate_hz;
   }
   while (!late_scans_.empty() && late_scans_.front().first <= t_ + 1e-9) {
     map_->Insert(late_scans_.front().second);
     late_scans_.pop_front();
-    map_updated = true;
   }
+}
+
+void Trial::ApplyFaults() {
+  const Faults& f = config_.faults;
   if (!rotor_failed_ && t_ + 1e-9 >= f.rotor_fail_at) {
     physics_.SetRotorFactor(0, 0.0);
     rotor_failed_ = true;
@@ -155,6 +174,9 @@ void Trial::Step() {
     for (int i = 0; i < 2; ++i) gust_[i] += -gust_[i] * dt_ / tau + k * fault_rng_.Normal();
     physics_.SetWind(f.wind_speed * wind_dir_W_ + Eigen::Vector3d(gust_.x(), gust_.y(), 0));
   }
+}
+
+void Trial::AskPilot() {
   // The pilot sees the screen; its command goes to the supervisor, not the controller.
   PilotView view;
   view.t = t_;
@@ -164,10 +186,13 @@ void Trial::Step() {
   view.index = &index_;
   view.safety_state = supervisor_->state();
   stick_ = pilot_->Command(view);
-  if (t_ + 1e-9 >= f.gamepad_unplug_at) stick_ = StickCommand{};  // the pad is gone: neutral
+  if (t_ + 1e-9 >= config_.faults.gamepad_unplug_at) stick_ = StickCommand{};  // the pad is gone: neutral
   pilot_cmd_ = ToWorld(stick_, vstate_.yaw);
+}
 
-  // What the safety module believes (the state estimate, with its faults).
+safety::SupervisorOutput Trial::Supervise() {
+  // What the safety module believes: the state estimate, with its faults.
+  const Faults& f = config_.faults;
   safety::VehicleState seen = vstate_;
   if (f.state_noise > 0 || f.state_bias > 0) {
     seen.p_W += bias_W_;
@@ -178,8 +203,7 @@ void Trial::Step() {
       }
   }
   const long t0 = clock_us_ ? clock_us_() : 0;
-  const safety::SupervisorOutput out =
-      supervisor_->Step(t_, seen, pilot_cmd_, *map_, map_updated);
+  const safety::SupervisorOutput out = supervisor_->Step(t_, seen, pilot_cmd_, *map_);
   if (out.stop_issued) {
     StopEvent ev;
     ev.record = supervisor_->LastStop();
@@ -189,18 +213,22 @@ void Trial::Step() {
   }
   AccountStop(out.stop_issued);
   last_tracking_ = out.track;
+  return out;
+}
+
+void Trial::Actuate(const safety::SupervisorOutput& out) {
   const std::array<double, 4> omega_cmd =
-      out.track ? TrackingStep(config_.vehicle, out.reference, body_, dt_, &ctrl_)
+      out.track ? TrackingStep(config_.vehicle, out.reference, body_, &ctrl_)
                 : VelocityStep(config_.vehicle, out.velocity, body_, dt_, &ctrl_);
   StepRotors(config_.vehicle, omega_cmd, dt_, &rotors_);
   physics_.Step(rotors_, dt_);
   ++step_;
   t_ = step_ * dt_;
+}
 
-  const Eigen::Vector3d p_prev = body_.p_W;
-  body_ = physics_.Body();
-  // State estimate: exact position, velocity and attitude; acceleration from the velocity
-  // change over the step (exact for the integrator), jerk low-passed from its change.
+void Trial::Estimate() {
+  // Exact position, velocity and attitude; acceleration from the velocity change over the
+  // step (exact for the integrator), jerk low-passed from its change.
   const Eigen::Vector3d a = (body_.v_W - prev_v_) / dt_;
   const Eigen::Vector3d j_raw = (a - prev_a_) / dt_;
   vstate_.j_W = vstate_.j_W + 0.2 * (j_raw - vstate_.j_W);
@@ -211,12 +239,14 @@ void Trial::Step() {
   vstate_.a_W = a;
   vstate_.yaw = YawOf(body_.q_WB);
   vstate_.yaw_rate = (body_.q_WB * body_.w_B).z();
+}
 
+void Trial::Measure(bool tracked, const Eigen::Vector3d& p_prev) {
   // Metrics from the true world.
   const double speed = body_.v_W.norm();
   const double step_distance = (body_.p_W - p_prev).norm();
   summary_.distance_flown_m += step_distance;
-  if (!out.track) {  // the pilot's (possibly limited) command flew this step
+  if (!tracked) {  // the pilot's (possibly limited) command flew this step
     controlled_time_ += dt_;
     controlled_distance_ += step_distance;
   } else {
@@ -229,7 +259,10 @@ void Trial::Step() {
     ++dist_n_;
     summary_.min_obstacle_distance_m = std::min(summary_.min_obstacle_distance_m, obstacle_distance_);
   }
+}
 
+void Trial::Judge() {
+  // Collision, bounds, goal, time: the first that holds ends the trial.
   const Contact c = physics_.FirstContact();
   if (c.touching) {
     summary_.collided = true;
@@ -254,7 +287,6 @@ void Trial::Step() {
                                 : "timeout while held by the safety module";
     Finish("timeout");
   }
-  if (done_ || step_ % log_every_ == 0) Log();
 }
 
 // Books this control step's phase against the stop in progress (the stop's cost).

@@ -164,6 +164,16 @@ class Trial {
   const std::vector<TrajectoryRow>& Trajectory() const { return rows_; }
 
  private:
+  // One Step(), in order: the named stages of a fixed time step.
+  void ApplyPendingMethod();  ///< a safety mode switched mid-flight, once monitoring
+  void Sense();               ///< a scan into the map at the sensor's rate
+  void ApplyFaults();         ///< rotor failure, wind
+  void AskPilot();            ///< the pilot's stick command, in the world frame
+  safety::SupervisorOutput Supervise();  ///< the safety module's verdict and its stop records
+  void Actuate(const safety::SupervisorOutput& out);  ///< controller, rotors, one physics step
+  void Estimate();            ///< the state estimate from the new body state
+  void Measure(bool tracked, const Eigen::Vector3d& p_prev);  ///< metrics from the true world
+  void Judge();               ///< collision, bounds, goal, timeout
   void Finish(const std::string& outcome);
   void Log();
   void AccountStop(bool stop_issued);

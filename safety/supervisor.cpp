@@ -124,8 +124,7 @@ Method Supervisor::method() const { return impl_->method; }
 int Supervisor::stops_issued() const { return impl_->stops; }
 
 SupervisorOutput Supervisor::Step(double t, const VehicleState& state,
-                                  const VelocityCommand& pilot, const MapQuery& map,
-                                  bool map_updated) {
+                                  const VelocityCommand& pilot, const MapQuery& map) {
   Impl& m = *impl_;
   const double dt = std::isfinite(m.last_t) ? std::max(0.0, t - m.last_t) : 0.0;
   m.last_t = t;

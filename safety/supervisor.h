@@ -109,10 +109,12 @@ class Supervisor {
   Supervisor(Method method, const SafetyParams& params);
   ~Supervisor();
 
-  /// One control step at sim time t. `map_updated` is true on the steps where the map
-  /// received a new scan. Returns what the controller flies.
+  /// One control step at sim time t against the map as it is now. The monitor runs at every
+  /// step, not only on the steps a scan arrives (the paper runs it at the map-update rate:
+  /// between scans the vehicle moves, and the verdict with it). Returns what the controller
+  /// flies.
   SupervisorOutput Step(double t, const VehicleState& state, const VelocityCommand& pilot,
-                        const MapQuery& map, bool map_updated);
+                        const MapQuery& map);
 
   /// Escape points and stop trajectories must stay inside [lo_W, hi_W] shrunk by
   /// vehicle_radius + collision_margin (default: unbounded). Call before the first Step().

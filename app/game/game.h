@@ -118,7 +118,6 @@ class Game {
   double notice_until_ = 0;   ///< in game clock
   double clock_ = 0;          ///< game clock (sum of frame_dt)
   std::string input_message_;
-  bool last_valid_ = true;
   safety::SupervisorState last_state_ = safety::SupervisorState::kMonitoring;
   double returned_until_ = -1;  ///< sim time until which "control returned" shows
   // Interpolation between the last two steps.

@@ -246,7 +246,7 @@ TEST(Report, CorruptPartsExitTwoNamingFileLineAndColumnAndWriteNothing) {
       {"stops.csv", "x", ".inf", false, ":2: column 'x'"},
       {"stops.csv", "trigger_z", "high", false, ":2: column 'trigger_z'"},
       // Not UTF-8: a column name reaches manifest.json (it threw there: exit 1).
-      {"stops.csv", "kind", "esc\xffape", false, ":2: column 'kind': expected UTF-8 text"},
+      {"stops.csv", "kind", "esc\xff" "ape", false, ":2: column 'kind': expected UTF-8 text"},
   };
   for (const Bad& b : bad) {
     SCOPED_TRACE(b.file + " " + b.column + " " + b.value);

@@ -371,9 +371,13 @@ void SyntheticRun(const Synthetic& s, uint64_t seed, int scans, int rays, bool a
     const MapUpdateStats sa = map.Insert(scan), sb = ref.Insert(scan);
     ASSERT_TRUE(SameStats(sa, sb, what));
     ASSERT_TRUE(cmp.AfterScan(map, ref, scan.origin_W, what));
-    if (all_cells && k % 50 == 49) ASSERT_TRUE(cmp.AllCells(map, ref, what));
+    if (all_cells && k % 50 == 49) {
+      ASSERT_TRUE(cmp.AllCells(map, ref, what));
+    }
   }
-  if (all_cells) ASSERT_TRUE(cmp.AllCells(map, ref, std::string(s.name) + " at the end"));
+  if (all_cells) {
+    ASSERT_TRUE(cmp.AllCells(map, ref, std::string(s.name) + " at the end"));
+  }
   ExpectSameTrees(map.Tree(), ref.Tree(), std::string(s.name) + " tree");
 }
 

@@ -88,7 +88,7 @@ class FlightSim {
   }
   /// One tracking-mode control step.
   void Track(const safety::TrackingReference& ref) {
-    Advance(TrackingStep(params_, ref, body_, dt(), &ctrl_));
+    Advance(TrackingStep(params_, ref, body_, &ctrl_));
   }
   /// Physics only, with the rotors as they are (for free flight).
   void Coast() {

@@ -61,7 +61,7 @@ TEST(Limiter, NeverStopsAndNeverHitsTheWall) {
   cmd.v_W = {2.5, 0, 0};
   const double dt = 1.0 / 250;
   for (int i = 0; i < 2500; ++i) {
-    const SupervisorOutput o = sup.Step(i * dt, s, cmd, map, true);
+    const SupervisorOutput o = sup.Step(i * dt, s, cmd, map);
     ASSERT_FALSE(o.track);
     ASSERT_FALSE(o.stop_issued);
     const Eigen::Vector3d a = (o.velocity.v_W - s.v_W) / 0.2;

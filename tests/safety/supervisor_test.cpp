@@ -35,7 +35,7 @@ struct Sim {
   }
   // One control step; returns the output the vehicle flew.
   const SupervisorOutput& Step(Supervisor& sup, const VelocityCommand& cmd, const MapQuery& m) {
-    last = sup.Step(t, s, cmd, m, true);
+    last = sup.Step(t, s, cmd, m);
     if (last.track) {
       const Eigen::Vector3d v_prev = s.v_W;
       s.p_W = last.reference.p_W;
