@@ -52,6 +52,20 @@ inline std::string Quote(const std::string& s) {
   return q + "'";
 }
 
+/// A small arena (short trials) with one pillar in the way of a pushing timeline (the
+/// experiment and figure suites' arena).
+inline const char* kLaneWorld =
+    "name: lane\n"
+    "bounds: {min: [-6, -4, 0], max: [6, 4, 4]}\n"
+    "start: {position: [-4, 0, 1.5], yaw_deg: 0}\n"
+    "goal: {position: [4.5, 0, 1.5], radius: 0.8}\n"
+    "max_time: 8\n"
+    "obstacles:\n"
+    "  - {type: cylinder, base: [0.5, 0, 0], radius: 0.3, height: 4}\n"
+    "generators:\n"
+    "  - {type: forest, seed: 3, region: {min: [-2, -3], max: [3, 3]}, count: 4, radius: [0.15, 0.25],\n"
+    "     height: 4, min_gap: 1.0, keep_clear: {points: [[-4, 0], [4.5, 0]], radius: 1.5}}\n";
+
 /// A small world of every obstacle kind (the CLI suites' arena).
 inline const char* kHallWorld =
     "name: hall\n"

@@ -15,18 +15,7 @@ namespace {
 
 using namespace skystop_test;
 
-// A small arena (short trials) with one pillar in the way of a pushing timeline.
-const char* kWorld =
-    "name: lane\n"
-    "bounds: {min: [-6, -4, 0], max: [6, 4, 4]}\n"
-    "start: {position: [-4, 0, 1.5], yaw_deg: 0}\n"
-    "goal: {position: [4.5, 0, 1.5], radius: 0.8}\n"
-    "max_time: 8\n"
-    "obstacles:\n"
-    "  - {type: cylinder, base: [0.5, 0, 0], radius: 0.3, height: 4}\n"
-    "generators:\n"
-    "  - {type: forest, seed: 3, region: {min: [-2, -3], max: [3, 3]}, count: 4, radius: [0.15, 0.25],\n"
-    "     height: 4, min_gap: 1.0, keep_clear: {points: [[-4, 0], [4.5, 0]], radius: 1.5}}\n";
+const char* const kWorld = kLaneWorld;
 
 
 /// stops.csv without the one wall-clock column.

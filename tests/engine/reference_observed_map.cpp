@@ -2,16 +2,7 @@
 // (see reference_observed_map.h).
 #include "reference_observed_map.h"
 
-// nanoflann 1.4's dynamic index leaves root_bbox unset until its first build, which GCC's
-// -Wmaybe-uninitialized sees through the inlining (the library's code, not ours).
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
-#include <nanoflann.hpp>
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
+#include "engine/nanoflann_include.h"
 #include <octomap/OcTree.h>
 
 #include <algorithm>
