@@ -37,6 +37,11 @@ struct Physics::Impl {
 
   Impl(const World& w, const VehicleParams& p) : world(&w), params(p) {
     dynamics.setGravity(btVector3(0, 0, -9.81));
+    // The arena never moves: its bounding boxes are computed once, when added, and only the
+    // vehicle's is updated each step (Bullet updates every active object's by default; the
+    // arena's objects are marked asleep, which leaves their contacts with the always-awake
+    // vehicle as they were).
+    dynamics.setForceUpdateAllAabbs(false);
     // Ground plane z = 0.
     AddStatic(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), 0), btTransform::getIdentity(),
               "ground");
@@ -99,6 +104,7 @@ struct Physics::Impl {
     obj->setCollisionShape(shape.get());
     obj->setWorldTransform(tf);
     obj->setUserIndex(static_cast<int>(names.size()));
+    obj->setActivationState(ISLAND_SLEEPING);
     names.push_back(name);
     dynamics.addCollisionObject(obj.get());
     statics.push_back(std::move(obj));
