@@ -204,12 +204,45 @@ std::vector<ParamDecl> BuildTable() {
   add(OP(margin_spread, "m", 0, 5, "per-seed variation of margin (uniform +-)"));
   add(OP(dodge_gain, "m/s", 0, 20, "lateral stick at full urgency"));
   add(OP(yaw_gain, "1/s", 0, 50, "yaw rate per radian of heading error"));
-  add(OP(stick_noise, "m/s", 0, 20, "correlated stick noise (0.5 x that in rad/s on yaw)"));
+  add(OP(stick_noise, "m/s", 0, 20, "correlated stick noise on the lateral stick (forward and yaw: times noise_forward_scale, noise_yaw_scale)"));
   add(Open(OP(noise_time, "s", 0, 60, "correlation time of the stick noise")));
   add(OP(caution_after_stop, "", 0, 1, "speed factor for caution_time after a stop (1: none)"));
   add(OP(caution_time, "s", 0, 600, "see caution_after_stop"));
   add(OP(commit_time, "s", 0, 600, "time it keeps its escape heading after a hand-back"));
   add(OP(turn_anticipation, "m", 0, 100, "distance before a route point where it slows for the turn"));
+  // Behaviour constants: the calibration above left them as they are (tests/engine/operator_test.cpp).
+  add(Heading("Behaviour constants (not calibrated; each has a unit test)",
+              Open(OP(think_period, "s", 0, 1, "time between decisions (25 Hz)"))));
+  add(OP(climb_gain, "1/s", 0, 50, "vertical stick per metre below the target height"));
+  add(OP(route_reach, "m", 0, 100, "horizontal distance at which a route point counts as passed"));
+  add(OP(lookahead_min, "m", 0, 50, "floor of the per-seed lookahead"));
+  add(Open(OP(speed_factor_min, "", 0, 10, "per-seed cruise speed factor, drawn in [min, max]")));
+  add(Open(OP(speed_factor_max, "", 0, 10, "see speed_factor_min")));
+  add(OP(moving_speed, "m/s", 0, 20, "above this it dodges along its motion, below along its heading"));
+  add(Open(OP(dodge_probe_start, "m", 0, 50, "dodging: first probe point along the motion")));
+  add(Open(OP(dodge_probe_step, "m", 0, 50, "dodging: distance between probe points")));
+  add(OP(dodge_probe_near, "m", 0, 50, "dodging: first side probe beside the blocked point"));
+  add(OP(dodge_probe_far, "m", 0, 50, "dodging: second side probe"));
+  add(OP(dodge_heading_bias, "rad", 0, 3.2, "dodging: heading towards the free side at full urgency"));
+  add(OP(dodge_side_probe, "m", 0, 50, "dodging: distance to the dodge side where it checks its own room"));
+  add(Open(OP(dodge_room_scale, "m", 0, 50, "dodging: room beyond its margin for a full lateral stick")));
+  add(OP(recovery_yaw_boost, "", 0, 20, "after a stop: yaw gain factor while held"));
+  add(OP(recovery_align, "rad", 0, 3.2, "after a stop: heading error that counts as aligned"));
+  add(OP(recovery_speed_fraction, "", 0, 1, "after a stop: fraction of speed pushed along the escape heading"));
+  add(OP(recovery_give_up, "s", 0, 600, "after a stop: aligned but still held this long, it looks elsewhere"));
+  add(OP(recovery_search_step, "deg", 0, 180, "after a stop: angle between the headings it considers"));
+  add(OP(recovery_search_steps, "", 0, 360, "after a stop: headings considered each side of the target direction"));
+  add(OP(recovery_extra_clearance, "m", 0, 5, "after a stop: clearance beyond its margin a heading must show"));
+  add(OP(recovery_turnaround_step, "rad", 0, 3.2, "after a stop, nothing clear: turn around, this much off per retry"));
+  add(OP(turn_speed_floor, "", 0, 1, "lowest speed factor for a large heading error"));
+  add(OP(route_turn_min_speed, "m/s", 0, 20, "speed at the sharpest route turn"));
+  add(OP(route_turn_slowdown, "", 0, 1, "speed cut at a right-angle route turn (fraction)"));
+  add(OP(goal_approach_speed, "m/s", 0, 20, "speed at the goal (speed <= this + gain x distance)"));
+  add(OP(goal_approach_gain, "1/s", 0, 50, "see goal_approach_speed"));
+  add(Open(OP(goal_focus_distance, "m", 0, 100, "from the goal, where it starts to steady the sticks")));
+  add(OP(goal_drift_gain, "1/s", 0, 50, "lateral stick against sideways drift near the goal"));
+  add(OP(noise_forward_scale, "", 0, 10, "forward stick noise, as a fraction of stick_noise"));
+  add(OP(noise_yaw_scale, "1/m", 0, 10, "yaw stick noise: rad/s per m/s of stick_noise"));
 #undef OP
   using F = Faults;
 #define FP(key, expr, unit, lo, hi, m) SKYSTOP_P(F, "fault", key, expr, unit, lo, hi, m)
@@ -577,6 +610,10 @@ OperatorParams ReadOperatorParams(const YAML::Node& root, const std::string& fil
                                   const std::vector<Override>& overrides) {
   OperatorParams p;
   LoadSection("operator", root, file, extra, overrides, &p);
+  if (p.speed_factor_min > p.speed_factor_max)
+    throw InputError(InputMessage(file, 0, "speed_factor_min",
+                                  "expected less than or equal to speed_factor_max (" + Num(p.speed_factor_max) +
+                                      "), got " + Num(p.speed_factor_min)));
   return p;
 }
 

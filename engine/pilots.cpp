@@ -116,16 +116,16 @@ class OperatorPilot final : public Pilot {
  public:
   OperatorPilot(const OperatorParams& p, uint64_t seed, const VehicleParams& v)
       : p_(p), vehicle_(v), rng_(MixSeed(seed, 0x09E7A70Full)) {
-    lookahead_ = std::max(0.5, p.lookahead + rng_.Uniform(-1, 1) * p.lookahead_spread);
+    lookahead_ = std::max(p.lookahead_min, p.lookahead + rng_.Uniform(-1, 1) * p.lookahead_spread);
     margin_ = p.margin + rng_.Uniform(-1, 1) * p.margin_spread;
-    speed_factor_ = rng_.Uniform(0.92, 1.05);
+    speed_factor_ = rng_.Uniform(p.speed_factor_min, p.speed_factor_max);
   }
   std::string Kind() const override { return "operator"; }
 
   StickCommand Command(const PilotView& view) override {
-    // The operator thinks at 25 Hz; its sticks reach the vehicle reaction_time later.
+    // The operator thinks every think_period; its sticks reach the vehicle reaction_time later.
     if (view.t + 1e-9 >= next_think_) {
-      next_think_ = view.t + kThinkPeriod;
+      next_think_ = view.t + p_.think_period;
       delay_.push_back({view.t + p_.reaction_time, Think(view)});
     }
     while (delay_.size() > 1 && delay_[1].first <= view.t + 1e-9) delay_.pop_front();
@@ -134,14 +134,12 @@ class OperatorPilot final : public Pilot {
   }
 
  private:
-  static constexpr double kThinkPeriod = 0.04;
-
   Eigen::Vector3d Target(const PilotView& v) {
     const World& w = *v.world;
     const std::vector<Eigen::Vector3d>& route = w.route;
-    while (route_i_ < route.size()) {  // next route point once within a metre of this one
+    while (route_i_ < route.size()) {  // next route point once within route_reach of this one
       const Eigen::Vector3d d = route[route_i_] - v.body.p_W;
-      if (d.head<2>().norm() > 1.0) break;
+      if (d.head<2>().norm() > p_.route_reach) break;
       ++route_i_;
     }
     return route_i_ < route.size() ? route[route_i_] : w.goal_W;
@@ -149,7 +147,7 @@ class OperatorPilot final : public Pilot {
 
   /// Clearance from surfaces along a horizontal probe line from p in direction `dir`.
   double FirstBlocked(const PilotView& v, const Eigen::Vector3d& dir, double need) const {
-    for (double s = 0.3; s <= lookahead_; s += 0.2) {
+    for (double s = p_.dodge_probe_start; s <= lookahead_; s += p_.dodge_probe_step) {
       const Eigen::Vector3d q = v.body.p_W + s * dir;
       if (v.index->NearestDistance(q) < need) return s;
     }
@@ -163,12 +161,12 @@ class OperatorPilot final : public Pilot {
   }
 
   StickCommand Think(const PilotView& v) {
-    UpdateNoise(kThinkPeriod);
+    UpdateNoise(p_.think_period);
     const TeleopParams& tp = vehicle_.teleop;
     const double need = vehicle_.Radius() + margin_;
     const Eigen::Vector3d target = Target(v);
     StickCommand c;
-    c.up = std::clamp(1.2 * (target.z() - v.body.p_W.z()), -tp.vertical_speed, tp.vertical_speed);
+    c.up = std::clamp(p_.climb_gain * (target.z() - v.body.p_W.z()), -tp.vertical_speed, tp.vertical_speed);
 
     if (v.safety_state != safety::SupervisorState::kMonitoring) {
       // Taken over: let go of the sticks while stopping, then yaw in place to free space.
@@ -186,12 +184,12 @@ class OperatorPilot final : public Pilot {
         aligned_since_ = -1;
       }
       const double err = Wrap(escape_heading_ - v.yaw);
-      c.yaw_rate = std::clamp(p_.yaw_gain * 2 * err, -tp.yaw_rate, tp.yaw_rate);
-      if (std::fabs(err) < 0.12) {
-        c.forward = 0.5 * p_.speed;
+      c.yaw_rate = std::clamp(p_.yaw_gain * p_.recovery_yaw_boost * err, -tp.yaw_rate, tp.yaw_rate);
+      if (std::fabs(err) < p_.recovery_align) {
+        c.forward = p_.recovery_speed_fraction * p_.speed;
         if (aligned_since_ < 0) aligned_since_ = v.t;
         // The vehicle does not respond: the safety module holds it. Let go, look elsewhere.
-        if (v.t - aligned_since_ > 1.5) {
+        if (v.t - aligned_since_ > p_.recovery_give_up) {
           escape_heading_ = ChooseFreeHeading(v, target, need, ++escape_tries_);
           aligned_since_ = -1;
           c.forward = 0;
@@ -211,23 +209,23 @@ class OperatorPilot final : public Pilot {
     const Eigen::Vector3d left_dir(-fwd.y(), fwd.x(), 0.0);
     Eigen::Vector3d motion = v.body.v_W;
     motion.z() = 0;
-    motion = motion.norm() > 0.3 ? Eigen::Vector3d(motion.normalized()) : fwd;
+    motion = motion.norm() > p_.moving_speed ? Eigen::Vector3d(motion.normalized()) : fwd;
     // Dodge: the first blocked point along the motion, if it is within the lookahead.
     const double s = FirstBlocked(v, motion, need);
     if (s > 0) {
       const Eigen::Vector3d ahead = v.body.p_W + s * motion;
       const Eigen::Vector3d side(-motion.y(), motion.x(), 0.0);
-      const double cl = v.index->NearestDistance(ahead + 0.7 * side) +
-                        v.index->NearestDistance(ahead + 1.4 * side);
-      const double cr = v.index->NearestDistance(ahead - 0.7 * side) +
-                        v.index->NearestDistance(ahead - 1.4 * side);
+      const double cl = v.index->NearestDistance(ahead + p_.dodge_probe_near * side) +
+                        v.index->NearestDistance(ahead + p_.dodge_probe_far * side);
+      const double cr = v.index->NearestDistance(ahead - p_.dodge_probe_near * side) +
+                        v.index->NearestDistance(ahead - p_.dodge_probe_far * side);
       if (dodge_side_ == 0) dodge_side_ = cl >= cr ? 1 : -1;
       const double urgency = 1.0 - s / lookahead_;
       // Lateral stick towards the freer side, eased off if that side is close already.
-      const double side_room = v.index->NearestDistance(v.body.p_W + 0.5 * dodge_side_ * side);
-      const double room = std::clamp((side_room - need) / 0.5, 0.0, 1.0);
+      const double side_room = v.index->NearestDistance(v.body.p_W + p_.dodge_side_probe * dodge_side_ * side);
+      const double room = std::clamp((side_room - need) / p_.dodge_room_scale, 0.0, 1.0);
       c.left = p_.dodge_gain * urgency * room * left_dir.dot(dodge_side_ * side);
-      heading += dodge_side_ * 0.4 * urgency;
+      heading += dodge_side_ * p_.dodge_heading_bias * urgency;
     } else {
       dodge_side_ = 0;
     }
@@ -236,9 +234,9 @@ class OperatorPilot final : public Pilot {
     double speed = p_.speed * speed_factor_;
     if (v.t < caution_until_) speed *= p_.caution_after_stop;
     // Humans ease off for sharp turns and near the goal.
-    speed *= std::max(0.35, std::cos(std::min(std::fabs(err), M_PI / 2)));
+    speed *= std::max(p_.turn_speed_floor, std::cos(std::min(std::fabs(err), M_PI / 2)));
     const double to_goal = (v.world->goal_W - v.body.p_W).norm();
-    speed = std::min(speed, 0.3 + 0.8 * to_goal);  // slow into the goal to hit it
+    speed = std::min(speed, p_.goal_approach_speed + p_.goal_approach_gain * to_goal);  // slow into the goal to hit it
     // A turn coming up at the next route point: ease off as a person would, late.
     if (route_i_ + 1 <= v.world->route.size()) {
       const std::vector<Eigen::Vector3d>& route = v.world->route;
@@ -248,19 +246,19 @@ class OperatorPilot final : public Pilot {
       if (dist < p_.turn_anticipation && b.head<2>().norm() > 1e-6 && dist > 1e-6) {
         const double cosang = a.head<2>().normalized().dot(b.head<2>().normalized());
         const double turn = std::acos(std::clamp(cosang, -1.0, 1.0));
-        speed = std::min(speed, std::max(0.5, p_.speed * (1.0 - 0.6 * turn / (M_PI / 2))));
+        speed = std::min(speed, std::max(p_.route_turn_min_speed, p_.speed * (1.0 - p_.route_turn_slowdown * turn / (M_PI / 2))));
       }
     }
     // Homing in on the goal: a person steadies the sticks and cancels sideways drift.
-    const double focus = std::clamp(to_goal / 3.0, 0.0, 1.0);
+    const double focus = std::clamp(to_goal / p_.goal_focus_distance, 0.0, 1.0);
     if (focus < 1.0) {
       const Eigen::Vector3d los = (v.world->goal_W - v.body.p_W).normalized();
       const Eigen::Vector3d drift = v.body.v_W - v.body.v_W.dot(los) * los;
-      c.left -= (1.0 - focus) * 1.2 * left_dir.dot(drift);
+      c.left -= (1.0 - focus) * p_.goal_drift_gain * left_dir.dot(drift);
     }
-    c.forward = speed + 0.5 * focus * noise_[0];
+    c.forward = speed + p_.noise_forward_scale * focus * noise_[0];
     c.left = std::clamp(c.left + focus * noise_[1], -tp.lateral_speed, tp.lateral_speed);
-    c.yaw_rate = std::clamp(c.yaw_rate + 0.5 * focus * noise_[2], -tp.yaw_rate, tp.yaw_rate);
+    c.yaw_rate = std::clamp(c.yaw_rate + p_.noise_yaw_scale * focus * noise_[2], -tp.yaw_rate, tp.yaw_rate);
     c.forward = std::clamp(c.forward, -tp.forward_speed, std::max(tp.forward_speed, p_.speed));
     return c;
   }
@@ -271,15 +269,15 @@ class OperatorPilot final : public Pilot {
                            int skip) const {
     const Eigen::Vector3d d = target - v.body.p_W;
     const double base = std::atan2(d.y(), d.x());
-    for (int k = 0; k <= 12; ++k) {
+    for (int k = 0; k <= p_.recovery_search_steps; ++k) {
       for (int sgn : {1, -1}) {
-        const double h = base + sgn * k * 15.0 * kDeg;
+        const double h = base + sgn * k * p_.recovery_search_step * kDeg;
         const Eigen::Vector3d dir(std::cos(h), std::sin(h), 0.0);
-        if (FirstBlocked(v, dir, need + 0.15) < 0 && skip-- <= 0) return h;
+        if (FirstBlocked(v, dir, need + p_.recovery_extra_clearance) < 0 && skip-- <= 0) return h;
         if (k == 0) break;
       }
     }
-    return v.yaw + M_PI - skip * 0.5;  // nothing looks clear: turn around
+    return v.yaw + M_PI - skip * p_.recovery_turnaround_step;  // nothing looks clear: turn around
   }
 
   OperatorParams p_;
