@@ -2,6 +2,7 @@
 
 #include "app/io.h"
 #include "engine/errors.h"
+#include "engine/trial.h"
 #include "engine/param_table.h"
 #include "engine/trial.h"
 
@@ -125,7 +126,12 @@ Shard ParseShard(const std::string& s, const std::string& flag) {
 
 std::vector<std::string> ParseModes(const std::string& s, const std::string& flag) {
   std::vector<std::string> modes =
-      s == "all" ? std::vector<std::string>{"off", "on", "brake", "limiter"} : SplitList(s);
+      s == "all" ? [] {
+        std::vector<std::string> all;
+        for (safety::Method m : AllMethods()) all.push_back(MethodName(m));
+        return all;
+      }()
+                 : SplitList(s);
   if (modes.empty()) throw InputError(flag + ": expected a list of off, on, brake, limiter, or all");
   for (const std::string& m : modes) {
     safety::Method tmp;

@@ -5,6 +5,7 @@
 // run is deterministic. Wall clock and real devices are read here and in app/game only.
 #include "app/campaign.h"
 #include "app/commands.h"
+#include "app/report.h"
 #include "app/game/game.h"
 #include "app/game/input.h"
 #include "app/game/session.h"
@@ -68,12 +69,6 @@ bool ValidOperator(const std::string& s) {
   return true;
 }
 
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5));
-  return v[i];
-}
 
 int Play(const PlayOptions& o) {
   try {

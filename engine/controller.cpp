@@ -1,5 +1,7 @@
 #include "engine/controller.h"
 
+#include "engine/angles.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -8,7 +10,6 @@ namespace {
 
 constexpr double kG = 9.81;
 
-double WrapAngle(double a) { return std::remainder(a, 2 * M_PI); }
 
 Eigen::Vector3d ClampNorm(const Eigen::Vector3d& v, double max) {
   const double n = v.norm();

@@ -1,5 +1,6 @@
 #include "engine/pilots.h"
 
+#include "engine/angles.h"
 #include "engine/assets.h"
 #include "engine/errors.h"
 #include "engine/param_table.h"
@@ -16,7 +17,6 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-double Wrap(double a) { return std::remainder(a, 2 * M_PI); }
 
 // ---------------------------------------------------------------- timeline
 
@@ -183,7 +183,7 @@ class OperatorPilot final : public Pilot {
         escape_tries_ = 0;
         aligned_since_ = -1;
       }
-      const double err = Wrap(escape_heading_ - v.yaw);
+      const double err = WrapAngle(escape_heading_ - v.yaw);
       c.yaw_rate = std::clamp(p_.yaw_gain * p_.recovery_yaw_boost * err, -tp.yaw_rate, tp.yaw_rate);
       if (std::fabs(err) < p_.recovery_align) {
         c.forward = p_.recovery_speed_fraction * p_.speed;
@@ -229,7 +229,7 @@ class OperatorPilot final : public Pilot {
     } else {
       dodge_side_ = 0;
     }
-    const double err = Wrap(heading - v.yaw);
+    const double err = WrapAngle(heading - v.yaw);
     c.yaw_rate = std::clamp(p_.yaw_gain * err, -tp.yaw_rate, tp.yaw_rate);
     double speed = p_.speed * speed_factor_;
     if (v.t < caution_until_) speed *= p_.caution_after_stop;

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <ostream>
@@ -42,6 +43,19 @@ const char* MethodName(safety::Method m) {
     case safety::Method::kLimiter: return "limiter";
   }
   return "?";
+}
+
+const std::vector<safety::Method>& AllMethods() {
+  static const std::vector<safety::Method> k = {safety::Method::kOff, safety::Method::kOn, safety::Method::kBrake,
+                                                safety::Method::kLimiter};
+  return k;
+}
+
+safety::Method NextMethod(safety::Method m, int dir) {
+  const std::vector<safety::Method>& all = AllMethods();
+  const int n = static_cast<int>(all.size());
+  const int i = static_cast<int>(std::find(all.begin(), all.end(), m) - all.begin());
+  return all[static_cast<size_t>(((i + dir) % n + n) % n)];
 }
 
 TrialConfig MakeTrialConfig(const std::string& world, const std::string& pilot,

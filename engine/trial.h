@@ -29,6 +29,10 @@ namespace skystop {
 /// Parses "off" | "on" | "brake" | "limiter"; false when unknown.
 bool ParseMethod(const std::string& s, safety::Method* m);
 const char* MethodName(safety::Method m);
+/// Every safety mode, in order (the CLI's `all`, the game's toggle).
+const std::vector<safety::Method>& AllMethods();
+/// The mode `dir` steps after `m` in AllMethods(), wrapping around.
+safety::Method NextMethod(safety::Method m, int dir);
 
 /// Everything a trial needs; constant for its duration.
 struct TrialConfig {

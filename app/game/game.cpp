@@ -10,7 +10,6 @@
 namespace skystop::game {
 namespace {
 
-constexpr const char* kMethods[] = {"off", "on", "brake", "limiter"};
 constexpr double kPi = 3.14159265358979323846;
 
 std::string Fmt(const char* f, ...) __attribute__((format(printf, 1, 2)));
@@ -185,10 +184,9 @@ void Game::MenuInput(const InputFrame& in) {
       opt_.arena = (opt_.arena + dir + n) % n;
       LoadArena();
     } else if (menu_row_ == 1) {
-      int k = 0;
-      for (int i = 0; i < 4; ++i)
-        if (opt_.safety == kMethods[i]) k = i;
-      opt_.safety = kMethods[(k + dir + 4) % 4];
+      safety::Method m = safety::Method::kOff;  // an unknown name counts as off
+      ParseMethod(opt_.safety, &m);
+      opt_.safety = MethodName(NextMethod(m, dir));
     } else if (menu_row_ == 2) {
       opt_.max_speed = std::clamp(opt_.max_speed + 0.5 * dir, 0.5, 6.0);
     } else if (menu_row_ == 3) {
@@ -276,10 +274,9 @@ void Game::Update(const InputFrame& in, double frame_dt) {
           EndFlight(true);
           return;
         } else if (a == Action::kSafety) {
-          int k = 0;
-          for (int i = 0; i < 4; ++i)
-            if (opt_.safety == kMethods[i]) k = i;
-          opt_.safety = kMethods[(k + 1) % 4];
+          safety::Method now = safety::Method::kOff;  // an unknown name counts as off
+          ParseMethod(opt_.safety, &now);
+          opt_.safety = MethodName(NextMethod(now, 1));
           // Now, in this flight (after a stop in progress has ended), and recorded so that
           // the replay toggles at the same step; the next flight starts with it too.
           safety::Method m;

@@ -1,5 +1,6 @@
 #include "engine/render/scene_builder.h"
 
+#include "engine/angles.h"
 #include "engine/errors.h"
 
 #include <Eigen/Geometry>
@@ -40,14 +41,6 @@ Eigen::Matrix4f FromRot(const Eigen::Matrix3f& r) {
   return m;
 }
 
-const char* StateName(safety::SupervisorState s) {
-  switch (s) {
-    case safety::SupervisorState::kMonitoring: return "monitoring";
-    case safety::SupervisorState::kStopping: return "stopping";
-    case safety::SupervisorState::kHolding: return "holding";
-  }
-  return "?";
-}
 
 double Heading(const Eigen::Quaterniond& q_WB) {
   const Eigen::Vector3d x = q_WB * Eigen::Vector3d::UnitX();
@@ -55,11 +48,6 @@ double Heading(const Eigen::Quaterniond& q_WB) {
   return std::atan2(x.y(), x.x());
 }
 
-double WrapPi(double a) {
-  a = std::fmod(a + kPi, 2 * kPi);
-  if (a < 0) a += 2 * kPi;
-  return a - kPi;
-}
 
 /// Low cost green, middle yellow, high red.
 Vector4f CostColour(double u, float alpha = 1.0f) {
@@ -311,7 +299,7 @@ void AddHud(const FrameInput& in, const SceneOptions& o, Scene* s) {
     if (in.state == safety::SupervisorState::kStopping) c = Vector4f(1.0f, 0.35f, 0.3f, 1);
     if (in.state == safety::SupervisorState::kHolding) c = Vector4f(1.0f, 0.78f, 0.25f, 1);
     std::snprintf(buf, sizeof buf, "safety %s  |  %s    stops %d",
-                  in.safety_mode.empty() ? "?" : in.safety_mode.c_str(), StateName(in.state),
+                  in.safety_mode.empty() ? "?" : in.safety_mode.c_str(), safety::ToString(in.state),
                   in.stops_issued);
     lines.push_back({buf, c});
   }
@@ -468,7 +456,7 @@ Camera CameraRig::Update(const FrameInput& in, float aspect) {
     const double ap = 1.0 - std::exp(-dt / (0.4 * tau_));
     const double ay = 1.0 - std::exp(-dt / tau_);
     focus_W_ += ap * (in.p_W - focus_W_);
-    yaw_ = WrapPi(yaw_ + ay * WrapPi(yaw - yaw_));
+    yaw_ = WrapAngle(yaw_ + ay * WrapAngle(yaw - yaw_));
   }
   has_state_ = true;
   t_ = in.t;
