@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <set>
@@ -221,59 +222,104 @@ struct ExperimentOptions {
   bool resume = false;
 };
 
+/// What an experiment flies: its description, the sweep grid (each point's overrides with the
+/// --set ones) and every trial of this shard. Validates everything (every grid point's
+/// parameters load for every world) before any work or any file; InputError otherwise.
+struct Plan {
+  ExperimentMeta meta;
+  std::vector<Overrides> grid, point_overrides;
+  std::vector<Job> work;
+};
+
+Plan PlanExperiment(const ExperimentOptions& o, const std::string& command) {
+  Plan plan;
+  ExperimentMeta& meta = plan.meta;
+  // Validate everything before any work or any file.
+  if (o.trials < 1) throw InputError("--trials: expected at least 1, got " + std::to_string(o.trials));
+  if (o.out.empty()) throw InputError("--out: required");
+  const Shard shard = ParseShard(o.shard, "--shard");
+  const int shard_i = shard.index, shard_n = shard.count;
+  const std::vector<std::string> modes = ParseModes(o.safety, "--safety");
+  const std::vector<std::string> worlds = SplitList(o.worlds);
+  if (worlds.empty()) throw InputError("--worlds: expected a comma-separated list of worlds");
+  meta.worlds = worlds;
+  meta.modes = modes;
+  meta.pilot = o.pilot;
+  meta.seed = o.seed;
+  meta.trials = o.trials;
+  meta.shards = {shard.Text()};
+  meta.command = command;
+  const Overrides sets = ParseSetsAndFaults(o.sets, o.faults);
+  for (const Override& v : sets) meta.overrides.push_back(v.Text());
+  meta.sweep = ParseSweeps(o.sweeps, o.fault_sweeps, sets);
+  plan.grid = SweepGrid(meta.sweep);
+  const std::vector<Overrides>& grid = plan.grid;
+  if (static_cast<long long>(grid.size()) * o.trials * static_cast<long long>(worlds.size() * modes.size()) > 10000000)
+    throw InputError("--sweep/--trials: more than 10,000,000 trials in all");
+  for (const Overrides& g : grid) {
+    Overrides all = sets;
+    all.insert(all.end(), g.begin(), g.end());
+    plan.point_overrides.push_back(all);
+  }
+  for (const std::string& w : worlds) {
+    // Every grid point's parameters load (cross-field checks too) before any work.
+    for (const Overrides& p : plan.point_overrides) {
+      const TrialConfig c = MakeTrialConfig(w, o.pilot, safety::Method::kOn, o.seed, 0, p);
+      Trial check(c);
+    }
+    const TrialConfig cfg = MakeTrialConfig(w, o.pilot, safety::Method::kOn, o.seed, 0, plan.point_overrides[0]);
+    Trial probe(cfg);  // loads the pilot too
+    if (std::find(meta.world_names.begin(), meta.world_names.end(), cfg.world.name) != meta.world_names.end())
+      throw InputError("--worlds: two worlds are both named '" + cfg.world.name + "'");
+    meta.world_names.push_back(cfg.world.name);
+  }
+  meta.jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  for (size_t wi = 0; wi < worlds.size(); ++wi)
+    for (size_t g = 0; g < grid.size(); ++g)
+      for (int i = 0; i < o.trials; ++i) {
+        if (i % shard_n != shard_i) continue;
+        for (const std::string& m : modes) plan.work.push_back({worlds[wi], m, o.seed + i, i == shard_i && g == 0, g, wi});
+      }
+  return plan;
+}
+
+/// A table's columns with one more per swept parameter (named after it).
+std::vector<std::string> WithAxes(std::vector<std::string> columns, const ExperimentMeta& meta) {
+  for (const SweepAxis& a : meta.sweep) columns.push_back(a.name);
+  return columns;
+}
+
+/// The tables of a finished experiment, assembled from each trial's progress files (so an
+/// interrupted and resumed run gives the same files as one that was not), written to out.
+void AssembleTables(const ExperimentMeta& meta, const std::vector<Job>& work,
+                    const std::vector<std::string>& trial_header, const std::vector<std::string>& stop_header,
+                    const std::function<std::string(const Job&)>& done_file, const std::string& out) {
+  CsvTable trials{trial_header, {}}, stops{stop_header, {}};
+  for (const Job& j : work) {
+    const std::string f = done_file(j);
+    const CsvTable t = ReadCsv(f);
+    const CsvTable st = ReadCsv(f.substr(0, f.size() - 10) + ".stops.csv");
+    if (t.header != trial_header || st.header != stop_header || t.rows.size() != 1)
+      throw InputError(f + ": not a trial of this experiment (resume with the same command, or --force)");
+    trials.rows.push_back(t.rows[0]);
+    stops.rows.insert(stops.rows.end(), st.rows.begin(), st.rows.end());
+  }
+  SortRows(meta, &trials, &stops);
+  WriteFileAtomic(out + "/trials.csv", CsvText(trials));
+  WriteFileAtomic(out + "/stops.csv", CsvText(stops));
+  WriteFileAtomic(out + "/experiment.json", MetaJson(meta));
+}
+
 /// `resume_key`: the command without the flags that may differ on a resume (--resume,
 /// --force, --jobs, --quiet).
 int Experiment(const ExperimentOptions& o, const std::string& command, const std::string& resume_key) {
   try {
-    // Validate everything before any work or any file.
-    if (o.trials < 1) throw InputError("--trials: expected at least 1, got " + std::to_string(o.trials));
-    if (o.out.empty()) throw InputError("--out: required");
-    const Shard shard = ParseShard(o.shard, "--shard");
-    const int shard_i = shard.index, shard_n = shard.count;
-    const std::vector<std::string> modes = ParseModes(o.safety, "--safety");
-    const std::vector<std::string> worlds = SplitList(o.worlds);
-    if (worlds.empty()) throw InputError("--worlds: expected a comma-separated list of worlds");
-    ExperimentMeta meta;
-    meta.worlds = worlds;
-    meta.modes = modes;
-    meta.pilot = o.pilot;
-    meta.seed = o.seed;
-    meta.trials = o.trials;
-    meta.shards = {shard.Text()};
-    meta.command = command;
-    const Overrides sets = ParseSetsAndFaults(o.sets, o.faults);
-    for (const Override& v : sets) meta.overrides.push_back(v.Text());
-    meta.sweep = ParseSweeps(o.sweeps, o.fault_sweeps, sets);
-    const std::vector<Overrides> grid = SweepGrid(meta.sweep);
-    if (static_cast<long long>(grid.size()) * o.trials * static_cast<long long>(worlds.size() * modes.size()) > 10000000)
-      throw InputError("--sweep/--trials: more than 10,000,000 trials in all");
-    std::vector<Overrides> point_overrides;
-    for (const Overrides& g : grid) {
-      Overrides all = sets;
-      all.insert(all.end(), g.begin(), g.end());
-      point_overrides.push_back(all);
-    }
-    for (const std::string& w : worlds) {
-      // Every grid point's parameters load (cross-field checks too) before any work.
-      for (const Overrides& p : point_overrides) {
-        const TrialConfig c = MakeTrialConfig(w, o.pilot, safety::Method::kOn, o.seed, 0, p);
-        Trial check(c);
-      }
-      const TrialConfig cfg = MakeTrialConfig(w, o.pilot, safety::Method::kOn, o.seed, 0, point_overrides[0]);
-      Trial probe(cfg);  // loads the pilot too
-      if (std::find(meta.world_names.begin(), meta.world_names.end(), cfg.world.name) != meta.world_names.end())
-        throw InputError("--worlds: two worlds are both named '" + cfg.world.name + "'");
-      meta.world_names.push_back(cfg.world.name);
-    }
-    const int jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
-    meta.jobs = jobs;
-    std::vector<Job> work;
-    for (size_t wi = 0; wi < worlds.size(); ++wi)
-      for (size_t g = 0; g < grid.size(); ++g)
-        for (int i = 0; i < o.trials; ++i) {
-          if (i % shard_n != shard_i) continue;
-          for (const std::string& m : modes) work.push_back({worlds[wi], m, o.seed + i, i == shard_i && g == 0, g, wi});
-        }
+    const Plan plan = PlanExperiment(o, command);
+    ExperimentMeta meta = plan.meta;
+    const std::vector<Overrides>& grid = plan.grid;
+    const std::vector<Overrides>& point_overrides = plan.point_overrides;
+    const std::vector<Job>& work = plan.work;
+    const int jobs = meta.jobs;
     // Each finished trial's rows go to DIR/.progress/ at once (tracks to tracks/); the
     // tables are assembled from there, so an interrupted run can be finished by --resume
     // and gives the same files as one that was not interrupted.
@@ -298,16 +344,8 @@ int Experiment(const ExperimentOptions& o, const std::string& command, const std
       std::fprintf(stderr, "skystop experiment: resuming %s: %zu of %zu trials kept, %zu to fly\n", o.out.c_str(),
                    kept, work.size(), todo.size());
 
-    const std::vector<std::string> trial_header = [&] {
-      std::vector<std::string> h = kTrialColumns;
-      for (const SweepAxis& a : meta.sweep) h.push_back(a.name);  // one column per swept parameter
-      return h;
-    }();
-    const std::vector<std::string> stop_header = [&] {
-      std::vector<std::string> h = kStopColumns;
-      for (const SweepAxis& a : meta.sweep) h.push_back(a.name);
-      return h;
-    }();
+    const std::vector<std::string> trial_header = WithAxes(kTrialColumns, meta);
+    const std::vector<std::string> stop_header = WithAxes(kStopColumns, meta);
     std::atomic<int> success{0}, finished{0};
     const long t0 = WallMicros();
     auto status = [&] {
@@ -338,20 +376,7 @@ int Experiment(const ExperimentOptions& o, const std::string& command, const std
     if (!o.quiet) FinishProgress(work.size(), work.size(), status(), t0);
     meta.wall_s = (WallMicros() - t0) * 1e-6;
 
-    CsvTable trials{trial_header, {}}, stops{stop_header, {}};
-    for (const Job& j : work) {
-      const std::string f = done_file(j);
-      const CsvTable t = ReadCsv(f);
-      const CsvTable st = ReadCsv(f.substr(0, f.size() - 10) + ".stops.csv");
-      if (t.header != trial_header || st.header != stop_header || t.rows.size() != 1)
-        throw InputError(f + ": not a trial of this experiment (resume with the same command, or --force)");
-      trials.rows.push_back(t.rows[0]);
-      stops.rows.insert(stops.rows.end(), st.rows.begin(), st.rows.end());
-    }
-    SortRows(meta, &trials, &stops);
-    WriteFileAtomic(o.out + "/trials.csv", CsvText(trials));
-    WriteFileAtomic(o.out + "/stops.csv", CsvText(stops));
-    WriteFileAtomic(o.out + "/experiment.json", MetaJson(meta));
+    AssembleTables(meta, work, trial_header, stop_header, done_file, o.out);
     WriteReport(o.out, meta);
     std::error_code ec;
     fs::remove_all(progress, ec);
