@@ -18,9 +18,21 @@ namespace {
 
 using namespace skystop_test;
 
-const char* const kLane = kLaneWorld;
+// Two pillars: one in the way of the first push, one in the way of the push after the
+// sidestep (so the trial is stopped twice whatever compiler built it: the suite runs under
+// gcc -O3 and clang's sanitizers, whose floating point differs).
+const char* kLane =
+    "name: lane\n"
+    "bounds: {min: [-6, -5, 0], max: [8, 4, 4]}\n"
+    "start: {position: [-4, 0, 1.5], yaw_deg: 0}\n"
+    "goal: {position: [6.5, 0, 1.5], radius: 0.8}\n"
+    "max_time: 10\n"
+    "obstacles:\n"
+    "  - {type: cylinder, base: [0.5, 0, 0], radius: 0.3, height: 4}\n"
+    "  - {type: cylinder, base: [3.5, -2.2, 0], radius: 0.5, height: 4}\n";
 const char* kPush = "type: timeline\ncommands:\n  - {t: 0.3, forward: 2.0}\n";
-// Pushes into the pillar, lets go, sidesteps and pushes on: stopped twice with safety.
+// Pushes into the first pillar, lets go, sidesteps and pushes on into the second: stopped
+// twice with safety, into the first pillar without.
 const char* kZigzag =
     "type: timeline\ncommands:\n  - {t: 0.3, forward: 2.0}\n  - {t: 2.5, forward: 0}\n"
     "  - {t: 3.0, left: -1.5}\n  - {t: 4.5, forward: 2.0}\n";
