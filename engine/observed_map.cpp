@@ -115,6 +115,7 @@ ObservedMap::ObservedMap(double res, const Eigen::Vector3d& lo, const Eigen::Vec
     n *= std::max(1, (hi_cell_[i] >> 4) - block_lo_[i] + 1);
   }
   if (n <= kMaxGridBlocks) {
+    grid_count_ = n;
     grid_.reset(static_cast<Block**>(std::calloc(size_t(n), sizeof(Block*))));
     grid_nx_ = (hi_cell_.x() >> 4) - block_lo_.x() + 1;
     grid_nxy_ = grid_nx_ * ((hi_cell_.y() >> 4) - block_lo_.y() + 1);
@@ -126,6 +127,7 @@ ObservedMap::ObservedMap(double res, const Eigen::Vector3d& lo, const Eigen::Vec
     cubes *= cube_n_[i];
   }
   if (cubes > 0 && cubes <= kMaxDoneBits) {
+    done_words_ = (cubes + 63) / 64;
     done_.reset(static_cast<uint64_t*>(std::calloc(size_t((cubes + 63) / 64), sizeof(uint64_t))));
     cube_nx_ = cube_n_.x();
     cube_nxy_ = long(cube_n_.x()) * cube_n_.y();
@@ -147,6 +149,71 @@ ObservedMap::ObservedMap(double res, const Eigen::Vector3d& lo, const Eigen::Vec
 }
 
 ObservedMap::~ObservedMap() = default;
+
+ObservedMap::ObservedMap(const ObservedMap& other) : MapQuery(other) { CopyFrom(other); }
+
+ObservedMap& ObservedMap::operator=(const ObservedMap& other) {
+  if (this != &other) CopyFrom(other);
+  return *this;
+}
+
+void ObservedMap::CopyFrom(const ObservedMap& o) {
+  res_ = o.res_;
+  eager_tree_ = o.eager_tree_;
+  carve_range_ = o.carve_range_;
+  lo_cell_ = o.lo_cell_;
+  hi_cell_ = o.hi_cell_;
+  lo_clip_ = o.lo_clip_;
+  hi_clip_ = o.hi_clip_;
+  cube_min_ = o.cube_min_;
+  block_lo_ = o.block_lo_;
+  grid_nx_ = o.grid_nx_;
+  grid_nxy_ = o.grid_nxy_;
+  grid_count_ = o.grid_count_;
+  cube_lo_ = o.cube_lo_;
+  cube_n_ = o.cube_n_;
+  cube_nx_ = o.cube_nx_;
+  cube_nxy_ = o.cube_nxy_;
+  done_words_ = o.done_words_;
+  // The blocks, in creation order, and their lookup (grid or hash) pointing at the copies.
+  blocks_.clear();
+  block_hash_.clear();
+  grid_.reset(o.grid_ ? static_cast<Block**>(std::calloc(size_t(grid_count_), sizeof(Block*))) : nullptr);
+  for (const auto& b : o.blocks_) {
+    blocks_.push_back(std::make_unique<Block>(*b));
+    Block* c = blocks_.back().get();
+    if (grid_) {
+      grid_[(c->bz - block_lo_.z()) * grid_nxy_ + (c->by - block_lo_.y()) * grid_nx_ + (c->bx - block_lo_.x())] = c;
+    } else {
+      block_hash_.emplace(BlockKey(c->bx, c->by, c->bz), c);
+    }
+  }
+  done_.reset();
+  if (o.done_) {
+    done_.reset(static_cast<uint64_t*>(std::malloc(size_t(done_words_) * sizeof(uint64_t))));
+    std::copy(o.done_.get(), o.done_.get() + done_words_, done_.get());
+  }
+  occupied_ = o.occupied_;
+  indexed_ = o.indexed_;
+  batch_ends_ = o.batch_ends_;
+  free_count_ = o.free_count_;
+  cloud_ = std::make_unique<Cloud>();
+  cloud_->pts = &occupied_;
+  index_ = std::make_unique<Index>(*cloud_);
+  index_pending_ = !batch_ends_.empty();
+  tree_ = std::make_unique<octomap::OcTree>(*o.tree_);
+  tree_dirty_ = o.tree_dirty_;
+}
+
+void ObservedMap::EnsureIndex() const {
+  if (!index_pending_) return;
+  size_t start = 0;
+  for (const size_t end : batch_ends_) {
+    index_->tree.addPoints(start, end - 1);
+    start = end;
+  }
+  index_pending_ = false;
+}
 
 bool ObservedMap::InRegion(int x, int y, int z) const {
   return x >= lo_cell_.x() && y >= lo_cell_.y() && z >= lo_cell_.z() && x <= hi_cell_.x() &&
@@ -546,8 +613,10 @@ MapUpdateStats ObservedMap::Insert(const Scan& scan) {
     if (r.hit) MarkOccupied(int(std::floor(e.x())), int(std::floor(e.y())), int(std::floor(e.z())), &st);
   }
   if (occupied_.size() > indexed_) {
+    EnsureIndex();
     index_->tree.addPoints(indexed_, occupied_.size() - 1);
     indexed_ = occupied_.size();
+    batch_ends_.push_back(indexed_);
   }
   return st;
 }
@@ -555,6 +624,7 @@ MapUpdateStats ObservedMap::Insert(const Scan& scan) {
 void ObservedMap::OccupiedWithin(const Eigen::Vector3d& p, double radius,
                                  std::vector<Eigen::Vector3d>* out) const {
   if (indexed_ == 0) return;
+  EnsureIndex();
   const float q[3] = {float(p.x()), float(p.y()), float(p.z())};
   std::vector<std::pair<size_t, float>> hits;
   nanoflann::RadiusResultSet<float, size_t> rs(float(radius * radius), hits);
@@ -565,6 +635,7 @@ void ObservedMap::OccupiedWithin(const Eigen::Vector3d& p, double radius,
 
 double ObservedMap::Clearance(const Eigen::Vector3d& p, double max_distance) const {
   if (indexed_ == 0) return max_distance;
+  EnsureIndex();
   const float q[3] = {float(p.x()), float(p.y()), float(p.z())};
   size_t idx = 0;
   float d2 = 0;

@@ -1,7 +1,11 @@
 #include "engine/physics.h"
 
+#include "engine/errors.h"
+
+#include <algorithm>
 #include <array>
 
+#include <BulletCollision/CollisionDispatch/btCompoundCollisionAlgorithm.h>
 #include <btBulletCollisionCommon.h>
 #include <btBulletDynamicsCommon.h>
 
@@ -15,7 +19,71 @@ Eigen::Vector3d Ei(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.
 
 constexpr double kShapeMargin = 0.002;  // Bullet's default 0.04 m is larger than a rotor disc
 
+/// Which manifold is which, independently of the order Bullet created them in: the object
+/// the vehicle touches (its user index; the vehicle's is -1) and the vehicle's child shape
+/// (body, rotor discs). Manifolds without points (they do nothing) sort last, in any order.
+struct ManifoldKey {
+  int empty = 1, object = -1, child = -1;
+  bool operator<(const ManifoldKey& o) const {
+    return empty != o.empty ? empty < o.empty : object != o.object ? object < o.object : child < o.child;
+  }
+};
+
+ManifoldKey KeyOf(const btPersistentManifold& m, const btCollisionObject* vehicle) {
+  ManifoldKey k;
+  const bool vehicle_first = m.getBody0() == vehicle;
+  k.object = (vehicle_first ? m.getBody1() : m.getBody0())->getUserIndex();
+  if (m.getNumContacts() > 0) {
+    k.empty = 0;
+    // A point's index0 / index1 are the child shapes of the manifold's body0 / body1.
+    k.child = vehicle_first ? m.getContactPoint(0).m_index0 : m.getContactPoint(0).m_index1;
+  }
+  return k;
+}
+
+/// Bullet's world, with the manifolds solved in a canonical order. Bullet solves them in the
+/// order its dispatcher created them, which depends on the history of the pair cache; after
+/// a Restore() that history is different. Sorting them by ManifoldKey before the solver
+/// runs makes a step a function of the state alone (the order matters only when two
+/// manifolds hold points in the same step).
+class CanonicalWorld final : public btDiscreteDynamicsWorld {
+ public:
+  using btDiscreteDynamicsWorld::btDiscreteDynamicsWorld;
+  void SetVehicle(const btCollisionObject* v) { vehicle_ = v; }
+  btScalar LocalTime() const { return m_localTime; }
+  void SetLocalTime(btScalar t) { m_localTime = t; }
+
+ protected:
+  void solveConstraints(btContactSolverInfo& info) override {
+    auto* d = static_cast<btCollisionDispatcher*>(getDispatcher());
+    btPersistentManifold** m = d->getInternalManifoldPointer();
+    const int n = d->getNumManifolds();
+    std::sort(m, m + n, [this](const btPersistentManifold* a, const btPersistentManifold* b) {
+      return KeyOf(*a, vehicle_) < KeyOf(*b, vehicle_);
+    });
+    for (int i = 0; i < n; ++i) m[i]->m_index1a = i;  // the dispatcher finds a manifold by it
+    btDiscreteDynamicsWorld::solveConstraints(info);
+  }
+
+ private:
+  const btCollisionObject* vehicle_ = nullptr;
+};
+
 }  // namespace
+
+struct PhysicsSnapshot {
+  btTransform world, interpolation, motion;
+  btVector3 v, w, interpolation_v, interpolation_w;
+  btScalar deactivation_time = 0, local_time = 0;
+  std::array<double, 4> rotor_factor{};
+  btVector3 wind{0, 0, 0};
+  struct Points {
+    ManifoldKey key;
+    int n = 0;
+    btManifoldPoint pts[MANIFOLD_CACHE_SIZE];
+  };
+  std::vector<Points> contacts;  ///< the vehicle's manifolds that hold points
+};
 
 struct Physics::Impl {
   const World* world;
@@ -24,7 +92,7 @@ struct Physics::Impl {
   btCollisionDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
   btSequentialImpulseConstraintSolver solver;
-  btDiscreteDynamicsWorld dynamics{&dispatcher, &broadphase, &solver, &config};
+  CanonicalWorld dynamics{&dispatcher, &broadphase, &solver, &config};
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<std::unique_ptr<btCollisionObject>> statics;
   std::vector<std::string> names;  // user index -> object name
@@ -91,6 +159,7 @@ struct Physics::Impl {
     body->setFlags(body->getFlags() | BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_BODY);
     body->setUserIndex(-1);
     dynamics.addRigidBody(body.get());
+    dynamics.SetVehicle(body.get());
   }
 
   ~Impl() {
@@ -183,8 +252,100 @@ void Physics::SetBody(const BodyState& s) {
   b.clearForces();
 }
 
+int PhysicsState::ContactPoints() const {
+  int n = 0;
+  if (snapshot)
+    for (const PhysicsSnapshot::Points& p : snapshot->contacts) n += p.n;
+  return n;
+}
+
+PhysicsState Physics::Save() const {
+  auto s = std::make_shared<PhysicsSnapshot>();
+  const btRigidBody& b = *impl_->body;
+  s->world = b.getWorldTransform();
+  s->interpolation = b.getInterpolationWorldTransform();
+  impl_->motion->getWorldTransform(s->motion);
+  s->v = b.getLinearVelocity();
+  s->w = b.getAngularVelocity();
+  s->interpolation_v = b.getInterpolationLinearVelocity();
+  s->interpolation_w = b.getInterpolationAngularVelocity();
+  s->deactivation_time = b.getDeactivationTime();
+  s->local_time = impl_->dynamics.LocalTime();
+  s->rotor_factor = impl_->rotor_factor;
+  s->wind = impl_->wind;
+  btCollisionDispatcher& d = impl_->dispatcher;
+  for (int m = 0; m < d.getNumManifolds(); ++m) {
+    const btPersistentManifold& man = *d.getManifoldByIndexInternal(m);
+    if (man.getNumContacts() == 0) continue;
+    if (man.getBody0() != impl_->body.get() && man.getBody1() != impl_->body.get()) continue;
+    PhysicsSnapshot::Points p;
+    p.key = KeyOf(man, impl_->body.get());
+    p.n = man.getNumContacts();
+    for (int k = 0; k < p.n; ++k) p.pts[k] = man.getContactPoint(k);
+    s->contacts.push_back(p);
+  }
+  return PhysicsState{std::move(s)};
+}
+
+void Physics::Restore(const PhysicsState& state) {
+  SKYSTOP_CHECK(state.snapshot != nullptr);
+  const PhysicsSnapshot& s = *state.snapshot;
+  Impl& im = *impl_;
+  btRigidBody& b = *im.body;
+  // Out of the world and back: a fresh broadphase proxy finds its pairs at once (an old one
+  // would find new pairs only once it left its fattened box), and the pairs' manifolds go.
+  im.dynamics.removeRigidBody(&b);
+  b.setLinearVelocity(s.v);  // (before the transform, which copies them as Bullet's step does)
+  b.setAngularVelocity(s.w);
+  b.setCenterOfMassTransform(s.world);  // the world inertia tensor follows the attitude
+  b.setInterpolationWorldTransform(s.interpolation);
+  b.setInterpolationLinearVelocity(s.interpolation_v);
+  b.setInterpolationAngularVelocity(s.interpolation_w);
+  b.setDeactivationTime(s.deactivation_time);
+  b.clearForces();
+  im.motion->setWorldTransform(s.motion);
+  im.dynamics.addRigidBody(&b);
+  im.dynamics.SetLocalTime(s.local_time);
+  im.rotor_factor = s.rotor_factor;
+  im.wind = s.wind;
+  // The contact points Bullet kept: find the vehicle's pairs and their manifolds as the
+  // next step's collision detection will (same pose, same pairs), empty them, and copy the
+  // saved points into the ones that had some. A manifold saved with points whose child shape
+  // no longer overlaps is not found here, and the next step would have dropped it anyway.
+  im.dynamics.performDiscreteCollisionDetection();
+  btOverlappingPairCache* pairs = im.broadphase.getOverlappingPairCache();
+  btManifoldArray manifolds;
+  for (int i = 0; i < pairs->getNumOverlappingPairs(); ++i) {
+    const btBroadphasePair& pair = pairs->getOverlappingPairArray()[i];
+    const auto* a = static_cast<const btCollisionObject*>(pair.m_pProxy0->m_clientObject);
+    const auto* c = static_cast<const btCollisionObject*>(pair.m_pProxy1->m_clientObject);
+    if ((a != &b && c != &b) || pair.m_algorithm == nullptr) continue;
+    auto* compound = dynamic_cast<btCompoundCollisionAlgorithm*>(pair.m_algorithm);
+    SKYSTOP_CHECK(compound != nullptr);  // the vehicle is a compound shape
+    const int other = (a == &b ? c : a)->getUserIndex();
+    for (int child = 0; child < im.hull->getNumChildShapes(); ++child) {
+      btCollisionAlgorithm* alg = compound->getChildAlgorithm(child);
+      if (alg == nullptr) continue;
+      manifolds.resize(0);
+      alg->getAllContactManifolds(manifolds);
+      for (int k = 0; k < manifolds.size(); ++k) {
+        btPersistentManifold* man = manifolds[k];
+        man->clearManifold();
+        for (const PhysicsSnapshot::Points& p : s.contacts) {
+          if (p.key.object != other || p.key.child != child) continue;
+          man->setNumContacts(p.n);
+          for (int j = 0; j < p.n; ++j) man->getContactPoint(j) = p.pts[j];
+        }
+      }
+    }
+  }
+}
+
 Contact Physics::FirstContact() const {
+  // Of every point that counts, the deepest (the manifolds are in canonical order, so ties
+  // go the same way however Bullet found the pairs).
   Contact c;
+  double deepest = 0;
   btCollisionDispatcher& d = impl_->dispatcher;
   for (int m = 0; m < d.getNumManifolds(); ++m) {
     const btPersistentManifold* man = d.getManifoldByIndexInternal(m);
@@ -199,12 +360,13 @@ Contact Physics::FirstContact() const {
       // a point it pushed on, or one within 2 mm, is a contact (otherwise the vehicle is
       // stopped by the obstacle steps before the collision would be reported).
       if (pt.getDistance() > 2e-3 && pt.getAppliedImpulse() <= 0.0) continue;
+      if (c.touching && !(pt.getDistance() < deepest)) continue;
       c.touching = true;
+      deepest = pt.getDistance();
       c.p_W = Ei(a_is_vehicle ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB());
       const int idx = other->getUserIndex();
       c.object = (idx >= 0 && idx < static_cast<int>(impl_->names.size())) ? impl_->names[idx]
                                                                            : "unknown";
-      return c;
     }
   }
   return c;

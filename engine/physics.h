@@ -19,6 +19,17 @@ struct Contact {
   std::string object;                             ///< "ground" or the obstacle's name
 };
 
+/// What changes in a Bullet world in flight, as Physics::Save() found it: the vehicle body
+/// exactly as Bullet holds it (not Body()'s rounded view), the contact points Bullet keeps
+/// from step to step (its solver warm-starts from them), and the faults' rotor factors and
+/// wind. Immutable once taken, so copies share it; Physics::Restore() puts it back.
+struct PhysicsSnapshot;
+struct PhysicsState {
+  std::shared_ptr<const PhysicsSnapshot> snapshot;
+  /// Contact points Bullet kept between the vehicle and anything (0 in free flight).
+  int ContactPoints() const;
+};
+
 /// One Bullet world holding an arena and one quadrotor.
 class Physics {
  public:
@@ -36,7 +47,16 @@ class Physics {
   /// Places the vehicle in `state` (pose, velocity, body rates), forces cleared: the inverse
   /// of Body() (Body() after SetBody(s) gives s, up to the quaternion's rounding).
   void SetBody(const BodyState& state);
-  /// The first contact of the vehicle with anything after the last Step().
+  /// The state that changes in flight (see PhysicsState).
+  PhysicsState Save() const;
+  /// Puts back a state Save() took from this Physics (or one built from the same world and
+  /// vehicle): the next Step() computes what it computed after Save(), bit for bit. Bullet's
+  /// contact cache is rebuilt (the vehicle's pairs found again, the kept contact points
+  /// copied back), and manifolds are solved in a canonical order (see physics.cpp), so
+  /// nothing depends on the order Bullet happened to discover the pairs in.
+  void Restore(const PhysicsState& state);
+  /// The contact of the vehicle with anything after the last Step(): of the points that
+  /// count as touching, the deepest.
   Contact FirstContact() const;
   /// Turns gravity-only free flight on (rotor forces ignored) for tests.
   void SetRotorForcesEnabled(bool enabled);

@@ -29,6 +29,7 @@ class TimelinePilot final : public Pilot {
   };
   explicit TimelinePilot(std::vector<Entry> entries) : entries_(std::move(entries)) {}
   std::string Kind() const override { return "timeline"; }
+  std::unique_ptr<Pilot> Clone() const override { return std::make_unique<TimelinePilot>(*this); }
   StickCommand Command(const PilotView& view) override {
     while (next_ < entries_.size() && entries_[next_].t <= view.t + 1e-9) ++next_;
     return next_ == 0 ? StickCommand() : entries_[next_ - 1].cmd;
@@ -69,6 +70,7 @@ class WaypointsPilot final : public Pilot {
   WaypointsPilot(std::vector<Eigen::Vector3d> wps, double speed, double tol)
       : wps_(std::move(wps)), speed_(speed), tol_(tol) {}
   std::string Kind() const override { return "waypoints"; }
+  std::unique_ptr<Pilot> Clone() const override { return std::make_unique<WaypointsPilot>(*this); }
   StickCommand Command(const PilotView& view) override {
     while (next_ < wps_.size() && (wps_[next_] - view.body.p_W).norm() < tol_) ++next_;
     if (next_ >= wps_.size()) return StickCommand();
@@ -121,6 +123,7 @@ class OperatorPilot final : public Pilot {
     speed_factor_ = rng_.Uniform(p.speed_factor_min, p.speed_factor_max);
   }
   std::string Kind() const override { return "operator"; }
+  std::unique_ptr<Pilot> Clone() const override { return std::make_unique<OperatorPilot>(*this); }
 
   StickCommand Command(const PilotView& view) override {
     // The operator thinks every think_period; its sticks reach the vehicle reaction_time later.

@@ -44,6 +44,29 @@ class Pilot {
   /// "timeline", "waypoints", "operator", or the file's type.
   virtual std::string Kind() const = 0;
   virtual StickCommand Command(const PilotView& view) = 0;
+  /// A copy that goes on from here exactly as this one would (a trial's saved state holds
+  /// one). Live input is not state: a live pilot's copies share their stick source.
+  virtual std::unique_ptr<Pilot> Clone() const = 0;
+};
+
+/// A pilot held by value: copying it clones the pilot (TrialState holds one).
+class PilotHolder {
+ public:
+  PilotHolder() = default;
+  explicit PilotHolder(std::unique_ptr<Pilot> p) : p_(std::move(p)) {}
+  PilotHolder(const PilotHolder& o) : p_(o.p_ ? o.p_->Clone() : nullptr) {}
+  PilotHolder& operator=(const PilotHolder& o) {
+    if (this != &o) p_ = o.p_ ? o.p_->Clone() : nullptr;
+    return *this;
+  }
+  PilotHolder(PilotHolder&&) = default;
+  PilotHolder& operator=(PilotHolder&&) = default;
+  Pilot* get() const { return p_.get(); }
+  Pilot* operator->() const { return p_.get(); }
+  explicit operator bool() const { return p_ != nullptr; }
+
+ private:
+  std::unique_ptr<Pilot> p_;
 };
 
 /// Resolves a built-in name ("operator", "timeline"... see pilots.cpp) or loads a pilot file.

@@ -4,8 +4,10 @@
 
 namespace skystop {
 
+Rng RangeSensor::NoiseStream(uint64_t seed) { return Rng(MixSeed(seed, 0x5E4503ull)); }
+
 RangeSensor::RangeSensor(const SensorParams& p, uint64_t seed)
-    : params_(p), rng_(MixSeed(seed, 0x5E4503ull)) {
+    : params_(p), rng_(NoiseStream(seed)) {
   const double golden = M_PI * (3.0 - std::sqrt(5.0));
   const double emin = std::sin(p.elevation_min_deg * M_PI / 180.0);
   const double emax = std::sin(p.elevation_max_deg * M_PI / 180.0);
@@ -19,15 +21,20 @@ RangeSensor::RangeSensor(const SensorParams& p, uint64_t seed)
 }
 
 void RangeSensor::Take(const WorldIndex& world, const Eigen::Vector3d& o, Scan* scan) {
+  Take(world, o, &rng_, scan);
+}
+
+void RangeSensor::Take(const WorldIndex& world, const Eigen::Vector3d& o, Rng* stream, Scan* scan) {
+  Rng& rng = *stream;
   scan->origin_W = o;
   scan->returns.clear();
   scan->returns.reserve(dirs_.size());
   // A fresh random rotation about z for each scan.
-  const double a = rng_.Uniform(0, 2 * M_PI), ca = std::cos(a), sa = std::sin(a);
+  const double a = rng.Uniform(0, 2 * M_PI), ca = std::cos(a), sa = std::sin(a);
   for (const Eigen::Vector3d& d0 : dirs_) {
     const Eigen::Vector3d d(ca * d0.x() - sa * d0.y(), sa * d0.x() + ca * d0.y(), d0.z());
-    const double drop = rng_.Uniform();
-    const double noise = rng_.Normal() * params_.range_noise;
+    const double drop = rng.Uniform();
+    const double noise = rng.Normal() * params_.range_noise;
     if (drop < params_.dropout) continue;
     double t;
     if (world.Raycast(o, d, params_.range, &t)) {

@@ -48,6 +48,11 @@ class RangeSensor {
   RangeSensor(const SensorParams& params, uint64_t seed);
   /// Casts every ray from origin against the true world; fills *scan.
   void Take(const WorldIndex& world, const Eigen::Vector3d& origin_W, Scan* scan);
+  /// The same, drawing the scan's rotation, dropouts and noise from `noise` instead of the
+  /// sensor's own stream (a trial keeps that stream in its saved state).
+  void Take(const WorldIndex& world, const Eigen::Vector3d& origin_W, Rng* noise, Scan* scan);
+  /// The stream a sensor built with `seed` starts with.
+  static Rng NoiseStream(uint64_t seed);
   const SensorParams& params() const { return params_; }
 
  private:

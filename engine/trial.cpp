@@ -88,190 +88,210 @@ Trial::Trial(const TrialConfig& config, std::unique_ptr<Pilot> pilot, std::funct
       index_(config_.world, 1.0),
       physics_(config_.world, config_.vehicle),
       sensor_(SensorWithFaults(config_.sensor, config_.faults), config_.seed),
-      fault_rng_(config_.seed ^ 0xFA017C0FFEEull) {
-  pilot_ = std::move(pilot);
-  SKYSTOP_CHECK(pilot_ != nullptr);
+      s_(ObservedMap(config_.sensor.map_resolution, config_.world.bounds_min, config_.world.bounds_max,
+                     config_.sensor.eager_octree, config_.sensor.carve_range),
+         MakeSupervisor(config_.method)) {
+  SKYSTOP_CHECK(pilot != nullptr);
+  s_.pilot = PilotHolder(std::move(pilot));
+  s_.sensor_noise = RangeSensor::NoiseStream(config_.seed);
+  s_.fault_rng = Rng(config_.seed ^ 0xFA017C0FFEEull);
   const Faults& f = config_.faults;
   if (f.wind_speed > 0 || f.wind_gust > 0) {
-    const double a = fault_rng_.Uniform(0, 2 * M_PI);
-    wind_dir_W_ = Eigen::Vector3d(std::cos(a), std::sin(a), 0);
+    const double a = s_.fault_rng.Uniform(0, 2 * M_PI);
+    s_.wind_dir_W = Eigen::Vector3d(std::cos(a), std::sin(a), 0);
   }
   if (f.state_bias > 0) {
-    const double a = fault_rng_.Uniform(0, 2 * M_PI);
-    bias_W_ = f.state_bias * Eigen::Vector3d(std::cos(a), std::sin(a), 0);
+    const double a = s_.fault_rng.Uniform(0, 2 * M_PI);
+    s_.bias_W = f.state_bias * Eigen::Vector3d(std::cos(a), std::sin(a), 0);
   }
   if (f.rotor_efficiency != 1) physics_.SetRotorFactor(0, f.rotor_efficiency);
   if (config_.max_time <= 0) config_.max_time = config_.world.max_time;
   log_every_ = std::max(1, static_cast<int>(std::floor(0.02 / dt_ + 1e-9)));
-  physics_.Reset(config_.world.start_W, config_.world.start_yaw, &rotors_);
-  body_ = physics_.Body();
-  ResetController(body_, config_.world.start_yaw, &ctrl_);
-  map_ = std::make_unique<ObservedMap>(config_.sensor.map_resolution, config_.world.bounds_min,
-                                       config_.world.bounds_max, config_.sensor.eager_octree,
-                                       config_.sensor.carve_range);
-  method_ = pending_method_ = config_.method;
-  supervisor_ = std::make_unique<safety::Supervisor>(method_, config_.safety);
-  supervisor_->SetBounds(config_.world.bounds_min, config_.world.bounds_max);
-  summary_.world = config_.world.name;
-  summary_.pilot = pilot_->Kind();
-  summary_.safety = MethodName(config_.method);
-  summary_.seed = config_.seed;
-  summary_.overrides = config_.overrides;
-  summary_.has_obstacles = !config_.world.obstacles.empty();
-  summary_.min_obstacle_distance_m = std::numeric_limits<double>::infinity();
-  obstacle_distance_ = index_.NearestDistance(body_.p_W);
-  vstate_.p_W = body_.p_W;
-  vstate_.v_W = body_.v_W;
-  vstate_.a_W.setZero();
-  vstate_.j_W.setZero();
-  vstate_.yaw = config_.world.start_yaw;
-  vstate_.yaw_rate = 0;
+  physics_.Reset(config_.world.start_W, config_.world.start_yaw, &s_.rotors);
+  s_.body = physics_.Body();
+  ResetController(s_.body, config_.world.start_yaw, &s_.ctrl);
+  s_.method = s_.pending_method = config_.method;
+  s_.metrics.summary.world = config_.world.name;
+  s_.metrics.summary.pilot = s_.pilot->Kind();
+  s_.metrics.summary.safety = MethodName(config_.method);
+  s_.metrics.summary.seed = config_.seed;
+  s_.metrics.summary.overrides = config_.overrides;
+  s_.metrics.summary.has_obstacles = !config_.world.obstacles.empty();
+  s_.metrics.summary.min_obstacle_distance_m = std::numeric_limits<double>::infinity();
+  s_.metrics.obstacle_distance = index_.NearestDistance(s_.body.p_W);
+  s_.vstate.p_W = s_.body.p_W;
+  s_.vstate.v_W = s_.body.v_W;
+  s_.vstate.a_W.setZero();
+  s_.vstate.j_W.setZero();
+  s_.vstate.yaw = config_.world.start_yaw;
+  s_.vstate.yaw_rate = 0;
   Log();
 }
 
 Trial::~Trial() = default;
 
-void Trial::RequestMethod(safety::Method m) { pending_method_ = m; }
+safety::Supervisor Trial::MakeSupervisor(safety::Method m) const {
+  safety::Supervisor sup(m, config_.safety);
+  sup.SetBounds(config_.world.bounds_min, config_.world.bounds_max);
+  return sup;
+}
+
+TrialState Trial::Save() const {
+  TrialState s = s_;
+  s.physics = physics_.Save();
+  return s;
+}
+
+void Trial::Restore(const TrialState& state) {
+  s_ = state;
+  physics_.Restore(s_.physics);
+}
+
+void Trial::SetPilot(std::unique_ptr<Pilot> pilot) {
+  SKYSTOP_CHECK(pilot != nullptr);
+  s_.pilot = PilotHolder(std::move(pilot));
+}
+
+void Trial::RequestMethod(safety::Method m) { s_.pending_method = m; }
 
 void Trial::Step() {
-  if (done_) return;
+  if (s_.done) return;
   ApplyPendingMethod();
   Sense();
   ApplyFaults();
   AskPilot();
   const safety::SupervisorOutput out = Supervise();
   Actuate(out);
-  const Eigen::Vector3d p_prev = body_.p_W;
-  body_ = physics_.Body();
+  const Eigen::Vector3d p_prev = s_.body.p_W;
+  s_.body = physics_.Body();
   Estimate();
   Measure(out.track, p_prev);
   Judge();
-  if (done_ || step_ % log_every_ == 0) Log();
+  if (s_.done || s_.step % log_every_ == 0) Log();
 }
 
 void Trial::ApplyPendingMethod() {
   // A safety mode switched mid-flight (the game's toggle) takes over only while monitoring.
-  if (pending_method_ == method_ || supervisor_->state() != safety::SupervisorState::kMonitoring) return;
-  method_ = pending_method_;
-  supervisor_ = std::make_unique<safety::Supervisor>(method_, config_.safety);
-  supervisor_->SetBounds(config_.world.bounds_min, config_.world.bounds_max);
-  summary_.safety_changes.emplace_back(t_, MethodName(method_));
+  if (s_.pending_method == s_.method || s_.supervisor.state() != safety::SupervisorState::kMonitoring) return;
+  s_.method = s_.pending_method;
+  s_.supervisor = MakeSupervisor(s_.method);
+  s_.metrics.summary.safety_changes.emplace_back(s_.t, MethodName(s_.method));
 }
 
 void Trial::Sense() {
   // At the sensor's rate, from where the vehicle is now; a map latency fault delays the scan.
   const Faults& f = config_.faults;
-  if (config_.sensing && t_ + 1e-9 >= next_scan_) {
-    sensor_.Take(index_, body_.p_W, &scan_);
+  if (config_.sensing && s_.t + 1e-9 >= s_.next_scan) {
+    sensor_.Take(index_, s_.body.p_W, &s_.sensor_noise, &scan_);
     if (f.map_latency > 0) {
-      late_scans_.emplace_back(t_ + f.map_latency, scan_);
+      s_.late_scans.emplace_back(s_.t + f.map_latency, scan_);
     } else {
-      map_->Insert(scan_);
+      s_.map.Insert(scan_);
     }
-    next_scan_ += 1.0 / config_.sensor.rate_hz;
+    s_.next_scan += 1.0 / config_.sensor.rate_hz;
   }
-  while (!late_scans_.empty() && late_scans_.front().first <= t_ + 1e-9) {
-    map_->Insert(late_scans_.front().second);
-    late_scans_.pop_front();
+  while (!s_.late_scans.empty() && s_.late_scans.front().first <= s_.t + 1e-9) {
+    s_.map.Insert(s_.late_scans.front().second);
+    s_.late_scans.pop_front();
   }
 }
 
 void Trial::ApplyFaults() {
   const Faults& f = config_.faults;
-  if (!rotor_failed_ && t_ + 1e-9 >= f.rotor_fail_at) {
+  if (!s_.rotor_failed && s_.t + 1e-9 >= f.rotor_fail_at) {
     physics_.SetRotorFactor(0, 0.0);
-    rotor_failed_ = true;
+    s_.rotor_failed = true;
   }
   if (f.wind_speed > 0 || f.wind_gust > 0) {
     // Gusts: an Ornstein-Uhlenbeck process per horizontal axis, 2 s correlation time.
     const double tau = 2.0, k = std::sqrt(2 * dt_ / tau) * f.wind_gust;
-    for (int i = 0; i < 2; ++i) gust_[i] += -gust_[i] * dt_ / tau + k * fault_rng_.Normal();
-    physics_.SetWind(f.wind_speed * wind_dir_W_ + Eigen::Vector3d(gust_.x(), gust_.y(), 0));
+    for (int i = 0; i < 2; ++i) s_.gust[i] += -s_.gust[i] * dt_ / tau + k * s_.fault_rng.Normal();
+    physics_.SetWind(f.wind_speed * s_.wind_dir_W + Eigen::Vector3d(s_.gust.x(), s_.gust.y(), 0));
   }
 }
 
 void Trial::AskPilot() {
   // The pilot sees the screen; its command goes to the supervisor, not the controller.
   PilotView view;
-  view.t = t_;
-  view.body = body_;
-  view.yaw = vstate_.yaw;
+  view.t = s_.t;
+  view.body = s_.body;
+  view.yaw = s_.vstate.yaw;
   view.world = &config_.world;
   view.index = &index_;
-  view.safety_state = supervisor_->state();
-  stick_ = pilot_->Command(view);
-  if (t_ + 1e-9 >= config_.faults.gamepad_unplug_at) stick_ = StickCommand{};  // the pad is gone: neutral
-  pilot_cmd_ = ToWorld(stick_, vstate_.yaw);
+  view.safety_state = s_.supervisor.state();
+  s_.stick = s_.pilot->Command(view);
+  if (s_.t + 1e-9 >= config_.faults.gamepad_unplug_at) s_.stick = StickCommand{};  // the pad is gone: neutral
+  s_.pilot_cmd = ToWorld(s_.stick, s_.vstate.yaw);
 }
 
 safety::SupervisorOutput Trial::Supervise() {
   // What the safety module believes: the state estimate, with its faults.
   const Faults& f = config_.faults;
-  safety::VehicleState seen = vstate_;
+  safety::VehicleState seen = s_.vstate;
   if (f.state_noise > 0 || f.state_bias > 0) {
-    seen.p_W += bias_W_;
+    seen.p_W += s_.bias_W;
     if (f.state_noise > 0)
       for (int i = 0; i < 3; ++i) {
-        seen.p_W[i] += f.state_noise * fault_rng_.Normal();
-        seen.v_W[i] += f.state_noise * fault_rng_.Normal();
+        seen.p_W[i] += f.state_noise * s_.fault_rng.Normal();
+        seen.v_W[i] += f.state_noise * s_.fault_rng.Normal();
       }
   }
   const long t0 = clock_us_ ? clock_us_() : 0;
-  const safety::SupervisorOutput out = supervisor_->Step(t_, seen, pilot_cmd_, *map_);
+  const safety::SupervisorOutput out = s_.supervisor.Step(s_.t, seen, s_.pilot_cmd, s_.map);
   if (out.stop_issued) {
     StopEvent ev;
-    ev.record = supervisor_->LastStop();
+    ev.record = s_.supervisor.LastStop();
     ev.plan_time_us = clock_us_ ? clock_us_() - t0 : 0;
-    last_stop_fallback_ = ev.record.kind == "fallback";
-    summary_.stops.push_back(ev);
+    s_.metrics.last_stop_fallback = ev.record.kind == "fallback";
+    s_.metrics.summary.stops.push_back(ev);
   }
   AccountStop(out.stop_issued);
-  last_tracking_ = out.track;
+  s_.last_tracking = out.track;
   return out;
 }
 
 void Trial::Actuate(const safety::SupervisorOutput& out) {
   const std::array<double, 4> omega_cmd =
-      out.track ? TrackingStep(config_.vehicle, out.reference, body_, &ctrl_)
-                : VelocityStep(config_.vehicle, out.velocity, body_, dt_, &ctrl_);
-  StepRotors(config_.vehicle, omega_cmd, dt_, &rotors_);
-  physics_.Step(rotors_, dt_);
-  ++step_;
-  t_ = step_ * dt_;
+      out.track ? TrackingStep(config_.vehicle, out.reference, s_.body, &s_.ctrl)
+                : VelocityStep(config_.vehicle, out.velocity, s_.body, dt_, &s_.ctrl);
+  StepRotors(config_.vehicle, omega_cmd, dt_, &s_.rotors);
+  physics_.Step(s_.rotors, dt_);
+  ++s_.step;
+  s_.t = s_.step * dt_;
 }
 
 void Trial::Estimate() {
   // Exact position, velocity and attitude; acceleration from the velocity change over the
   // step (exact for the integrator), jerk low-passed from its change.
-  const Eigen::Vector3d a = (body_.v_W - prev_v_) / dt_;
-  const Eigen::Vector3d j_raw = (a - prev_a_) / dt_;
-  vstate_.j_W = vstate_.j_W + 0.2 * (j_raw - vstate_.j_W);
-  prev_v_ = body_.v_W;
-  prev_a_ = a;
-  vstate_.p_W = body_.p_W;
-  vstate_.v_W = body_.v_W;
-  vstate_.a_W = a;
-  vstate_.yaw = YawOf(body_.q_WB);
-  vstate_.yaw_rate = (body_.q_WB * body_.w_B).z();
+  const Eigen::Vector3d a = (s_.body.v_W - s_.prev_v) / dt_;
+  const Eigen::Vector3d j_raw = (a - s_.prev_a) / dt_;
+  s_.vstate.j_W = s_.vstate.j_W + 0.2 * (j_raw - s_.vstate.j_W);
+  s_.prev_v = s_.body.v_W;
+  s_.prev_a = a;
+  s_.vstate.p_W = s_.body.p_W;
+  s_.vstate.v_W = s_.body.v_W;
+  s_.vstate.a_W = a;
+  s_.vstate.yaw = YawOf(s_.body.q_WB);
+  s_.vstate.yaw_rate = (s_.body.q_WB * s_.body.w_B).z();
 }
 
 void Trial::Measure(bool tracked, const Eigen::Vector3d& p_prev) {
   // Metrics from the true world.
-  const double speed = body_.v_W.norm();
-  const double step_distance = (body_.p_W - p_prev).norm();
-  summary_.distance_flown_m += step_distance;
+  const double speed = s_.body.v_W.norm();
+  const double step_distance = (s_.body.p_W - p_prev).norm();
+  s_.metrics.summary.distance_flown_m += step_distance;
   if (!tracked) {  // the pilot's (possibly limited) command flew this step
-    controlled_time_ += dt_;
-    controlled_distance_ += step_distance;
+    s_.metrics.controlled_time += dt_;
+    s_.metrics.controlled_distance += step_distance;
   } else {
-    summary_.intervention_time_s += dt_;
+    s_.metrics.summary.intervention_time_s += dt_;
   }
-  summary_.max_speed_mps = std::max(summary_.max_speed_mps, speed);
-  obstacle_distance_ = index_.NearestDistance(body_.p_W);
-  if (std::isfinite(obstacle_distance_)) {
-    dist_sum_ += obstacle_distance_;
-    ++dist_n_;
-    summary_.min_obstacle_distance_m = std::min(summary_.min_obstacle_distance_m, obstacle_distance_);
+  s_.metrics.summary.max_speed_mps = std::max(s_.metrics.summary.max_speed_mps, speed);
+  s_.metrics.obstacle_distance = index_.NearestDistance(s_.body.p_W);
+  if (std::isfinite(s_.metrics.obstacle_distance)) {
+    s_.metrics.dist_sum += s_.metrics.obstacle_distance;
+    ++s_.metrics.dist_n;
+    s_.metrics.summary.min_obstacle_distance_m = std::min(s_.metrics.summary.min_obstacle_distance_m, s_.metrics.obstacle_distance);
   }
 }
 
@@ -279,24 +299,24 @@ void Trial::Judge() {
   // Collision, bounds, goal, time: the first that holds ends the trial.
   const Contact c = physics_.FirstContact();
   if (c.touching) {
-    summary_.collided = true;
-    summary_.collision = {t_, c.p_W, c.object};
-    if (method_ == safety::Method::kOn || method_ == safety::Method::kBrake) {
-      if (supervisor_->state() == safety::SupervisorState::kStopping)
-        summary_.failure_mode = last_stop_fallback_ ? "collision during a fallback stop"
+    s_.metrics.summary.collided = true;
+    s_.metrics.summary.collision = {s_.t, c.p_W, c.object};
+    if (s_.method == safety::Method::kOn || s_.method == safety::Method::kBrake) {
+      if (s_.supervisor.state() == safety::SupervisorState::kStopping)
+        s_.metrics.summary.failure_mode = s_.metrics.last_stop_fallback ? "collision during a fallback stop"
                                                     : "collision while stopping";
       else
-        summary_.failure_mode = "collision in free flight";
+        s_.metrics.summary.failure_mode = "collision in free flight";
     } else {
-      summary_.failure_mode = "collision";
+      s_.metrics.summary.failure_mode = "collision";
     }
     Finish("collision");
-  } else if (!config_.world.InBounds(body_.p_W)) {
+  } else if (!config_.world.InBounds(s_.body.p_W)) {
     Finish("out_of_bounds");
-  } else if ((body_.p_W - config_.world.goal_W).norm() <= config_.world.goal_radius) {
+  } else if ((s_.body.p_W - config_.world.goal_W).norm() <= config_.world.goal_radius) {
     Finish("success");
-  } else if (t_ >= config_.max_time - 1e-9) {
-    summary_.failure_mode = supervisor_->state() == safety::SupervisorState::kMonitoring
+  } else if (s_.t >= config_.max_time - 1e-9) {
+    s_.metrics.summary.failure_mode = s_.supervisor.state() == safety::SupervisorState::kMonitoring
                                 ? "timeout in flight"
                                 : "timeout while held by the safety module";
     Finish("timeout");
@@ -305,12 +325,12 @@ void Trial::Judge() {
 
 // Books this control step's phase against the stop in progress (the stop's cost).
 void Trial::AccountStop(bool stop_issued) {
-  const safety::Phase ph = supervisor_->phase();
-  std::vector<StopEvent>& stops = summary_.stops;
+  const safety::Phase ph = s_.supervisor.phase();
+  std::vector<StopEvent>& stops = s_.metrics.summary.stops;
   if (stop_issued && stops.size() >= 2) {
     const double h = stops[stops.size() - 2].cost.handback_t;
-    stops.back().cost.since_handback_s = t_ - h;  // NaN when it was never handed back
-    stops.back().cost.restop = std::isfinite(h) && t_ - h < 2.0 + 1e-9;
+    stops.back().cost.since_handback_s = s_.t - h;  // NaN when it was never handed back
+    stops.back().cost.restop = std::isfinite(h) && s_.t - h < 2.0 + 1e-9;
   }
   if (!stops.empty()) {
     StopCost& c = stops.back().cost;
@@ -321,42 +341,42 @@ void Trial::AccountStop(bool stop_issued) {
       case safety::Phase::kNeutralHold: c.recovery_s += dt_; break;
       case safety::Phase::kRefused:
         c.refused_s += dt_;
-        if (last_phase_ != safety::Phase::kRefused) ++c.refusals;
+        if (s_.metrics.last_phase != safety::Phase::kRefused) ++c.refusals;
         break;
-      case safety::Phase::kHandBack: c.handback_t = t_; break;
+      case safety::Phase::kHandBack: c.handback_t = s_.t; break;
     }
   }
-  last_phase_ = ph;
+  s_.metrics.last_phase = ph;
 }
 
 void Trial::RunToEnd() {
-  while (!done_) Step();
+  while (!s_.done) Step();
 }
 
 void Trial::Log() {
   TrajectoryRow r;
-  r.t = t_;
-  r.p = body_.p_W;
-  r.v = body_.v_W;
-  r.yaw = vstate_.yaw;
-  r.state = supervisor_->state();
-  r.c_stop_min = supervisor_->diagnostics().c_stop_min;
-  r.c_stop_distance = supervisor_->diagnostics().c_stop_distance;
-  r.c_stop_angle = supervisor_->diagnostics().c_stop_angle;
-  r.c_stop_point_z = supervisor_->diagnostics().c_stop_point_W.z();
-  r.obstacle_distance = obstacle_distance_;
-  r.cmd = pilot_cmd_;
-  rows_.push_back(r);
+  r.t = s_.t;
+  r.p = s_.body.p_W;
+  r.v = s_.body.v_W;
+  r.yaw = s_.vstate.yaw;
+  r.state = s_.supervisor.state();
+  r.c_stop_min = s_.supervisor.diagnostics().c_stop_min;
+  r.c_stop_distance = s_.supervisor.diagnostics().c_stop_distance;
+  r.c_stop_angle = s_.supervisor.diagnostics().c_stop_angle;
+  r.c_stop_point_z = s_.supervisor.diagnostics().c_stop_point_W.z();
+  r.obstacle_distance = s_.metrics.obstacle_distance;
+  r.cmd = s_.pilot_cmd;
+  s_.metrics.rows.push_back(r);
 }
 
 void Trial::Finish(const std::string& outcome) {
-  done_ = true;
-  summary_.outcome = outcome;
-  summary_.time_s = t_;
-  summary_.mean_speed_mps = t_ > 0 ? summary_.distance_flown_m / t_ : 0;
-  summary_.controlled_mean_speed_mps = controlled_time_ > 0 ? controlled_distance_ / controlled_time_ : 0;
-  summary_.mean_obstacle_distance_m = dist_n_ ? dist_sum_ / dist_n_ : 0;
-  if (!std::isfinite(summary_.min_obstacle_distance_m)) summary_.min_obstacle_distance_m = 0;
+  s_.done = true;
+  s_.metrics.summary.outcome = outcome;
+  s_.metrics.summary.time_s = s_.t;
+  s_.metrics.summary.mean_speed_mps = s_.t > 0 ? s_.metrics.summary.distance_flown_m / s_.t : 0;
+  s_.metrics.summary.controlled_mean_speed_mps = s_.metrics.controlled_time > 0 ? s_.metrics.controlled_distance / s_.metrics.controlled_time : 0;
+  s_.metrics.summary.mean_obstacle_distance_m = s_.metrics.dist_n ? s_.metrics.dist_sum / s_.metrics.dist_n : 0;
+  if (!std::isfinite(s_.metrics.summary.min_obstacle_distance_m)) s_.metrics.summary.min_obstacle_distance_m = 0;
 }
 
 namespace {

@@ -126,6 +126,60 @@ struct TrajectoryRow {
   safety::VelocityCommand cmd;
 };
 
+/// What a trial accumulates from the true world: its summary, its trajectory log and the
+/// running sums behind them.
+struct TrialMetrics {
+  TrialSummary summary;
+  std::vector<TrajectoryRow> rows;
+  double obstacle_distance = 0;  ///< true distance to the nearest obstacle now (m)
+  double dist_sum = 0;           ///< of obstacle_distance over the steps, for the mean
+  long dist_n = 0;
+  double controlled_time = 0, controlled_distance = 0;  ///< while the pilot's command flew
+  bool last_stop_fallback = false;
+  safety::Phase last_phase = safety::Phase::kFree;
+};
+
+/// Everything in a trial that changes as it flies, beside the constant TrialConfig (as
+/// MuJoCo splits mjData from mjModel): a plain value that copies whole. Trial::Save()
+/// returns one, and Trial::Restore() puts one back, after which the trial flies on bit for
+/// bit as it flew from the save: the same summary, the same trajectory.
+struct TrialState {
+  TrialState(ObservedMap m, safety::Supervisor s) : map(std::move(m)), supervisor(std::move(s)) {}
+
+  double t = 0;  ///< s of sim time (step * dt)
+  long step = 0;
+  bool done = false;
+  // The vehicle: the Bullet world (filled by Save(): while flying, Physics holds it), the
+  // rotors, the controller, the true body state.
+  PhysicsState physics;
+  RotorState rotors;
+  ControllerState ctrl;
+  BodyState body;
+  // The state estimate the safety module sees, and the differences behind it.
+  safety::VehicleState vstate;
+  Eigen::Vector3d prev_v = Eigen::Vector3d::Zero(), prev_a = Eigen::Vector3d::Zero();
+  // The pilot and its latest command.
+  PilotHolder pilot;
+  StickCommand stick;                ///< heading frame
+  safety::VelocityCommand pilot_cmd;  ///< world frame
+  // Sensing: the sensor's random stream, the observed map, the next scan's time.
+  Rng sensor_noise{0};
+  ObservedMap map;
+  double next_scan = 0;
+  // The safety module, the method in force and one asked for (the game's toggle).
+  safety::Supervisor supervisor;
+  safety::Method method = safety::Method::kOn, pending_method = safety::Method::kOn;
+  bool last_tracking = false;
+  // Faults (engine/faults.h): their own random stream, so that a trial without faults
+  // draws exactly what it drew before they existed.
+  Rng fault_rng{0};
+  std::deque<std::pair<double, Scan>> late_scans;  ///< map.latency: (due time, scan)
+  Eigen::Vector3d wind_dir_W = Eigen::Vector3d::UnitX(), bias_W = Eigen::Vector3d::Zero();
+  Eigen::Vector2d gust = Eigen::Vector2d::Zero();
+  bool rotor_failed = false;
+  TrialMetrics metrics;
+};
+
 /// A running trial. Construct, Step() until Done(), then Summary().
 class Trial {
  public:
@@ -137,35 +191,44 @@ class Trial {
   ~Trial();
 
   void Step();
-  bool Done() const { return done_; }
+  bool Done() const { return s_.done; }
   void RunToEnd();
 
-  double t() const { return t_; }
+  /// The state as it is now (a deep copy: map, supervisor, pilot and all).
+  TrialState Save() const;
+  /// Goes back (or on) to a state Save() returned, from this trial or another built from the
+  /// same config.
+  void Restore(const TrialState& state);
+  /// Hands the sticks to another pilot from the next Step() on (a falsifier branch's
+  /// takeover). The summary's pilot stays the one the trial started with.
+  void SetPilot(std::unique_ptr<Pilot> pilot);
+
+  double t() const { return s_.t; }
   double dt() const { return dt_; }
   const TrialConfig& config() const { return config_; }
   const World& world() const { return config_.world; }
-  const BodyState& body() const { return body_; }
-  const RotorState& rotors() const { return rotors_; }
-  const safety::VehicleState& vehicle_state() const { return vstate_; }
-  const ObservedMap& map() const { return *map_; }
-  const safety::Supervisor& supervisor() const { return *supervisor_; }
-  const safety::VelocityCommand& pilot_command() const { return pilot_cmd_; }
-  const TrialSummary& Summary() const { return summary_; }
+  const BodyState& body() const { return s_.body; }
+  const RotorState& rotors() const { return s_.rotors; }
+  const safety::VehicleState& vehicle_state() const { return s_.vstate; }
+  const ObservedMap& map() const { return s_.map; }
+  const safety::Supervisor& supervisor() const { return s_.supervisor; }
+  const safety::VelocityCommand& pilot_command() const { return s_.pilot_cmd; }
+  const TrialSummary& Summary() const { return s_.metrics.summary; }
   /// The stick command the pilot gave at the last Step() (heading frame).
-  const StickCommand& last_stick() const { return stick_; }
+  const StickCommand& last_stick() const { return s_.stick; }
   /// Asks for another safety method mid-flight (the game's toggle). It takes effect at the
   /// start of the first Step() at which the supervisor is monitoring (a stop in progress is
   /// flown to its end first) with a fresh supervisor, and is listed in the summary's
   /// safety_changes. A later request replaces a pending one.
   void RequestMethod(safety::Method m);
   /// The safety method in force now (config().method is the one the trial started with).
-  safety::Method method() const { return method_; }
+  safety::Method method() const { return s_.method; }
   /// True while a requested method waits for the current stop to end.
-  bool method_pending() const { return pending_method_ != method_; }
+  bool method_pending() const { return s_.pending_method != s_.method; }
   /// Ends the trial now with the given outcome (a player quitting: "timeout").
-  void Abort(const std::string& outcome) { if (!done_) Finish(outcome); }
+  void Abort(const std::string& outcome) { if (!s_.done) Finish(outcome); }
   /// Rows logged so far (one every 0.02 s of sim time, and the last state).
-  const std::vector<TrajectoryRow>& Trajectory() const { return rows_; }
+  const std::vector<TrajectoryRow>& Trajectory() const { return s_.metrics.rows; }
 
  private:
   // One Step(), in order: the named stages of a fixed time step.
@@ -181,45 +244,19 @@ class Trial {
   void Finish(const std::string& outcome);
   void Log();
   void AccountStop(bool stop_issued);
+  safety::Supervisor MakeSupervisor(safety::Method m) const;
 
+  // The model: constant for the trial.
   TrialConfig config_;
   std::function<long()> clock_us_;
-  double dt_, t_ = 0;
-  long step_ = 0;
+  double dt_;
   int log_every_ = 1;
-  bool done_ = false;
   WorldIndex index_;
-  Physics physics_;
-  RotorState rotors_;
-  ControllerState ctrl_;
-  BodyState body_;
-  safety::VehicleState vstate_;
-  Eigen::Vector3d prev_v_ = Eigen::Vector3d::Zero(), prev_a_ = Eigen::Vector3d::Zero();
-  std::unique_ptr<Pilot> pilot_;
-  RangeSensor sensor_;
-  Scan scan_;
-  std::unique_ptr<ObservedMap> map_;
-  double next_scan_ = 0;
-  std::unique_ptr<safety::Supervisor> supervisor_;
-  safety::VelocityCommand pilot_cmd_;
-  StickCommand stick_;
-  bool last_tracking_ = false;
-  double obstacle_distance_ = 0;
-  double dist_sum_ = 0;
-  long dist_n_ = 0;
-  TrialSummary summary_;
-  std::vector<TrajectoryRow> rows_;
-  bool last_stop_fallback_ = false;
-  safety::Phase last_phase_ = safety::Phase::kFree;
-  double controlled_time_ = 0, controlled_distance_ = 0;
-  safety::Method method_ = safety::Method::kOn, pending_method_ = safety::Method::kOn;
-  // Faults (engine/faults.h): their own random stream, so that a trial without faults draws
-  // exactly what it drew before they existed.
-  Rng fault_rng_;
-  std::deque<std::pair<double, Scan>> late_scans_;  ///< map.latency: (due time, scan)
-  Eigen::Vector3d wind_dir_W_ = Eigen::Vector3d::UnitX(), bias_W_ = Eigen::Vector3d::Zero();
-  Eigen::Vector2d gust_ = Eigen::Vector2d::Zero();
-  bool rotor_failed_ = false;
+  Physics physics_;     ///< the live Bullet world (its state goes in and out of s_.physics)
+  RangeSensor sensor_;  ///< the ray pattern (its random stream is s_.sensor_noise)
+  Scan scan_;           ///< scratch
+  // The data: everything that changes.
+  TrialState s_;
 };
 
 /// Writes the summary as one JSON object (deterministic byte for byte for the same inputs,

@@ -108,6 +108,11 @@ struct Supervisor::Impl {
 Supervisor::Supervisor(Method method, const SafetyParams& params)
     : impl_(std::make_unique<Impl>(method, params)) {}
 Supervisor::~Supervisor() = default;
+Supervisor::Supervisor(const Supervisor& other) : impl_(std::make_unique<Impl>(*other.impl_)) {}
+Supervisor& Supervisor::operator=(const Supervisor& other) {
+  if (this != &other) *impl_ = *other.impl_;
+  return *this;
+}
 
 void Supervisor::SetBounds(const Eigen::Vector3d& lo_W, const Eigen::Vector3d& hi_W) {
   Bounds b;

@@ -108,6 +108,10 @@ class Supervisor {
  public:
   Supervisor(Method method, const SafetyParams& params);
   ~Supervisor();
+  /// A deep copy: the copy goes on from where this one is, step for step the same (a
+  /// trial's saved state holds one). No map is held between steps.
+  Supervisor(const Supervisor& other);
+  Supervisor& operator=(const Supervisor& other);
 
   /// One control step at sim time t against the map as it is now. The monitor runs at every
   /// step, not only on the steps a scan arrives (the paper runs it at the map-update rate:

@@ -93,7 +93,6 @@ void Game::Quit() {
 void Game::StartCountdown() {
   countdown_left_ = opt_.countdown;
   trial_.reset();
-  pilot_ = nullptr;
   rig_.Reset();
   Enter(Phase::kCountdown);
 }
@@ -105,9 +104,8 @@ void Game::StartFlight() {
   config_.world = world_;  // with the start screen's forest density
   config_.vehicle.teleop.forward_speed = opt_.max_speed;
   config_.vehicle.teleop.lateral_speed = opt_.max_speed;
-  auto pilot = std::make_unique<LivePilot>();
-  pilot_ = pilot.get();
-  trial_ = std::make_unique<Trial>(config_, std::move(pilot));
+  *sticks_ = StickCommand{};
+  trial_ = std::make_unique<Trial>(config_, std::make_unique<LivePilot>(sticks_));
   inputs_.clear();
   safety_changes_.clear();
   acc_ = 0;
@@ -206,7 +204,7 @@ void Game::FlightStep(const InputFrame& in, double frame_dt) {
   // The stick state of this frame holds for every step it covers.
   const StickCommand cmd = in.sticks_valid ? ScaleSticks(in.sticks, config_.vehicle.teleop, opt_.max_speed)
                                            : StickCommand{};  // safe hover
-  pilot_->Set(cmd);
+  *sticks_ = cmd;
   input_source_ = in.source;
   acc_ += frame_dt;
   const double dt = trial_->dt();
@@ -306,7 +304,6 @@ void Game::Update(const InputFrame& in, double frame_dt) {
         }
         if (a == Action::kCancel) {
           trial_.reset();
-          pilot_ = nullptr;
           LoadArena();
           Enter(Phase::kStart);
           return;

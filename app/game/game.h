@@ -47,15 +47,17 @@ struct GameOptions {
 enum class Phase { kStart, kCountdown, kFlight, kPaused, kResult, kQuit };
 const char* PhaseName(Phase p);
 
-/// The live pilot: the latest stick state, scaled to the full-stick speeds.
+/// The live pilot: the latest stick state, scaled to the full-stick speeds. Its copies (in
+/// a saved trial state) read the same sticks.
 class LivePilot : public Pilot {
  public:
+  explicit LivePilot(std::shared_ptr<StickCommand> source) : cmd_(std::move(source)) {}
   std::string Kind() const override { return "player"; }
-  StickCommand Command(const PilotView&) override { return cmd_; }
-  void Set(const StickCommand& c) { cmd_ = c; }
+  std::unique_ptr<Pilot> Clone() const override { return std::make_unique<LivePilot>(*this); }
+  StickCommand Command(const PilotView&) override { return *cmd_; }
 
  private:
-  StickCommand cmd_;
+  std::shared_ptr<StickCommand> cmd_;
 };
 
 /// Sticks in [-1, 1] to a StickCommand: forward/lateral at max_speed, the rest at teleop's.
@@ -106,7 +108,8 @@ class Game {
   World world_;               ///< the arena on the start screen
   TrialConfig config_;
   std::unique_ptr<Trial> trial_;
-  LivePilot* pilot_ = nullptr;  ///< owned by trial_
+  /// What the live pilot reads (the trial's pilot and any saved copy of it).
+  std::shared_ptr<StickCommand> sticks_ = std::make_shared<StickCommand>();
   std::vector<StickCommand> inputs_;
   std::vector<std::pair<long, std::string>> safety_changes_;  ///< mid-flight toggles of this flight
   std::string input_source_;

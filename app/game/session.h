@@ -91,6 +91,7 @@ class ReplayPilot : public Pilot {
  public:
   explicit ReplayPilot(std::vector<StickCommand> inputs) : inputs_(std::move(inputs)) {}
   std::string Kind() const override { return "player"; }
+  std::unique_ptr<Pilot> Clone() const override { return std::make_unique<ReplayPilot>(*this); }
   StickCommand Command(const PilotView&) override {
     return next_ < inputs_.size() ? inputs_[next_++] : StickCommand{};
   }
