@@ -37,6 +37,7 @@ struct FalsifyOptions {
   bool jobs_given = false;
   bool quiet = false;
   bool record_off = false;  ///< also write failures/<case>-off/ for collisions with safety off
+  int branches = 0;         ///< branches per run from its near-miss state (search.h: BranchRun)
   std::vector<std::string> sets, faults;
   bool force = false;
 };
@@ -147,6 +148,7 @@ struct CampaignSetup {
   std::vector<std::string> builtin_worlds;
   std::string scratch;  ///< where the cases' files are written to fly from
   Overrides overrides;  ///< the `--set` in force
+  int branches = 0;     ///< --branches
 };
 
 /// A campaign in flight: the random draws of every island, then search rounds until every
@@ -236,8 +238,9 @@ class Campaign {
       Case* c = work[k].first;
       const std::string d = s_.scratch + "/" + c->id;
       falsify::Run r = FlyCase(d + "/world.yaml", d + "/pilot.yaml", c->spec, s_.modes[work[k].second], s_.limits, WallMicros,
-                                  s_.overrides);
+                                  s_.overrides, s_.branches);
       if (r.mode != "off" && r.summary.collided && r.seen_at_contact) ++safety_hits_;
+      for (const BranchRun& b : r.branches) safety_hits_ += b.run.summary.collided && b.run.seen_at_contact;
       c->runs[work[k].second] = std::move(r);
     }, s_.quiet, [this] { return Status(); }, t0_, done_runs_, total_runs_);
     done_runs_ += work.size();
@@ -245,6 +248,12 @@ class Campaign {
       c->start_clearance = c->runs[0].start_clearance;
       c->start_too_close = c->start_clearance < RequiredStartClearance(s_.limits);
     }
+    // Branches become cases of their own (outside the search: nothing is perturbed from them).
+    for (Case* c : batch)
+      for (falsify::Run& r : c->runs) {
+        for (const BranchRun& b : r.branches) cases_.push_back(BranchCase(*c, b));
+        r.branches.clear();
+      }
   }
 
   std::string Status() const { return std::to_string(safety_hits_.load()) + " collisions with safety on so far"; }
@@ -282,6 +291,7 @@ int Falsify(const FalsifyOptions& o, const std::string& command) {
     setup.limits = ProbeLimits(scratch.path(), setup.overrides);
     setup.seed = static_cast<uint64_t>(o.seed);
     setup.quiet = o.quiet;
+    setup.branches = o.branches;
     for (const Island& is : PlanIslands(families, o.trials))
       if (is.index % shard.count == shard.index) setup.islands.push_back(is);
     Campaign campaign(std::move(setup));
@@ -297,6 +307,7 @@ int Falsify(const FalsifyOptions& o, const std::string& command) {
     meta.wall_s = campaign.WallSeconds();
     meta.jobs = done.jobs;
     meta.command = command;
+    meta.branches = o.branches;
     meta.hull_radius = done.limits.shape.radius;
     meta.required_start_clearance = RequiredStartClearance(done.limits);
     for (const Override& v : done.overrides) meta.overrides.push_back(v.Text());
@@ -339,8 +350,8 @@ int Merge(const FalsifyOptions& o, const std::string& command, const std::vector
         table.header = t.header;
       } else {
         if (m.families != meta.families || m.modes != meta.modes || m.trials != meta.trials || m.seed != meta.seed ||
-            m.overrides != meta.overrides)
-          throw InputError(d + "/falsify.json: fields 'families'/'modes'/'trials'/'seed': expected the same as in " +
+            m.overrides != meta.overrides || m.branches != meta.branches)
+          throw InputError(d + "/falsify.json: fields 'families'/'modes'/'trials'/'seed'/'branches': expected the same as in " +
                            o.merge[0] + " (parts of one campaign, with the same --set)");
         if (t.header != table.header) throw InputError(d + "/cases.csv: columns differ from " + o.merge[0]);
       }
@@ -401,6 +412,11 @@ void RegisterFalsify(CLI::App& root, std::vector<Command>* commands) {
       ->expected(1, -1);
   sub->add_option("--out", o->out, "output directory (its parent must exist)")->required();
   sub->add_flag("--quiet", o->quiet, "no progress bar");
+  sub->add_option("--branches", o->branches,
+                  "also fly each run with a safety mode up to 6 more times from the state it was in 1 s before its "
+                  "closest approach, the sticks taken over by a push at that obstacle (0.3, 1 m/s, full stick; "
+                  "1 m/s at +-60 deg; 0.1 m/s), without flying the case again from the start")
+      ->check(IntRangeCheck(0, kMaxBranches))->capture_default_str();
   sub->add_flag("--record-off", o->record_off,
                 "also write failures/<case>-off/ for the collisions with safety off (what the unassisted pilot hits)");
   AddSetOption(sub, &o->sets, &o->faults);
@@ -412,13 +428,14 @@ void RegisterFalsify(CLI::App& root, std::vector<Command>* commands) {
       "Examples:\n"
       "  skystop falsify --trials 2000 --out runs/falsify\n"
       "  skystop falsify --families pole,wall --modes off,on,brake --trials 300 --seed 7 --out runs/pw\n"
+      "  skystop falsify --trials 500 --branches 6 --out runs/branched\n"
       "  skystop falsify --trials 2000 --shard 0/2 --out runs/s0   (and 1/2 into runs/s1 elsewhere)\n"
       "  skystop falsify --merge runs/s0 runs/s1 --out runs/falsify");
   commands->push_back({sub, [o, sub, jobs] {
                          o->jobs_given = jobs->count() > 0;
                          if (!o->merge.empty()) {
                            std::vector<std::string> other;
-                           for (const char* f : {"--families", "--modes", "--trials", "--seed", "--shard", "--jobs", "--set", "--fault"})
+                           for (const char* f : {"--families", "--modes", "--trials", "--seed", "--shard", "--jobs", "--set", "--fault", "--branches"})
                              if (sub->count(f)) other.push_back(f);
                            return Merge(*o, CommandLine(sub), other);
                          }

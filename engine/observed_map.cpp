@@ -1,5 +1,6 @@
 #include "engine/observed_map.h"
 
+#include "engine/errors.h"
 #include "engine/nanoflann_include.h"
 #include <octomap/OcTree.h>
 
@@ -24,8 +25,43 @@ struct ObservedMap::Cloud {
 };
 
 struct ObservedMap::Index {
-  using Tree = nanoflann::KDTreeSingleIndexDynamicAdaptor<
+  using Base = nanoflann::KDTreeSingleIndexDynamicAdaptor<
       nanoflann::L2_Simple_Adaptor<float, Cloud>, Cloud, 3, size_t>;
+  /// The dynamic index, with a deep copy: the sub-trees' nodes cloned as they are (not
+  /// rebuilt), so a copy has the same shape, points in the same order, and answers the same.
+  struct Tree : Base {
+    using Base::Base;
+    void CopyFrom(const Tree& o) {
+      SKYSTOP_CHECK(this->index.size() == o.index.size());
+      this->m_leaf_max_size = o.m_leaf_max_size;
+      this->pointCount = o.pointCount;
+      this->treeIndex = o.treeIndex;  // (assigned in place: the sub-trees refer to this vector)
+      this->removedPoints = o.removedPoints;
+      for (size_t i = 0; i < this->index.size(); ++i) CopySub(o.index[i], &this->index[i]);
+    }
+
+   private:
+    using Sub = typename Base::index_container_t;
+    using Node = typename Sub::Node;
+    static void CopySub(const Sub& from, Sub* to) {
+      to->freeIndex(*to);
+      to->vAcc = from.vAcc;
+      to->m_leaf_max_size = from.m_leaf_max_size;
+      to->m_size = from.m_size;
+      to->m_size_at_index_build = from.m_size_at_index_build;
+      to->dim = from.dim;
+      to->root_bbox = from.root_bbox;
+      to->root_node = Clone(from.root_node, &to->pool);
+    }
+    static Node* Clone(const Node* n, nanoflann::PooledAllocator* pool) {
+      if (n == nullptr) return nullptr;
+      Node* c = pool->template allocate<Node>();
+      *c = *n;
+      c->child1 = Clone(n->child1, pool);
+      c->child2 = Clone(n->child2, pool);
+      return c;
+    }
+  };
   explicit Index(const Cloud& c)
       : tree(3, c, nanoflann::KDTreeSingleIndexAdaptorParams(16), size_t(1) << 24) {}
   Tree tree;
@@ -195,25 +231,19 @@ void ObservedMap::CopyFrom(const ObservedMap& o) {
   }
   occupied_ = o.occupied_;
   indexed_ = o.indexed_;
-  batch_ends_ = o.batch_ends_;
   free_count_ = o.free_count_;
+  // (Built over no points, which nanoflann would otherwise index at construction, then
+  // made a copy of the original's tree.)
+  static const std::vector<Eigen::Vector3f> kNone;
   cloud_ = std::make_unique<Cloud>();
-  cloud_->pts = &occupied_;
+  cloud_->pts = &kNone;
   index_ = std::make_unique<Index>(*cloud_);
-  index_pending_ = !batch_ends_.empty();
+  cloud_->pts = &occupied_;
+  index_->tree.CopyFrom(o.index_->tree);
   tree_ = std::make_unique<octomap::OcTree>(*o.tree_);
   tree_dirty_ = o.tree_dirty_;
 }
 
-void ObservedMap::EnsureIndex() const {
-  if (!index_pending_) return;
-  size_t start = 0;
-  for (const size_t end : batch_ends_) {
-    index_->tree.addPoints(start, end - 1);
-    start = end;
-  }
-  index_pending_ = false;
-}
 
 bool ObservedMap::InRegion(int x, int y, int z) const {
   return x >= lo_cell_.x() && y >= lo_cell_.y() && z >= lo_cell_.z() && x <= hi_cell_.x() &&
@@ -613,10 +643,8 @@ MapUpdateStats ObservedMap::Insert(const Scan& scan) {
     if (r.hit) MarkOccupied(int(std::floor(e.x())), int(std::floor(e.y())), int(std::floor(e.z())), &st);
   }
   if (occupied_.size() > indexed_) {
-    EnsureIndex();
     index_->tree.addPoints(indexed_, occupied_.size() - 1);
     indexed_ = occupied_.size();
-    batch_ends_.push_back(indexed_);
   }
   return st;
 }
@@ -624,7 +652,6 @@ MapUpdateStats ObservedMap::Insert(const Scan& scan) {
 void ObservedMap::OccupiedWithin(const Eigen::Vector3d& p, double radius,
                                  std::vector<Eigen::Vector3d>* out) const {
   if (indexed_ == 0) return;
-  EnsureIndex();
   const float q[3] = {float(p.x()), float(p.y()), float(p.z())};
   std::vector<std::pair<size_t, float>> hits;
   nanoflann::RadiusResultSet<float, size_t> rs(float(radius * radius), hits);
@@ -635,7 +662,6 @@ void ObservedMap::OccupiedWithin(const Eigen::Vector3d& p, double radius,
 
 double ObservedMap::Clearance(const Eigen::Vector3d& p, double max_distance) const {
   if (indexed_ == 0) return max_distance;
-  EnsureIndex();
   const float q[3] = {float(p.x()), float(p.y()), float(p.z())};
   size_t idx = 0;
   float d2 = 0;

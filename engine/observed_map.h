@@ -61,9 +61,8 @@ class ObservedMap final : public safety::MapQuery {
   ObservedMap(double resolution, const Eigen::Vector3d& lo_W, const Eigen::Vector3d& hi_W,
               bool eager_tree = false, double carve_range = 1e9);
   ~ObservedMap() override;
-  /// A deep copy (a trial's saved state holds one). The copy's KD-tree is rebuilt on its
-  /// first query by adding the points in the batches the original added them in, so that it
-  /// has the same shape and answers in the same order.
+  /// A deep copy (a trial's saved state holds one), KD-tree included: node for node the
+  /// same tree, so the copy answers every query as the original does, in the same order.
   ObservedMap(const ObservedMap& other);
   ObservedMap& operator=(const ObservedMap& other);
 
@@ -144,16 +143,12 @@ class ObservedMap final : public safety::MapQuery {
   long cube_nx_ = 0, cube_nxy_ = 0;
   void SetCubeDone(int cx, int cy, int cz);
   void CopyFrom(const ObservedMap& o);
-  /// Builds the KD-tree of a copy (the batches, in order) before its first use.
-  void EnsureIndex() const;
   std::vector<Eigen::Vector3f> occupied_;
   size_t indexed_ = 0;
-  std::vector<size_t> batch_ends_;  ///< occupied_.size() after each addPoints, in order
-  mutable bool index_pending_ = false;  ///< a copy's KD-tree is not built yet
   long grid_count_ = 0, done_words_ = 0;
   size_t free_count_ = 0;
   std::unique_ptr<Cloud> cloud_;
-  mutable std::unique_ptr<Index> index_;
+  std::unique_ptr<Index> index_;
   std::unique_ptr<octomap::OcTree> tree_;
   mutable bool tree_dirty_ = false;
 };

@@ -40,17 +40,16 @@ class TimelinePilot final : public Pilot {
   size_t next_ = 0;
 };
 
-std::unique_ptr<Pilot> LoadTimeline(const YamlReader& r) {
-  r.RequireKeys({"type", "commands", "description"});
-  const YamlReader list = r.Child("commands");
+/// A `commands` list (timeline pilots and takeovers): times >= t_min, in increasing order.
+std::vector<TimelinePilot::Entry> ReadCommands(const YamlReader& list, double t_min) {
   std::vector<TimelinePilot::Entry> entries;
-  double last_t = -1;
+  double last_t = t_min;
   for (size_t i = 0; i < list.Size(); ++i) {
     const YamlReader e = list.At(i);
     e.RequireKeys({"t", "forward", "left", "up", "yaw_rate_deg"});
     TimelinePilot::Entry en;
     en.t = e.Number("t");
-    if (en.t < 0) e.Fail("t", "expected a time >= 0");
+    if (en.t < t_min) e.Fail("t", t_min == 0 ? "expected a time >= 0" : "expected a time >= the takeover's at");
     if (en.t < last_t) e.Fail("t", "expected times in increasing order");
     last_t = en.t;
     en.cmd.forward = e.Number("forward", 0.0);
@@ -59,8 +58,34 @@ std::unique_ptr<Pilot> LoadTimeline(const YamlReader& r) {
     en.cmd.yaw_rate = e.Number("yaw_rate_deg", 0.0) * kDeg;
     entries.push_back(en);
   }
-  return std::make_unique<TimelinePilot>(std::move(entries));
+  return entries;
 }
+
+std::unique_ptr<Pilot> LoadTimeline(const YamlReader& r) {
+  r.RequireKeys({"type", "commands", "description", "takeover"});
+  return std::make_unique<TimelinePilot>(ReadCommands(r.Child("commands"), 0.0));
+}
+
+// ---------------------------------------------------------------- takeover
+
+/// Any pilot until `at`, then raw stick inputs (a pilot file's `takeover` block: how a
+/// falsifier branch that took the sticks from the middle of a flight is written down).
+class TakeoverPilot final : public Pilot {
+ public:
+  TakeoverPilot(std::unique_ptr<Pilot> base, double at, TimelinePilot then)
+      : base_(std::move(base)), at_(at), then_(std::move(then)) {}
+  TakeoverPilot(const TakeoverPilot& o) : base_(o.base_->Clone()), at_(o.at_), then_(o.then_) {}
+  std::string Kind() const override { return base_->Kind(); }
+  std::unique_ptr<Pilot> Clone() const override { return std::make_unique<TakeoverPilot>(*this); }
+  StickCommand Command(const PilotView& view) override {
+    return view.t + 1e-9 >= at_ ? then_.Command(view) : base_->Command(view);
+  }
+
+ private:
+  std::unique_ptr<Pilot> base_;
+  double at_;
+  TimelinePilot then_;
+};
 
 // ---------------------------------------------------------------- waypoints
 
@@ -94,7 +119,7 @@ class WaypointsPilot final : public Pilot {
 };
 
 std::unique_ptr<Pilot> LoadWaypoints(const YamlReader& r) {
-  r.RequireKeys({"type", "speed", "tolerance", "waypoints", "description"});
+  r.RequireKeys({"type", "speed", "tolerance", "waypoints", "description", "takeover"});
   const double speed = r.PositiveNumber("speed");
   const double tol = r.Has("tolerance") ? r.PositiveNumber("tolerance") : 0.5;
   const YamlReader list = r.Child("waypoints");
@@ -306,7 +331,7 @@ std::unique_ptr<Pilot> LoadOperator(const YAML::Node& root, const std::string& f
                                     const VehicleParams& v, const Overrides& overrides) {
   // Every field from the parameter table (engine/param_table.cpp: ranges, units, meanings).
   return std::make_unique<OperatorPilot>(
-      ReadOperatorParams(root, file, {"type", "description"}, overrides), seed, v);
+      ReadOperatorParams(root, file, {"type", "description", "takeover"}, overrides), seed, v);
 }
 
 }  // namespace
@@ -331,10 +356,17 @@ std::unique_ptr<Pilot> MakePilot(const std::string& name, uint64_t seed, const V
   if (type != "operator" && !overrides.empty())
     throw InputError("--set " + overrides.front().Text() + ": the pilot " + file +
                      " is not the operator model (type " + type + "); operator.* needs --pilot operator or a type: operator file");
-  if (type == "timeline") return LoadTimeline(r);
-  if (type == "waypoints") return LoadWaypoints(r);
-  if (type == "operator") return LoadOperator(root, file, seed, v, overrides);
-  r.Fail("type", "expected timeline, waypoints or operator, got '" + type + "'");
+  std::unique_ptr<Pilot> pilot;
+  if (type == "timeline") pilot = LoadTimeline(r);
+  else if (type == "waypoints") pilot = LoadWaypoints(r);
+  else if (type == "operator") pilot = LoadOperator(root, file, seed, v, overrides);
+  else r.Fail("type", "expected timeline, waypoints or operator, got '" + type + "'");
+  if (!r.Has("takeover")) return pilot;
+  const YamlReader t = r.Child("takeover");
+  t.RequireKeys({"at", "commands"});
+  const double at = t.Number("at");
+  if (at < 0) t.Fail("at", "expected a time >= 0");
+  return std::make_unique<TakeoverPilot>(std::move(pilot), at, TimelinePilot(ReadCommands(t.Child("commands"), at)));
 }
 
 }  // namespace skystop

@@ -147,6 +147,11 @@ void Trial::Restore(const TrialState& state) {
   physics_.Restore(s_.physics);
 }
 
+void Trial::SetMaxTime(double max_time) {
+  SKYSTOP_CHECK(max_time > 0);
+  config_.max_time = max_time;
+}
+
 void Trial::SetPilot(std::unique_ptr<Pilot> pilot) {
   SKYSTOP_CHECK(pilot != nullptr);
   s_.pilot = PilotHolder(std::move(pilot));

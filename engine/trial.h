@@ -202,6 +202,9 @@ class Trial {
   /// Hands the sticks to another pilot from the next Step() on (a falsifier branch's
   /// takeover). The summary's pilot stays the one the trial started with.
   void SetPilot(std::unique_ptr<Pilot> pilot);
+  /// Moves the time limit (a falsifier branch flies a few seconds, as `--max-time` would
+  /// have it: the flight before the limit does not depend on it).
+  void SetMaxTime(double max_time);
 
   double t() const { return s_.t; }
   double dt() const { return dt_; }

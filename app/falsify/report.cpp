@@ -33,6 +33,7 @@ std::string FalsifyMetaJson(const FalsifyMeta& m) {
   j["hull_radius_m"] = m.hull_radius;
   j["required_start_clearance_m"] = m.required_start_clearance;
   j["overrides"] = m.overrides;
+  j["branches"] = m.branches;
   return j.dump(2) + "\n";
 }
 
@@ -53,6 +54,7 @@ FalsifyMeta ReadFalsifyMeta(const std::string& path) {
     m.hull_radius = j.at("hull_radius_m").get<double>();
     m.required_start_clearance = j.at("required_start_clearance_m").get<double>();
     m.overrides = j.value("overrides", std::vector<std::string>{});
+    m.branches = j.value("branches", 0);
     return m;
   } catch (const std::exception& e) {
     throw InputError(path + ": not a valid falsify.json (" + std::string(e.what()) + ")");
@@ -64,7 +66,7 @@ const std::vector<std::string>& CaseColumns() {
       "case", "family", "seed", "mode", "outcome", "collided", "min_clearance_m", "observable",
       "excluded_reason", "parent", "round", "start_clearance_m", "min_ground_clearance_m", "score",
       "stops_issued", "time_s", "max_time_s", "max_speed_mps", "collision_object", "collision_t",
-      "contact_speed_mps", "seen_cells", "failure_mode", "params"};
+      "contact_speed_mps", "seen_cells", "failure_mode", "params", "branch"};
   return kColumns;
 }
 
@@ -79,7 +81,7 @@ std::vector<std::string> CaseRow(const Case& c, const Run& r) {
           Fixed(r.min_ground_clearance), Fixed(r.Score()), std::to_string(s.stops.size()), Fixed(s.time_s, 3),
           Fixed(c.spec.max_time, 1), Fixed(s.max_speed_mps, 3), s.collided ? s.collision.object : "",
           s.collided ? Fixed(s.collision.t, 3) : "", s.collided ? Fixed(r.contact_speed, 3) : "",
-          s.collided ? std::to_string(r.seen_cells) : "", s.failure_mode, c.spec.params};
+          s.collided ? std::to_string(r.seen_cells) : "", s.failure_mode, c.spec.params, c.branch};
 }
 
 void SortCaseRows(const std::vector<std::string>& modes, CsvTable* t) {
@@ -101,10 +103,19 @@ std::string ReplayCommand(const std::string& mode, const std::string& seed, cons
 Totals CountTotals(const CsvTable& t) {
   Totals out;
   const int cc = t.Col("case"), cm = t.Col("mode"), ck = t.Col("collided"), co = t.Col("observable");
+  const int cb = t.Col("branch");  // absent in campaigns from before branches
   std::set<std::string> cases;
   for (const auto& r : t.rows) {
-    cases.insert(r[cc]);
     const bool collided = r[ck] == "true";
+    if (cb >= 0 && !r[cb].empty()) {
+      ++out.branches;
+      const bool hit = collided && r[co] == "true";
+      out.branch_collisions += hit;
+      out.safety_collisions += hit;
+      out.per_mode[r[cm]] += hit;
+      continue;
+    }
+    cases.insert(r[cc]);
     if (r[cm] == "off") {
       out.has_off = true;
       out.off_collides += collided;
@@ -171,6 +182,13 @@ bool WriteFalsifyReport(const std::string& dir, const FalsifyMeta& m, const CsvT
   md << (any_safety_mode ? "" : " no safety mode was flown.");
   if (!tot.has_off) md << " (`off` was not flown: M is 0.)";
   md << "\n\n";
+  if (m.branches > 0)
+    md << "Branches (`--branches " << m.branches << "`): " << tot.branches << " flown from the near-miss states of "
+       << "the runs with a safety mode (the state " << Fixed(kBranchLead, 1) << " s before each run's closest approach, "
+       << "restored, the sticks then taken over by a constant push at that obstacle), " << tot.branch_collisions
+       << " collided where it counts (included in K above). They are rows of cases.csv with a `branch` label and "
+          "the case they branch from as `parent`; each failure's pilot.yaml carries its `takeover` block, so "
+          "command.txt flies it from the start.\n\n";
 
   md << "## How a case is made and how it counts\n\n"
         "Each case is a small world (22 x 14 x 6 m, the flight along +x from the start) and a pilot "

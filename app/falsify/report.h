@@ -25,6 +25,7 @@ struct FalsifyMeta {
   double hull_radius = 0;               ///< m, the vehicle's
   double required_start_clearance = 0;  ///< m, hull clearance a case must start with
   std::vector<std::string> overrides;   ///< the `--set` in force, canonical "S.K=V"
+  int branches = 0;                     ///< --branches (0: none)
 };
 
 std::string FalsifyMetaJson(const FalsifyMeta& m);
@@ -45,7 +46,9 @@ std::string ReplayCommand(const std::string& mode, const std::string& seed, cons
 
 /// The figures of the last line.
 struct Totals {
-  int cases = 0;         ///< distinct cases
+  int cases = 0;         ///< distinct cases (branches not counted)
+  int branches = 0;      ///< branch rows (search.h: BranchRun)
+  int branch_collisions = 0;  ///< observable collisions among them (also in safety_collisions)
   int off_collides = 0;  ///< cases whose off run collided
   int safety_collisions = 0;  ///< observable collisions under modes other than off
   bool has_off = false;

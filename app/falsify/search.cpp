@@ -1,10 +1,13 @@
 #include "app/falsify/search.h"
 
 #include "engine/errors.h"
+#include "engine/param_table.h"
 #include "engine/random.h"
 
 #include <algorithm>
 #include <cstdio>
+#include <deque>
+#include <memory>
 
 namespace skystop::app::falsify {
 
@@ -64,36 +67,163 @@ int CellsOfObjectNear(const Trial& trial, const Eigen::Vector3d& p_W, double rad
   return n;
 }
 
+/// The flight's record that a run's figures are made from.
+struct FlightTrack {
+  double min_z = 0, speed_before = 0;
+  void Start(const Trial& t) { min_z = t.body().p_W.z(); }
+  void Step(Trial* t) {
+    speed_before = t->body().v_W.norm();  // the contact step's impulse changes the speed
+    t->Step();
+    min_z = std::min(min_z, t->body().p_W.z());
+  }
+};
+
+Run Conclude(const Trial& trial, const std::string& mode, const VehicleLimits& v, const FlightTrack& f) {
+  Run r;
+  r.mode = mode;
+  r.summary = trial.Summary();
+  const double radius = trial.config().vehicle.Radius();
+  r.min_clearance = r.summary.has_obstacles ? r.summary.min_obstacle_distance_m - radius : NAN;
+  r.min_ground_clearance = f.min_z - v.body_half_height;
+  r.start_clearance = StartClearance(trial.world(), radius);
+  if (r.summary.collided) {
+    // The map as it stood at the step of contact: was the object observed there?
+    r.contact_speed = f.speed_before;
+    r.seen_cells = CellsOfObjectNear(trial, r.summary.collision.p_W, radius + 0.2, r.summary.collision.object);
+    r.seen_at_contact = r.seen_cells > 0;
+  }
+  return r;
+}
+
+/// Keeps the states a branch may start from: one every kBranchPeriod s over the last few
+/// seconds, and the one kBranchLead s before the closest approach so far.
+class NearMissTracker {
+ public:
+  struct Kept {
+    std::shared_ptr<const TrialState> state;
+    double min_z = 0;
+    Eigen::Vector3d near_p_W = Eigen::Vector3d::Zero();  ///< where the closest approach was
+  };
+  void Observe(const Trial& trial, const FlightTrack& f) {
+    const long every = std::max(1L, std::lround(kBranchPeriod / trial.dt()));
+    if (steps_++ % every == 0) {
+      ring_.push_back({std::make_shared<const TrialState>(trial.Save()), f.min_z, Eigen::Vector3d::Zero()});
+      if (ring_.size() > static_cast<size_t>(std::ceil(2 * kBranchLead / kBranchPeriod)) + 2) ring_.pop_front();
+    }
+    const double d = trial.Summary().min_obstacle_distance_m;
+    if (!(d < best_d_) || ring_.empty()) return;
+    best_d_ = d;
+    // The latest kept state at least kBranchLead before now (the earliest when none is).
+    const Kept* pick = &ring_.front();
+    for (const Kept& k : ring_)
+      if (k.state->t <= trial.t() - kBranchLead + 1e-9) pick = &k;
+    best_ = *pick;
+    best_.near_p_W = trial.body().p_W;
+  }
+  /// Null when the flight never came near an obstacle.
+  const Kept* best() const { return best_.state ? &best_ : nullptr; }
+
+ private:
+  std::deque<Kept> ring_;
+  Kept best_;
+  double best_d_ = std::numeric_limits<double>::infinity();
+  long steps_ = 0;
+};
+
+/// Push k of the branches: speed (m/s; <= 0: full stick) and the angle off the direction
+/// at the obstacle (deg).
+struct Push {
+  double speed, angle_deg;
+};
+constexpr Push kPushes[kMaxBranches] = {{0.3, 0}, {1.0, 0}, {-1, 0}, {1.0, 60}, {1.0, -60}, {0.1, 0}};
+
+/// The pilot file of branch k: the case's, taking the sticks over at the kept state's time
+/// with a constant push towards the obstacle nearest the closest approach.
+BranchRun PlanBranch(const Trial& trial, const NearMissTracker::Kept& kept, const std::string& pilot_yaml, int k) {
+  const TrialState& s = *kept.state;
+  int which = -1;
+  WorldIndex(trial.world(), 1.0).NearestDistance(kept.near_p_W, &which);
+  SKYSTOP_CHECK(which >= 0);
+  const Obstacle& o = trial.world().obstacles[static_cast<size_t>(which)];
+  // Towards the obstacle from the kept position: minus the gradient of its distance.
+  const Eigen::Vector3d p = s.body.p_W;
+  Eigen::Vector3d g;
+  for (int i = 0; i < 3; ++i) {
+    Eigen::Vector3d h = Eigen::Vector3d::Zero();
+    h[i] = 1e-4;
+    g[i] = (o.SignedDistance(p + h) - o.SignedDistance(p - h)) / 2e-4;
+  }
+  Eigen::Vector2d u(-g.x(), -g.y());
+  if (u.norm() < 1e-9) u = Eigen::Vector2d(std::cos(s.vstate.yaw), std::sin(s.vstate.yaw));
+  u.normalize();
+  const Push& push = kPushes[k];
+  const double a = push.angle_deg * M_PI / 180.0;
+  u = Eigen::Vector2d(std::cos(a) * u.x() - std::sin(a) * u.y(), std::sin(a) * u.x() + std::cos(a) * u.y());
+  const double speed = push.speed > 0 ? push.speed : trial.config().vehicle.teleop.forward_speed;
+  const double cy = std::cos(s.vstate.yaw), sy = std::sin(s.vstate.yaw);
+  const double forward = speed * (cy * u.x() + sy * u.y()), left = speed * (-sy * u.x() + cy * u.y());
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "takeover:\n  at: %.6f\n  commands:\n    - {t: %.6f, forward: %.4f, left: %.4f}\n",
+                s.t, s.t, forward, left);
+  BranchRun b;
+  b.k = k;
+  b.pilot_yaml = pilot_yaml + (pilot_yaml.empty() || pilot_yaml.back() == '\n' ? "" : "\n") + buf;
+  std::snprintf(buf, sizeof buf, "at=%.3f push=%.2f angle=%.0f", s.t, speed, push.angle_deg);
+  b.label = buf;
+  return b;
+}
+
 }  // namespace
 
 Run FlyCase(const std::string& world_path, const std::string& pilot_path, const CaseSpec& spec,
             const std::string& mode, const VehicleLimits& v, std::function<long()> clock_us,
-            const Overrides& overrides) {
+            const Overrides& overrides, int branches) {
   safety::Method method;
   SKYSTOP_CHECK(ParseMethod(mode, &method));
   // Exactly what `skystop run --world W --pilot P --safety MODE --seed N --max-time T --set ...` does.
   const TrialConfig cfg = MakeTrialConfig(world_path, pilot_path, method, spec.seed, spec.max_time, overrides);
   Trial trial(cfg, std::move(clock_us));
-  Run r;
-  r.mode = mode;
-  double min_z = trial.body().p_W.z(), speed_before = 0;
+  const bool branching = branches > 0 && method != safety::Method::kOff && !cfg.world.obstacles.empty();
+  FlightTrack track;
+  track.Start(trial);
+  NearMissTracker near;
   while (!trial.Done()) {
-    speed_before = trial.body().v_W.norm();  // the contact step's impulse changes the speed
-    trial.Step();
-    min_z = std::min(min_z, trial.body().p_W.z());
+    if (branching) near.Observe(trial, track);
+    track.Step(&trial);
   }
-  r.summary = trial.Summary();
-  const double radius = cfg.vehicle.Radius();
-  r.min_clearance = r.summary.has_obstacles ? r.summary.min_obstacle_distance_m - radius : NAN;
-  r.min_ground_clearance = min_z - v.body_half_height;
-  r.start_clearance = StartClearance(trial.world(), radius);
-  if (r.summary.collided) {
-    // The map as it stood at the step of contact: was the object observed there?
-    r.contact_speed = speed_before;
-    r.seen_cells = CellsOfObjectNear(trial, r.summary.collision.p_W, radius + 0.2, r.summary.collision.object);
-    r.seen_at_contact = r.seen_cells > 0;
+  Run r = Conclude(trial, mode, v, track);
+  if (!branching || r.summary.collided || near.best() == nullptr) return r;
+  const NearMissTracker::Kept kept = *near.best();
+  for (int k = 0; k < std::min(branches, kMaxBranches); ++k) {
+    BranchRun b = PlanBranch(trial, kept, spec.pilot_yaml, k);
+    // The pilot exactly as `skystop run` reads the branch's file.
+    const std::string path = pilot_path + "." + mode + ".b" + std::to_string(k) + ".yaml";
+    WriteFileAtomic(path, b.pilot_yaml);
+    b.max_time = std::min(cfg.max_time, std::ceil((kept.state->t + kBranchHorizon) / 0.5) * 0.5);
+    trial.Restore(*kept.state);
+    trial.SetMaxTime(b.max_time);
+    trial.SetPilot(MakePilot(path, cfg.seed, cfg.vehicle, OverridesOf(cfg.overrides, "operator")));
+    FlightTrack f;
+    f.min_z = kept.min_z;
+    while (!trial.Done()) f.Step(&trial);
+    b.run = Conclude(trial, mode, v, f);
+    r.branches.push_back(std::move(b));
   }
   return r;
+}
+
+Case BranchCase(const Case& c, const BranchRun& b) {
+  Case out = c;
+  out.id = c.id + "-b" + std::to_string(b.k);
+  out.parent = c.id;
+  out.spec.pilot_yaml = b.pilot_yaml;
+  out.spec.max_time = b.max_time;
+  out.spec.params = c.spec.params + " " + b.label;
+  out.runs = {b.run};
+  out.runs[0].branches.clear();
+  out.times_parent = 0;
+  out.branch = b.label;
+  return out;
 }
 
 std::string CaseId(const Island& island, int slot) {

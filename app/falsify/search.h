@@ -50,6 +50,22 @@ struct VehicleLimits {
 /// speed (the vehicle starts at rest: 0) plus the vehicle radius plus 0.1 m.
 double RequiredStartClearance(const VehicleLimits& v, double start_speed = 0.0);
 
+struct Run;
+
+/// A branch of a run (`--branches K`): the state the run was in `kBranchLead` seconds before
+/// its closest approach to an obstacle (the latest state saved every kBranchPeriod seconds
+/// before that), restored, and flown on with the sticks taken over by a constant push at
+/// that obstacle (or past it). Written down as the case's pilot file plus a `takeover`
+/// block, so that `skystop run` flies it from zero exactly as the branch flew from the
+/// saved state.
+struct BranchRun;
+
+/// Branches a run can have, in order (`--branches K` flies the first K).
+constexpr int kMaxBranches = 6;
+constexpr double kBranchLead = 1.0;    ///< s before the closest approach
+constexpr double kBranchPeriod = 0.2;  ///< s between the states kept while flying
+constexpr double kBranchHorizon = 5.0; ///< s a branch flies after the takeover (then rounded up to 0.5 s)
+
 /// One case flown under one safety mode.
 struct Run {
   std::string mode;
@@ -61,13 +77,24 @@ struct Run {
   bool seen_at_contact = true;        ///< collided: occupied cells of the object near the contact
   int seen_cells = 0;                 ///< how many
   double Score() const;               ///< robustness: min of both clearances; <= 0 on contact
+  std::vector<BranchRun> branches;    ///< flown from this run's near-miss state (modes other than off)
+};
+
+struct BranchRun {
+  int k = 0;               ///< which of the kMaxBranches pushes
+  std::string label;       ///< "at=6.250 push=1.00 angle=0" (cases.csv's params)
+  std::string pilot_yaml;  ///< the case's pilot file plus its takeover block
+  double max_time = 0;     ///< its --max-time: the case's, or kBranchHorizon after the takeover
+  Run run;
 };
 
 /// Flies the case whose files are at world_path / pilot_path under `mode`, step by step, as
 /// `skystop run` would. `clock_us` (may be empty) times the stop plans (plan_time_us only).
+/// With `branches` > 0 and a mode other than off, a run that did not collide also flies
+/// its first `branches` branches (their pilot files are written beside pilot_path).
 Run FlyCase(const std::string& world_path, const std::string& pilot_path, const CaseSpec& spec,
             const std::string& mode, const VehicleLimits& v, std::function<long()> clock_us = {},
-            const Overrides& overrides = {});
+            const Overrides& overrides = {}, int branches = 0);
 
 /// The hull clearance at the start, ground included (m).
 double StartClearance(const World& w, double radius);
@@ -84,7 +111,12 @@ struct Case {
   bool start_too_close = false;
   std::vector<Run> runs;  ///< one per mode, in mode order
   int times_parent = 0;
+  std::string branch;     ///< a branch (cases.csv's `branch` column): its label; "" for a case
 };
+
+/// The branch `b` of case c's run r as a case of its own: id "<case>-b<k>", its parent the
+/// case, its one run b.run, its pilot file b.pilot_yaml.
+Case BranchCase(const Case& c, const BranchRun& b);
 
 /// "pole-0003-07".
 std::string CaseId(const Island& island, int slot);

@@ -163,6 +163,32 @@ TEST(FalsifyCli, EveryFailureDirectoryReplaysItsSummaryByteForByte) {
   }
 }
 
+TEST(FalsifyCli, BranchesAreRowsOfTheirOwnAndTheCaseCountStaysTheCampaigns) {
+  TempDir d;
+  const std::string out = d.path() + "/b";
+  const Result r = Falsify(With(kSmall, {"--branches", "2", "--out", out}));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(LastLine(r.out).rfind("falsify: 16 cases, ", 0), 0u) << LastLine(r.out);
+  const Csv t = ReadCsv(out + "/cases.csv");
+  const int cc = t.Col("case"), cm = t.Col("mode"), cb = t.Col("branch"), cp = t.Col("parent");
+  ASSERT_GE(cb, 0);
+  std::set<std::string> cases;
+  for (const auto& row : t.rows)
+    if (row[cb].empty()) cases.insert(row[cc]);
+  EXPECT_EQ(cases.size(), 16u);
+  int branches = 0;
+  for (const auto& row : t.rows) {
+    if (row[cb].empty()) continue;
+    ++branches;
+    EXPECT_NE(row[cm], "off");
+    EXPECT_TRUE(cases.count(row[cp])) << row[cc] << " branches from " << row[cp];
+    EXPECT_EQ(row[cc].rfind(row[cp] + "-b", 0), 0u) << row[cc];
+  }
+  EXPECT_GE(branches, 2) << "no run came near an obstacle";
+  EXPECT_EQ(branches % 2, 0);
+  EXPECT_NE(Slurp(out + "/report.md").find("Branches (`--branches 2`)"), std::string::npos);
+}
+
 TEST(FalsifyCli, BadInputExitsTwoNamingTheFlagAndLeavesNothingBehind) {
   TempDir d;
   const std::string out = d.path() + "/never";

@@ -215,6 +215,45 @@ TEST(FalsifyCases, AWallAcrossAConstantStickCollidesWithSafetyOffAndNotOn) {
   EXPECT_GT(on.start_clearance, RequiredStartClearance(Limits()));
 }
 
+// Branches (--branches): flown from the run's near-miss state with the sticks taken over,
+// each is exactly the flight its own files give from the start (the takeover block in the
+// pilot file), and the safety net holds under every push, the slow creeps included.
+TEST(FalsifyCases, BranchesFlyFromTheNearMissAsTheirFilesFlyFromTheStart) {
+  std::vector<double> u(Dimensions("wall"), 0.5);
+  u[0] = 0.1;                                          // pilot: a constant stick
+  u[1] = std::log(2.0 / 0.05) / std::log(8.0 / 0.05);  // at 2 m/s
+  u[2] = 0.1;                                          // forward
+  u[3] = 0.1;                                          // no yaw rate
+  u[4] = 0.3;                                          // aimed early in the flight
+  u[10] = 0.1;                                         // wall: crossing
+  u[11] = 0.999;                                       // at 90 degrees
+  u[15] = 0.375;                                       // the hull meets it (gap 0)
+  TempDir d;
+  const CaseSpec c = BuildCase("wall", u, 3, "wall-branch", Shape(), Builtins());
+  const std::string w = d.Write("world.yaml", c.world_yaml), p = d.Write("pilot.yaml", c.pilot_yaml);
+  const falsify::Run on = FlyCase(w, p, c, "on", Limits(), {}, {}, kMaxBranches);
+  ASSERT_FALSE(on.summary.collided);
+  ASSERT_EQ(on.branches.size(), static_cast<size_t>(kMaxBranches));
+  const falsify::Run plain = FlyCase(w, p, c, "on", Limits());
+  EXPECT_EQ(SummaryJson(plain.summary), SummaryJson(on.summary)) << "branching changed the run itself";
+  EXPECT_TRUE(plain.branches.empty());
+  for (const BranchRun& b : on.branches) {
+    SCOPED_TRACE(b.label);
+    EXPECT_NE(b.pilot_yaml.find("takeover:"), std::string::npos);
+    EXPECT_FALSE(b.run.summary.collided) << b.pilot_yaml;
+    EXPECT_LE(b.max_time, c.max_time);
+    CaseSpec spec = c;
+    spec.max_time = b.max_time;
+    const std::string bp = d.Write("branch" + std::to_string(b.k) + ".yaml", b.pilot_yaml);
+    const falsify::Run again = FlyCase(w, bp, spec, "on", Limits());
+    EXPECT_EQ(SummaryJson(again.summary), SummaryJson(b.run.summary));
+    EXPECT_EQ(again.min_clearance, b.run.min_clearance);
+    EXPECT_EQ(again.min_ground_clearance, b.run.min_ground_clearance);
+  }
+  // The off run does not branch: the pushes test a safety mode.
+  EXPECT_TRUE(FlyCase(w, p, c, "off", Limits(), {}, {}, kMaxBranches).branches.empty());
+}
+
 // A 4 cm ball met at 8 m/s is still seen before contact: the omnidirectional scanner's
 // 2000 rays, turned at random about z every scan, hit it on some scan of the approach and
 // the map keeps what it saw. Such a contact counts against the safety net.
