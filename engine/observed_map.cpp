@@ -211,18 +211,14 @@ void ObservedMap::CopyFrom(const ObservedMap& o) {
   cube_nx_ = o.cube_nx_;
   cube_nxy_ = o.cube_nxy_;
   done_words_ = o.done_words_;
-  // The blocks, in creation order, and their lookup (grid or hash) pointing at the copies.
-  blocks_.clear();
-  block_hash_.clear();
-  grid_.reset(o.grid_ ? static_cast<Block**>(std::calloc(size_t(grid_count_), sizeof(Block*))) : nullptr);
-  for (const auto& b : o.blocks_) {
-    blocks_.push_back(std::make_unique<Block>(*b));
-    Block* c = blocks_.back().get();
-    if (grid_) {
-      grid_[(c->bz - block_lo_.z()) * grid_nxy_ + (c->by - block_lo_.y()) * grid_nx_ + (c->bx - block_lo_.x())] = c;
-    } else {
-      block_hash_.emplace(BlockKey(c->bx, c->by, c->bz), c);
-    }
+  // The blocks, shared (copy on write), and their lookup: the hash map as it is, or the
+  // grid (zero pages but where a block is: the same pointers, set block by block).
+  blocks_ = o.blocks_;
+  block_hash_ = o.block_hash_;
+  grid_.reset();
+  if (o.grid_) {
+    grid_.reset(static_cast<Block**>(std::calloc(size_t(grid_count_), sizeof(Block*))));
+    for (const auto& b : blocks_) SetBlockPointer(b.get());
   }
   done_.reset();
   if (o.done_) {
@@ -275,18 +271,30 @@ void ObservedMap::SetCubeDone(int cx, int cy, int cz) {
 }
 
 ObservedMap::Block* ObservedMap::CreateBlock(int bx, int by, int bz) {
-  blocks_.push_back(std::make_unique<Block>());
+  blocks_.push_back(std::make_shared<Block>());
   Block* b = blocks_.back().get();
   b->bx = bx;
   b->by = by;
   b->bz = bz;
-  if (grid_) {
-    grid_[(bz - block_lo_.z()) * grid_nxy_ + (by - block_lo_.y()) * grid_nx_ +
-          (bx - block_lo_.x())] = b;
-  } else {
-    block_hash_.emplace(BlockKey(bx, by, bz), b);
-  }
+  b->slot = static_cast<int>(blocks_.size() - 1);
+  SetBlockPointer(b);
   return b;
+}
+
+void ObservedMap::SetBlockPointer(Block* b) {
+  if (grid_) {
+    grid_[(b->bz - block_lo_.z()) * grid_nxy_ + (b->by - block_lo_.y()) * grid_nx_ + (b->bx - block_lo_.x())] = b;
+  } else {
+    block_hash_[BlockKey(b->bx, b->by, b->bz)] = b;
+  }
+}
+
+ObservedMap::Block* ObservedMap::Writable(Block* b) {
+  std::shared_ptr<Block>& owner = blocks_[static_cast<size_t>(b->slot)];
+  if (owner.use_count() == 1) return b;
+  owner = std::make_shared<Block>(*b);
+  SetBlockPointer(owner.get());
+  return owner.get();
 }
 
 uint8_t ObservedMap::CellStateConst(int x, int y, int z) const {
@@ -305,6 +313,7 @@ void ObservedMap::MarkOccupied(int x, int y, int z, MapUpdateStats* st) {
   const int i = CellIndex(x, y, z);
   const uint64_t bit = uint64_t(1) << (i & 63);
   if (b->occ[i >> 6] & bit) return;  // occupied stays occupied: the world is static
+  b = Writable(b);
   if (b->known[i >> 6] & bit) --free_count_;
   b->known[i >> 6] |= bit;
   b->occ[i >> 6] |= bit;
@@ -605,6 +614,7 @@ void ObservedMap::CarveCube(const Ray& ray, const int C[3], double s_in, double 
 }
 
 void ObservedMap::MarkFree(Block* b, int cube, uint64_t fresh, MapUpdateStats* st) {
+  b = Writable(b);
   b->known[cube] |= fresh;
   if (b->known[cube] == ~uint64_t(0)) {
     b->full |= uint64_t(1) << cube;

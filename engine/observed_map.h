@@ -102,12 +102,16 @@ class ObservedMap final : public safety::MapQuery {
     uint64_t occ[64] = {};
     uint64_t full = 0;
     int bx = 0, by = 0, bz = 0;  ///< block coordinates (cell >> 4)
+    int slot = 0;                ///< its index in blocks_
   };
 
   bool InRegion(int x, int y, int z) const;
   /// The block holding cell block (bx, by, bz) (which must be in the region), or nullptr.
   Block* FindBlock(int bx, int by, int bz) const;
   Block* CreateBlock(int bx, int by, int bz);
+  /// b, or its private clone when a copy of this map shares it (copy on write).
+  Block* Writable(Block* b);
+  void SetBlockPointer(Block* b);  ///< points the grid (or hash) at b
   uint8_t CellStateConst(int x, int y, int z) const;  ///< 0 unknown, 1 free, 2 occupied
   /// Marks the cells `fresh` (unknown ones) of cube `cube` of block b free.
   void MarkFree(Block* b, int cube, uint64_t fresh, MapUpdateStats* st);
@@ -126,7 +130,9 @@ class ObservedMap final : public safety::MapQuery {
   Eigen::Vector3i cube_min_;  ///< the first cube whose first cell is in the region
   /// Blocks in creation order (they own the cells); looked up through a dense grid of
   /// pointers over the region's blocks, or, for a region too large for one, a hash map.
-  std::vector<std::unique_ptr<Block>> blocks_;
+  /// Copies of the map share the blocks, and whichever writes to a shared one clones it
+  /// first (a saved trial state costs a pointer per block, not the cells).
+  std::vector<std::shared_ptr<Block>> blocks_;
   struct FreeDeleter {
     void operator()(void* p) const;
   };

@@ -144,15 +144,32 @@ TEST(TrialState, PhysicsResumesWithBulletContactPointsAlive) {
   }
 }
 
+/// Every known cube of a map, folded into one number (order-independent).
+uint64_t MapDigest(const ObservedMap& m) {
+  uint64_t h = 0;
+  m.ForEachKnownCube([&](int x, int y, int z, uint64_t known, uint64_t occ) {
+    uint64_t k = (uint64_t(uint32_t(x)) * 0x9E3779B97F4A7C15ull) ^ (uint64_t(uint32_t(y)) << 21) ^ uint64_t(uint32_t(z));
+    k ^= known * 0xC2B2AE3D27D4EB4Full;
+    k ^= occ * 0x165667B19E3779F9ull;
+    h += k * 0x27D4EB2F165667C5ull + (k >> 29);
+  });
+  return h;
+}
+
 TEST(TrialState, ACopyIsIndependentOfTheTrial) {
-  // The saved map and supervisor are copies: flying on does not change them.
+  // The saved map (whose cell blocks the trial shares until it writes to them) and the
+  // supervisor are copies: flying on does not change them.
   Trial trial(MakeTrialConfig("warehouse", "operator", safety::Method::kOn, 2, 0));
   FlyFor(&trial, 5.0);
   const TrialState saved = trial.Save();
   const size_t free_cells = saved.map.FreeCells(), occupied = saved.map.OccupiedCentres().size();
   const int stops = saved.supervisor.stops_issued();
   const double t = saved.t;
+  const uint64_t digest = MapDigest(saved.map);
+  EXPECT_EQ(digest, MapDigest(trial.map()));
   FlyFor(&trial, 10.0);
+  EXPECT_EQ(MapDigest(saved.map), digest) << "flying on wrote into the saved map's cells";
+  EXPECT_NE(MapDigest(trial.map()), digest);
   EXPECT_GT(trial.map().FreeCells(), free_cells);
   EXPECT_EQ(saved.map.FreeCells(), free_cells);
   EXPECT_EQ(saved.map.OccupiedCentres().size(), occupied);
