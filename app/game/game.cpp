@@ -108,6 +108,9 @@ void Game::StartFlight() {
   trial_ = std::make_unique<Trial>(config_, std::make_unique<LivePilot>(sticks_));
   inputs_.clear();
   safety_changes_.clear();
+  checkpoints_.clear();
+  next_checkpoint_t_ = 0;
+  rewinds_ = 0;
   acc_ = 0;
   track_.clear();
   voxels_.clear();
@@ -145,6 +148,7 @@ void Game::EndFlight(bool aborted) {
     info.aborted = aborted;
     info.input = input_source_;
     info.started = opt_.started ? opt_.started() : "";
+    info.rewinds = rewinds_;
     try {
       sessions_.push_back(WriteSession(opt_.sessions_root, opt_.stamp ? opt_.stamp() : "session", info, inputs_, *trial_));
       result_lines_.push_back("recorded: " + sessions_.back());
@@ -153,7 +157,48 @@ void Game::EndFlight(bool aborted) {
     }
   }
   result_lines_.push_back("Enter/A: fly again   N/RB: next arena   Esc/B: menu");
+  if (!aborted && s.collided && !checkpoints_.empty())
+    result_lines_.push_back(Fmt("Backspace/LB: rewind %.0f s and fly on", kRewindSeconds));
   Enter(Phase::kResult);
+}
+
+bool Game::CanRewind() const {
+  return phase_ == Phase::kResult && trial_ && trial_->Summary().collided && !checkpoints_.empty();
+}
+
+void Game::KeepCheckpoint() {
+  if (trial_->t() + 1e-9 < next_checkpoint_t_) return;
+  checkpoints_.push_back({trial_->Save(), inputs_.size(), safety_changes_.size(), track_.size(), next_track_t_});
+  next_checkpoint_t_ += kCheckpointPeriod;
+  const size_t keep = static_cast<size_t>(std::ceil(kRewindSeconds / kCheckpointPeriod)) + 2;
+  while (checkpoints_.size() > keep) checkpoints_.pop_front();
+}
+
+void Game::Rewind() {
+  // The latest state at least kRewindSeconds before the collision (the earliest kept when
+  // the flight is younger than that).
+  const double target = trial_->t() - kRewindSeconds;
+  while (checkpoints_.size() > 1 && checkpoints_.back().state.t > target + 1e-9) checkpoints_.pop_back();
+  const Checkpoint& c = checkpoints_.back();
+  trial_->Restore(c.state);
+  inputs_.resize(c.inputs);
+  safety_changes_.resize(c.safety_changes);
+  track_.resize(c.track);
+  next_track_t_ = c.next_track_t;
+  next_checkpoint_t_ = trial_->t() + kCheckpointPeriod;
+  voxels_.clear();  // refilled from the restored map
+  voxels_seen_ = 0;
+  opt_.safety = MethodName(trial_->method());
+  last_state_ = trial_->supervisor().state();
+  returned_until_ = -1;
+  prev_p_ = trial_->body().p_W;
+  prev_q_ = trial_->body().q_WB;
+  acc_ = 0;
+  ++rewinds_;
+  notice_ = Fmt("rewound to %.1f s: pause (Space/Start) flies on", trial_->t());
+  notice_until_ = clock_ + 4.0;
+  result_lines_.clear();
+  Enter(Phase::kPaused);
 }
 
 void Game::MenuInput(const InputFrame& in) {
@@ -218,6 +263,7 @@ void Game::FlightStep(const InputFrame& in, double frame_dt) {
     prev_q_ = trial_->body().q_WB;
     trial_->Step();
     inputs_.push_back(trial_->last_stick());
+    KeepCheckpoint();
     acc_ -= dt;
     ++n;
     const safety::SupervisorState st = trial_->supervisor().state();
@@ -292,6 +338,10 @@ void Game::Update(const InputFrame& in, double frame_dt) {
     }
     case Phase::kResult:
       for (Action a : in.actions) {
+        if (a == Action::kRewind && CanRewind()) {
+          Rewind();
+          return;
+        }
         if (a == Action::kConfirm || a == Action::kRestart) {
           StartCountdown();
           return;

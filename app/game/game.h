@@ -11,6 +11,11 @@
 //                       + 200 * mean speed (m/s)
 //                       - 750 * collisions
 //                       - 150 * safety stops ))
+//
+// Rewind: after a collision the result screen offers to go back kRewindSeconds (Backspace,
+// the pad's left shoulder): the trial's saved state from then is restored (Trial::Restore,
+// bit for bit), the recorded inputs cut back to it, and the flight waits paused. The session
+// then recorded is the flight as finally flown (it replays exactly) with its rewinds counted.
 
 #include "app/game/input.h"
 #include "app/game/session.h"
@@ -18,12 +23,16 @@
 #include "engine/render/scene_builder.h"
 #include "engine/trial.h"
 
+#include <deque>
 #include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 namespace skystop::game {
+
+constexpr double kRewindSeconds = 3.0;
+constexpr double kCheckpointPeriod = 0.5;  ///< s of sim between the states kept for a rewind
 
 /// Constant settings of a game.
 struct GameOptions {
@@ -91,6 +100,10 @@ class Game {
   int last_steps() const { return last_steps_; }
   /// Ends any flight (recording it) and quits.
   void Quit();
+  /// True on the result screen of a collision with a state kept to go back to.
+  bool CanRewind() const;
+  /// Rewinds made in this flight.
+  int rewinds() const { return rewinds_; }
 
  private:
   void Enter(Phase p);
@@ -98,6 +111,8 @@ class Game {
   void StartCountdown();
   void StartFlight();
   void EndFlight(bool aborted);
+  void KeepCheckpoint();
+  void Rewind();
   void MenuInput(const InputFrame& in);
   void FlightStep(const InputFrame& in, double frame_dt);
   std::vector<std::string> FlightHud() const;
@@ -134,6 +149,15 @@ class Game {
   std::vector<std::string> result_lines_;
   std::vector<std::string> hud_;
   std::vector<std::string> sessions_;
+  /// A state to rewind to, with what the game had recorded by then.
+  struct Checkpoint {
+    TrialState state;
+    size_t inputs, safety_changes, track;
+    double next_track_t;
+  };
+  std::deque<Checkpoint> checkpoints_;  ///< every kCheckpointPeriod over the last few seconds
+  double next_checkpoint_t_ = 0;
+  int rewinds_ = 0;
 };
 
 }  // namespace skystop::game

@@ -15,7 +15,7 @@ namespace {
 
 constexpr const char* kActionNames[kActionCount] = {
     "camera", "pause", "restart", "safety", "confirm", "cancel", "next",
-    "menu_up", "menu_down", "menu_left", "menu_right", "quit"};
+    "menu_up", "menu_down", "menu_left", "menu_right", "quit", "rewind"};
 constexpr const char* kAxisNames[kAxisCount] = {"forward", "left", "up", "yaw"};
 
 double Raw(SDL_GameController* c, const GamepadConfig::AxisBinding& b) {
@@ -80,7 +80,8 @@ GamepadConfig DefaultGamepadConfig() {
                {SDL_CONTROLLER_BUTTON_DPAD_UP, Action::kMenuUp},
                {SDL_CONTROLLER_BUTTON_DPAD_DOWN, Action::kMenuDown},
                {SDL_CONTROLLER_BUTTON_DPAD_LEFT, Action::kMenuLeft},
-               {SDL_CONTROLLER_BUTTON_DPAD_RIGHT, Action::kMenuRight}};
+               {SDL_CONTROLLER_BUTTON_DPAD_RIGHT, Action::kMenuRight},
+               {SDL_CONTROLLER_BUTTON_LEFTSHOULDER, Action::kRewind}};
   return c;
 }
 
@@ -113,7 +114,7 @@ GamepadConfig LoadGamepadConfig(const std::string& file) {
   if (r.Has("buttons")) {
     const YamlReader b = r.Child("buttons");
     b.RequireKeys({"camera", "pause", "restart", "safety", "confirm", "cancel", "next", "menu_up",
-                   "menu_down", "menu_left", "menu_right", "quit"});
+                   "menu_down", "menu_left", "menu_right", "quit", "rewind"});
     for (int i = 0; i < kActionCount; ++i) {
       if (!b.Has(kActionNames[i])) continue;
       const std::string s = b.String(kActionNames[i]);
@@ -172,6 +173,7 @@ void DeviceInput::KeyAction(SDL_Scancode sc) {
   switch (sc) {
     case SDL_SCANCODE_SPACE: pending_.push_back(Action::kPause); break;
     case SDL_SCANCODE_R: pending_.push_back(Action::kRestart); break;
+    case SDL_SCANCODE_BACKSPACE: pending_.push_back(Action::kRewind); break;
     case SDL_SCANCODE_TAB:
     case SDL_SCANCODE_C: pending_.push_back(Action::kCamera); break;
     case SDL_SCANCODE_F1: pending_.push_back(Action::kSafety); break;

@@ -151,6 +151,7 @@ std::string WriteSession(const std::string& root, const std::string& stamp, cons
   j["input"] = info.input;
   j["started"] = info.started;
   j["forest_density"] = info.forest_density;
+  if (info.rewinds > 0) j["rewinds"] = info.rewinds;
   json ov = json::object();
   for (const std::string& o : info.overrides) {
     const size_t eq = o.find('=');
@@ -213,6 +214,10 @@ Session LoadSession(const std::string& dir, bool with_inputs) {
   i.aborted = Get<bool>(j, text, sp, "aborted");
   i.input = Get<std::string>(j, text, sp, "input");
   i.started = Get<std::string>(j, text, sp, "started");
+  if (j.contains("rewinds")) {  // optional: only flights that were rewound have it
+    i.rewinds = Get<int>(j, text, sp, "rewinds");
+    if (i.rewinds < 0) throw InputError(sp + ":" + std::to_string(KeyLine(text, "rewinds")) + ": field 'rewinds' is negative");
+  }
   if (i.steps < 0) throw InputError(sp + ":" + std::to_string(KeyLine(text, "steps")) + ": field 'steps' is negative");
   if (j.contains("forest_density")) {  // optional: older sessions flew the file's density
     i.forest_density = Get<double>(j, text, sp, "forest_density");

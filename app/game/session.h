@@ -47,6 +47,9 @@ struct SessionInfo {
   /// The `--set` in force, canonical "SECTION.KEY=VALUE" (session.json key `overrides`, an
   /// object of "SECTION.KEY": value; optional: older sessions had none).
   std::vector<std::string> overrides;
+  /// Times the player rewound after a collision (session.json `rewinds`, optional). The
+  /// inputs are the flight as finally flown: what was rewound over is not in them.
+  int rewinds = 0;
 };
 
 /// A loaded session directory.

@@ -202,6 +202,60 @@ TEST(SafetyToggle, ActsMidFlightIsRecordedAndReplays) {
   EXPECT_NE(rec.summary_json.find("safety_changes"), std::string::npos);
 }
 
+// After a collision the result screen offers a rewind: the trial goes back 3 s (its saved
+// state restored), waits paused, and flies on; the session recorded is the flight as
+// finally flown, which replays to the same summary, with the rewind counted.
+TEST(Rewind, AfterACollisionGoesBackThreeSecondsFliesOnAndReplays) {
+  TempDir dir;
+  GameOptions go = Recorded(dir, 1, 20);  // warehouse
+  go.safety = "off";
+  Game g(go);
+  const double frame = 1.0 / 60;
+  StartFlying(&g);
+  ASSERT_EQ(g.phase(), Phase::kFlight);
+  for (int i = 0; i < 60 * 2; ++i) g.Update(InputFrame{{}, true, {}, "script", ""}, frame);  // 2 s of hover
+  Sticks right{};
+  right[Axis::kLeft] = -1;  // full stick sideways at the wall 2.7 m to the right
+  for (int i = 0; i < 60 * 8 && g.phase() == Phase::kFlight; ++i) g.Update(InputFrame{right, true, {}, "script", ""}, frame);
+  ASSERT_EQ(g.phase(), Phase::kResult);
+  ASSERT_TRUE(g.trial()->Summary().collided);
+  const double hit_t = g.trial()->Summary().collision.t;
+  ASSERT_GT(hit_t, kRewindSeconds);
+  EXPECT_TRUE(g.CanRewind());
+  render::Scene scene;
+  g.BuildFrame(256, 144, &scene);
+  EXPECT_TRUE(HudHas(g, "rewind 3 s"));
+  ASSERT_EQ(g.sessions().size(), 1u);  // the collision itself was recorded
+
+  g.Update(InputFrame{{}, true, {Action::kRewind}, "script", ""}, frame);
+  ASSERT_EQ(g.phase(), Phase::kPaused);
+  EXPECT_EQ(g.rewinds(), 1);
+  EXPECT_FALSE(g.trial()->Done());
+  EXPECT_FALSE(g.trial()->Summary().collided);
+  EXPECT_LE(g.trial()->t(), hit_t - kRewindSeconds + 1e-9);
+  EXPECT_GE(g.trial()->t(), hit_t - kRewindSeconds - kCheckpointPeriod - 0.02);
+  g.BuildFrame(256, 144, &scene);
+  EXPECT_TRUE(HudHas(g, "rewound to"));
+  // Paused: nothing moves until the player resumes; then hover clear of the wall.
+  const double t_rewound = g.trial()->t();
+  g.Update(InputFrame{{}, true, {}, "script", ""}, frame);
+  EXPECT_EQ(g.trial()->t(), t_rewound);
+  g.Update(InputFrame{{}, true, {Action::kPause}, "script", ""}, frame);
+  Sticks back{};
+  back[Axis::kLeft] = 0.5;  // away from the wall
+  for (int i = 0; i < 60 * 4 && g.phase() == Phase::kFlight; ++i) g.Update(InputFrame{back, true, {}, "script", ""}, frame);
+  ASSERT_EQ(g.phase(), Phase::kFlight);
+  EXPECT_GT(g.trial()->t(), hit_t);
+  EXPECT_FALSE(g.trial()->Summary().collided);
+  g.Update(InputFrame{{}, true, {Action::kCancel}, "script", ""}, frame);  // end it here
+  ASSERT_EQ(g.sessions().size(), 2u);
+  const Session rec = LoadSession(g.sessions()[1], true);
+  EXPECT_EQ(rec.info.rewinds, 1);
+  EXPECT_EQ(static_cast<size_t>(rec.info.steps), rec.inputs.size());
+  EXPECT_FALSE(rec.summary_json.find("\"collided\": true") != std::string::npos);
+  EXPECT_EQ(CompareSummaries(rec.summary_json, SummaryJson(ReplaySession(rec)->Summary(), 2)), "");
+}
+
 // Pressed during a stop, the toggle waits for the stop to end (a stop is never abandoned
 // half-way), says so, and then takes over.
 TEST(SafetyToggle, DuringAStopWaitsForTheStopToEnd) {
