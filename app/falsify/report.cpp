@@ -149,15 +149,25 @@ std::string Pct(int k, size_t n) {
 
 }  // namespace
 
-bool WriteFalsifyReport(const std::string& dir, const FalsifyMeta& m, const CsvTable& t) {
-  const int cc = t.Col("case"), cf = t.Col("family"), cm = t.Col("mode"), cout_ = t.Col("outcome"),
-            ck = t.Col("collided"), cl = t.Col("min_clearance_m"), cob = t.Col("observable"),
-            cx = t.Col("excluded_reason"), cr = t.Col("round"), cs = t.Col("stops_issued"),
-            cseed = t.Col("seed"), cmt = t.Col("max_time_s"), cobj = t.Col("collision_object"),
-            ct = t.Col("collision_t"), cv = t.Col("contact_speed_mps"), cfm = t.Col("failure_mode"),
-            cpar = t.Col("params"), csc = t.Col("score"), cst = t.Col("start_clearance_m");
-  const Totals tot = CountTotals(t);
-  std::ostringstream md;
+namespace {
+
+/// The columns the report reads, found once; branch rows told apart (absent column: none).
+struct Cols {
+  explicit Cols(const CsvTable& t)
+      : cc(t.Col("case")), cf(t.Col("family")), cm(t.Col("mode")), cout_(t.Col("outcome")),
+        ck(t.Col("collided")), cl(t.Col("min_clearance_m")), cob(t.Col("observable")),
+        cx(t.Col("excluded_reason")), cr(t.Col("round")), cs(t.Col("stops_issued")), cseed(t.Col("seed")),
+        cmt(t.Col("max_time_s")), cobj(t.Col("collision_object")), ct(t.Col("collision_t")),
+        cv(t.Col("contact_speed_mps")), cfm(t.Col("failure_mode")), cpar(t.Col("params")),
+        csc(t.Col("score")), cst(t.Col("start_clearance_m")), cseen(t.Col("seen_cells")), cb(t.Col("branch")),
+        cpa(t.Col("parent")) {}
+  bool Branch(const std::vector<std::string>& r) const { return cb >= 0 && !r[cb].empty(); }
+  int cc, cf, cm, cout_, ck, cl, cob, cx, cr, cs, cseed, cmt, cobj, ct, cv, cfm, cpar, csc, cst, cseen, cb, cpa;
+};
+
+using Rows = std::vector<std::vector<std::string>>;
+
+void Header(std::ostream& md, const FalsifyMeta& m, const Totals& tot) {
   md << "# skystop falsify report\n\n";
   md << "Families " << [&] {
     std::string s;
@@ -190,6 +200,9 @@ bool WriteFalsifyReport(const std::string& dir, const FalsifyMeta& m, const CsvT
           "the case they branch from as `parent`; each failure's pilot.yaml carries its `takeover` block, so "
           "command.txt flies it from the start.\n\n";
 
+}
+
+void HowItCounts(std::ostream& md, const FalsifyMeta& m) {
   md << "## How a case is made and how it counts\n\n"
         "Each case is a small world (22 x 14 x 6 m, the flight along +x from the start) and a pilot "
         "from a seeded parametric family, flown in process under every mode with the same seed. "
@@ -219,24 +232,27 @@ bool WriteFalsifyReport(const std::string& dir, const FalsifyMeta& m, const CsvT
         "`failures/<case>-<mode>/` with `world.yaml`, `pilot.yaml`, `summary.json` and "
         "`command.txt`; run the command from inside that directory to replay it.\n\n";
 
-  // Counts per family and mode.
+}
+
+/// Counts per family and mode (the cases; branches have their own table).
+void Outcomes(std::ostream& md, const FalsifyMeta& m, const Rows& rows, const Cols& c) {
   md << "## Outcomes per family and mode\n\n";
   md << "| family | mode | cases | collisions | observable collisions | timeouts | successes | out of bounds | stops issued | excluded |\n";
   md << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const std::string& f : m.families) {
     for (const std::string& mode : m.modes) {
       int n = 0, col = 0, obs = 0, to = 0, suc = 0, oob = 0, stops = 0, exc = 0;
-      for (const auto& r : t.rows) {
-        if (r[cf] != f || r[cm] != mode) continue;
+      for (const auto& r : rows) {
+        if (r[c.cf] != f || r[c.cm] != mode || c.Branch(r)) continue;
         ++n;
-        const bool c = r[ck] == "true";
-        col += c;
-        obs += c && r[cob] == "true";
-        to += r[cout_] == "timeout";
-        suc += r[cout_] == "success";
-        oob += r[cout_] == "out_of_bounds";
-        stops += std::stoi(r[cs]);
-        exc += !r[cx].empty();
+        const bool hit = r[c.ck] == "true";
+        col += hit;
+        obs += hit && r[c.cob] == "true";
+        to += r[c.cout_] == "timeout";
+        suc += r[c.cout_] == "success";
+        oob += r[c.cout_] == "out_of_bounds";
+        stops += std::stoi(r[c.cs]);
+        exc += !r[c.cx].empty();
       }
       if (n == 0) continue;
       md << "| " << f << " | " << mode << " | " << n << " | " << col << " (" << Pct(col, n) << ") | " << obs
@@ -244,16 +260,19 @@ bool WriteFalsifyReport(const std::string& dir, const FalsifyMeta& m, const CsvT
     }
   }
 
-  // Clearance distribution.
+}
+
+/// Quantiles of the clearance per mode (cases, not branches); returns the values per mode.
+std::map<std::string, std::vector<double>> Clearance(std::ostream& md, const FalsifyMeta& m, const Rows& rows, const Cols& c) {
   md << "\n## Clearance per mode\n\n";
   md << "Quantiles of `min_clearance_m` (m; hull clearance to obstacles, ground excluded) over the "
         "cases that did not start too close.\n\n";
   md << "| mode | n | min | 5 % | 25 % | median | 75 % | 95 % | max | <= 0 | < 0.05 m | < 0.1 m |\n";
   md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::map<std::string, std::vector<double>> clear;
-  for (const auto& r : t.rows) {
-    if (r[cx] == "start_too_close" || r[cl] == "nan") continue;
-    clear[r[cm]].push_back(std::stod(r[cl]));
+  for (const auto& r : rows) {
+    if (r[c.cx] == "start_too_close" || r[c.cl] == "nan" || c.Branch(r)) continue;
+    clear[r[c.cm]].push_back(std::stod(r[c.cl]));
   }
   for (const std::string& mode : m.modes) {
     const std::vector<double>& v = clear[mode];
@@ -268,7 +287,10 @@ bool WriteFalsifyReport(const std::string& dir, const FalsifyMeta& m, const CsvT
     md << " | " << le0 << " | " << lt5 << " | " << lt10 << " |\n";
   }
 
-  // Random sampling against the search.
+  return clear;
+}
+
+void RandomAndSearch(std::ostream& md, const FalsifyMeta& m, const Rows& rows, const Cols& c) {
   md << "\n## Random sampling and search\n\n";
   md << "Observable collisions under the safety modes per case flown, for the random draws and for the "
         "cases the search made from the worst of them; and the lowest score each found.\n\n";
@@ -278,53 +300,87 @@ bool WriteFalsifyReport(const std::string& dir, const FalsifyMeta& m, const CsvT
     std::set<std::string> rc, sc;
     double br = INFINITY, bs = INFINITY;
     int kr = 0, ks = 0;
-    for (const auto& r : t.rows) {
-      if (r[cf] != f) continue;
-      const bool searched = r[cr] != "random";
-      (searched ? sc : rc).insert(r[cc]);
-      if (r[cm] == "off" && m.modes.size() > 1) continue;
-      if (r[cob] != "true" || r[csc] == "nan") continue;
-      const double s = std::stod(r[csc]);
+    for (const auto& r : rows) {
+      if (r[c.cf] != f || c.Branch(r)) continue;
+      const bool searched = r[c.cr] != "random";
+      (searched ? sc : rc).insert(r[c.cc]);
+      if (r[c.cm] == "off" && m.modes.size() > 1) continue;
+      if (r[c.cob] != "true" || r[c.csc] == "nan") continue;
+      const double s = std::stod(r[c.csc]);
       double& best = searched ? bs : br;
       best = std::min(best, s);
-      if (r[cm] != "off" && r[ck] == "true") (searched ? ks : kr) += 1;
+      if (r[c.cm] != "off" && r[c.ck] == "true") (searched ? ks : kr) += 1;
     }
     if (rc.empty() && sc.empty()) continue;
     md << "| " << f << " | " << rc.size() << " | " << sc.size() << " | " << kr << " (" << Pct(kr, rc.size()) << ") | "
        << ks << " (" << Pct(ks, sc.size()) << ") | " << Fixed(br, 3) << " | " << Fixed(bs, 3) << " |\n";
   }
 
-  // Failures with safety on.
+}
+
+/// The branches flown from near-miss states, per push (--branches).
+void Branches(std::ostream& md, const FalsifyMeta& m, const Rows& rows, const Cols& c) {
+  if (m.branches <= 0) return;
+  md << "\n## Branches from near-miss states\n\n";
+  md << "Each row a push (`--branches " << m.branches << "`): the runs it was flown from, how they ended, and the "
+        "closest any came (m, hull clearance).\n\n";
+  md << "| push | branches | collisions (observable) | at their time limit | at the goal | out of bounds | closest (m) |\n";
+  md << "|---|---|---|---|---|---|---|\n";
+  std::map<std::string, std::vector<const std::vector<std::string>*>> by_push;
+  for (const auto& r : rows)
+    if (c.Branch(r)) by_push[r[c.cb].substr(r[c.cb].find(' ') + 1)].push_back(&r);
+  for (const auto& [push, rs] : by_push) {
+    int col = 0, to = 0, suc = 0, oob = 0;
+    double closest = INFINITY;
+    for (const auto* r : rs) {
+      col += (*r)[c.ck] == "true" && (*r)[c.cob] == "true";
+      to += (*r)[c.cout_] == "timeout";
+      suc += (*r)[c.cout_] == "success";
+      oob += (*r)[c.cout_] == "out_of_bounds";
+      if ((*r)[c.cl] != "nan") closest = std::min(closest, std::stod((*r)[c.cl]));
+    }
+    md << "| " << push << " | " << rs.size() << " | " << col << " | " << to << " | " << suc << " | " << oob << " | "
+       << Fixed(closest, 3) << " |\n";
+  }
+}
+
+void Collisions(std::ostream& md, const FalsifyMeta& m, const Rows& rows, const Cols& c) {
   md << "\n## Collisions with a safety mode on\n\n";
   int nfail = 0;
   std::ostringstream ft;
   ft << "| case | mode | observable | object | t (s) | speed at contact (m/s) | failure mode | parameters | replay (inside `failures/<case>-<mode>/`) |\n";
   ft << "|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& r : t.rows) {
-    if (r[cm] == "off" || r[ck] != "true") continue;
+  for (const auto& r : rows) {
+    if (r[c.cm] == "off" || r[c.ck] != "true") continue;
     ++nfail;
-    ft << "| " << r[cc] << " | " << r[cm] << " | " << (r[cob] == "true" ? "yes" : "no (" + r[cx] + ")") << " | "
-       << r[cobj] << " | " << r[ct] << " | " << r[cv] << " | " << r[cfm] << " | " << r[cpar] << " | `"
-       << ReplayCommand(r[cm], r[cseed], r[cmt], m.overrides) << "` |\n";
+    ft << "| " << r[c.cc] << " | " << r[c.cm] << " | " << (r[c.cob] == "true" ? "yes" : "no (" + r[c.cx] + ")") << " | "
+       << r[c.cobj] << " | " << r[c.ct] << " | " << r[c.cv] << " | " << r[c.cfm] << " | " << r[c.cpar] << " | `"
+       << ReplayCommand(r[c.cm], r[c.cseed], r[c.cmt], m.overrides) << "` |\n";
   }
   if (nfail == 0) md << "None.\n";
   else md << nfail << " collisions (observable and not), by case:\n\n" << ft.str();
 
-  // Excluded cases.
+}
+
+void Excluded(std::ostream& md, const Rows& rows, const Cols& c) {
   md << "\n## Excluded runs\n\n";
   int nexc = 0;
   std::ostringstream et;
   et << "| case | mode | reason | start clearance (m) | object | seen cells near contact |\n|---|---|---|---|---|---|\n";
-  for (const auto& r : t.rows) {
-    if (r[cx].empty()) continue;
+  for (const auto& r : rows) {
+    if (r[c.cx].empty()) continue;
     ++nexc;
-    et << "| " << r[cc] << " | " << r[cm] << " | " << r[cx] << " | " << r[cst] << " | " << r[cobj] << " | "
-       << r[t.Col("seen_cells")] << " |\n";
+    et << "| " << r[c.cc] << " | " << r[c.cm] << " | " << r[c.cx] << " | " << r[c.cst] << " | " << r[c.cobj] << " | "
+       << r[c.cseen] << " |\n";
   }
   if (nexc == 0) md << "None.\n";
   else md << nexc << " runs do not count against the safety net:\n\n" << et.str();
 
-  // The clearance histogram.
+}
+
+/// The clearance histogram; false if gnuplot failed or is missing.
+bool Plots(std::ostream& md, const std::string& dir, const FalsifyMeta& m,
+           std::map<std::string, std::vector<double>>& clear) {
   bool ok = true;
   md << "\n## Plots\n\n";
   const std::string pd = dir + "/plots";
@@ -355,6 +411,23 @@ bool WriteFalsifyReport(const std::string& dir, const FalsifyMeta& m, const CsvT
     ok = RunGnuplot(pd, FigureScript(pd, {hist}));
     md << "- `plots/clearance_hist.png` (and `.svg`, `.pdf`): histogram of `min_clearance_m` per mode (0.05 m bins).\n";
   }
+  return ok;
+}
+
+}  // namespace
+
+bool WriteFalsifyReport(const std::string& dir, const FalsifyMeta& m, const CsvTable& t) {
+  const Cols c(t);
+  std::ostringstream md;
+  Header(md, m, CountTotals(t));
+  HowItCounts(md, m);
+  Outcomes(md, m, t.rows, c);
+  std::map<std::string, std::vector<double>> clear = Clearance(md, m, t.rows, c);
+  RandomAndSearch(md, m, t.rows, c);
+  Branches(md, m, t.rows, c);
+  Collisions(md, m, t.rows, c);
+  Excluded(md, t.rows, c);
+  const bool ok = Plots(md, dir, m, clear);
   WriteFileAtomic(dir + "/report.md", md.str());
   return ok;
 }
