@@ -124,6 +124,12 @@ Shard ParseShard(const std::string& s, const std::string& flag) {
   return sh;
 }
 
+safety::Method ParseMode(const std::string& s, const std::string& flag) {
+  safety::Method m;
+  if (!ParseMethod(s, &m)) throw InputError(flag + ": expected off, on, brake or limiter, got '" + s + "'");
+  return m;
+}
+
 std::vector<std::string> ParseModes(const std::string& s, const std::string& flag) {
   std::vector<std::string> modes =
       s == "all" ? [] {

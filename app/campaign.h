@@ -4,6 +4,7 @@
 // stderr, and the command line as the user typed it.
 
 #include "engine/override.h"
+#include "safety/supervisor.h"
 
 #include <CLI/CLI.hpp>
 
@@ -40,6 +41,8 @@ Shard ParseShard(const std::string& s, const std::string& flag);
 /// Parses a comma-separated list of safety modes (off, on, brake, limiter) or "all"; throws
 /// InputError naming `flag` for an empty list or an unknown mode.
 std::vector<std::string> ParseModes(const std::string& s, const std::string& flag);
+/// One safety mode given to `flag`; throws InputError naming the flag and the modes.
+safety::Method ParseMode(const std::string& s, const std::string& flag);
 
 /// Runs work(0) .. work(n - 1) on `jobs` threads. Unless `quiet`, draws a progress bar on
 /// stderr ("[###---] d/n trials, <status()>, X s elapsed, ~Y s left"), redrawn in place on a

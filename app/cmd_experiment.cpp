@@ -39,14 +39,14 @@ const std::vector<std::string> kStopColumns = {
 
 struct Job {
   std::string world_arg;
-  std::string mode;
+  safety::Method mode;
   long long seed;
   bool keep_track;  ///< write tracks/ for this trial (the first trial of each cell)
   size_t point = 0;  ///< the sweep grid point (0 without a sweep)
   size_t world_index = 0;
   /// Names the job's progress files: world index, grid point, seed, mode.
   std::string Id() const {
-    return "w" + std::to_string(world_index) + "-p" + std::to_string(point) + "-s" + std::to_string(seed) + "-" + mode;
+    return "w" + std::to_string(world_index) + "-p" + std::to_string(point) + "-s" + std::to_string(seed) + "-" + MethodName(mode);
   }
 };
 
@@ -58,9 +58,7 @@ struct Result {
 
 /// Runs one trial, collecting the queried points when its track is kept.
 void RunJob(const Job& job, const std::string& pilot, const Overrides& overrides, Result* res) {
-  safety::Method method;
-  ParseMethod(job.mode, &method);
-  const TrialConfig cfg = MakeTrialConfig(job.world_arg, pilot, method, job.seed, 0, overrides);
+  const TrialConfig cfg = MakeTrialConfig(job.world_arg, pilot, job.mode, job.seed, 0, overrides);
   Trial trial(cfg, WallMicros);
   std::set<std::tuple<int, int, int>> queried;
   std::ostringstream q;
@@ -278,7 +276,8 @@ Plan PlanExperiment(const ExperimentOptions& o, const std::string& command) {
     for (size_t g = 0; g < grid.size(); ++g)
       for (int i = 0; i < o.trials; ++i) {
         if (i % shard_n != shard_i) continue;
-        for (const std::string& m : modes) plan.work.push_back({worlds[wi], m, o.seed + i, i == shard_i && g == 0, g, wi});
+        for (const std::string& m : modes)
+          plan.work.push_back({worlds[wi], ParseMode(m, "--safety"), o.seed + i, i == shard_i && g == 0, g, wi});
       }
   return plan;
 }
@@ -531,7 +530,7 @@ std::vector<Refly> PlanReflies(const std::vector<int>& trial_numbers, const Expe
       for (const std::string& mode : meta.modes) {
         const std::string name = meta.world_names[wi] + "-" + std::to_string(seed) + "-" + mode + "-traj.csv";
         if (std::any_of(tracks.begin(), tracks.end(), [&](const auto& t) { return t.second == name; })) continue;
-        Refly r{{meta.worlds[wi], mode, seed, true, 0, wi}, meta.world_names[wi]};
+        Refly r{{meta.worlds[wi], ParseMode(mode, "experiment.json: field 'modes'"), seed, true, 0, wi}, meta.world_names[wi]};
         // The world and pilot must still load (their files may have moved since).
         try {
           MakeTrialConfig(r.job.world_arg, meta.pilot, safety::Method::kOn, seed, 0, FlownOverrides(meta));

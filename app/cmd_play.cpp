@@ -95,7 +95,7 @@ int Play(const PlayOptions& o) {
       go.arenas.insert(go.arenas.begin(), o.world);
       go.arena = 0;
     }
-    go.safety = o.safety;
+    go.safety = ParseMode(o.safety, "--safety");
     go.max_speed = o.max_speed;
     go.forest_density = o.forest_density;
     go.overrides = ParseSetsAndFaults(o.sets, o.faults);

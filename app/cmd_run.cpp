@@ -51,9 +51,7 @@ void PrintHuman(const TrialSummary& s) {
 
 int Run(const RunOptions& o) {
   try {
-    safety::Method method;
-    if (!ParseMethod(o.safety, &method))
-      throw InputError("--safety: expected off, on, brake or limiter, got '" + o.safety + "'");
+    const safety::Method method = ParseMode(o.safety, "--safety");
     if (o.max_time < 0) throw InputError("--max-time: expected a positive number of seconds");
     const Overrides overrides = ParseSetsAndFaults(o.sets, o.faults);
     const TrialConfig cfg = MakeTrialConfig(o.world, o.pilot, method, o.seed, o.max_time, overrides);

@@ -59,9 +59,6 @@ long Score(const TrialSummary& s, double max_time) {
 
 Game::Game(GameOptions options) : opt_(std::move(options)) {
   if (opt_.arenas.empty()) throw InputError("--world: no arena");
-  safety::Method m;
-  if (!ParseMethod(opt_.safety, &m))
-    throw InputError("--safety: expected off, on, brake or limiter, got '" + opt_.safety + "'");
   if (!(opt_.forest_density >= 0.25 && opt_.forest_density <= 2.0))
     throw InputError("--forest-density: expected a scale in [0.25, 2], got " + std::to_string(opt_.forest_density));
   if (!(opt_.max_speed > 0) || opt_.max_speed > 10)
@@ -98,9 +95,7 @@ void Game::StartCountdown() {
 }
 
 void Game::StartFlight() {
-  safety::Method method;
-  ParseMethod(opt_.safety, &method);
-  config_ = MakeTrialConfig(opt_.arenas[opt_.arena], "player", method, opt_.seed, opt_.max_time, opt_.overrides);
+  config_ = MakeTrialConfig(opt_.arenas[opt_.arena], "player", opt_.safety, opt_.seed, opt_.max_time, opt_.overrides);
   config_.world = world_;  // with the start screen's forest density
   config_.vehicle.teleop.forward_speed = opt_.max_speed;
   config_.vehicle.teleop.lateral_speed = opt_.max_speed;
@@ -188,7 +183,7 @@ void Game::Rewind() {
   next_checkpoint_t_ = trial_->t() + kCheckpointPeriod;
   voxels_.clear();  // refilled from the restored map
   voxels_seen_ = 0;
-  opt_.safety = MethodName(trial_->method());
+  opt_.safety = trial_->method();
   last_state_ = trial_->supervisor().state();
   returned_until_ = -1;
   prev_p_ = trial_->body().p_W;
@@ -227,9 +222,7 @@ void Game::MenuInput(const InputFrame& in) {
       opt_.arena = (opt_.arena + dir + n) % n;
       LoadArena();
     } else if (menu_row_ == 1) {
-      safety::Method m = safety::Method::kOff;  // an unknown name counts as off
-      ParseMethod(opt_.safety, &m);
-      opt_.safety = MethodName(NextMethod(m, dir));
+      opt_.safety = NextMethod(opt_.safety, dir);
     } else if (menu_row_ == 2) {
       opt_.max_speed = std::clamp(opt_.max_speed + 0.5 * dir, 0.5, 6.0);
     } else if (menu_row_ == 3) {
@@ -318,18 +311,15 @@ void Game::Update(const InputFrame& in, double frame_dt) {
           EndFlight(true);
           return;
         } else if (a == Action::kSafety) {
-          safety::Method now = safety::Method::kOff;  // an unknown name counts as off
-          ParseMethod(opt_.safety, &now);
-          opt_.safety = MethodName(NextMethod(now, 1));
+          opt_.safety = NextMethod(opt_.safety, 1);
           // Now, in this flight (after a stop in progress has ended), and recorded so that
           // the replay toggles at the same step; the next flight starts with it too.
-          safety::Method m;
-          ParseMethod(opt_.safety, &m);
-          trial_->RequestMethod(m);
-          safety_changes_.emplace_back(static_cast<long>(inputs_.size()), opt_.safety);
+          trial_->RequestMethod(opt_.safety);
+          const std::string name = MethodName(opt_.safety);
+          safety_changes_.emplace_back(static_cast<long>(inputs_.size()), name);
           notice_ = trial_->method_pending() && trial_->supervisor().state() != safety::SupervisorState::kMonitoring
-                        ? "safety " + opt_.safety + " when this stop ends"
-                        : "safety " + opt_.safety + " now";
+                        ? "safety " + name + " when this stop ends"
+                        : "safety " + name + " now";
           notice_until_ = clock_ + 2.5;
         }
       }
@@ -381,7 +371,7 @@ std::vector<std::string> Game::FlightHud() const {
     h.push_back(">>> SAFETY STOP - control taken <<<");
   else if (t.t() < returned_until_)
     h.push_back(">>> control returned <<<");
-  if (t.method_pending()) h.push_back("safety " + opt_.safety + " requested: it takes over when this stop ends");
+  if (t.method_pending()) h.push_back("safety " + std::string(MethodName(opt_.safety)) + " requested: it takes over when this stop ends");
   if (!input_message_.empty()) h.push_back("!!! " + input_message_);
   if (clock_ < notice_until_) h.push_back(notice_);
   if (phase_ == Phase::kPaused) h.push_back("PAUSED - Space/Start to resume, R restart, Esc end");
@@ -426,7 +416,7 @@ void Game::BuildFrame(int width, int height, render::Scene* scene) {
       hud_.push_back("SKYSTOP - fly to the goal; the safety module may stop you");
       const std::string rows[5] = {
           "arena      " + world_.name + "  (" + opt_.arenas[opt_.arena] + ")",
-          "safety     " + opt_.safety, Fmt("max speed  %.1f m/s", opt_.max_speed),
+          "safety     " + std::string(MethodName(opt_.safety)), Fmt("max speed  %.1f m/s", opt_.max_speed),
           HasForestGenerator(world_)
               ? Fmt("density    x%.2f  (%zu trunks)", opt_.forest_density, world_.obstacles.size())
               : std::string("density    -- (no forest in this arena)"),
@@ -440,7 +430,7 @@ void Game::BuildFrame(int width, int height, render::Scene* scene) {
     }
     case Phase::kCountdown:
       hud_.push_back(Fmt("          %d", std::max(1, static_cast<int>(std::ceil(countdown_left_ - 1e-9)))));
-      hud_.push_back("get ready: " + world_.name + ", safety " + opt_.safety);
+      hud_.push_back("get ready: " + world_.name + ", safety " + MethodName(opt_.safety));
       break;
     case Phase::kResult:
       hud_.insert(hud_.end(), result_lines_.begin(), result_lines_.end());

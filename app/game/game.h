@@ -38,7 +38,7 @@ constexpr double kCheckpointPeriod = 0.5;  ///< s of sim between the states kept
 struct GameOptions {
   std::vector<std::string> arenas = BuiltinWorlds();  ///< cycled by "next arena"
   int arena = 0;                 ///< index into arenas
-  std::string safety = "on";     ///< off | on | brake | limiter
+  safety::Method safety = safety::Method::kOn;  ///< the first flight's; the toggle cycles AllMethods()
   double max_speed = 2.0;        ///< full-stick forward / lateral speed (m/s)
   double forest_density = 1.0;   ///< scale on a forest arena's trunk count (0.25 .. 2)
   uint64_t seed = 1;

@@ -208,7 +208,7 @@ TEST(SafetyToggle, ActsMidFlightIsRecordedAndReplays) {
 TEST(Rewind, AfterACollisionGoesBackThreeSecondsFliesOnAndReplays) {
   TempDir dir;
   GameOptions go = Recorded(dir, 1, 20);  // warehouse
-  go.safety = "off";
+  go.safety = safety::Method::kOff;
   Game g(go);
   const double frame = 1.0 / 60;
   StartFlying(&g);
