@@ -4,7 +4,7 @@
 #include "engine/assets.h"
 #include "engine/errors.h"
 #include "engine/param_table.h"
-#include "engine/random.h"
+#include "safety/random.h"
 #include "engine/yaml_reader.h"
 
 #include <algorithm>

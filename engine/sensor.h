@@ -5,7 +5,7 @@
 // operator can command is covered), re-oriented randomly about z each scan so that coverage
 // fills in over time.
 
-#include "engine/random.h"
+#include "safety/random.h"
 #include "engine/world.h"
 
 #include <Eigen/Core>

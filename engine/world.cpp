@@ -1,7 +1,7 @@
 #include "engine/world.h"
 
 #include "engine/errors.h"
-#include "engine/random.h"
+#include "safety/random.h"
 #include "engine/yaml_reader.h"
 
 #include <algorithm>

@@ -6,22 +6,6 @@
 
 namespace skystop::safety {
 
-uint64_t Rng::Next() {
-  uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
-uint64_t Rng::Below(uint64_t n) {
-  const uint64_t limit = ~uint64_t{0} - (~uint64_t{0} % n);  // multiple of n
-  uint64_t x;
-  do {
-    x = Next();
-  } while (x >= limit);
-  return x % n;
-}
-
 double GridHalfExtent(const SafetyParams& params, double speed) {
   return std::min(params.grid_extent_max,
                   speed * speed / (2.0 * params.grid_decel) + params.grid_margin);
@@ -101,7 +85,7 @@ void StratifiedSample(const SafetyParams& params, const std::vector<double>& cos
 
   const double total = std::accumulate(params.stratum_fractions.begin(),
                                        params.stratum_fractions.end(), 0.0);
-  Rng rng(seed);
+  SplitMixRng rng(seed);
   double cumulative = 0.0;
   int begin = 0;
   for (int s = 0; s < 4; ++s) {

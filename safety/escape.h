@@ -31,6 +31,7 @@
 #include "safety/local_obstacles.h"
 #include "safety/map_query.h"
 #include "safety/params.h"
+#include "safety/random.h"
 
 #include <Eigen/Core>
 
@@ -38,18 +39,6 @@
 #include <vector>
 
 namespace skystop::safety {
-
-/// A small, portable, seeded generator (SplitMix64): same seed, same stream, everywhere.
-class Rng {
- public:
-  explicit Rng(uint64_t seed) : state_(seed) {}
-  uint64_t Next();
-  /// Uniform integer in [0, n), n > 0 (rejection sampling: unbiased).
-  uint64_t Below(uint64_t n);
-
- private:
-  uint64_t state_;
-};
 
 /// Axis-aligned bounds for escape points and trajectories (default: unbounded).
 struct Bounds {

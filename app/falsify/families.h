@@ -5,7 +5,7 @@
 // random sampling draws u uniformly and the search perturbs u. Everything here is a pure
 // function of its arguments: the same u and seed give the same text, byte for byte.
 
-#include "engine/random.h"
+#include "safety/random.h"
 
 #include <cstdint>
 #include <string>

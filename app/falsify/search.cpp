@@ -2,7 +2,7 @@
 
 #include "engine/errors.h"
 #include "engine/param_table.h"
-#include "engine/random.h"
+#include "safety/random.h"
 
 #include <algorithm>
 #include <cstdio>

@@ -1,7 +1,7 @@
 // Ground-truth geometry: signed distances to each obstacle type against hand-computed
 // values, and the world index's nearest-distance and raycast queries against brute force
 // (over the obstacles, and, for the raycast, an independent sphere-tracing march).
-#include "engine/random.h"
+#include "safety/random.h"
 #include "engine/world.h"
 
 #include <gtest/gtest.h>

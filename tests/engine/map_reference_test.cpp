@@ -17,7 +17,7 @@
 #include "reference_observed_map.h"
 
 #include "engine/observed_map.h"
-#include "engine/random.h"
+#include "safety/random.h"
 #include "engine/sensor.h"
 #include "engine/trial.h"
 #include "engine/world.h"

@@ -4,7 +4,7 @@
 // with the cell cache. With no noise and no dropouts every sensor return lies on a true
 // surface and every direction is covered.
 #include "engine/observed_map.h"
-#include "engine/random.h"
+#include "safety/random.h"
 #include "engine/sensor.h"
 #include "engine/world.h"
 

@@ -88,8 +88,8 @@ TEST(Stratified, TiesAreBrokenByIndex) {
   EXPECT_EQ(out, (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7}));
 }
 
-TEST(Rng, BelowStaysInRangeAndCoversIt) {
-  Rng r(1);
+TEST(SplitMixRng, BelowStaysInRangeAndCoversIt) {
+  SplitMixRng r(1);
   std::set<uint64_t> seen;
   for (int i = 0; i < 1000; ++i) {
     const uint64_t x = r.Below(7);

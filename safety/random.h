@@ -1,6 +1,9 @@
 #pragma once
-// Deterministic, portable random numbers: the same seed gives the same stream on every
-// platform and standard library (std::*_distribution does not promise that).
+// The one family of random numbers, for the engine and the safety module alike (it lives in
+// the lowest layer, which links nothing): deterministic and portable, the same seed gives
+// the same stream on every platform and standard library (std::*_distribution does not
+// promise that). SplitMix64 mixes seeds and drives SplitMixRng (the escape sampler's small
+// stream); Rng is xoshiro256** seeded through it, with uniform and normal draws.
 
 #include <cmath>
 #include <cstdint>
@@ -17,6 +20,29 @@ inline uint64_t SplitMix64(uint64_t x) {
 
 /// Combines a base seed with another (a trial seed, a stream id) into a new seed.
 inline uint64_t MixSeed(uint64_t a, uint64_t b) { return SplitMix64(a ^ SplitMix64(b + 0x51ED)); }
+
+/// The SplitMix64 sequence itself as a stream: draw k is SplitMix64(seed + k * golden).
+class SplitMixRng {
+ public:
+  explicit SplitMixRng(uint64_t seed) : state_(seed) {}
+  uint64_t Next() {
+    const uint64_t x = SplitMix64(state_);
+    state_ += 0x9E3779B97F4A7C15ull;
+    return x;
+  }
+  /// Uniform integer in [0, n), n > 0 (rejection sampling: unbiased).
+  uint64_t Below(uint64_t n) {
+    const uint64_t limit = ~uint64_t{0} - (~uint64_t{0} % n);  // a multiple of n
+    uint64_t x;
+    do {
+      x = Next();
+    } while (x >= limit);
+    return x % n;
+  }
+
+ private:
+  uint64_t state_;
+};
 
 /// xoshiro256** generator with uniform and normal draws.
 class Rng {
