@@ -206,11 +206,7 @@ void Game::MenuInput(const InputFrame& in) {
       case Action::kMenuRight: dir = 1; break;
       case Action::kNext: dir = 1; menu_row_ = 0; break;
       case Action::kSafety: dir = 1; menu_row_ = 1; break;
-      case Action::kCamera: {
-        const int m = (static_cast<int>(rig_.mode()) + 1) % 3;
-        rig_.set_mode(static_cast<render::CameraMode>(m));
-        break;
-      }
+      case Action::kCamera: NextCamera(); break;
       case Action::kConfirm: StartCountdown(); return;
       case Action::kCancel:
       case Action::kQuit: Enter(Phase::kQuit); return;
@@ -281,77 +277,85 @@ void Game::Update(const InputFrame& in, double frame_dt) {
     return;
   }
   switch (phase_) {
-    case Phase::kStart:
-      MenuInput(in);
-      break;
-    case Phase::kCountdown:
-      if (in.Has(Action::kCancel)) {
-        Enter(Phase::kStart);
-        break;
-      }
-      if (in.Has(Action::kCamera)) rig_.set_mode(static_cast<render::CameraMode>((static_cast<int>(rig_.mode()) + 1) % 3));
-      countdown_left_ -= frame_dt;
-      if (countdown_left_ <= 1e-9) StartFlight();
-      break;
+    case Phase::kStart: MenuInput(in); break;
+    case Phase::kCountdown: CountdownInput(in, frame_dt); break;
     case Phase::kFlight:
-    case Phase::kPaused: {
-      bool step = phase_ == Phase::kFlight;
-      for (Action a : in.actions) {
-        if (a == Action::kPause) {
-          Enter(phase_ == Phase::kFlight ? Phase::kPaused : Phase::kFlight);
-          step = false;  // resume on the next frame with a fresh accumulator
-          acc_ = 0;
-        } else if (a == Action::kCamera) {
-          rig_.set_mode(static_cast<render::CameraMode>((static_cast<int>(rig_.mode()) + 1) % 3));
-        } else if (a == Action::kRestart) {
-          EndFlight(true);
-          StartCountdown();
-          return;
-        } else if (a == Action::kCancel) {
-          EndFlight(true);
-          return;
-        } else if (a == Action::kSafety) {
-          opt_.safety = NextMethod(opt_.safety, 1);
-          // Now, in this flight (after a stop in progress has ended), and recorded so that
-          // the replay toggles at the same step; the next flight starts with it too.
-          trial_->RequestMethod(opt_.safety);
-          const std::string name = MethodName(opt_.safety);
-          safety_changes_.emplace_back(static_cast<long>(inputs_.size()), name);
-          notice_ = trial_->method_pending() && trial_->supervisor().state() != safety::SupervisorState::kMonitoring
-                        ? "safety " + name + " when this stop ends"
-                        : "safety " + name + " now";
-          notice_until_ = clock_ + 2.5;
-        }
-      }
-      if (step) FlightStep(in, frame_dt);
-      break;
+    case Phase::kPaused: FlightInput(in, frame_dt); break;
+    case Phase::kResult: ResultInput(in); break;
+    case Phase::kQuit: break;
+  }
+}
+
+void Game::CountdownInput(const InputFrame& in, double frame_dt) {
+  if (in.Has(Action::kCancel)) {
+    Enter(Phase::kStart);
+    return;
+  }
+  if (in.Has(Action::kCamera)) NextCamera();
+  countdown_left_ -= frame_dt;
+  if (countdown_left_ <= 1e-9) StartFlight();
+}
+
+void Game::NextCamera() { rig_.set_mode(static_cast<render::CameraMode>((static_cast<int>(rig_.mode()) + 1) % 3)); }
+
+void Game::FlightInput(const InputFrame& in, double frame_dt) {
+  bool step = phase_ == Phase::kFlight;
+  for (Action a : in.actions) {
+    if (a == Action::kPause) {
+      Enter(phase_ == Phase::kFlight ? Phase::kPaused : Phase::kFlight);
+      step = false;  // resume on the next frame with a fresh accumulator
+      acc_ = 0;
+    } else if (a == Action::kCamera) {
+      NextCamera();
+    } else if (a == Action::kRestart) {
+      EndFlight(true);
+      StartCountdown();
+      return;
+    } else if (a == Action::kCancel) {
+      EndFlight(true);
+      return;
+    } else if (a == Action::kSafety) {
+      ToggleSafety();
     }
-    case Phase::kResult:
-      for (Action a : in.actions) {
-        if (a == Action::kRewind && CanRewind()) {
-          Rewind();
-          return;
-        }
-        if (a == Action::kConfirm || a == Action::kRestart) {
-          StartCountdown();
-          return;
-        }
-        if (a == Action::kNext) {
-          opt_.arena = (opt_.arena + 1) % static_cast<int>(opt_.arenas.size());
-          LoadArena();
-          StartCountdown();
-          return;
-        }
-        if (a == Action::kCancel) {
-          trial_.reset();
-          LoadArena();
-          Enter(Phase::kStart);
-          return;
-        }
-      }
-      break;
-    case Phase::kQuit:
-      break;
+  }
+  if (step) FlightStep(in, frame_dt);
+}
+
+void Game::ToggleSafety() {
+  opt_.safety = NextMethod(opt_.safety, 1);
+  // Now, in this flight (after a stop in progress has ended), and recorded so that the
+  // replay toggles at the same step; the next flight starts with it too.
+  trial_->RequestMethod(opt_.safety);
+  const std::string name = MethodName(opt_.safety);
+  safety_changes_.emplace_back(static_cast<long>(inputs_.size()), name);
+  notice_ = trial_->method_pending() && trial_->supervisor().state() != safety::SupervisorState::kMonitoring
+                ? "safety " + name + " when this stop ends"
+                : "safety " + name + " now";
+  notice_until_ = clock_ + 2.5;
+}
+
+void Game::ResultInput(const InputFrame& in) {
+  for (Action a : in.actions) {
+    if (a == Action::kRewind && CanRewind()) {
+      Rewind();
+      return;
+    }
+    if (a == Action::kConfirm || a == Action::kRestart) {
+      StartCountdown();
+      return;
+    }
+    if (a == Action::kNext) {
+      opt_.arena = (opt_.arena + 1) % static_cast<int>(opt_.arenas.size());
+      LoadArena();
+      StartCountdown();
+      return;
+    }
+    if (a == Action::kCancel) {
+      trial_.reset();
+      LoadArena();
+      Enter(Phase::kStart);
+      return;
+    }
   }
 }
 

@@ -113,7 +113,13 @@ class Game {
   void EndFlight(bool aborted);
   void KeepCheckpoint();
   void Rewind();
+  // Update() by phase.
   void MenuInput(const InputFrame& in);
+  void CountdownInput(const InputFrame& in, double frame_dt);
+  void FlightInput(const InputFrame& in, double frame_dt);  ///< flight and paused
+  void ResultInput(const InputFrame& in);
+  void ToggleSafety();
+  void NextCamera();
   void FlightStep(const InputFrame& in, double frame_dt);
   std::vector<std::string> FlightHud() const;
 

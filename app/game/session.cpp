@@ -183,15 +183,54 @@ std::string WriteSession(const std::string& root, const std::string& stamp, cons
   return dir.string();
 }
 
-Session LoadSession(const std::string& dir, bool with_inputs) {
-  Session s;
-  s.dir = dir;
-  if (!fs::is_directory(dir)) throw InputError(dir + ": not a session directory");
-  const std::string sp = (fs::path(dir) / "session.json").string();
-  std::string text;
-  const json j = ParseJsonFile(sp, &text);
-  if (!j.is_object()) throw InputError(sp + ":1: expected a JSON object");
-  SessionInfo& i = s.info;
+namespace {
+
+void ReadOverrides(const json& j, const std::string& text, const std::string& sp, SessionInfo* info) {
+  SessionInfo& i = *info;
+  if (j.contains("overrides")) {  // optional: sessions recorded before --set had none
+    const std::string where = sp + ":" + std::to_string(KeyLine(text, "overrides")) + ": field 'overrides'";
+    const json& ov = j["overrides"];
+    if (!ov.is_object()) throw InputError(where + ": expected an object of \"SECTION.KEY\": value");
+    std::vector<std::string> args;
+    for (auto it = ov.begin(); it != ov.end(); ++it) args.push_back(it.key() + "=" + it.value().dump());
+    try {
+      for (const Override& o : ParseOverrides(args, "overrides:", true)) i.overrides.push_back(o.Text());
+    } catch (const InputError& e) {
+      throw InputError(where + ": " + e.what());
+    }
+  }
+}
+
+void ReadSafetyChanges(const json& j, const std::string& text, const std::string& sp, SessionInfo* info) {
+  SessionInfo& i = *info;
+  if (j.contains("safety_changes")) {  // optional: sessions recorded before the toggle had none
+    const std::string where = sp + ":" + std::to_string(KeyLine(text, "safety_changes")) + ": field 'safety_changes'";
+    const json& ch = j["safety_changes"];
+    if (!ch.is_array()) throw InputError(where + ": expected a list of {step, safety}");
+    long last = 0;
+    for (const json& c : ch) {
+      safety::Method m;
+      if (!c.is_object() || !c.contains("step") || !c["step"].is_number_integer() || !c.contains("safety") ||
+          !c["safety"].is_string())
+        throw InputError(where + ": expected entries {\"step\": integer, \"safety\": off|on|brake|limiter}, got " +
+                         c.dump());
+      const long k = c["step"].get<long>();
+      if (k < last || k > i.steps)
+        throw InputError(where + ": step " + std::to_string(k) + " out of order or beyond the " +
+                         std::to_string(i.steps) + " steps flown");
+      if (!ParseMethod(c["safety"].get<std::string>(), &m))
+        throw InputError(where + ": expected safety off, on, brake or limiter, got '" + c["safety"].get<std::string>() + "'");
+      i.safety_changes.emplace_back(k, c["safety"].get<std::string>());
+      last = k;
+    }
+  }
+
+}
+
+/// session.json's required fields and the optional ones older sessions lack.
+SessionInfo ReadSessionInfo(const json& j, const std::string& text, const std::string& sp) {
+  SessionInfo info;
+  SessionInfo& i = info;
   i.format = Get<std::string>(j, text, sp, "format");
   if (i.format != "skystop-session/1")
     throw InputError(sp + ":" + std::to_string(KeyLine(text, "format")) + ": unknown format '" + i.format + "'");
@@ -225,41 +264,14 @@ Session LoadSession(const std::string& dir, bool with_inputs) {
       throw InputError(sp + ":" + std::to_string(KeyLine(text, "forest_density")) +
                        ": field 'forest_density': expected a scale in [0.25, 2]");
   }
-  if (j.contains("overrides")) {  // optional: sessions recorded before --set had none
-    const std::string where = sp + ":" + std::to_string(KeyLine(text, "overrides")) + ": field 'overrides'";
-    const json& ov = j["overrides"];
-    if (!ov.is_object()) throw InputError(where + ": expected an object of \"SECTION.KEY\": value");
-    std::vector<std::string> args;
-    for (auto it = ov.begin(); it != ov.end(); ++it) args.push_back(it.key() + "=" + it.value().dump());
-    try {
-      for (const Override& o : ParseOverrides(args, "overrides:", true)) i.overrides.push_back(o.Text());
-    } catch (const InputError& e) {
-      throw InputError(where + ": " + e.what());
-    }
-  }
-  if (j.contains("safety_changes")) {  // optional: sessions recorded before the toggle had none
-    const std::string where = sp + ":" + std::to_string(KeyLine(text, "safety_changes")) + ": field 'safety_changes'";
-    const json& ch = j["safety_changes"];
-    if (!ch.is_array()) throw InputError(where + ": expected a list of {step, safety}");
-    long last = 0;
-    for (const json& c : ch) {
-      safety::Method m;
-      if (!c.is_object() || !c.contains("step") || !c["step"].is_number_integer() || !c.contains("safety") ||
-          !c["safety"].is_string())
-        throw InputError(where + ": expected entries {\"step\": integer, \"safety\": off|on|brake|limiter}, got " +
-                         c.dump());
-      const long k = c["step"].get<long>();
-      if (k < last || k > i.steps)
-        throw InputError(where + ": step " + std::to_string(k) + " out of order or beyond the " +
-                         std::to_string(i.steps) + " steps flown");
-      if (!ParseMethod(c["safety"].get<std::string>(), &m))
-        throw InputError(where + ": expected safety off, on, brake or limiter, got '" + c["safety"].get<std::string>() + "'");
-      i.safety_changes.emplace_back(k, c["safety"].get<std::string>());
-      last = k;
-    }
-  }
+  ReadOverrides(j, text, sp, &i);
+  ReadSafetyChanges(j, text, sp, &i);
+  return info;
+}
 
-  const std::string mp = (fs::path(dir) / "summary.json").string();
+/// The summary's fields the session list shows (the whole text is kept for the replay).
+void ReadSummary(const std::string& mp, Session* session) {
+  Session& s = *session;
   const json m = ParseJsonFile(mp, &s.summary_json);
   s.outcome = Get<std::string>(m, s.summary_json, mp, "outcome");
   s.time_s = Get<double>(m, s.summary_json, mp, "time_s");
@@ -271,36 +283,54 @@ Session LoadSession(const std::string& dir, bool with_inputs) {
   else
     s.min_obstacle_distance_m = std::numeric_limits<double>::quiet_NaN();
 
-  if (with_inputs) {
-    const std::string ip = (fs::path(dir) / "inputs.csv").string();
-    std::istringstream in(ReadAll(ip));
-    std::string line;
-    int n = 0;
-    while (std::getline(in, line)) {
-      ++n;
-      if (n == 1) {
-        if (line != "step,forward,left,up,yaw_rate")
-          throw InputError(ip + ":1: expected the header 'step,forward,left,up,yaw_rate'");
-        continue;
-      }
-      if (line.empty()) throw InputError(ip + ":" + std::to_string(n) + ": empty line");
-      double v[5];
-      const char* p = line.c_str();
-      for (int k = 0; k < 5; ++k) {
-        char* end = nullptr;
-        v[k] = std::strtod(p, &end);
-        if (end == p || !std::isfinite(v[k]) || (k < 4 ? *end != ',' : *end != '\0'))
-          throw InputError(ip + ":" + std::to_string(n) + ": expected 5 numbers 'step,forward,left,up,yaw_rate', got '" + line + "'");
-        p = end + 1;
-      }
-      if (v[0] != static_cast<double>(s.inputs.size()))
-        throw InputError(ip + ":" + std::to_string(n) + ": expected step " + std::to_string(s.inputs.size()));
-      s.inputs.push_back({v[1], v[2], v[3], v[4]});
+}
+
+/// inputs.csv: one stick command per step, exactly `steps` of them.
+std::vector<StickCommand> ReadInputs(const std::string& ip, long steps) {
+  std::vector<StickCommand> inputs;
+  std::istringstream in(ReadAll(ip));
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (n == 1) {
+      if (line != "step,forward,left,up,yaw_rate")
+        throw InputError(ip + ":1: expected the header 'step,forward,left,up,yaw_rate'");
+      continue;
     }
-    if (static_cast<long>(s.inputs.size()) != i.steps)
-      throw InputError(ip + ":" + std::to_string(n + 1) + ": truncated: " + std::to_string(s.inputs.size()) +
-                       " rows, session.json says " + std::to_string(i.steps) + " steps");
+    if (line.empty()) throw InputError(ip + ":" + std::to_string(n) + ": empty line");
+    double v[5];
+    const char* p = line.c_str();
+    for (int k = 0; k < 5; ++k) {
+      char* end = nullptr;
+      v[k] = std::strtod(p, &end);
+      if (end == p || !std::isfinite(v[k]) || (k < 4 ? *end != ',' : *end != '\0'))
+        throw InputError(ip + ":" + std::to_string(n) + ": expected 5 numbers 'step,forward,left,up,yaw_rate', got '" + line + "'");
+      p = end + 1;
+    }
+    if (v[0] != static_cast<double>(inputs.size()))
+      throw InputError(ip + ":" + std::to_string(n) + ": expected step " + std::to_string(inputs.size()));
+    inputs.push_back({v[1], v[2], v[3], v[4]});
   }
+  if (static_cast<long>(inputs.size()) != steps)
+    throw InputError(ip + ":" + std::to_string(n + 1) + ": truncated: " + std::to_string(inputs.size()) +
+                     " rows, session.json says " + std::to_string(steps) + " steps");
+  return inputs;
+}
+
+}  // namespace
+
+Session LoadSession(const std::string& dir, bool with_inputs) {
+  Session s;
+  s.dir = dir;
+  if (!fs::is_directory(dir)) throw InputError(dir + ": not a session directory");
+  const std::string sp = (fs::path(dir) / "session.json").string();
+  std::string text;
+  const json j = ParseJsonFile(sp, &text);
+  if (!j.is_object()) throw InputError(sp + ":1: expected a JSON object");
+  s.info = ReadSessionInfo(j, text, sp);
+  ReadSummary((fs::path(dir) / "summary.json").string(), &s);
+  if (with_inputs) s.inputs = ReadInputs((fs::path(dir) / "inputs.csv").string(), s.info.steps);
   return s;
 }
 
