@@ -70,161 +70,207 @@ bool ValidOperator(const std::string& s) {
 }
 
 
+/// The game's options from the flags (validated; a bad --world fails when the game loads it).
+game::GameOptions GameOptionsFrom(const PlayOptions& o) {
+  game::GameOptions go;
+  const std::vector<std::string> builtin = BuiltinWorlds();
+  const auto it = std::find(builtin.begin(), builtin.end(), o.world);
+  if (it != builtin.end()) {
+    go.arena = static_cast<int>(it - builtin.begin());
+  } else {
+    go.arenas.insert(go.arenas.begin(), o.world);
+    go.arena = 0;
+  }
+  go.safety = ParseMode(o.safety, "--safety");
+  go.max_speed = o.max_speed;
+  go.forest_density = o.forest_density;
+  go.overrides = ParseSetsAndFaults(o.sets, o.faults);
+  for (const Override& v : go.overrides)
+    if (v.section == "operator") throw InputError("--set " + v.Text() + ": operator.* does not apply to play (the pilot is you)");
+  go.seed = o.seed;
+  go.operator_name = o.op;
+  if (!o.no_record && !o.bench) go.sessions_root = game::SessionsRoot();
+  go.stamp = [] { return Stamp("%Y%m%d-%H%M%S"); };
+  go.started = [] { return Stamp("%Y-%m-%d %H:%M:%S"); };
+  if (o.bench) go.countdown = 0;
+  return go;
+}
+
+void CheckPlayFlags(const PlayOptions& o, int* w, int* h) {
+  if (!o.screenshot.empty()) RequireExtension(o.screenshot, "--screenshot", ".png", "a PNG image");
+  ParseSize(o.size, w, h);
+  if (!ValidOperator(o.op))
+    throw InputError("--operator: expected a name of letters, digits, '-', '_' or '.', got '" + o.op + "'");
+  if (o.frames < 0) throw InputError("--max-frames: expected a number of frames >= 0");
+  if (!(o.render_scale >= 0.25 && o.render_scale <= 1.0))
+    throw InputError("--render-scale: expected a number in [0.25, 1], got " + std::to_string(o.render_scale));
+}
+
+/// This process's CPU time, all threads (llvmpipe's rasterisers included), ms.
+double CpuMs() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return (u.ru_utime.tv_sec + u.ru_stime.tv_sec) * 1e3 + (u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-3;
+}
+
+/// `play --bench`: where each frame's time went, and the summary lines.
+struct FrameTimes {
+  std::vector<double> frame_ms, delay_us, update_ms, build_ms, draw_ms, swap_ms;
+  double cpu0 = 0;
+  void Print(int w, int h) const {
+    std::printf("frames %zu at %dx%d: frame time median %.2f ms, p99 %.2f ms; "
+                "input sample to physics step done median %.0f us, p99 %.0f us\n",
+                frame_ms.size(), w, h, Percentile(frame_ms, 0.5), Percentile(frame_ms, 0.99),
+                Percentile(delay_us, 0.5), Percentile(delay_us, 0.99));
+    std::printf("cpu time per frame (all threads): %.2f ms\n",
+                (CpuMs() - cpu0) / static_cast<double>(std::max<size_t>(frame_ms.size() - 1, 1)));
+    std::printf("median per phase: simulation %.2f ms, scene %.2f ms, GL submit %.2f ms, "
+                "swap (rasterise and present) %.2f ms\n",
+                Percentile(update_ms, 0.5), Percentile(build_ms, 0.5), Percentile(draw_ms, 0.5),
+                Percentile(swap_ms, 0.5));
+    std::printf("(input is sampled once per frame and applied to every physics step of that frame: "
+                "the stick reaches the physics within the same frame)\n");
+  }
+};
+
+/// Where a frame's input comes from: a script (1/60 s a frame), the benchmark's straight
+/// flight (1/60 s a frame: every run draws the same frames), or the live devices (wall time).
+struct InputSource {
+  game::ScriptInput* script = nullptr;
+  game::DeviceInput* dev = nullptr;
+  bool bench = false;
+  double script_clock = 0;
+  long last_us = WallMicros();
+  game::InputFrame Next(long frame, long now_us, double* frame_dt) {
+    constexpr double kScriptFrame = 1.0 / 60.0;
+    game::InputFrame in;
+    if (script) {
+      in = script->Frame(script_clock);
+      *frame_dt = kScriptFrame;
+      script_clock += kScriptFrame;
+    } else if (bench) {
+      if (frame == 0) in.actions.push_back(game::Action::kConfirm);
+      in.sticks[game::Axis::kForward] = 0.6;
+      in.sticks[game::Axis::kYaw] = 0.1;
+      in.source = "bench";
+      *frame_dt = kScriptFrame;
+    } else {
+      in = dev->Sample();
+      *frame_dt = std::min(0.25, (now_us - last_us) * 1e-6);  // a stall (window drag) is not simulated
+    }
+    last_us = now_us;
+    return in;
+  }
+};
+
+/// The window, with the swap interval each kind of run wants; null (after saying why) when
+/// there is no display.
+std::unique_ptr<render::SdlWindow> OpenWindow(const PlayOptions& o, int w, int h, bool paced) {
+  std::unique_ptr<render::SdlWindow> win;
+  try {
+    render::GlRendererOptions ro;
+    ro.render_scale = static_cast<float>(o.render_scale);
+    win = std::make_unique<render::SdlWindow>("skystop play", w, h, ro, true);
+  } catch (const std::runtime_error& e) {
+    std::fprintf(stderr, "skystop play: %s (no display? try SDL_VIDEODRIVER=offscreen)\n", e.what());
+    return nullptr;
+  }
+  if (o.fullscreen) SDL_SetWindowFullscreen(win->window(), SDL_WINDOW_FULLSCREEN_DESKTOP);
+  // Vsync paces the live game; scripted and benchmark runs go as fast as they can.
+  // Live: adaptive vsync where the driver has it (a frame that misses the refresh is shown
+  // at once instead of waiting a whole refresh, which would halve the rate), else vsync.
+  if (!paced) SDL_GL_SetSwapInterval(0);
+  else if (SDL_GL_SetSwapInterval(-1) != 0) SDL_GL_SetSwapInterval(1);
+  return win;
+}
+
+/// The frame loop: input, update, scene, draw, swap, until the game quits (or --max-frames,
+/// or the benchmark's frames).
+long RunFrames(const PlayOptions& o, game::Game* game, render::SdlWindow* win, InputSource* src, FrameTimes* times) {
+  render::Scene scene;
+  long frame = 0;
+  const long bench_frames = o.frames > 0 ? o.frames : 600;
+  while (game->phase() != game::Phase::kQuit) {
+    SDL_Event e;  // every pending event, then one sample for this frame
+    bool quit = false;
+    while (SDL_PollEvent(&e)) {
+      if (e.type == SDL_QUIT) quit = true;
+      if (src->dev) src->dev->HandleEvent(e);
+    }
+    const long t0 = WallMicros();
+    double frame_dt = 0;
+    game::InputFrame in = src->Next(frame, t0, &frame_dt);
+    if (quit) in.actions.push_back(game::Action::kQuit);
+    game->Update(in, frame_dt);
+    const long t1 = WallMicros();
+    if (o.bench && game->last_steps() > 0) times->delay_us.push_back(static_cast<double>(t1 - t0));
+    if (game->phase() == game::Phase::kQuit) break;
+    int dw = 0, dh = 0;
+    win->Size(&dw, &dh);
+    game->BuildFrame(dw, dh, &scene);
+    const long t2 = WallMicros();
+    const bool last = o.frames > 0 && frame + 1 >= o.frames;
+    std::vector<uint8_t> rgb;
+    win->Draw(scene, last && !o.screenshot.empty() ? &rgb : nullptr);
+    if (!rgb.empty() && !render::WritePng(o.screenshot, dw, dh, rgb.data()))
+      std::fprintf(stderr, "skystop play: cannot write %s\n", o.screenshot.c_str());
+    const long t3 = WallMicros();
+    win->Swap();
+    ++frame;
+    if (o.bench) {
+      const long t4 = WallMicros();
+      if (frame == 1) times->cpu0 = CpuMs();
+      times->frame_ms.push_back((t4 - t0) * 1e-3);
+      times->update_ms.push_back((t1 - t0) * 1e-3);
+      times->build_ms.push_back((t2 - t1) * 1e-3);
+      times->draw_ms.push_back((t3 - t2) * 1e-3);
+      times->swap_ms.push_back((t4 - t3) * 1e-3);
+      if (frame >= bench_frames || game->phase() == game::Phase::kResult) break;
+    }
+    if (o.frames > 0 && frame >= o.frames) {
+      game->Quit();
+      break;
+    }
+  }
+  return frame;
+}
+
 int Play(const PlayOptions& o) {
   try {
-    if (!o.screenshot.empty()) RequireExtension(o.screenshot, "--screenshot", ".png", "a PNG image");
     int w = 0, h = 0;
-    ParseSize(o.size, &w, &h);
-    if (!ValidOperator(o.op))
-      throw InputError("--operator: expected a name of letters, digits, '-', '_' or '.', got '" + o.op + "'");
-    if (o.frames < 0) throw InputError("--max-frames: expected a number of frames >= 0");
-    if (!(o.render_scale >= 0.25 && o.render_scale <= 1.0))
-      throw InputError("--render-scale: expected a number in [0.25, 1], got " + std::to_string(o.render_scale));
+    CheckPlayFlags(o, &w, &h);
     const game::InputMode mode = game::ParseInputMode(o.input);
     const std::string pad_file = o.gamepad.empty() ? AssetPath("gamepad.yaml") : o.gamepad;
     const game::GamepadConfig pad = game::LoadGamepadConfig(pad_file);
     std::unique_ptr<game::ScriptInput> script;
     if (!o.script.empty()) script = std::make_unique<game::ScriptInput>(o.script);
-
-    game::GameOptions go;
-    const std::vector<std::string> builtin = BuiltinWorlds();
-    const auto it = std::find(builtin.begin(), builtin.end(), o.world);
-    if (it != builtin.end()) {
-      go.arena = static_cast<int>(it - builtin.begin());
-    } else {
-      go.arenas.insert(go.arenas.begin(), o.world);
-      go.arena = 0;
-    }
-    go.safety = ParseMode(o.safety, "--safety");
-    go.max_speed = o.max_speed;
-    go.forest_density = o.forest_density;
-    go.overrides = ParseSetsAndFaults(o.sets, o.faults);
-    for (const Override& v : go.overrides)
-      if (v.section == "operator") throw InputError("--set " + v.Text() + ": operator.* does not apply to play (the pilot is you)");
-    go.seed = o.seed;
-    go.operator_name = o.op;
-    if (!o.no_record && !o.bench) go.sessions_root = game::SessionsRoot();
-    go.stamp = [] { return Stamp("%Y%m%d-%H%M%S"); };
-    go.started = [] { return Stamp("%Y-%m-%d %H:%M:%S"); };
-    if (o.bench) go.countdown = 0;
-    game::Game game(go);  // loads the arena: a bad --world fails here, before any window
+    game::Game game(GameOptionsFrom(o));  // loads the arena: a bad --world fails here, before any window
 
     if (SDL_InitSubSystem(SDL_INIT_GAMECONTROLLER | SDL_INIT_EVENTS) != 0)
       throw std::runtime_error(std::string("SDL init failed: ") + SDL_GetError());
     struct SdlQuit {
       ~SdlQuit() { SDL_QuitSubSystem(SDL_INIT_GAMECONTROLLER | SDL_INIT_EVENTS); }
     } sdl_quit;
-    std::unique_ptr<render::SdlWindow> win;
-    try {
-      render::GlRendererOptions ro;
-      ro.render_scale = static_cast<float>(o.render_scale);
-      win = std::make_unique<render::SdlWindow>("skystop play", w, h, ro, true);
-    } catch (const std::runtime_error& e) {
-      std::fprintf(stderr, "skystop play: %s (no display? try SDL_VIDEODRIVER=offscreen)\n", e.what());
-      return 1;
-    }
-    if (o.fullscreen) SDL_SetWindowFullscreen(win->window(), SDL_WINDOW_FULLSCREEN_DESKTOP);
-    // Vsync paces the live game; scripted and benchmark runs go as fast as they can.
-    // Live: adaptive vsync where the driver has it (a frame that misses the refresh is shown
-    // at once instead of waiting a whole refresh, which would halve the rate), else vsync.
-    if (script || o.bench) SDL_GL_SetSwapInterval(0);
-    else if (SDL_GL_SetSwapInterval(-1) != 0) SDL_GL_SetSwapInterval(1);
+    std::unique_ptr<render::SdlWindow> win = OpenWindow(o, w, h, !script && !o.bench);
+    if (!win) return 1;
     std::unique_ptr<game::DeviceInput> dev;
     if (!script && !o.bench) dev = std::make_unique<game::DeviceInput>(pad, mode);
     std::fprintf(stderr, "skystop play: %s, %s\n", win->Description().c_str(),
                  script ? "scripted input" : o.bench ? "benchmark" : dev->has_controller() ? "gamepad" : "keyboard");
-
-    render::Scene scene;
-    const double kScriptFrame = 1.0 / 60.0;
-    long frame = 0;
-    double script_clock = 0;
-    long last_us = WallMicros();
-    std::vector<double> frame_ms, delay_us;
-    std::vector<double> update_ms, build_ms, draw_ms, swap_ms;  // where a frame's time goes
-    auto cpu_ms = [] {  // this process, all threads (llvmpipe's rasterisers included)
-      rusage u{};
-      getrusage(RUSAGE_SELF, &u);
-      return (u.ru_utime.tv_sec + u.ru_stime.tv_sec) * 1e3 + (u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-3;
-    };
-    double cpu0 = 0;
-    long bench_frames = o.frames > 0 ? o.frames : 600;
-    while (game.phase() != game::Phase::kQuit) {
-      // Input: every pending event, then one sample for this frame.
-      SDL_Event e;
-      bool quit = false;
-      while (SDL_PollEvent(&e)) {
-        if (e.type == SDL_QUIT) quit = true;
-        if (dev) dev->HandleEvent(e);
-      }
-      const long t0 = WallMicros();
-      game::InputFrame in;
-      double frame_dt;
-      if (script) {
-        in = script->Frame(script_clock);
-        frame_dt = kScriptFrame;
-        script_clock += kScriptFrame;
-      } else if (o.bench) {
-        if (frame == 0) in.actions.push_back(game::Action::kConfirm);
-        in.sticks[game::Axis::kForward] = 0.6;
-        in.sticks[game::Axis::kYaw] = 0.1;
-        in.source = "bench";
-        frame_dt = kScriptFrame;  // 60 Hz of flight per frame: every run draws the same frames
-      } else {
-        in = dev->Sample();
-        frame_dt = std::min(0.25, (t0 - last_us) * 1e-6);  // a stall (window drag) is not simulated
-      }
-      last_us = t0;
-      if (quit) in.actions.push_back(game::Action::kQuit);
-      game.Update(in, frame_dt);
-      const long t1 = WallMicros();
-      if (o.bench && game.last_steps() > 0) delay_us.push_back(static_cast<double>(t1 - t0));
-      if (game.phase() == game::Phase::kQuit) break;
-      int dw = 0, dh = 0;
-      win->Size(&dw, &dh);
-      game.BuildFrame(dw, dh, &scene);
-      const long t2 = WallMicros();
-      const bool last = o.frames > 0 && frame + 1 >= o.frames;
-      std::vector<uint8_t> rgb;
-      win->Draw(scene, last && !o.screenshot.empty() ? &rgb : nullptr);
-      if (!rgb.empty() && !render::WritePng(o.screenshot, dw, dh, rgb.data()))
-        std::fprintf(stderr, "skystop play: cannot write %s\n", o.screenshot.c_str());
-      const long t3 = WallMicros();
-      win->Swap();
-      ++frame;
-      if (o.bench) {
-        const long t4 = WallMicros();
-        if (frame == 1) cpu0 = cpu_ms();
-        frame_ms.push_back((t4 - t0) * 1e-3);
-        update_ms.push_back((t1 - t0) * 1e-3);
-        build_ms.push_back((t2 - t1) * 1e-3);
-        draw_ms.push_back((t3 - t2) * 1e-3);
-        swap_ms.push_back((t4 - t3) * 1e-3);
-        if (frame >= bench_frames || game.phase() == game::Phase::kResult) break;
-      }
-      if (o.frames > 0 && frame >= o.frames) {
-        game.Quit();
-        break;
-      }
-    }
+    InputSource src;
+    src.script = script.get();
+    src.dev = dev.get();
+    src.bench = o.bench;
+    FrameTimes times;
+    const long frames = RunFrames(o, &game, win.get(), &src, &times);
     if (game.phase() != game::Phase::kQuit) game.Quit();
     if (o.bench) {
       int dw = 0, dh = 0;
       win->Size(&dw, &dh);
-      std::printf("frames %zu at %dx%d: frame time median %.2f ms, p99 %.2f ms; "
-                  "input sample to physics step done median %.0f us, p99 %.0f us\n",
-                  frame_ms.size(), dw, dh, Percentile(frame_ms, 0.5), Percentile(frame_ms, 0.99),
-                  Percentile(delay_us, 0.5), Percentile(delay_us, 0.99));
-      std::printf("cpu time per frame (all threads): %.2f ms\n",
-                  (cpu_ms() - cpu0) / static_cast<double>(std::max<size_t>(frame_ms.size() - 1, 1)));
-      std::printf("median per phase: simulation %.2f ms, scene %.2f ms, GL submit %.2f ms, "
-                  "swap (rasterise and present) %.2f ms\n",
-                  Percentile(update_ms, 0.5), Percentile(build_ms, 0.5), Percentile(draw_ms, 0.5),
-                  Percentile(swap_ms, 0.5));
-      std::printf("(input is sampled once per frame and applied to every physics step of that frame: "
-                  "the stick reaches the physics within the same frame)\n");
+      times.Print(dw, dh);
     }
     for (const std::string& s : game.sessions()) std::printf("session recorded: %s\n", s.c_str());
-    std::printf("frames %ld, phases:", frame);
+    std::printf("frames %ld, phases:", frames);
     for (game::Phase p : game.history()) std::printf(" %s", game::PhaseName(p));
     std::printf("\n");
     return 0;
