@@ -227,6 +227,7 @@ Figure StopCostFigure(const FigureInputs& in, const std::string& pd) {
 /// point was when a stop was issued and when none was, with the boundary C_stop = beta at
 /// the world's median stop speed; floor points and the rules beside C_stop apart.
 Figure ScatterFigure(const FigureInputs& in, const std::string& pd, const std::string& world) {
+  // Long (89 lines) because: one figure: its data columns, then its gnuplot body in plotting order.
   Figure f;
   f.name = "stop_scatter_" + Slug(world);
   const std::string dd = pd + "/data/" + f.name;

@@ -423,6 +423,8 @@ struct ObservedMap::Ray {
 
 void ObservedMap::CarveRay(const Eigen::Vector3d& a, const Eigen::Vector3d& b, bool include_end,
                            MapUpdateStats* st) {
+  // Long (119 lines) because: the map update's inner loop: its fast and checked walks share a dozen
+  // per-ray locals, kept in one frame so they stay in registers.
   // Two-level Amanatides-Woo traversal in cell units from a to b, clipped to the stored
   // region: a coarse walk over 4^3 cubes skips every cube with nothing to do (all cells
   // known, or, like the walk this replaces, the cube's first cell outside the region); in the

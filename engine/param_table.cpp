@@ -65,6 +65,8 @@ ParamDecl Derived(ParamDecl d, const char* from) { d.derived = from; return d; }
 ParamDecl Heading(const char* heading, ParamDecl d) { d.heading = heading; return d; }
 
 std::vector<ParamDecl> BuildTable() {
+  // Long (196 lines) because: it is the parameter table itself, one declaration per parameter with
+  // its unit and range: split, the one home of every parameter would be scattered.
   using V = VehicleParams;
   using N = SensorParams;
   using S = safety::SafetyParams;

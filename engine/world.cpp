@@ -223,6 +223,8 @@ Obstacle ReadObstacle(const YamlReader& r, int index) {
 /// Procedural forest: trunks placed by seeded rejection sampling with a minimum gap.
 void GenerateForest(const YamlReader& r, uint64_t trial_seed, double density_scale, const World& w,
                     std::vector<Obstacle>* out) {
+  // Long (94 lines) because: reads and checks every forest-generator field (one line each, each with
+  // its own message), then places the trunks.
   r.RequireKeys({"type", "seed", "fixed", "region", "density", "radius", "height", "min_gap",
                  "keep_clear", "count", "base_z"});
   const uint64_t seed = static_cast<uint64_t>(r.Integer("seed", 0));

@@ -46,6 +46,8 @@ MonitorResult Monitor::Evaluate(const Eigen::Vector3d& p_W, const Eigen::Vector3
                                 const MapQuery& map,
                                 std::vector<Eigen::Vector3d>* evaluated_W,
                                 double extra_horizon) {
+  // Long (130 lines) because: the per-step hot path: one pass over the points applying the three
+  // rules (C_stop, always-stop, swept path), which share each point's terms.
   MonitorResult out;
   if (evaluated_W) evaluated_W->clear();
   const double speed = v_W.norm();

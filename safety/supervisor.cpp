@@ -130,6 +130,8 @@ int Supervisor::stops_issued() const { return impl_->stops; }
 
 SupervisorOutput Supervisor::Step(double t, const VehicleState& state,
                                   const VelocityCommand& pilot, const MapQuery& map) {
+  // Long (97 lines) because: the state machine's one transition function: each state's branch reads
+  // and writes the same step state and output.
   Impl& m = *impl_;
   const double dt = std::isfinite(m.last_t) ? std::max(0.0, t - m.last_t) : 0.0;
   m.last_t = t;

@@ -172,6 +172,8 @@ struct PilotPlan {
 
 /// Decodes kPilotDims unit values starting at u[0].
 PilotPlan DecodePilot(const double* u, const PilotOptions& opt) {
+  // Long (108 lines) because: decodes the parameter vector in coordinate order (the order is the
+  // family's format), one short block per pilot kind.
   PilotPlan pl;
   static const char* kKinds[] = {"constant", "piecewise", "creep", "hover_go", "operator"};
   int kind = Pick(u[0], {0.3, 0.5, 0.7, 0.85, 1.0});

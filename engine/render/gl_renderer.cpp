@@ -350,6 +350,8 @@ struct GlRenderer::Impl {
 
   void DrawView(const Scene& scene, const Camera& cam, int vx, int vy, int vw, int vh, uint8_t layer,
                 bool draw_sky, float fog, bool shadows, const Matrix4f& light_vp) {
+    // Long (122 lines) because: one view's GL state and draw calls in submission order (sky, solids,
+    // instances, sprites, lines, discs), sharing the view's matrices.
     gl.Viewport(vx, vy, vw, vh);
     const float aspect = static_cast<float>(vw) / static_cast<float>(std::max(vh, 1));
     const Matrix4f P = ProjectionMatrix(cam, aspect);
@@ -534,6 +536,8 @@ GlRenderer::GlRenderer() : impl_(std::make_unique<Impl>()) {}
 GlRenderer::~GlRenderer() = default;
 
 void GlRenderer::Init(GlProcLoader load, const GlRendererOptions& options) {
+  // Long (136 lines) because: a straight sequence of GL set-up (programs, buffers, meshes, shadow
+  // target) in the order GL needs it, each step a few calls.
   Impl& I = *impl_;
   I.opt = options;
   if (I.opt.assets_dir.empty()) I.opt.assets_dir = AssetsDir();
@@ -671,6 +675,8 @@ void GlRenderer::Init(GlProcLoader load, const GlRendererOptions& options) {
 }
 
 void GlRenderer::Render(const Scene& scene, int width, int height, unsigned fbo) {
+  // Long (93 lines) because: a frame's passes in GL order (shadow map, main view, minimap, overlay
+  // text), each a few calls over shared state.
   Impl& I = *impl_;
   if (!I.ready) throw std::runtime_error("renderer: Render before Init");
   GladGLContext& gl = I.gl;

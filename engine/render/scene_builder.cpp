@@ -480,6 +480,8 @@ Camera CameraRig::Update(const FrameInput& in, float aspect) {
 }
 
 void BuildScene(const FrameInput& in, const Camera& camera, const SceneOptions& opts, Scene* s) {
+  // Long (157 lines) because: the frame's layers in drawing order (world, map, track, safety overlay,
+  // vehicle, minimap), each a few lines over the same camera, options and scratch lists.
   SKYSTOP_CHECK(in.world != nullptr);
   const World& w = *in.world;
   s->Clear();
