@@ -137,6 +137,15 @@ void WriteOutputs(const std::string& out, const FalsifyMeta& meta, CsvTable* tab
   std::printf("%s\n", LastLine(tot).c_str());
 }
 
+/// The campaign's failures into place, its tables, report and last line, and the run
+/// directory marked complete.
+void Publish(const FalsifyOptions& o, const FalsifyMeta& meta, const std::string& failures_tmp,
+             const std::string& command, CsvTable* table) {
+  ReplaceDir(failures_tmp, o.out + "/failures");
+  WriteOutputs(o.out, meta, table, o.quiet);
+  CompleteRunDir(o.out, "falsify", command);
+}
+
 /// What a campaign flies, fixed before it starts.
 struct CampaignSetup {
   std::vector<Island> islands;  ///< this shard's
@@ -320,9 +329,7 @@ int Falsify(const FalsifyOptions& o, const std::string& command) {
         table.rows.push_back(CaseRow(c, r));
         if ((r.mode != "off" || o.record_off) && r.summary.collided) WriteFailure(failures_tmp, c, r, meta.overrides);
       }
-    ReplaceDir(failures_tmp, o.out + "/failures");
-    WriteOutputs(o.out, meta, &table, o.quiet);
-    CompleteRunDir(o.out, "falsify", command);
+    Publish(o, meta, failures_tmp, command, &table);
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "skystop falsify: %s\n", e.what());
@@ -382,9 +389,7 @@ int Merge(const FalsifyOptions& o, const std::string& command, const std::vector
         for (const auto& e : fs::directory_iterator(d + "/failures"))
           fs::copy(e.path(), failures_tmp + "/" + e.path().filename().string(),
                    fs::copy_options::recursive | fs::copy_options::overwrite_existing);
-    ReplaceDir(failures_tmp, o.out + "/failures");
-    WriteOutputs(o.out, meta, &table, o.quiet);
-    CompleteRunDir(o.out, "falsify", command);
+    Publish(o, meta, failures_tmp, command, &table);
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "skystop falsify: %s\n", e.what());

@@ -187,7 +187,8 @@ VehicleLimits Limits() {
 
 // A wall straight across a constant 2 m/s forward stick, a few seconds out: without safety
 // the vehicle flies into it, seen by the sensor long before; with the monitor it stops.
-TEST(FalsifyCases, AWallAcrossAConstantStickCollidesWithSafetyOffAndNotOn) {
+/// The wall family's parameters for a wall straight across a constant 2 m/s stick forward.
+std::vector<double> WallAcrossAConstantStick() {
   std::vector<double> u(Dimensions("wall"), 0.5);
   u[0] = 0.1;                                          // pilot: a constant stick
   u[1] = std::log(2.0 / 0.05) / std::log(8.0 / 0.05);  // at 2 m/s
@@ -197,6 +198,11 @@ TEST(FalsifyCases, AWallAcrossAConstantStickCollidesWithSafetyOffAndNotOn) {
   u[10] = 0.1;                                         // wall: crossing
   u[11] = 0.999;                                       // at 90 degrees
   u[15] = 0.375;                                       // the hull meets it (gap 0)
+  return u;
+}
+
+TEST(FalsifyCases, AWallAcrossAConstantStickCollidesWithSafetyOffAndNotOn) {
+  const std::vector<double> u = WallAcrossAConstantStick();
   TempDir d;
   const CaseSpec c = BuildCase("wall", u, 3, "wall-test", Shape(), Builtins());
   ASSERT_NE(c.params.find("mode=crossing"), std::string::npos) << c.params;
@@ -219,15 +225,7 @@ TEST(FalsifyCases, AWallAcrossAConstantStickCollidesWithSafetyOffAndNotOn) {
 // each is exactly the flight its own files give from the start (the takeover block in the
 // pilot file), and the safety net holds under every push, the slow creeps included.
 TEST(FalsifyCases, BranchesFlyFromTheNearMissAsTheirFilesFlyFromTheStart) {
-  std::vector<double> u(Dimensions("wall"), 0.5);
-  u[0] = 0.1;                                          // pilot: a constant stick
-  u[1] = std::log(2.0 / 0.05) / std::log(8.0 / 0.05);  // at 2 m/s
-  u[2] = 0.1;                                          // forward
-  u[3] = 0.1;                                          // no yaw rate
-  u[4] = 0.3;                                          // aimed early in the flight
-  u[10] = 0.1;                                         // wall: crossing
-  u[11] = 0.999;                                       // at 90 degrees
-  u[15] = 0.375;                                       // the hull meets it (gap 0)
+  const std::vector<double> u = WallAcrossAConstantStick();
   TempDir d;
   const CaseSpec c = BuildCase("wall", u, 3, "wall-branch", Shape(), Builtins());
   const std::string w = d.Write("world.yaml", c.world_yaml), p = d.Write("pilot.yaml", c.pilot_yaml);
