@@ -91,6 +91,7 @@ const Column kColumns[] = {
     {"contact_speed_mps", "m/s", "speed at contact (empty when none)"},
     {"seen_cells", "1", "occupied map cells on the obstacle hit, seen before contact"},
     {"params", "", "the family's drawn parameters, name=value separated by ';'"},
+    {"branch", "", "a branch from a near-miss state (falsify --branches): its takeover time, push speed (m/s) and angle (deg); empty for a case"},
     // A training session (inputs.csv, state.csv).
     {"step", "1", "control step (dt apart)"},
     {"forward", "m/s", "commanded forward velocity, body frame"},
