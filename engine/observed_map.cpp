@@ -16,10 +16,12 @@
 
 namespace skystop {
 
+/// The occupied cell centres, in insertion order, as nanoflann's dataset (held behind a
+/// pointer: the KD-tree refers to it, and a moved map keeps its address).
 struct ObservedMap::Cloud {
-  const std::vector<Eigen::Vector3f>* pts;
-  size_t kdtree_get_point_count() const { return pts->size(); }
-  float kdtree_get_pt(size_t i, size_t d) const { return (*pts)[i][static_cast<int>(d)]; }
+  std::vector<Eigen::Vector3f> pts;
+  size_t kdtree_get_point_count() const { return pts.size(); }
+  float kdtree_get_pt(size_t i, size_t d) const { return pts[i][static_cast<int>(d)]; }
   template <class B>
   bool kdtree_get_bbox(B&) const { return false; }
 };
@@ -179,12 +181,15 @@ ObservedMap::ObservedMap(double res, const Eigen::Vector3d& lo, const Eigen::Vec
     }
   }
   cloud_ = std::make_unique<Cloud>();
-  cloud_->pts = &occupied_;
   index_ = std::make_unique<Index>(*cloud_);
   tree_ = std::make_unique<octomap::OcTree>(res);
 }
 
 ObservedMap::~ObservedMap() = default;
+ObservedMap::ObservedMap(ObservedMap&&) noexcept = default;
+ObservedMap& ObservedMap::operator=(ObservedMap&&) noexcept = default;
+
+const std::vector<Eigen::Vector3f>& ObservedMap::OccupiedCentres() const { return cloud_->pts; }
 
 ObservedMap::ObservedMap(const ObservedMap& other) : MapQuery(other) { CopyFrom(other); }
 
@@ -225,16 +230,16 @@ void ObservedMap::CopyFrom(const ObservedMap& o) {
     done_.reset(static_cast<uint64_t*>(std::malloc(size_t(done_words_) * sizeof(uint64_t))));
     std::copy(o.done_.get(), o.done_.get() + done_words_, done_.get());
   }
-  occupied_ = o.occupied_;
   indexed_ = o.indexed_;
   free_count_ = o.free_count_;
-  // (Built over no points, which nanoflann would otherwise index at construction, then
-  // made a copy of the original's tree.)
-  static const std::vector<Eigen::Vector3f> kNone;
-  cloud_ = std::make_unique<Cloud>();
-  cloud_->pts = &kNone;
-  index_ = std::make_unique<Index>(*cloud_);
-  cloud_->pts = &occupied_;
+  // The KD-tree: into this map's own when it has one (an assignment: its buffers are
+  // reused), else into one built over no points (nanoflann would otherwise index its
+  // dataset at construction), then made a copy of the original's tree.
+  if (!index_) {
+    cloud_ = std::make_unique<Cloud>();
+    index_ = std::make_unique<Index>(*cloud_);
+  }
+  cloud_->pts = o.cloud_->pts;
   index_->tree.CopyFrom(o.index_->tree);
   tree_ = std::make_unique<octomap::OcTree>(*o.tree_);
   tree_dirty_ = o.tree_dirty_;
@@ -324,7 +329,7 @@ void ObservedMap::MarkOccupied(int x, int y, int z, MapUpdateStats* st) {
   ++st->new_occupied;
   const Eigen::Vector3f centre(float((x + 0.5) * res_), float((y + 0.5) * res_),
                                float((z + 0.5) * res_));
-  occupied_.push_back(centre);
+  cloud_->pts.push_back(centre);
   if (eager_tree_) tree_->updateNode(octomap::point3d(centre.x(), centre.y(), centre.z()), true, true);
   tree_dirty_ = true;
 }
@@ -654,9 +659,10 @@ MapUpdateStats ObservedMap::Insert(const Scan& scan) {
     }
     if (r.hit) MarkOccupied(int(std::floor(e.x())), int(std::floor(e.y())), int(std::floor(e.z())), &st);
   }
-  if (occupied_.size() > indexed_) {
-    index_->tree.addPoints(indexed_, occupied_.size() - 1);
-    indexed_ = occupied_.size();
+  const size_t occupied = cloud_->pts.size();
+  if (occupied > indexed_) {
+    index_->tree.addPoints(indexed_, occupied - 1);
+    indexed_ = occupied;
   }
   return st;
 }
@@ -669,7 +675,7 @@ void ObservedMap::OccupiedWithin(const Eigen::Vector3d& p, double radius,
   nanoflann::RadiusResultSet<float, size_t> rs(float(radius * radius), hits);
   index_->tree.findNeighbors(rs, q, nanoflann::SearchParams(32, 0, false));
   out->reserve(out->size() + hits.size());
-  for (const auto& h : hits) out->push_back(occupied_[h.first].cast<double>());
+  for (const auto& h : hits) out->push_back(cloud_->pts[h.first].cast<double>());
 }
 
 double ObservedMap::Clearance(const Eigen::Vector3d& p, double max_distance) const {

@@ -65,6 +65,8 @@ class ObservedMap final : public safety::MapQuery {
   /// same tree, so the copy answers every query as the original does, in the same order.
   ObservedMap(const ObservedMap& other);
   ObservedMap& operator=(const ObservedMap& other);
+  ObservedMap(ObservedMap&& other) noexcept;
+  ObservedMap& operator=(ObservedMap&& other) noexcept;
 
   /// Integrates one scan: free space along each ray, occupied at each hit.
   MapUpdateStats Insert(const Scan& scan);
@@ -77,7 +79,7 @@ class ObservedMap final : public safety::MapQuery {
   double Resolution() const override { return res_; }
 
   /// All occupied cell centres, in insertion order (for drawing).
-  const std::vector<Eigen::Vector3f>& OccupiedCentres() const { return occupied_; }
+  const std::vector<Eigen::Vector3f>& OccupiedCentres() const;
   size_t FreeCells() const { return free_count_; }
   /// The OcTree of record, with inner nodes brought up to date.
   const octomap::OcTree& Tree() const;
@@ -92,7 +94,7 @@ class ObservedMap final : public safety::MapQuery {
   void ForEachKnownCube(F&& f) const;
 
  private:
-  struct Cloud;  // nanoflann dataset adaptor over occupied_
+  struct Cloud;  // the occupied cell centres, nanoflann's dataset
   struct Index;
   /// 16^3 cells as two bitsets (1 KB, so that the hot working set stays in cache):
   /// known (observed at all) and occupied. Unknown = !known. `full`: bit c is set when all
@@ -149,7 +151,6 @@ class ObservedMap final : public safety::MapQuery {
   long cube_nx_ = 0, cube_nxy_ = 0;
   void SetCubeDone(int cx, int cy, int cz);
   void CopyFrom(const ObservedMap& o);
-  std::vector<Eigen::Vector3f> occupied_;
   size_t indexed_ = 0;
   long grid_count_ = 0, done_words_ = 0;
   size_t free_count_ = 0;

@@ -142,6 +142,11 @@ TrialState Trial::Save() const {
   return s;
 }
 
+void Trial::SaveTo(TrialState* out) const {
+  *out = s_;
+  out->physics = physics_.Save();
+}
+
 void Trial::Restore(const TrialState& state) {
   s_ = state;
   physics_.Restore(s_.physics);

@@ -196,6 +196,9 @@ class Trial {
 
   /// The state as it is now (a deep copy: map, supervisor, pilot and all).
   TrialState Save() const;
+  /// The same into an earlier saved state, reusing its buffers (a ring of checkpoints
+  /// allocates nothing after its first round).
+  void SaveTo(TrialState* out) const;
   /// Goes back (or on) to a state Save() returned, from this trial or another built from the
   /// same config.
   void Restore(const TrialState& state);

@@ -109,8 +109,12 @@ Supervisor::Supervisor(Method method, const SafetyParams& params)
     : impl_(std::make_unique<Impl>(method, params)) {}
 Supervisor::~Supervisor() = default;
 Supervisor::Supervisor(const Supervisor& other) : impl_(std::make_unique<Impl>(*other.impl_)) {}
+Supervisor::Supervisor(Supervisor&& other) noexcept = default;
+Supervisor& Supervisor::operator=(Supervisor&& other) noexcept = default;
 Supervisor& Supervisor::operator=(const Supervisor& other) {
-  if (this != &other) *impl_ = *other.impl_;
+  if (this == &other) return *this;
+  if (impl_) *impl_ = *other.impl_;
+  else impl_ = std::make_unique<Impl>(*other.impl_);  // (this one was moved from)
   return *this;
 }
 

@@ -112,6 +112,8 @@ class Supervisor {
   /// trial's saved state holds one). No map is held between steps.
   Supervisor(const Supervisor& other);
   Supervisor& operator=(const Supervisor& other);
+  Supervisor(Supervisor&& other) noexcept;
+  Supervisor& operator=(Supervisor&& other) noexcept;
 
   /// One control step at sim time t against the map as it is now. The monitor runs at every
   /// step, not only on the steps a scan arrives (the paper runs it at the map-update rate:

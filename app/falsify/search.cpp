@@ -100,15 +100,24 @@ Run Conclude(const Trial& trial, const std::string& mode, const VehicleLimits& v
 class NearMissTracker {
  public:
   struct Kept {
-    std::shared_ptr<const TrialState> state;
+    std::shared_ptr<TrialState> state;  ///< (never changed once kept but when recycled unshared)
     double min_z = 0;
     Eigen::Vector3d near_p_W = Eigen::Vector3d::Zero();  ///< where the closest approach was
   };
   void Observe(const Trial& trial, const FlightTrack& f) {
     const long every = std::max(1L, std::lround(kBranchPeriod / trial.dt()));
     if (steps_++ % every == 0) {
-      ring_.push_back({std::make_shared<const TrialState>(trial.Save()), f.min_z, Eigen::Vector3d::Zero()});
-      if (ring_.size() > static_cast<size_t>(std::ceil(2 * kBranchLead / kBranchPeriod)) + 2) ring_.pop_front();
+      const size_t keep = static_cast<size_t>(std::ceil(2 * kBranchLead / kBranchPeriod)) + 2;
+      if (ring_.size() >= keep && ring_.front().state.use_count() == 1) {
+        // The oldest, not the branch point: its buffers take the new state (no allocation).
+        ring_.push_back(std::move(ring_.front()));
+        ring_.pop_front();
+        trial.SaveTo(ring_.back().state.get());
+        ring_.back().min_z = f.min_z;
+      } else {
+        ring_.push_back({std::make_shared<TrialState>(trial.Save()), f.min_z, Eigen::Vector3d::Zero()});
+        if (ring_.size() > keep) ring_.pop_front();
+      }
     }
     const double d = trial.Summary().min_obstacle_distance_m;
     if (!(d < best_d_) || ring_.empty()) return;

@@ -163,18 +163,28 @@ bool Game::CanRewind() const {
 
 void Game::KeepCheckpoint() {
   if (trial_->t() + 1e-9 < next_checkpoint_t_) return;
-  checkpoints_.push_back({trial_->Save(), inputs_.size(), safety_changes_.size(), track_.size(), next_track_t_});
-  next_checkpoint_t_ += kCheckpointPeriod;
   const size_t keep = static_cast<size_t>(std::ceil(kRewindSeconds / kCheckpointPeriod)) + 2;
-  while (checkpoints_.size() > keep) checkpoints_.pop_front();
+  if (checkpoints_.size() < keep) {
+    checkpoints_.push_back(std::unique_ptr<Checkpoint>(new Checkpoint{trial_->Save(), 0, 0, 0, 0}));
+  } else {  // the oldest one's buffers take the new state (no allocation, no page faults)
+    checkpoints_.push_back(std::move(checkpoints_.front()));
+    checkpoints_.pop_front();
+    trial_->SaveTo(&checkpoints_.back()->state);
+  }
+  Checkpoint& c = *checkpoints_.back();
+  c.inputs = inputs_.size();
+  c.safety_changes = safety_changes_.size();
+  c.track = track_.size();
+  c.next_track_t = next_track_t_;
+  next_checkpoint_t_ += kCheckpointPeriod;
 }
 
 void Game::Rewind() {
   // The latest state at least kRewindSeconds before the collision (the earliest kept when
   // the flight is younger than that).
   const double target = trial_->t() - kRewindSeconds;
-  while (checkpoints_.size() > 1 && checkpoints_.back().state.t > target + 1e-9) checkpoints_.pop_back();
-  const Checkpoint& c = checkpoints_.back();
+  while (checkpoints_.size() > 1 && checkpoints_.back()->state.t > target + 1e-9) checkpoints_.pop_back();
+  const Checkpoint& c = *checkpoints_.back();
   trial_->Restore(c.state);
   inputs_.resize(c.inputs);
   safety_changes_.resize(c.safety_changes);

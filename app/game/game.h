@@ -161,7 +161,7 @@ class Game {
     size_t inputs, safety_changes, track;
     double next_track_t;
   };
-  std::deque<Checkpoint> checkpoints_;  ///< every kCheckpointPeriod over the last few seconds
+  std::deque<std::unique_ptr<Checkpoint>> checkpoints_;  ///< every kCheckpointPeriod over the last few seconds
   double next_checkpoint_t_ = 0;
   int rewinds_ = 0;
 };

@@ -22,6 +22,10 @@ namespace {
 using skystop::ObservedMap;
 using skystop::RangeSensor;
 using skystop::Scan;
+using skystop::Trial;
+using skystop::TrialState;
+using skystop::MakeTrialConfig;
+namespace safety = skystop::safety;
 
 struct Forest {
   skystop::World world = skystop::LoadWorld("forest", 1);
@@ -232,5 +236,47 @@ void BM_TrialSensorScansForest(benchmark::State& st) { TrialSensorScans(st, "for
 void BM_TrialSensorScansWarehouse(benchmark::State& st) { TrialSensorScans(st, "warehouse"); }
 BENCHMARK(BM_TrialSensorScansForest)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_TrialSensorScansWarehouse)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// A trial's whole state saved (Trial::Save, what the game's rewind keeps every 0.5 s and
+// falsify --branches every 0.2 s) 30 s into a flight: the map's cell blocks are shared
+// with the trial (copy on write), its KD-tree cloned; and the same state put back.
+Trial* FlownThirtySeconds(const std::string& world) {
+  static std::map<std::string, std::unique_ptr<Trial>> trials;
+  std::unique_ptr<Trial>& t = trials[world];
+  if (!t) {
+    t = std::make_unique<Trial>(MakeTrialConfig(world, "operator", safety::Method::kOn, 3, 0));
+    while (!t->Done() && t->t() < 30.0) t->Step();
+  }
+  return t.get();
+}
+void TrialSave(benchmark::State& st, const std::string& world) {
+  const Trial* trial = FlownThirtySeconds(world);
+  for (auto _ : st) {
+    TrialState s = trial->Save();
+    benchmark::DoNotOptimize(s.t);
+  }
+}
+void TrialSaveTo(benchmark::State& st, const std::string& world) {
+  const Trial* trial = FlownThirtySeconds(world);
+  TrialState s = trial->Save();
+  for (auto _ : st) trial->SaveTo(&s);  // the game's ring: into an old checkpoint's buffers
+}
+void TrialRestore(benchmark::State& st, const std::string& world) {
+  Trial* trial = FlownThirtySeconds(world);
+  const TrialState s = trial->Save();
+  for (auto _ : st) trial->Restore(s);
+}
+void BM_TrialSaveForest(benchmark::State& st) { TrialSave(st, "forest"); }
+void BM_TrialSaveWarehouse(benchmark::State& st) { TrialSave(st, "warehouse"); }
+void BM_TrialSaveToForest(benchmark::State& st) { TrialSaveTo(st, "forest"); }
+void BM_TrialSaveToWarehouse(benchmark::State& st) { TrialSaveTo(st, "warehouse"); }
+BENCHMARK(BM_TrialSaveToForest)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TrialSaveToWarehouse)->Unit(benchmark::kMicrosecond);
+void BM_TrialRestoreForest(benchmark::State& st) { TrialRestore(st, "forest"); }
+void BM_TrialRestoreWarehouse(benchmark::State& st) { TrialRestore(st, "warehouse"); }
+BENCHMARK(BM_TrialSaveForest)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TrialSaveWarehouse)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TrialRestoreForest)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TrialRestoreWarehouse)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
