@@ -187,7 +187,7 @@ void WriteJobProgress(const Job& job, const Result& res, const std::vector<std::
     WriteFileAtomic(base + "-circles.dat", res.circles);
     WriteFileAtomic(base + "-boxes.dat", res.boxes);
   }
-  CsvTable trials{trial_header, {}}, stops{stop_header, {}};
+  CsvTable trials{trial_header, {}, {}}, stops{stop_header, {}, {}};
   trials.rows.push_back(TrialRow(s));
   trials.rows.back().insert(trials.rows.back().end(), point.begin(), point.end());
   for (const StopEvent& e : s.stops) {
@@ -293,7 +293,7 @@ std::vector<std::string> WithAxes(std::vector<std::string> columns, const Experi
 void AssembleTables(const ExperimentMeta& meta, const std::vector<Job>& work,
                     const std::vector<std::string>& trial_header, const std::vector<std::string>& stop_header,
                     const std::function<std::string(const Job&)>& done_file, const std::string& out) {
-  CsvTable trials{trial_header, {}}, stops{stop_header, {}};
+  CsvTable trials{trial_header, {}, {}}, stops{stop_header, {}, {}};
   for (const Job& j : work) {
     const std::string f = done_file(j);
     const CsvTable t = ReadCsv(f);

@@ -321,7 +321,7 @@ int Falsify(const FalsifyOptions& o, const std::string& command) {
     meta.required_start_clearance = RequiredStartClearance(done.limits);
     for (const Override& v : done.overrides) meta.overrides.push_back(v.Text());
 
-    CsvTable table{CaseColumns(), {}};
+    CsvTable table{CaseColumns(), {}, {}};
     const std::string failures_tmp = o.out + "/.failures.tmp." + std::to_string(getpid());
     fs::create_directories(failures_tmp);
     for (const Case& c : campaign.cases())

@@ -4,6 +4,7 @@
 // them. `skystop experiment` writes them; `skystop report` merges shard directories and
 // regenerates the report from the merged files alone.
 
+#include "engine/csv.h"
 #include "engine/override.h"
 
 #include <string>
@@ -11,18 +12,10 @@
 
 namespace skystop::app {
 
-/// One row of trials.csv, as text fields keyed by the header.
-struct CsvTable {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  int Col(const std::string& name) const;  ///< -1 when absent
-};
-
-/// Reads an RFC 4180 CSV (fields with commas, quotes or line breaks are quoted, "" inside
-/// quotes is a quote); throws InputError naming the file and line.
-CsvTable ReadCsv(const std::string& path);
-/// Writes the table as RFC 4180 CSV, quoting only the fields that need it.
-std::string CsvText(const CsvTable& t);
+// The tables are read and written by the one CSV reader (engine/csv.h).
+using skystop::CsvTable;
+using skystop::CsvText;
+using skystop::ReadCsv;
 
 /// What a column of a table read back must hold.
 enum class CsvKind { kText, kNumber, kInteger, kBool, kOutcome, kMode };

@@ -5,6 +5,7 @@
 #include "app/video_capture.h"
 
 #include "app/io.h"
+#include "app/trial_frame.h"
 
 #include "engine/errors.h"
 #include "engine/render/offscreen.h"
@@ -63,25 +64,8 @@ namespace {
 
 render::FrameInput Input(const Trial& trial, const std::vector<Eigen::Vector3d>* track,
                          const std::vector<Eigen::Vector3f>* voxels) {
-  render::FrameInput in;
-  in.world = &trial.world();
-  in.p_W = trial.body().p_W;
-  in.q_WB = trial.body().q_WB;
-  in.rotor_angle = trial.rotors().angle;
-  in.arm_length = trial.config().vehicle.arm_length;
-  in.rotor_radius = trial.config().vehicle.rotor_radius;
-  in.speed = trial.body().v_W.norm();
-  in.t = trial.t();
-  const safety::Supervisor& sup = trial.supervisor();
-  in.has_safety = trial.method() != safety::Method::kOff;
-  in.diag = &sup.diagnostics();
-  in.state = sup.state();
-  in.c_stop_min = sup.diagnostics().c_stop_min;
-  in.beta = trial.config().safety.beta;
-  in.stops_issued = static_cast<int>(trial.Summary().stops.size());
-  in.safety_mode = MethodName(trial.method());
+  render::FrameInput in = TrialFrame(trial);
   in.voxels_W = voxels;
-  in.voxel_size = trial.map().Resolution();
   in.track_W = track;
   char line[160];
   const double goal = (trial.world().goal_W - trial.body().p_W).norm();

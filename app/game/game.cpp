@@ -1,5 +1,6 @@
 #include "app/game/game.h"
 
+#include "app/trial_frame.h"
 #include "engine/errors.h"
 
 #include <algorithm>
@@ -399,27 +400,13 @@ void Game::BuildFrame(int width, int height, render::Scene* scene) {
     const Trial& t = *trial_;
     // Interpolate between the last two steps by the fraction of a step not yet simulated.
     const double alpha = phase_ == Phase::kFlight ? std::clamp(acc_ / t.dt(), 0.0, 1.0) : 1.0;
-    in.world = &t.world();
+    in = app::TrialFrame(t);
     in.p_W = prev_p_ + alpha * (t.body().p_W - prev_p_);
     in.q_WB = prev_q_.slerp(alpha, t.body().q_WB);
-    in.rotor_angle = t.rotors().angle;
-    in.arm_length = t.config().vehicle.arm_length;
-    in.rotor_radius = t.config().vehicle.rotor_radius;
-    in.speed = t.body().v_W.norm();
-    in.t = t.t();
-    const safety::Supervisor& sup = t.supervisor();
-    in.has_safety = t.method() != safety::Method::kOff;
-    in.diag = &sup.diagnostics();
-    in.state = sup.state();
-    in.c_stop_min = sup.diagnostics().c_stop_min;
-    in.beta = t.config().safety.beta;
-    in.stops_issued = static_cast<int>(t.Summary().stops.size());
-    in.safety_mode = MethodName(t.method());
     const std::vector<Eigen::Vector3f>& occ = t.map().OccupiedCentres();
     for (; voxels_seen_ < occ.size(); ++voxels_seen_)
       if (occ[voxels_seen_].z() > 0.25f) voxels_.push_back(occ[voxels_seen_]);
     in.voxels_W = &voxels_;
-    in.voxel_size = t.map().Resolution();
     in.track_W = &track_;
     hud_ = FlightHud();
   } else {

@@ -4,6 +4,7 @@
 
 #include "engine/assets.h"
 #include "engine/columns.h"
+#include "engine/csv.h"
 #include "engine/errors.h"
 #include "engine/version.h"
 #include "engine/param_table.h"
@@ -285,36 +286,29 @@ void ReadSummary(const std::string& mp, Session* session) {
 
 }
 
-/// inputs.csv: one stick command per step, exactly `steps` of them.
+/// inputs.csv: one stick command per step, exactly `steps` of them (the one CSV reader).
 std::vector<StickCommand> ReadInputs(const std::string& ip, long steps) {
+  const CsvTable t = ParseCsv(ReadAll(ip), ip);
+  if (t.header != std::vector<std::string>{"step", "forward", "left", "up", "yaw_rate"})
+    throw InputError(ip + ":1: expected the header 'step,forward,left,up,yaw_rate'");
   std::vector<StickCommand> inputs;
-  std::istringstream in(ReadAll(ip));
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (n == 1) {
-      if (line != "step,forward,left,up,yaw_rate")
-        throw InputError(ip + ":1: expected the header 'step,forward,left,up,yaw_rate'");
-      continue;
-    }
-    if (line.empty()) throw InputError(ip + ":" + std::to_string(n) + ": empty line");
+  for (size_t r = 0; r < t.rows.size(); ++r) {
     double v[5];
-    const char* p = line.c_str();
     for (int k = 0; k < 5; ++k) {
+      const std::string& f = t.rows[r][static_cast<size_t>(k)];
       char* end = nullptr;
-      v[k] = std::strtod(p, &end);
-      if (end == p || !std::isfinite(v[k]) || (k < 4 ? *end != ',' : *end != '\0'))
-        throw InputError(ip + ":" + std::to_string(n) + ": expected 5 numbers 'step,forward,left,up,yaw_rate', got '" + line + "'");
-      p = end + 1;
+      v[k] = std::strtod(f.c_str(), &end);
+      if (f.empty() || *end != '\0' || !std::isfinite(v[k]))
+        throw InputError(t.Where(ip, r) + ": expected 5 numbers 'step,forward,left,up,yaw_rate', got '" + f + "' in column '" +
+                         t.header[static_cast<size_t>(k)] + "'");
     }
     if (v[0] != static_cast<double>(inputs.size()))
-      throw InputError(ip + ":" + std::to_string(n) + ": expected step " + std::to_string(inputs.size()));
+      throw InputError(t.Where(ip, r) + ": expected step " + std::to_string(inputs.size()));
     inputs.push_back({v[1], v[2], v[3], v[4]});
   }
   if (static_cast<long>(inputs.size()) != steps)
-    throw InputError(ip + ":" + std::to_string(n + 1) + ": truncated: " + std::to_string(inputs.size()) +
-                     " rows, session.json says " + std::to_string(steps) + " steps");
+    throw InputError(ip + ":" + std::to_string(t.lines.empty() ? 2 : t.lines.back() + 1) + ": truncated: " +
+                     std::to_string(inputs.size()) + " rows, session.json says " + std::to_string(steps) + " steps");
   return inputs;
 }
 
