@@ -117,13 +117,13 @@ void ReplaceDir(const std::string& tmp, const std::string& dir) {
 
 void WriteFailure(const std::string& failures_dir, const Case& c, const Run& r,
                   const std::vector<std::string>& overrides) {
-  const std::string d = failures_dir + "/" + FailureDirName(c.id, r.mode);
+  const std::string d = failures_dir + "/" + FailureDirName(c.id, MethodName(r.mode));
   fs::create_directories(d);
   WriteFileAtomic(d + "/world.yaml", c.spec.world_yaml);
   WriteFileAtomic(d + "/pilot.yaml", c.spec.pilot_yaml);
   WriteFileAtomic(d + "/summary.json", SummaryJson(r.summary, 2) + "\n");
   WriteFileAtomic(d + "/command.txt",
-                  ReplayCommand(r.mode, std::to_string(c.spec.seed), Fixed(c.spec.max_time, 1), overrides) + "\n");
+                  ReplayCommand(MethodName(r.mode), std::to_string(c.spec.seed), Fixed(c.spec.max_time, 1), overrides) + "\n");
 }
 
 /// Writes cases.csv, falsify.json, report.md and plots/, and prints the last line.
@@ -246,9 +246,9 @@ class Campaign {
     RunParallel(work.size(), s_.jobs, [&](size_t k) {
       Case* c = work[k].first;
       const std::string d = s_.scratch + "/" + c->id;
-      falsify::Run r = FlyCase(d + "/world.yaml", d + "/pilot.yaml", c->spec, s_.modes[work[k].second], s_.limits, WallMicros,
+      falsify::Run r = FlyCase(d + "/world.yaml", d + "/pilot.yaml", c->spec, ParseMode(s_.modes[work[k].second], "--modes"), s_.limits, WallMicros,
                                   s_.overrides, s_.branches);
-      if (r.mode != "off" && r.summary.collided && r.seen_at_contact) ++safety_hits_;
+      if (r.mode != safety::Method::kOff && r.summary.collided && r.seen_at_contact) ++safety_hits_;
       for (const BranchRun& b : r.branches) safety_hits_ += b.run.summary.collided && b.run.seen_at_contact;
       c->runs[work[k].second] = std::move(r);
     }, s_.quiet, [this] { return Status(); }, t0_, done_runs_, total_runs_);
@@ -327,7 +327,7 @@ int Falsify(const FalsifyOptions& o, const std::string& command) {
     for (const Case& c : campaign.cases())
       for (const falsify::Run& r : c.runs) {
         table.rows.push_back(CaseRow(c, r));
-        if ((r.mode != "off" || o.record_off) && r.summary.collided) WriteFailure(failures_tmp, c, r, meta.overrides);
+        if ((r.mode != safety::Method::kOff || o.record_off) && r.summary.collided) WriteFailure(failures_tmp, c, r, meta.overrides);
       }
     Publish(o, meta, failures_tmp, command, &table);
     return 0;

@@ -75,7 +75,7 @@ std::vector<std::string> CaseRow(const Case& c, const Run& r) {
   std::string excluded;
   if (c.start_too_close) excluded = "start_too_close";
   else if (s.collided && !r.seen_at_contact) excluded = "unseen_at_contact";
-  return {c.id, c.spec.family, std::to_string(c.spec.seed), r.mode, s.outcome, s.collided ? "true" : "false",
+  return {c.id, c.spec.family, std::to_string(c.spec.seed), MethodName(r.mode), s.outcome, s.collided ? "true" : "false",
           Fixed(r.min_clearance), Observable(c, r) ? "true" : "false", excluded, c.parent,
           c.round < 0 ? "random" : "search-" + std::to_string(c.round + 1), Fixed(c.start_clearance),
           Fixed(r.min_ground_clearance), Fixed(r.Score()), std::to_string(s.stops.size()), Fixed(s.time_s, 3),

@@ -78,7 +78,7 @@ struct FlightTrack {
   }
 };
 
-Run Conclude(const Trial& trial, const std::string& mode, const VehicleLimits& v, const FlightTrack& f) {
+Run Conclude(const Trial& trial, safety::Method mode, const VehicleLimits& v, const FlightTrack& f) {
   Run r;
   r.mode = mode;
   r.summary = trial.Summary();
@@ -185,10 +185,9 @@ BranchRun PlanBranch(const Trial& trial, const NearMissTracker::Kept& kept, cons
 }  // namespace
 
 Run FlyCase(const std::string& world_path, const std::string& pilot_path, const CaseSpec& spec,
-            const std::string& mode, const VehicleLimits& v, std::function<long()> clock_us,
+            safety::Method mode, const VehicleLimits& v, std::function<long()> clock_us,
             const Overrides& overrides, int branches) {
-  safety::Method method;
-  SKYSTOP_CHECK(ParseMethod(mode, &method));
+  const safety::Method method = mode;
   // Exactly what `skystop run --world W --pilot P --safety MODE --seed N --max-time T --set ...` does.
   const TrialConfig cfg = MakeTrialConfig(world_path, pilot_path, method, spec.seed, spec.max_time, overrides);
   Trial trial(cfg, std::move(clock_us));
@@ -206,7 +205,7 @@ Run FlyCase(const std::string& world_path, const std::string& pilot_path, const 
   for (int k = 0; k < std::min(branches, kMaxBranches); ++k) {
     BranchRun b = PlanBranch(trial, kept, spec.pilot_yaml, k);
     // The pilot exactly as `skystop run` reads the branch's file.
-    const std::string path = pilot_path + "." + mode + ".b" + std::to_string(k) + ".yaml";
+    const std::string path = pilot_path + "." + MethodName(mode) + ".b" + std::to_string(k) + ".yaml";
     WriteFileAtomic(path, b.pilot_yaml);
     b.max_time = std::min(cfg.max_time, std::ceil((kept.state->t + kBranchHorizon) / 0.5) * 0.5);
     trial.Restore(*kept.state);
@@ -248,10 +247,10 @@ bool Observable(const Case& c, const Run& r) {
 
 double SelectionScore(const Case& c) {
   bool only_off = true;
-  for (const Run& r : c.runs) only_off = only_off && r.mode == "off";
+  for (const Run& r : c.runs) only_off = only_off && r.mode == safety::Method::kOff;
   double best = INFINITY;
   for (const Run& r : c.runs) {
-    if (r.mode == "off" && !only_off) continue;
+    if (r.mode == safety::Method::kOff && !only_off) continue;
     if (!Observable(c, r)) continue;
     best = std::min(best, r.Score());
   }

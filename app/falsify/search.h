@@ -68,7 +68,7 @@ constexpr double kBranchHorizon = 5.0; ///< s a branch flies after the takeover 
 
 /// One case flown under one safety mode.
 struct Run {
-  std::string mode;
+  safety::Method mode = safety::Method::kOff;
   TrialSummary summary;
   double min_clearance = NAN;         ///< min over time of true obstacle distance - radius (ground excluded)
   double min_ground_clearance = NAN;  ///< min over time of centre height - hull half height
@@ -93,7 +93,7 @@ struct BranchRun {
 /// With `branches` > 0 and a mode other than off, a run that did not collide also flies
 /// its first `branches` branches (their pilot files are written beside pilot_path).
 Run FlyCase(const std::string& world_path, const std::string& pilot_path, const CaseSpec& spec,
-            const std::string& mode, const VehicleLimits& v, std::function<long()> clock_us = {},
+            safety::Method mode, const VehicleLimits& v, std::function<long()> clock_us = {},
             const Overrides& overrides = {}, int branches = 0);
 
 /// The hull clearance at the start, ground included (m).

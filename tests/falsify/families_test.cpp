@@ -157,10 +157,10 @@ TEST(FalsifySearch, ParentsAreTheWorstObservableCasesUnderTheSafetyModes) {
     Case c;
     c.id = id;
     falsify::Run off, on;
-    off.mode = "off";
+    off.mode = safety::Method::kOff;
     off.min_clearance = off_score;
     off.min_ground_clearance = 5;
-    on.mode = "on";
+    on.mode = safety::Method::kOn;
     on.min_clearance = on_score;
     on.min_ground_clearance = 5;
     on.summary.collided = on_score <= 0;
@@ -208,13 +208,13 @@ TEST(FalsifyCases, AWallAcrossAConstantStickCollidesWithSafetyOffAndNotOn) {
   ASSERT_NE(c.params.find("mode=crossing"), std::string::npos) << c.params;
   ASSERT_NE(c.params.find("pilot=constant"), std::string::npos) << c.params;
   const std::string w = d.Write("world.yaml", c.world_yaml), p = d.Write("pilot.yaml", c.pilot_yaml);
-  const falsify::Run off = FlyCase(w, p, c, "off", Limits());
+  const falsify::Run off = FlyCase(w, p, c, safety::Method::kOff, Limits());
   EXPECT_TRUE(off.summary.collided) << c.world_yaml << c.pilot_yaml;
   EXPECT_EQ(off.summary.collision.object, "wall");
   EXPECT_TRUE(off.seen_at_contact);
   EXPECT_GT(off.seen_cells, 0);
   EXPECT_LE(off.Score(), 0.0);
-  const falsify::Run on = FlyCase(w, p, c, "on", Limits());
+  const falsify::Run on = FlyCase(w, p, c, safety::Method::kOn, Limits());
   EXPECT_FALSE(on.summary.collided);
   EXPECT_GE(on.summary.stops.size(), 1u);
   EXPECT_GT(on.Score(), 0.0);
@@ -229,10 +229,10 @@ TEST(FalsifyCases, BranchesFlyFromTheNearMissAsTheirFilesFlyFromTheStart) {
   TempDir d;
   const CaseSpec c = BuildCase("wall", u, 3, "wall-branch", Shape(), Builtins());
   const std::string w = d.Write("world.yaml", c.world_yaml), p = d.Write("pilot.yaml", c.pilot_yaml);
-  const falsify::Run on = FlyCase(w, p, c, "on", Limits(), {}, {}, kMaxBranches);
+  const falsify::Run on = FlyCase(w, p, c, safety::Method::kOn, Limits(), {}, {}, kMaxBranches);
   ASSERT_FALSE(on.summary.collided);
   ASSERT_EQ(on.branches.size(), static_cast<size_t>(kMaxBranches));
-  const falsify::Run plain = FlyCase(w, p, c, "on", Limits());
+  const falsify::Run plain = FlyCase(w, p, c, safety::Method::kOn, Limits());
   EXPECT_EQ(SummaryJson(plain.summary), SummaryJson(on.summary)) << "branching changed the run itself";
   EXPECT_TRUE(plain.branches.empty());
   for (const BranchRun& b : on.branches) {
@@ -243,13 +243,13 @@ TEST(FalsifyCases, BranchesFlyFromTheNearMissAsTheirFilesFlyFromTheStart) {
     CaseSpec spec = c;
     spec.max_time = b.max_time;
     const std::string bp = d.Write("branch" + std::to_string(b.k) + ".yaml", b.pilot_yaml);
-    const falsify::Run again = FlyCase(w, bp, spec, "on", Limits());
+    const falsify::Run again = FlyCase(w, bp, spec, safety::Method::kOn, Limits());
     EXPECT_EQ(SummaryJson(again.summary), SummaryJson(b.run.summary));
     EXPECT_EQ(again.min_clearance, b.run.min_clearance);
     EXPECT_EQ(again.min_ground_clearance, b.run.min_ground_clearance);
   }
   // The off run does not branch: the pushes test a safety mode.
-  EXPECT_TRUE(FlyCase(w, p, c, "off", Limits(), {}, {}, kMaxBranches).branches.empty());
+  EXPECT_TRUE(FlyCase(w, p, c, safety::Method::kOff, Limits(), {}, {}, kMaxBranches).branches.empty());
 }
 
 // A 4 cm ball met at 8 m/s is still seen before contact: the omnidirectional scanner's
@@ -266,7 +266,7 @@ TEST(FalsifyCases, ATinyBallMetFastIsSeenAtContact) {
   CaseSpec c;
   c.seed = 1;
   c.max_time = 6;
-  const falsify::Run off = FlyCase(w, p, c, "off", Limits());
+  const falsify::Run off = FlyCase(w, p, c, safety::Method::kOff, Limits());
   ASSERT_TRUE(off.summary.collided);
   EXPECT_EQ(off.summary.collision.object, "ball");
   EXPECT_TRUE(off.seen_at_contact);
@@ -276,7 +276,7 @@ TEST(FalsifyCases, ATinyBallMetFastIsSeenAtContact) {
 TEST(FalsifySearch, ObservabilityExcludesCasesStartingTooCloseAndContactsWithUnseenObjects) {
   Case c;
   falsify::Run r;
-  r.mode = "on";
+  r.mode = safety::Method::kOn;
   EXPECT_TRUE(Observable(c, r));  // no contact, clear start
   r.summary.collided = true;
   r.seen_at_contact = true;
