@@ -148,12 +148,9 @@ constexpr Push kPushes[kMaxBranches] = {{0.3, 0}, {1.0, 0}, {-1, 0}, {1.0, 60}, 
 
 /// The pilot file of branch k: the case's, taking the sticks over at the kept state's time
 /// with a constant push towards the obstacle nearest the closest approach.
-BranchRun PlanBranch(const Trial& trial, const NearMissTracker::Kept& kept, const std::string& pilot_yaml, int k) {
+BranchRun PlanBranch(const Trial& trial, const NearMissTracker::Kept& kept, const Obstacle& o,
+                     const std::string& pilot_yaml, int k) {
   const TrialState& s = *kept.state;
-  int which = -1;
-  WorldIndex(trial.world(), 1.0).NearestDistance(kept.near_p_W, &which);
-  SKYSTOP_CHECK(which >= 0);
-  const Obstacle& o = trial.world().obstacles[static_cast<size_t>(which)];
   // Towards the obstacle from the kept position: minus the gradient of its distance.
   const Eigen::Vector3d p = s.body.p_W;
   Eigen::Vector3d g;
@@ -202,8 +199,13 @@ Run FlyCase(const std::string& world_path, const std::string& pilot_path, const 
   Run r = Conclude(trial, mode, v, track);
   if (!branching || r.summary.collided || near.best() == nullptr) return r;
   const NearMissTracker::Kept kept = *near.best();
+  // The obstacle nearest the closest approach, found once for every branch.
+  int which = -1;
+  WorldIndex(trial.world(), 1.0).NearestDistance(kept.near_p_W, &which);
+  SKYSTOP_CHECK(which >= 0);
+  const Obstacle& near_obstacle = trial.world().obstacles[static_cast<size_t>(which)];
   for (int k = 0; k < std::min(branches, kMaxBranches); ++k) {
-    BranchRun b = PlanBranch(trial, kept, spec.pilot_yaml, k);
+    BranchRun b = PlanBranch(trial, kept, near_obstacle, spec.pilot_yaml, k);
     // The pilot exactly as `skystop run` reads the branch's file.
     const std::string path = pilot_path + "." + MethodName(mode) + ".b" + std::to_string(k) + ".yaml";
     WriteFileAtomic(path, b.pilot_yaml);
