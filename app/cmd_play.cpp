@@ -34,7 +34,7 @@ namespace {
 struct PlayOptions {
   std::string world = "forest", safety = "on", input = "auto", op = "player", size = "1280x720",
               script, gamepad, screenshot;
-  bool fullscreen = false, bench = false, no_record = false;
+  bool fullscreen = false, bench = false, no_record = false, legend = false;
   uint64_t seed = 1;
   double max_speed = 2.0;
   double forest_density = 1.0;
@@ -83,6 +83,7 @@ game::GameOptions GameOptionsFrom(const PlayOptions& o) {
   }
   go.safety = ParseMode(o.safety, "--safety");
   go.max_speed = o.max_speed;
+  go.legend = o.legend;
   go.forest_density = o.forest_density;
   go.overrides = ParseSetsAndFaults(o.sets, o.faults);
   for (const Override& v : go.overrides)
@@ -291,6 +292,7 @@ void RegisterPlay(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--operator", o->op, "your name: sessions are recorded under it")->capture_default_str();
   sub->add_option("--size", o->size, "window size WxH")->capture_default_str();
   sub->add_flag("--fullscreen", o->fullscreen, "full-screen window");
+  sub->add_flag("--legend", o->legend, "show the legend of the safety overlay's symbols (L toggles it)");
   sub->add_option("--seed", o->seed, "arena and sensor seed")->check(SeedCheck())->capture_default_str();
   sub->add_option("--max-speed", o->max_speed, "full-stick forward/sideways speed (m/s)")->capture_default_str();
   AddSetOption(sub, &o->sets, &o->faults);

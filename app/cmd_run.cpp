@@ -24,6 +24,7 @@ struct RunOptions {
   double fps = 30;
   std::vector<std::string> sets, faults;
   bool json = false;
+  bool legend = false;
   bool quiet = false;
   bool force = false;
   std::string command;
@@ -64,6 +65,7 @@ int Run(const RunOptions& o) {
       vo.size = o.video_size;
       vo.fps = o.fps;
       vo.camera = o.camera;
+      vo.legend = o.legend;
       vo.progress = !o.quiet;
       video = std::make_unique<VideoCapture>(vo, trial);  // validates before any work
     }
@@ -130,6 +132,7 @@ void RegisterRun(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--size,--video-size", o->video_size, "video size WxH")->capture_default_str();
   sub->add_option("--fps", o->fps, "video frames per second of sim time")->capture_default_str();
   sub->add_option("--camera", o->camera, "follow | fpv | top")->capture_default_str();
+  sub->add_flag("--legend", o->legend, "video: draw the legend of the safety overlay's symbols");
   sub->add_flag("--quiet", o->quiet, "no progress on stderr");
   AddSetOption(sub, &o->sets, &o->faults);
   sub->add_flag("--force", o->force, "--out may hold an earlier run: empty it first");

@@ -6,7 +6,33 @@
 #include "engine/render/frame.h"
 #include "engine/trial.h"
 
+#include <cmath>
+
 namespace skystop::app {
+
+/// Directions the guidance judges while held (every 22.5 degrees).
+constexpr int kGuidanceSectors = 16;
+
+/// The safety net's guidance at this instant: what it does, and (while held) which
+/// full-stick pushes the hand-back rule would accept. Asking changes nothing in the trial.
+inline render::Guidance TrialGuidance(const Trial& trial) {
+  const safety::Supervisor& sup = trial.supervisor();
+  render::Guidance g;
+  g.phase = sup.phase();
+  g.last = sup.LastHandBack();
+  g.yaw = trial.vehicle_state().yaw;
+  g.beta = trial.config().safety.beta;
+  if (std::isfinite(sup.handback_t())) g.since_handback_s = trial.t() - sup.handback_t();
+  if (sup.state() != safety::SupervisorState::kHolding) return g;
+  g.held_s = trial.t() - sup.hold_start_t();
+  const double speed = trial.config().vehicle.teleop.forward_speed;
+  for (int k = 0; k < kGuidanceSectors; ++k) {
+    const double a = 2.0 * 3.14159265358979323846 * k / kGuidanceSectors;
+    const Eigen::Vector3d v(speed * std::cos(a), speed * std::sin(a), 0.0);
+    g.accepted.push_back(sup.JudgeHandBack(v, trial.map()).accept ? 1 : 0);
+  }
+  return g;
+}
 
 inline render::FrameInput TrialFrame(const Trial& trial) {
   render::FrameInput in;
@@ -27,6 +53,8 @@ inline render::FrameInput TrialFrame(const Trial& trial) {
   in.stops_issued = static_cast<int>(trial.Summary().stops.size());
   in.safety_mode = MethodName(trial.method());
   in.voxel_size = trial.map().Resolution();
+  if (in.has_safety) in.guidance = TrialGuidance(trial);
+  if (sup.stops_issued() > 0) in.plan_age_s = trial.t() - sup.LastStop().t;
   return in;
 }
 

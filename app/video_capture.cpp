@@ -69,10 +69,9 @@ render::FrameInput Input(const Trial& trial, const std::vector<Eigen::Vector3d>*
   in.track_W = track;
   char line[160];
   const double goal = (trial.world().goal_W - trial.body().p_W).norm();
-  std::snprintf(line, sizeof line, "%s  seed %llu  t %.1f s", trial.world().name.c_str(),
-                static_cast<unsigned long long>(trial.config().seed), trial.t());
-  in.hud_lines.push_back(line);
-  std::snprintf(line, sizeof line, "pilot %s  goal in %.1f m", trial.Summary().pilot.c_str(), goal);
+  // (the world's name, the time and the speed are the HUD's own first lines)
+  std::snprintf(line, sizeof line, "pilot %s   seed %llu   goal in %.1f m", trial.Summary().pilot.c_str(),
+                static_cast<unsigned long long>(trial.config().seed), goal);
   in.hud_lines.push_back(line);
   if (trial.Done()) in.hud_lines.push_back("outcome: " + trial.Summary().outcome);
   return in;
@@ -89,7 +88,8 @@ void VideoCapture::Frame(const Trial& trial) {
   const std::vector<Eigen::Vector3f>& occ = trial.map().OccupiedCentres();
   for (; m.voxels_seen < occ.size(); ++m.voxels_seen)
     if (occ[m.voxels_seen].z() > 0.25f) m.voxels.push_back(occ[m.voxels_seen]);
-  const render::FrameInput in = Input(trial, &m.track, &m.voxels);
+  render::FrameInput in = Input(trial, &m.track, &m.voxels);
+  in.legend = m.opt.legend;
   const render::Camera cam = m.rig.Update(in, static_cast<float>(m.w) / static_cast<float>(m.h));
   render::SceneOptions so;
   so.width = m.w;

@@ -16,6 +16,7 @@ struct VideoOptions {
   double fps = 30;
   std::string camera = "follow";
   bool progress = true;
+  bool legend = false;     ///< draw the legend of the safety overlay's symbols
 };
 
 /// Validates everything up front (throws InputError), then takes frames as the trial runs.

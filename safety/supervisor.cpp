@@ -30,6 +30,18 @@ const char* ToString(Phase p) {
   return "free";
 }
 
+const char* ToString(Refusal r) {
+  switch (r) {
+    case Refusal::kNone: return "none";
+    case Refusal::kNotNeutral: return "not_neutral";
+    case Refusal::kCStop: return "c_stop";
+    case Refusal::kAlwaysStop: return "always_stop";
+    case Refusal::kPath: return "path";
+    case Refusal::kAhead: return "ahead";
+  }
+  return "none";
+}
+
 struct Supervisor::Impl {
   Impl(Method m, const SafetyParams& p)
       : method(m), params(p), monitor(p), handback_monitor(p), planner(p), limiter(p) {}
@@ -37,7 +49,7 @@ struct Supervisor::Impl {
   Method method;
   SafetyParams params;
   Monitor monitor;
-  Monitor handback_monitor;
+  mutable Monitor handback_monitor;  ///< scratch buffers only: judging changes no state
   StopPlanner planner;
   VelocityLimiter limiter;
 
@@ -52,6 +64,54 @@ struct Supervisor::Impl {
   Eigen::Vector3d hold_p_W = Eigen::Vector3d::Zero();
   double hold_yaw = 0.0;
   bool neutral_seen = false;
+  double hold_start_t = kNaN, handback_t = kNaN;
+  HandBackVerdict last_handback;
+
+  // The hand-back rule (supervisor.h) for the command v_cmd (after the speed envelope) from
+  // the hold point, the sticks centred since the stop.
+  HandBackVerdict JudgeHandBack(const Eigen::Vector3d& v_cmd, const MapQuery& map) const {
+    // The commanded motion, swept from the hold point for its stopping distance plus
+    // handback_horizon seconds of it, must not trigger the monitor (C_stop, always-stop,
+    // swept path): control is returned only into motion that is safe for a while.
+    // And the monitor must stay quiet along that motion for handback_horizon seconds: it is
+    // evaluated from the points the command reaches every kHandbackStep seconds, so a
+    // command at an obstacle a little further ahead is refused now rather than handed back
+    // and stopped again a moment later (a re-stop caused by the hand-back itself).
+    // The direction is judged at the speed the pilot will fly on at: its command, or, when
+    // handback_resume_speed, the speed the stop interrupted if that is more (a pilot eases
+    // the stick out and then flies on as before; judged at the eased speed, a direction at
+    // an obstacle 1.8 m ahead passes at 1 m/s and is stopped again 0.5 s later at 1.5 m/s).
+    Eigen::Vector3d v_eval = v_cmd;
+    const double cmd = v_eval.norm();
+    if (params.handback_resume_speed && cmd > 0.0) {
+      const double resume = std::min(last_stop.speed_mps, EnvelopeSpeed(params));
+      if (resume > cmd) v_eval *= resume / cmd;
+    }
+    HandBackVerdict v;
+    auto refused = [&](const MonitorResult& r, Refusal why) {
+      v.reason = why;
+      v.c_stop = r.trigger_c_stop;
+      v.distance = (r.trigger_W - hold_p_W).norm();
+      v.point_W = r.trigger_W;
+      return v;
+    };
+    const double look = params.handback_horizon * v_eval.norm();
+    const MonitorResult first = handback_monitor.Evaluate(hold_p_W, v_eval, map, nullptr, look);
+    if (first.stop) {
+      const Refusal why = first.trigger_c_stop < params.beta ? Refusal::kCStop
+                          : first.always_stop                ? Refusal::kAlwaysStop
+                                                             : Refusal::kPath;
+      return refused(first, why);
+    }
+    constexpr double kHandbackStep = 0.1;  // s
+    for (double tau = kHandbackStep; tau <= params.handback_horizon + 1e-9; tau += kHandbackStep) {
+      const Eigen::Vector3d ahead = hold_p_W + tau * v_eval;
+      const MonitorResult r = handback_monitor.Evaluate(ahead, v_eval, map);
+      if (r.stop) return refused(r, Refusal::kAhead);
+    }
+    v.accept = true;
+    return v;
+  }
 
   // Issues a stop at time t from `state`, triggered by `m`.
   void IssueStop(double t, const VehicleState& s, const MonitorResult& m, const MapQuery& map) {
@@ -131,11 +191,25 @@ const StopRecord& Supervisor::LastStop() const { return impl_->last_stop; }
 const Diagnostics& Supervisor::diagnostics() const { return impl_->diag; }
 Method Supervisor::method() const { return impl_->method; }
 int Supervisor::stops_issued() const { return impl_->stops; }
+const HandBackVerdict& Supervisor::LastHandBack() const { return impl_->last_handback; }
+double Supervisor::hold_start_t() const { return impl_->hold_start_t; }
+double Supervisor::handback_t() const { return impl_->handback_t; }
+
+HandBackVerdict Supervisor::JudgeHandBack(const Eigen::Vector3d& v_cmd_W, const MapQuery& map) const {
+  const Impl& m = *impl_;
+  if (m.state != SupervisorState::kHolding) {
+    HandBackVerdict v;
+    v.accept = true;
+    return v;
+  }
+  Eigen::Vector3d v = v_cmd_W;
+  const double cap = EnvelopeSpeed(m.params), n = v.norm();
+  if (n > cap) v *= cap / n;  // the speed envelope, as Step() applies it first
+  return m.JudgeHandBack(v, map);
+}
 
 SupervisorOutput Supervisor::Step(double t, const VehicleState& state,
                                   const VelocityCommand& pilot, const MapQuery& map) {
-  // Long (97 lines) because: the state machine's one transition function: each state's branch reads
-  // and writes the same step state and output.
   Impl& m = *impl_;
   const double dt = std::isfinite(m.last_t) ? std::max(0.0, t - m.last_t) : 0.0;
   m.last_t = t;
@@ -188,43 +262,24 @@ SupervisorOutput Supervisor::Step(double t, const VehicleState& state,
     m.hold_p_W = m.traj.EndPosition();
     m.hold_yaw = m.traj.EndYaw();
     m.neutral_seen = false;
+    m.hold_start_t = t;
   }
   // Holding. Hand-back rule (see supervisor.h).
   const bool neutral = pilot.v_W.norm() < m.params.neutral_threshold;
   m.phase = Phase::kAwaitNeutral;
+  m.last_handback = HandBackVerdict{};
+  m.last_handback.reason = m.neutral_seen ? Refusal::kNone : Refusal::kNotNeutral;
   if (neutral) {
     m.neutral_seen = true;
     m.phase = Phase::kNeutralHold;
+    m.last_handback.reason = Refusal::kNone;
   } else if (m.neutral_seen) {
     m.phase = Phase::kRefused;
-    // The commanded motion, swept from the hold point for its stopping distance plus
-    // handback_horizon seconds of it, must not trigger the monitor (C_stop, always-stop,
-    // swept path): control is returned only into motion that is safe for a while.
-    // And the monitor must stay quiet along that motion for handback_horizon seconds: it is
-    // evaluated from the points the command reaches every kHandbackStep seconds, so a
-    // command at an obstacle a little further ahead is refused now rather than handed back
-    // and stopped again a moment later (a re-stop caused by the hand-back itself).
-    // The direction is judged at the speed the pilot will fly on at: its command, or, when
-    // handback_resume_speed, the speed the stop interrupted if that is more (a pilot eases
-    // the stick out and then flies on as before; judged at the eased speed, a direction at
-    // an obstacle 1.8 m ahead passes at 1 m/s and is stopped again 0.5 s later at 1.5 m/s).
-    Eigen::Vector3d v_eval = out.velocity.v_W;
-    const double cmd = v_eval.norm();
-    if (m.params.handback_resume_speed && cmd > 0.0) {
-      const double resume = std::min(m.last_stop.speed_mps, EnvelopeSpeed(m.params));
-      if (resume > cmd) v_eval *= resume / cmd;
-    }
-    const double look = m.params.handback_horizon * v_eval.norm();
-    bool safe = !m.handback_monitor.Evaluate(m.hold_p_W, v_eval, map, nullptr, look).stop;
-    constexpr double kHandbackStep = 0.1;  // s
-    for (double tau = kHandbackStep; safe && tau <= m.params.handback_horizon + 1e-9;
-         tau += kHandbackStep) {
-      const Eigen::Vector3d ahead = m.hold_p_W + tau * v_eval;
-      safe = !m.handback_monitor.Evaluate(ahead, v_eval, map).stop;
-    }
-    if (safe) {
+    m.last_handback = m.JudgeHandBack(out.velocity.v_W, map);
+    if (m.last_handback.accept) {
       m.state = SupervisorState::kMonitoring;
       m.phase = Phase::kHandBack;
+      m.handback_t = t;
       return out;  // track = false: the pilot's command, the controller ramps to it
     }
   }

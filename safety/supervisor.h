@@ -78,6 +78,26 @@ struct Diagnostics {
   std::vector<Eigen::Vector3d> stop_path_W;  ///< the executed stop trajectory, sampled
 };
 
+/// What the hand-back rule says of one command while held (see the rule below), with the
+/// reason when it refuses: for the trainee's guidance and the logs.
+enum class Refusal {
+  kNone,        ///< accepted: control would be returned
+  kNotNeutral,  ///< the sticks have not been centred since the stop trajectory ended
+  kCStop,       ///< C_stop < beta for an observed point, judged from the hold point
+  kAlwaysStop,  ///< an observed point ahead inside always_stop_distance
+  kPath,        ///< the swept hull along the command clips an observed point
+  kAhead,       ///< the monitor would fire again within handback_horizon of the command
+};
+const char* ToString(Refusal r);
+
+struct HandBackVerdict {
+  bool accept = false;
+  Refusal reason = Refusal::kNone;
+  double c_stop = kNaN;    ///< of the point that refused it (NaN for kNotNeutral, kNone)
+  double distance = kNaN;  ///< |r| from the hold point to that point (m)
+  Eigen::Vector3d point_W = Eigen::Vector3d::Constant(kNaN);
+};
+
 /// Runs the chosen method. Deterministic; no clock, no I/O.
 ///
 /// kOn: Monitoring -> (monitor fires) plan and Stopping -> (trajectory ends) Holding ->
@@ -132,6 +152,18 @@ class Supervisor {
   const StopRecord& LastStop() const;      ///< valid after a Step() with stop_issued
   const Diagnostics& diagnostics() const;  ///< of the latest Step()
   Method method() const;
+
+  /// The hand-back rule's verdict on a translational command v_cmd_W (the pilot's, before
+  /// the speed envelope) at the current hold, as Step() would judge it now with the sticks
+  /// centred since the stop; changes nothing (the trial flies the same whether or not it is
+  /// asked). Not holding: {accept: true}.
+  HandBackVerdict JudgeHandBack(const Eigen::Vector3d& v_cmd_W, const MapQuery& map) const;
+  /// The verdict on the pilot's command in the latest Step() (held steps only; kNotNeutral
+  /// while the sticks wait to be centred, kNone at the hand-back).
+  const HandBackVerdict& LastHandBack() const;
+  /// Sim time the current (or last) hold began, and the last hand-back (NaN: none yet).
+  double hold_start_t() const;
+  double handback_t() const;
 
  private:
   struct Impl;

@@ -65,6 +65,7 @@ Game::Game(GameOptions options) : opt_(std::move(options)) {
   if (!(opt_.max_speed > 0) || opt_.max_speed > 10)
     throw InputError("--max-speed: expected a speed in (0, 10] m/s, got " + std::to_string(opt_.max_speed));
   opt_.arena = std::clamp(opt_.arena, 0, static_cast<int>(opt_.arenas.size()) - 1);
+  legend_ = opt_.legend;
   LoadArena();
   history_.push_back(phase_);
 }
@@ -112,8 +113,6 @@ void Game::StartFlight() {
   voxels_.clear();
   voxels_seen_ = 0;
   next_track_t_ = 0;
-  last_state_ = safety::SupervisorState::kMonitoring;
-  returned_until_ = -1;
   prev_p_ = trial_->body().p_W;
   prev_q_ = trial_->body().q_WB;
   Enter(Phase::kFlight);
@@ -195,8 +194,6 @@ void Game::Rewind() {
   voxels_.clear();  // refilled from the restored map
   voxels_seen_ = 0;
   opt_.safety = trial_->method();
-  last_state_ = trial_->supervisor().state();
-  returned_until_ = -1;
   prev_p_ = trial_->body().p_W;
   prev_q_ = trial_->body().q_WB;
   acc_ = 0;
@@ -266,10 +263,6 @@ void Game::FlightStep(const InputFrame& in, double frame_dt) {
     KeepCheckpoint();
     acc_ -= dt;
     ++n;
-    const safety::SupervisorState st = trial_->supervisor().state();
-    if (last_state_ != safety::SupervisorState::kMonitoring && st == safety::SupervisorState::kMonitoring)
-      returned_until_ = trial_->t() + 2.0;
-    last_state_ = st;
     if (trial_->t() + 1e-9 >= next_track_t_) {
       track_.push_back(trial_->body().p_W);
       next_track_t_ += 0.1;
@@ -287,6 +280,8 @@ void Game::Update(const InputFrame& in, double frame_dt) {
     Quit();
     return;
   }
+  for (Action a : in.actions)
+    if (a == Action::kLegend) legend_ = !legend_;  // in every phase
   switch (phase_) {
     case Phase::kStart: MenuInput(in); break;
     case Phase::kCountdown: CountdownInput(in, frame_dt); break;
@@ -381,11 +376,6 @@ std::vector<std::string> Game::FlightHud() const {
                   d.norm(), WrapDeg(bearing * 180 / kPi), std::abs(rel), rel >= 0 ? "left" : "right"));
   h.push_back(Fmt("elapsed %.1f s of %.0f s   max speed %.1f m/s   input %s", t.t(), t.config().max_time,
                   opt_.max_speed, input_source_.c_str()));
-  const safety::SupervisorState st = t.supervisor().state();
-  if (st != safety::SupervisorState::kMonitoring)
-    h.push_back(">>> SAFETY STOP - control taken <<<");
-  else if (t.t() < returned_until_)
-    h.push_back(">>> control returned <<<");
   if (t.method_pending()) h.push_back("safety " + std::string(MethodName(opt_.safety)) + " requested: it takes over when this stop ends");
   if (!input_message_.empty()) h.push_back("!!! " + input_message_);
   if (clock_ < notice_until_) h.push_back(notice_);
@@ -444,7 +434,10 @@ void Game::BuildFrame(int width, int height, render::Scene* scene) {
   so.height = height;
   const render::Camera cam = rig_.Update(in, static_cast<float>(width) / static_cast<float>(std::max(1, height)));
   in.hud_lines = hud_;
+  in.legend = legend_;
   render::BuildScene(in, cam, so, scene);
+  screen_.clear();
+  for (const render::Text& t : scene->texts) screen_.push_back(t.text);
 }
 
 }  // namespace skystop::game

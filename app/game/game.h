@@ -50,6 +50,7 @@ struct GameOptions {
   double countdown = 3.0;        ///< s
   double max_time = 0;           ///< flight time limit (s); 0: the world's
   Overrides overrides;           ///< `--set` (vehicle, sensor, safety; operator.* is refused)
+  bool legend = false;           ///< the safety overlay's legend shown at start (L toggles)
 };
 
 /// The phases of the game.
@@ -92,8 +93,11 @@ class Game {
   const std::vector<Phase>& history() const { return history_; }
   /// Session directories written so far.
   const std::vector<std::string>& sessions() const { return sessions_; }
-  /// The HUD lines of the last BuildFrame.
+  /// The HUD lines of the last BuildFrame (the game's own: screen_text() has them all).
   const std::vector<std::string>& hud() const { return hud_; }
+  /// Every text on the screen in the last BuildFrame (HUD, guidance, legend, gauge).
+  const std::vector<std::string>& screen_text() const { return screen_; }
+  bool legend() const { return legend_; }
   render::CameraMode camera() const { return rig_.mode(); }
   const GameOptions& options() const { return opt_; }
   /// Steps taken in the last Update.
@@ -142,8 +146,8 @@ class Game {
   double notice_until_ = 0;   ///< in game clock
   double clock_ = 0;          ///< game clock (sum of frame_dt)
   std::string input_message_;
-  safety::SupervisorState last_state_ = safety::SupervisorState::kMonitoring;
-  double returned_until_ = -1;  ///< sim time until which "control returned" shows
+  bool legend_ = false;
+  std::vector<std::string> screen_;
   // Interpolation between the last two steps.
   Eigen::Vector3d prev_p_ = Eigen::Vector3d::Zero();
   Eigen::Quaterniond prev_q_ = Eigen::Quaterniond::Identity();

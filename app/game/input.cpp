@@ -15,7 +15,7 @@ namespace {
 
 constexpr const char* kActionNames[kActionCount] = {
     "camera", "pause", "restart", "safety", "confirm", "cancel", "next",
-    "menu_up", "menu_down", "menu_left", "menu_right", "quit", "rewind"};
+    "menu_up", "menu_down", "menu_left", "menu_right", "quit", "rewind", "legend"};
 constexpr const char* kAxisNames[kAxisCount] = {"forward", "left", "up", "yaw"};
 
 double Raw(SDL_GameController* c, const GamepadConfig::AxisBinding& b) {
@@ -81,7 +81,8 @@ GamepadConfig DefaultGamepadConfig() {
                {SDL_CONTROLLER_BUTTON_DPAD_DOWN, Action::kMenuDown},
                {SDL_CONTROLLER_BUTTON_DPAD_LEFT, Action::kMenuLeft},
                {SDL_CONTROLLER_BUTTON_DPAD_RIGHT, Action::kMenuRight},
-               {SDL_CONTROLLER_BUTTON_LEFTSHOULDER, Action::kRewind}};
+               {SDL_CONTROLLER_BUTTON_LEFTSHOULDER, Action::kRewind},
+               {SDL_CONTROLLER_BUTTON_RIGHTSTICK, Action::kLegend}};
   return c;
 }
 
@@ -114,7 +115,7 @@ GamepadConfig LoadGamepadConfig(const std::string& file) {
   if (r.Has("buttons")) {
     const YamlReader b = r.Child("buttons");
     b.RequireKeys({"camera", "pause", "restart", "safety", "confirm", "cancel", "next", "menu_up",
-                   "menu_down", "menu_left", "menu_right", "quit", "rewind"});
+                   "menu_down", "menu_left", "menu_right", "quit", "rewind", "legend"});
     for (int i = 0; i < kActionCount; ++i) {
       if (!b.Has(kActionNames[i])) continue;
       const std::string s = b.String(kActionNames[i]);
@@ -174,6 +175,7 @@ void DeviceInput::KeyAction(SDL_Scancode sc) {
     case SDL_SCANCODE_SPACE: pending_.push_back(Action::kPause); break;
     case SDL_SCANCODE_R: pending_.push_back(Action::kRestart); break;
     case SDL_SCANCODE_BACKSPACE: pending_.push_back(Action::kRewind); break;
+    case SDL_SCANCODE_L: pending_.push_back(Action::kLegend); break;
     case SDL_SCANCODE_TAB:
     case SDL_SCANCODE_C: pending_.push_back(Action::kCamera); break;
     case SDL_SCANCODE_F1: pending_.push_back(Action::kSafety); break;

@@ -17,6 +17,21 @@
 
 namespace skystop::render {
 
+/// What the safety net is doing and what the pilot can do about it: the HUD's guidance (in
+/// words and a stick picture) and the scene's accepted-direction arrows.
+struct Guidance {
+  safety::Phase phase = safety::Phase::kFree;  ///< the supervisor's, of the latest step
+  double held_s = std::numeric_limits<double>::quiet_NaN();  ///< time held so far (s)
+  /// Since the last hand-back (s; NaN: none yet).
+  double since_handback_s = std::numeric_limits<double>::quiet_NaN();
+  safety::HandBackVerdict last;  ///< the verdict on the pilot's command of the latest step
+  /// While held: the hand-back rule's verdict on a full-stick push in each of `accepted`'s
+  /// directions (sector k: world yaw 2 pi k / n), 1 accepted, 0 refused. Empty otherwise.
+  std::vector<int8_t> accepted;
+  double yaw = 0.0;  ///< the vehicle's heading (rad), for the stick picture (forward is up)
+  double beta = 0.3;
+};
+
 /// One frame's input to the scene builder.
 struct FrameInput {
   const World* world = nullptr;  ///< required
@@ -38,6 +53,10 @@ struct FrameInput {
   double beta = 0.3;
   int stops_issued = 0;
   std::string safety_mode;  ///< "off" | "on" | "brake" | "limiter" (shown as given)
+  Guidance guidance;
+  /// Seconds since the last stop was planned (NaN: none): candidates fade over a second.
+  double plan_age_s = std::numeric_limits<double>::quiet_NaN();
+  bool legend = false;  ///< draw the legend of the safety overlay's symbols
 
   // Extras.
   std::vector<std::string> hud_lines;                      ///< extra HUD text, top-left

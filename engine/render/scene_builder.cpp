@@ -9,6 +9,7 @@
 #include <unordered_map>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 
 namespace skystop::render {
 namespace {
@@ -221,16 +222,42 @@ void AddVehicle(const FrameInput& in, Scene* s) {
   s->lines.push_back(tick);
 }
 
-void AddSafety(const FrameInput& in, Scene* s) {
+/// The safety overlay's colours: one visual language for the game, the video and the legend.
+namespace palette {
+const Vector4f kStopPath(0.1f, 0.9f, 1.0f, 1);     ///< the stop trajectory and its escape point
+const Vector4f kQueried(1.0f, 0.45f, 0.05f, 1);    ///< obstacle points the monitor weighs
+const Vector4f kCollides(0.95f, 0.1f, 0.1f, 1);    ///< a candidate whose trajectory collides
+const Vector4f kInfeasible(0.95f, 0.3f, 0.55f, 1); ///< a candidate too hard to fly
+const Vector4f kAccept(0.2f, 1.0f, 0.35f, 1);      ///< held: a push that returns control
+const Vector4f kRefuse(0.95f, 0.25f, 0.2f, 1);     ///< held: a push that is refused
+const Vector4f kTrack(1.0f, 0.9f, 0.3f, 0.9f);     ///< the flown track
+}  // namespace palette
+
+/// How long the escape candidates stay after a plan (s), fading out.
+constexpr double kCandidateFade = 1.0;
+/// Queried obstacle points are drawn this near the vehicle only (m), and none of the floor's.
+constexpr float kQueriedNear = 2.5f;
+
+void AddSafety(const FrameInput& in, const Camera& cam, Scene* s) {
   const safety::Diagnostics& d = *in.diag;
+  const bool stopping = in.state != safety::SupervisorState::kMonitoring;
+  const Vector3f vp = in.p_W.cast<float>();
+  // Never a marker at the camera (it would fill the picture).
+  auto visible = [&](const Vector3f& p) { return cam.ortho || (p - cam.eye).squaredNorm() > 0.5f * 0.5f; };
+  const float floor_z = 1.5f * static_cast<float>(in.voxel_size);
   for (const auto& q : d.queried_W) {
-    Point p;
-    p.p_W = q.cast<float>();
-    p.rgba = Vector4f(1.0f, 0.45f, 0.05f, 1);
-    p.size_m = 0.07f;
-    s->points.push_back(p);
+    const Vector3f p = q.cast<float>();
+    if (p.z() < floor_z || (p - vp).squaredNorm() > kQueriedNear * kQueriedNear || !visible(p)) continue;
+    Point m;
+    m.p_W = p;
+    m.rgba = palette::kQueried;
+    m.size_m = 0.05f;
+    s->points.push_back(m);
   }
-  if (!d.grid_W.empty()) {
+  // The plan's candidates: small, fading within a second of the plan, gone at hand-back.
+  const double age = std::isfinite(in.plan_age_s) ? in.plan_age_s : kCandidateFade;
+  const float fade = stopping ? static_cast<float>(std::clamp(1.0 - age / kCandidateFade, 0.0, 1.0)) : 0.0f;
+  if (fade > 0.0f && !d.grid_W.empty()) {
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
     for (size_t i = 0; i < d.grid_cost.size(); ++i) {
       if (!std::isfinite(d.grid_cost[i])) continue;
@@ -240,44 +267,283 @@ void AddSafety(const FrameInput& in, Scene* s) {
     for (size_t i = 0; i < d.grid_W.size(); ++i) {
       Point p;
       p.p_W = d.grid_W[i].cast<float>();
+      if (!visible(p.p_W)) continue;
       const double c = i < d.grid_cost.size() ? d.grid_cost[i] : hi;
-      p.rgba = CostColour(hi > lo ? (c - lo) / (hi - lo) : 0.0, 0.8f);
-      p.size_m = 0.025f;
+      p.rgba = CostColour(hi > lo ? (c - lo) / (hi - lo) : 0.0, 0.5f * fade);
+      p.size_m = 0.02f;
       s->points.push_back(p);
     }
   }
   const size_t n = d.sampled_W.size();
-  for (size_t i = 0; i < n; ++i) {
+  for (size_t i = 0; fade > 0.0f && i < n; ++i) {
     Point p;
     p.p_W = d.sampled_W[i].cast<float>();
     const int v = i < d.sampled_verdict.size() ? d.sampled_verdict[i] : 0;
+    if (v == 1 || !visible(p.p_W)) continue;  // the chosen one is drawn with the stop path
     const double u = n > 1 ? static_cast<double>(i) / static_cast<double>(n - 1) : 0.0;
-    if (v == 1) {
-      p.rgba = Vector4f(0.1f, 1.0f, 0.3f, 1);
-      p.size_m = 0.22f;
-      p.shape = PointShape::kRing;
-    } else if (v == 2 || v == 3) {
-      p.rgba = v == 3 ? Vector4f(0.95f, 0.1f, 0.1f, 1) : Vector4f(0.95f, 0.3f, 0.55f, 1);
-      p.size_m = 0.12f;
+    if (v == 2 || v == 3) {
+      p.rgba = v == 3 ? palette::kCollides : palette::kInfeasible;
+      p.size_m = 0.05f;
       p.shape = PointShape::kCross;
     } else {
       p.rgba = CostColour(u);
-      p.size_m = 0.08f;
+      p.size_m = 0.03f;
     }
+    p.rgba.w() *= fade;
     s->points.push_back(p);
   }
-  if (d.stop_path_W.size() >= 2) {
+  // The stop trajectory and its escape point stand out until control is returned.
+  if (stopping && d.stop_path_W.size() >= 2) {
     Polyline l;
     for (const auto& q : d.stop_path_W) l.points_W.push_back(q.cast<float>());
-    l.rgba = Vector4f(0.1f, 0.9f, 1.0f, 1);
+    l.rgba = palette::kStopPath;
     l.width_px = 5;
     s->lines.push_back(l);
     Point end;
     end.p_W = l.points_W.back();
-    end.rgba = l.rgba;
-    end.size_m = 0.18f;
+    end.rgba = palette::kStopPath;
+    end.size_m = 0.22f;
     end.shape = PointShape::kRing;
     s->points.push_back(end);
+    Point dot = end;
+    dot.size_m = 0.08f;
+    dot.shape = PointShape::kDisc;
+    s->points.push_back(dot);
+  }
+  // Held: arrows of the pushes the hand-back rule accepts (green) around the vehicle, short
+  // red ticks where it refuses.
+  const size_t k = in.guidance.accepted.size();
+  for (size_t i = 0; i < k; ++i) {
+    const float a = static_cast<float>(2 * kPi * static_cast<double>(i) / static_cast<double>(k));
+    const Vector3f u(std::cos(a), std::sin(a), 0), side(-u.y(), u.x(), 0);
+    Polyline l;
+    l.layers = kLayerMain;
+    if (in.guidance.accepted[i]) {
+      const Vector3f tip = vp + 0.8f * u;
+      l.points_W = {vp + 0.3f * u, tip, tip - 0.12f * u + 0.07f * side, tip, tip - 0.12f * u - 0.07f * side};
+      l.rgba = palette::kAccept;
+      l.width_px = 4;
+    } else {
+      l.points_W = {vp + 0.35f * u, vp + 0.5f * u};
+      l.rgba = palette::kRefuse;
+      l.width_px = 3;
+    }
+    s->lines.push_back(std::move(l));
+  }
+}
+
+const char* const kDirectionWords[8] = {"forward", "forward-left", "left", "back-left",
+                                        "back", "back-right", "right", "forward-right"};
+
+/// Which of kDirectionWords a push at world yaw `a` is for a vehicle heading `yaw`.
+int DirectionIndex(double a, double yaw) {
+  const double rel = WrapAngle(a - yaw);  // + : to the left
+  const int i = static_cast<int>(std::lround(rel / (kPi / 4)));
+  return (i % 8 + 8) % 8;
+}
+
+/// The accepted pushes in words, in the order forward, forward-left, ... ("" when none).
+std::string AcceptedWords(const Guidance& g) {
+  const size_t n = g.accepted.size();
+  bool any[8] = {};
+  for (size_t i = 0; i < n; ++i)
+    if (g.accepted[i]) any[DirectionIndex(2 * kPi * static_cast<double>(i) / static_cast<double>(n), g.yaw)] = true;
+  std::string out;
+  for (int j = 0; j < 8; ++j)
+    if (any[j]) out += (out.empty() ? "" : ", ") + std::string(kDirectionWords[j]);
+  return out;
+}
+
+std::string RefusalWords(const safety::HandBackVerdict& v, double beta) {
+  char buf[160];
+  switch (v.reason) {
+    case safety::Refusal::kCStop:
+      std::snprintf(buf, sizeof buf, "that way closes on an obstacle %.1f m off (C_stop %.2f < beta %.2f)",
+                    v.distance, v.c_stop, beta);
+      return buf;
+    case safety::Refusal::kAlwaysStop:
+      std::snprintf(buf, sizeof buf, "an obstacle %.1f m off that way, inside the always-stop distance", v.distance);
+      return buf;
+    case safety::Refusal::kPath:
+      std::snprintf(buf, sizeof buf, "the vehicle would clip an obstacle %.1f m off that way", v.distance);
+      return buf;
+    case safety::Refusal::kAhead:
+      std::snprintf(buf, sizeof buf, "that way an obstacle %.1f m off would stop you again at once", v.distance);
+      return buf;
+    case safety::Refusal::kNotNeutral: return "release the sticks first";
+    case safety::Refusal::kNone: break;
+  }
+  return "";
+}
+
+}  // namespace
+
+GuidanceText DescribeGuidance(const FrameInput& in) {
+  GuidanceText t;
+  char buf[200];
+  const Guidance& g = in.guidance;
+  if (!in.has_safety) {
+    if (in.safety_mode == "off") {
+      t.headline = "SAFETY OFF";
+      t.detail = "nothing will stop you: a collision ends the flight";
+      t.level = GuidanceText::kWarning;
+    }
+    return t;
+  }
+  const size_t clear = static_cast<size_t>(std::count(g.accepted.begin(), g.accepted.end(), 1));
+  const std::string words = AcceptedWords(g);
+  switch (g.phase) {
+    case safety::Phase::kStopping:
+      t.headline = "SAFETY STOP: release the sticks";
+      t.detail = "the safety net has control and brings you to a safe stop";
+      t.level = GuidanceText::kWarning;
+      return t;
+    case safety::Phase::kAwaitNeutral:
+      std::snprintf(buf, sizeof buf, "HELD %.1f s: release the sticks", g.held_s);
+      t.headline = buf;
+      t.detail = "centre the sticks, then push where an arrow is green";
+      t.level = GuidanceText::kHeld;
+      return t;
+    case safety::Phase::kNeutralHold:
+    case safety::Phase::kRefused:
+      if (g.phase == safety::Phase::kRefused) {
+        std::snprintf(buf, sizeof buf, "REFUSED (held %.1f s): %s", g.held_s, RefusalWords(g.last, g.beta).c_str());
+      } else {
+        std::snprintf(buf, sizeof buf, "HELD %.1f s: push toward a green arrow to fly on", g.held_s);
+      }
+      t.headline = buf;
+      if (clear == 0)
+        t.detail = "no way is clear at full stick here: yaw to look around (yaw is free)";
+      else
+        t.detail = "accepted: " + words + " (yaw is free)";
+      t.level = g.phase == safety::Phase::kRefused ? GuidanceText::kWarning : GuidanceText::kHeld;
+      return t;
+    case safety::Phase::kHandBack:
+    case safety::Phase::kFree:
+      if (std::isfinite(g.since_handback_s) && g.since_handback_s < 2.0) {
+        t.headline = "control returned";
+        t.level = GuidanceText::kGood;
+      }
+      return t;
+  }
+  return t;
+}
+
+namespace {
+
+Vector4f GuidanceColour(GuidanceText::Level l) {
+  switch (l) {
+    case GuidanceText::kWarning: return Vector4f(1.0f, 0.35f, 0.3f, 1);
+    case GuidanceText::kHeld: return Vector4f(1.0f, 0.8f, 0.3f, 1);
+    case GuidanceText::kGood: return Vector4f(0.45f, 1.0f, 0.5f, 1);
+    case GuidanceText::kNone: break;
+  }
+  return Vector4f(0.96f, 0.97f, 0.98f, 1);
+}
+
+/// Text width estimate for the HUD's font (its glyphs average about half an em).
+float TextWidth(const std::string& t, float size_px) { return 0.52f * size_px * static_cast<float>(t.size()); }
+
+/// The guidance banner, centred in the lower third, over a dark panel.
+void AddGuidanceBanner(const GuidanceText& g, const SceneOptions& o, float k, Scene* s) {
+  if (g.headline.empty()) return;
+  const float fs = 24.0f * k, fd = 17.0f * k, pad = 10.0f * k;
+  const float w = std::max(TextWidth(g.headline, fs), TextWidth(g.detail, fd)) + 2 * pad;
+  const float h = 1.3f * fs + (g.detail.empty() ? 0.0f : 1.35f * fd) + pad;
+  const float x = 0.5f * (static_cast<float>(o.width) - w), y = 0.70f * static_cast<float>(o.height);
+  s->rects.push_back(Rect{x, y, w, h, Vector4f(0.05f, 0.06f, 0.08f, 0.72f)});
+  Text t;
+  t.text = g.headline;
+  t.size_px = fs;
+  t.x = 0.5f * (static_cast<float>(o.width) - TextWidth(g.headline, fs));
+  t.y = y + 0.4f * pad;
+  t.rgba = GuidanceColour(g.level);
+  s->texts.push_back(t);
+  if (g.detail.empty()) return;
+  Text d;
+  d.text = g.detail;
+  d.size_px = fd;
+  d.x = 0.5f * (static_cast<float>(o.width) - TextWidth(g.detail, fd));
+  d.y = y + 0.4f * pad + 1.3f * fs;
+  d.rgba = Vector4f(0.96f, 0.97f, 0.98f, 1);
+  s->texts.push_back(d);
+}
+
+/// While held: a stick seen from above (forward up), a green spoke for every push the
+/// hand-back rule accepts, a red dot where it refuses.
+void AddStickPicture(const FrameInput& in, const SceneOptions& o, float k, Scene* s) {
+  const Guidance& g = in.guidance;
+  if (g.accepted.empty()) return;
+  const float r = 58.0f * k, m = 12.0f * k, dot = 6.0f * k;
+  const float cx = static_cast<float>(o.width) - m - r - 8 * k, cy = static_cast<float>(o.height) - m - r - 22 * k;
+  s->rects.push_back(Rect{cx - r - 8 * k, cy - r - 8 * k, 2 * r + 16 * k, 2 * r + 16 * k + 22 * k,
+                          Vector4f(0.05f, 0.06f, 0.08f, 0.72f)});
+  s->rects.push_back(Rect{cx - dot, cy - dot, 2 * dot, 2 * dot, Vector4f(0.9f, 0.9f, 0.9f, 1)});
+  const size_t n = g.accepted.size();
+  for (size_t i = 0; i < n; ++i) {
+    const double a = 2 * kPi * static_cast<double>(i) / static_cast<double>(n) - g.yaw;  // body frame
+    // Body forward is screen up, body left is screen left.
+    const float ux = static_cast<float>(-std::sin(a)), uy = static_cast<float>(-std::cos(a));
+    if (g.accepted[i]) {
+      for (int j = 1; j <= 4; ++j) {
+        const float f = r * (0.25f + 0.19f * static_cast<float>(j));
+        s->rects.push_back(Rect{cx + f * ux - 0.5f * dot, cy + f * uy - 0.5f * dot, dot, dot, palette::kAccept});
+      }
+    } else {
+      s->rects.push_back(Rect{cx + r * ux - 0.4f * dot, cy + r * uy - 0.4f * dot, 0.8f * dot, 0.8f * dot, palette::kRefuse});
+    }
+  }
+  Text t;
+  t.text = "stick: push green";
+  t.size_px = 15.0f * k;
+  t.x = cx - 0.5f * TextWidth(t.text, t.size_px);
+  t.y = cy + r + 6 * k;
+  t.rgba = Vector4f(0.96f, 0.97f, 0.98f, 1);
+  s->texts.push_back(t);
+}
+
+/// The legend of the safety overlay's symbols (one swatch in each symbol's colour), at the
+/// right edge under the minimap.
+void AddLegend(const SceneOptions& o, float k, Scene* s) {
+  struct Entry {
+    Vector4f rgba;
+    const char* text;
+  };
+  const Entry entries[] = {
+      {palette::kStopPath, "stop trajectory, ring: its escape point"},
+      {CostColour(0.0), "escape candidates, green best .. red worst"},
+      {palette::kCollides, "x: candidate rejected, would collide"},
+      {palette::kInfeasible, "x: candidate rejected, too hard to fly"},
+      {palette::kQueried, "obstacle points the monitor weighs"},
+      {HeightColour(1.0f), "observed map (colour: height)"},
+      {palette::kTrack, "your track"},
+      {palette::kAccept, "held: a push here returns control"},
+      {palette::kRefuse, "held: a push here is refused"},
+  };
+  const float fs = 15.0f * k, lh = 1.35f * fs, m = 12.0f * k, sw = 0.7f * fs;
+  const float side = std::round(0.30f * static_cast<float>(std::min(o.width, o.height)));
+  float widest = TextWidth("LEGEND (L hides)", fs);
+  for (const Entry& e : entries) widest = std::max(widest, TextWidth(e.text, fs));
+  const float w = widest + sw + 3 * m, n = static_cast<float>(std::size(entries)) + 1;
+  const float x = static_cast<float>(o.width) - m - w, y = 2 * m + side + 6 * k;
+  s->rects.push_back(Rect{x, y, w, n * lh + m, Vector4f(0.05f, 0.06f, 0.08f, 0.72f)});
+  Text title;
+  title.text = "LEGEND (L hides)";
+  title.size_px = fs;
+  title.x = x + m;
+  title.y = y + 0.5f * m;
+  s->texts.push_back(title);
+  for (size_t i = 0; i < std::size(entries); ++i) {
+    const float ly = y + 0.5f * m + lh * static_cast<float>(i + 1);
+    Vector4f c = entries[i].rgba;
+    c.w() = 1.0f;
+    s->rects.push_back(Rect{x + m, ly + 0.5f * (lh - sw) - 0.1f * fs, sw, sw, c});
+    Text t;
+    t.text = entries[i].text;
+    t.size_px = fs;
+    t.x = x + 2 * m + sw;
+    t.y = ly;
+    s->texts.push_back(t);
   }
 }
 
@@ -304,6 +570,24 @@ void AddHud(const FrameInput& in, const SceneOptions& o, Scene* s) {
     lines.push_back({buf, c});
   }
   for (const auto& h : in.hud_lines) lines.push_back({h, white});
+  const GuidanceText guide = DescribeGuidance(in);
+  if (!in.has_safety && !guide.headline.empty()) {
+    // Safety off stays in sight: a red tag at the top centre, every frame.
+    const float ts = 24.0f * k, tw = TextWidth(guide.headline, ts) + 2 * m;
+    const float tx = 0.5f * (static_cast<float>(o.width) - tw);
+    s->rects.push_back(Rect{tx, m, tw, 1.45f * ts, Vector4f(0.55f, 0.05f, 0.05f, 0.8f)});
+    Text tag;
+    tag.text = guide.headline;
+    tag.size_px = ts;
+    tag.x = tx + m;
+    tag.y = m + 0.15f * ts;
+    tag.rgba = white;
+    s->texts.push_back(tag);
+  } else {
+    AddGuidanceBanner(guide, o, k, s);
+  }
+  AddStickPicture(in, o, k, s);
+  if (in.legend) AddLegend(o, k, s);
 
   size_t widest = 0;
   for (const auto& l : lines) widest = std::max(widest, l.text.size());
@@ -342,8 +626,15 @@ void AddHud(const FrameInput& in, const SceneOptions& o, Scene* s) {
   }
   const float ub = std::clamp((static_cast<float>(in.beta) - lo) / (hi - lo), 0.0f, 1.0f);
   s->rects.push_back(Rect{bx + ub * bw - 1.5f * k, by - 3 * k, 3 * k, bh + 6 * k, white});
-  if (std::isfinite(c)) std::snprintf(buf, sizeof buf, "C_stop min %6.2f    beta %.2f", c, in.beta);
-  else std::snprintf(buf, sizeof buf, "C_stop min   --     beta %.2f", in.beta);
+  Text bl;  // the threshold named where it sits on the bar
+  bl.text = "beta";
+  bl.size_px = 0.8f * fs;
+  bl.x = bx + ub * bw + 4 * k;
+  bl.y = by + 0.5f * (bh - 1.2f * bl.size_px);
+  bl.rgba = white;
+  s->texts.push_back(bl);
+  if (std::isfinite(c)) std::snprintf(buf, sizeof buf, "C_stop min %6.2f    stop below beta %.2f", c, in.beta);
+  else std::snprintf(buf, sizeof buf, "C_stop min   --     stop below beta %.2f", in.beta);
   Text t;
   t.text = buf;
   t.x = bx;
@@ -604,7 +895,7 @@ void BuildScene(const FrameInput& in, const Camera& camera, const SceneOptions& 
   if (in.track_W && in.track_W->size() >= 2) {
     Polyline t;
     for (const auto& p : *in.track_W) t.points_W.push_back(p.cast<float>());
-    t.rgba = Vector4f(1.0f, 0.9f, 0.3f, 0.9f);
+    t.rgba = palette::kTrack;
     t.width_px = 2;
     s->lines.push_back(std::move(t));
   }
@@ -617,7 +908,7 @@ void BuildScene(const FrameInput& in, const Camera& camera, const SceneOptions& 
       for (size_t i = first_line; i < s->lines.size(); ++i) s->lines[i].layers |= kLayerMain;
     }
   }
-  if (opts.safety_overlay && in.diag) AddSafety(in, s);
+  if (opts.safety_overlay && in.diag) AddSafety(in, camera, s);
   if (opts.hud) AddHud(in, opts, s);
 
   // Minimap in the top-right corner (not when the main view is already the map).

@@ -31,6 +31,19 @@ struct SceneOptions {
   bool vehicle = true;
 };
 
+/// What the HUD's guidance says: what the safety net is doing and what the pilot can do
+/// about it (the banner in the lower third; "SAFETY OFF" at the top centre).
+struct GuidanceText {
+  enum Level { kNone, kGood, kHeld, kWarning };
+  std::string headline;  ///< "" : nothing to say
+  std::string detail;
+  Level level = kNone;
+};
+/// The guidance for one frame: the stop ("release the sticks"), the hold (how long, the
+/// accepted pushes in words, a refused command's reason), the hand-back ("control
+/// returned", for 2 s), or "SAFETY OFF".
+GuidanceText DescribeGuidance(const FrameInput& in);
+
 /// The camera for `mode` with no smoothing (the follow camera snapped to its goal pose).
 Camera MakeCamera(CameraMode mode, const FrameInput& in, float aspect);
 /// The minimap's camera: north-up orthographic, centred on the vehicle.

@@ -29,7 +29,7 @@ size_t Colours(const std::vector<uint8_t>& rgb) {
 }
 
 bool HudHas(const Game& g, const std::string& s) {
-  for (const std::string& l : g.hud())
+  for (const std::string& l : g.screen_text())
     if (l.find(s) != std::string::npos) return true;
   return false;
 }
@@ -104,7 +104,7 @@ TEST_F(Flow, ScriptedSessionGoesStartCountdownFlightFinishAndReplays) {
     if (draw || game.phase() == Phase::kCountdown || (game.trial() && game.trial()->supervisor().state() != safety::SupervisorState::kMonitoring) || f % 10 == 0) {
       game.BuildFrame(256, 144, &scene);
       countdown_digits |= game.phase() == Phase::kCountdown && HudHas(game, "3");
-      stop_cue |= HudHas(game, "SAFETY STOP - control taken");
+      stop_cue |= HudHas(game, "SAFETY STOP: release the sticks");
       returned_cue |= HudHas(game, "control returned");
       if (draw) {
         win_->Draw(scene, &rgb);

@@ -166,8 +166,9 @@ TEST(Offscreen, CamerasAndOverlayChangeThePicture) {
   }
   EXPECT_FALSE(frames[0] == frames[1]);
   EXPECT_FALSE(frames[1] == frames[2]);
-  // The stop path shows up in the follow view, where its midpoint projects.
+  // The stop path shows up in the follow view, where its midpoint projects (while stopping).
   in.diag = &d;
+  in.state = safety::SupervisorState::kStopping;
   const Camera cam = MakeCamera(CameraMode::kFollow, in, 640.0f / 480.0f);
   BuildScene(in, cam, Bare(640, 480), &s);
   const std::vector<uint8_t> with = Renderer640().Render(s);

@@ -138,9 +138,10 @@ TEST(SceneBuilder, OneInstancePerObstacleAndTheVehicle) {
 
 TEST(SceneBuilder, SafetyOverlayMarksEveryDiagnostic) {
   const World w = test::SmallWorld();
-  FrameInput in = StartPose(w);
+  FrameInput in = StartPose(w);  // at (0, 0, 1.5)
   safety::Diagnostics d;
-  d.queried_W = {Eigen::Vector3d(3.6, 0, 1.5), Eigen::Vector3d(3.6, 0.2, 1.5)};
+  // Queried points: one near the vehicle, one beyond the drawn radius, one of the floor.
+  d.queried_W = {Eigen::Vector3d(1.6, 0, 1.5), Eigen::Vector3d(3.6, 0.2, 1.5), Eigen::Vector3d(1.0, 0.3, 0.05)};
   d.grid_W = {Eigen::Vector3d(1, 1, 1.5), Eigen::Vector3d(1, -1, 1.5), Eigen::Vector3d(1, 0, 2)};
   d.grid_cost = {0.1, 0.5, 0.9};
   d.sampled_W = {Eigen::Vector3d(1, 1, 1.5), Eigen::Vector3d(1, -1, 1.5)};
@@ -148,22 +149,54 @@ TEST(SceneBuilder, SafetyOverlayMarksEveryDiagnostic) {
   d.stop_path_W = {Eigen::Vector3d(0, 0, 1.5), Eigen::Vector3d(0.5, 0.2, 1.5), Eigen::Vector3d(1, -1, 1.5)};
   in.diag = &d;
   in.has_safety = true;
-  Scene s;
-  SceneOptions so;
-  BuildScene(in, MakeCamera(CameraMode::kFollow, in, 4.0f / 3.0f), so, &s);
-  int crosses = 0, rings = 0, discs = 0;
-  for (const Point& p : s.points) {
-    if (!(p.layers & kLayerMain)) continue;
-    crosses += p.shape == PointShape::kCross;
-    rings += p.shape == PointShape::kRing;
-    discs += p.shape == PointShape::kDisc;
-  }
-  EXPECT_EQ(crosses, 1);  // the colliding candidate
-  EXPECT_EQ(rings, 2);    // the accepted candidate and the stop path's end
-  EXPECT_EQ(discs, 2 + 3);
-  bool thick = false;
-  for (const Polyline& l : s.lines) thick = thick || (l.points_W.size() == 3 && l.width_px >= 4);
-  EXPECT_TRUE(thick);
+  in.state = safety::SupervisorState::kStopping;
+  in.plan_age_s = 0.2;
+  struct Count {
+    int crosses = 0, rings = 0, discs = 0;
+    bool thick = false;
+    float candidate_alpha = 0;
+  };
+  auto count = [&] {
+    Scene s;
+    BuildScene(in, MakeCamera(CameraMode::kFollow, in, 4.0f / 3.0f), SceneOptions{}, &s);
+    Count c;
+    for (const Point& p : s.points) {
+      if (!(p.layers & kLayerMain) || p.shape == PointShape::kSquare) continue;
+      c.crosses += p.shape == PointShape::kCross;
+      c.rings += p.shape == PointShape::kRing;
+      c.discs += p.shape == PointShape::kDisc;
+      if (p.p_W == Eigen::Vector3f(1, 0, 2)) c.candidate_alpha = p.rgba.w();
+    }
+    for (const Polyline& l : s.lines) c.thick = c.thick || (l.points_W.size() == 3 && l.width_px >= 4);
+    return c;
+  };
+  // Just after the plan: the rejected candidate's cross, the grid, the chosen escape point
+  // (ring and dot at the stop path's end), the near queried point; the stop path thick.
+  Count c = count();
+  EXPECT_EQ(c.crosses, 1);
+  EXPECT_EQ(c.rings, 1);
+  EXPECT_EQ(c.discs, 3 + 1 + 1);
+  EXPECT_TRUE(c.thick);
+  const float fresh = c.candidate_alpha;
+  EXPECT_GT(fresh, 0.0f);
+  // Fading: fainter at 0.7 s, gone after a second; the stop path and escape point stay.
+  in.plan_age_s = 0.7;
+  c = count();
+  EXPECT_GT(c.candidate_alpha, 0.0f);
+  EXPECT_LT(c.candidate_alpha, 0.5f * fresh);
+  in.plan_age_s = 1.2;
+  c = count();
+  EXPECT_EQ(c.crosses, 0);
+  EXPECT_EQ(c.rings, 1);
+  EXPECT_EQ(c.discs, 1 + 1);
+  EXPECT_TRUE(c.thick);
+  // Control returned: neither candidates nor the stop path; the monitor's near points only.
+  in.state = safety::SupervisorState::kMonitoring;
+  in.plan_age_s = 0.2;
+  c = count();
+  EXPECT_EQ(c.crosses + c.rings, 0);
+  EXPECT_EQ(c.discs, 1);
+  EXPECT_FALSE(c.thick);
 }
 
 // An arena of ordinary size has one shadow map over all of it, the same from wherever the
