@@ -9,15 +9,19 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <map>
+#include <tuple>
 #include <memory>
 #include <string>
 
 namespace skystop::app {
 namespace {
 
+namespace fs = std::filesystem;
+
 struct ReplayOptions {
-  std::string dir, video, camera = "follow", size = "1280x720";
+  std::string dir, root, video, camera = "follow", size = "1280x720";
   double fps = 30;
   bool quiet = false;
   std::vector<std::string> sets, faults;
@@ -28,7 +32,8 @@ int Replay(const ReplayOptions& o) {
     const Overrides extra = ParseSetsAndFaults(o.sets, o.faults);
     for (const Override& v : extra)
       if (v.section == "operator") throw InputError("--set " + v.Text() + ": operator.* does not apply to a replay (the pilot is the recording)");
-    const game::Session s = game::LoadSession(o.dir, true);
+    const std::string dir = game::FindSession(o.root.empty() ? game::SessionsRoot() : o.root, o.dir);
+    const game::Session s = game::LoadSession(dir, true);
     // The engine's files may have changed since the recording: say so before re-flying.
     const game::SessionInfo now =
         game::DescribeTrial(TrialConfig{}, s.info.world, s.info.operator_name, s.info.max_speed);
@@ -53,7 +58,7 @@ int Replay(const ReplayOptions& o) {
     const std::unique_ptr<Trial> trial = game::ReplaySession(s, on_step, extra);
     if (video) video->Finish();
     const TrialSummary& r = trial->Summary();
-    std::printf("replayed %s: %s, %s, safety %s, seed %llu: %s in %.2f s, %zu stops\n", o.dir.c_str(),
+    std::printf("replayed %s: %s, %s, safety %s, seed %llu: %s in %.2f s, %zu stops\n", dir.c_str(),
                 s.info.operator_name.c_str(), r.world.c_str(), r.safety.c_str(),
                 static_cast<unsigned long long>(r.seed), r.outcome.c_str(), r.time_s, r.stops.size());
     const std::string diff = game::CompareSummaries(s.summary_json, SummaryJson(r, 2));
@@ -74,6 +79,88 @@ struct SessionsOptions {
   std::string op, root;
 };
 
+std::string Id(const game::Session& s) { return fs::path(s.dir).filename().string(); }
+
+std::string ScoreText(long score) { return score >= 0 ? std::to_string(score) : "--"; }
+
+/// The per-arena-and-mode trend: the first half of a group's flights against the second.
+void PrintTrend(const std::vector<game::Session>& all) {
+  std::map<std::pair<std::string, std::string>, std::vector<const game::Session*>> groups;
+  for (const game::Session& s : all) groups[{game::ArenaLabel(s.info), game::ModesFlown(s.info)}].push_back(&s);
+  std::printf("\ntrend per arena and safety mode (its first half of flights -> its second half)\n");
+  std::printf("%-16s  %-14s  %7s  %-16s  %-18s  %-16s\n", "arena", "safety", "flights", "mean score",
+              "collisions/flight", "interventions/min");
+  for (const auto& [key, v] : groups) {
+    struct Fig {
+      double score = 0, hits = 0, per_min = 0;
+      int scored = 0;
+    };
+    auto figures = [&](size_t a, size_t b) {
+      Fig f;
+      double t = 0, st = 0;
+      for (size_t i = a; i < b; ++i) {
+        t += v[i]->time_s;
+        st += v[i]->stops;
+        f.hits += v[i]->collided ? 1 : 0;
+        if (v[i]->info.score >= 0) {
+          f.score += static_cast<double>(v[i]->info.score);
+          ++f.scored;
+        }
+      }
+      f.hits /= static_cast<double>(b - a);
+      f.per_min = t > 0 ? st / (t / 60) : 0;
+      if (f.scored) f.score /= f.scored;
+      return f;
+    };
+    char sc[40], hi[40], pm[40];
+    if (v.size() >= 2) {
+      const size_t half = v.size() / 2;
+      const Fig a = figures(0, half), b = figures(half, v.size());
+      if (a.scored && b.scored) std::snprintf(sc, sizeof sc, "%.0f -> %.0f", a.score, b.score);
+      else std::snprintf(sc, sizeof sc, "--");
+      std::snprintf(hi, sizeof hi, "%.2f -> %.2f", a.hits, b.hits);
+      std::snprintf(pm, sizeof pm, "%.2f -> %.2f", a.per_min, b.per_min);
+    } else {
+      const Fig a = figures(0, v.size());
+      if (a.scored) std::snprintf(sc, sizeof sc, "%.0f", a.score);
+      else std::snprintf(sc, sizeof sc, "--");
+      std::snprintf(hi, sizeof hi, "%.2f", a.hits);
+      std::snprintf(pm, sizeof pm, "%.2f", a.per_min);
+    }
+    std::printf("%-16s  %-14s  %7zu  %-16s  %-18s  %-16s\n", key.first.c_str(), key.second.c_str(), v.size(), sc, hi, pm);
+  }
+}
+
+/// Personal bests: per operator, arena and safety mode, the best score and the best time.
+void PrintBests(const std::vector<game::Session>& all) {
+  struct Best {
+    long score = -1;
+    double t = INFINITY;
+    std::string score_id, time_id;
+  };
+  std::map<std::tuple<std::string, std::string, std::string>, Best> bests;
+  for (const game::Session& s : all) {
+    Best& b = bests[{s.info.operator_name, game::ArenaLabel(s.info), game::ModesFlown(s.info)}];
+    if (s.info.score > b.score) {
+      b.score = s.info.score;
+      b.score_id = Id(s);
+    }
+    if (s.outcome == "success" && s.time_s < b.t) {
+      b.t = s.time_s;
+      b.time_id = Id(s);
+    }
+  }
+  std::printf("\npersonal bests per arena and safety mode\n%-10s  %-16s  %-14s  %10s  %-18s  %9s  %s\n", "operator",
+              "arena", "safety", "best score", "(session)", "best time", "(session)");
+  for (const auto& [key, b] : bests) {
+    const auto& [who, arena, mode] = key;
+    char t[24] = "--";
+    if (std::isfinite(b.t)) std::snprintf(t, sizeof t, "%.2f s", b.t);
+    std::printf("%-10s  %-16s  %-14s  %10s  %-18s  %9s  %s\n", who.c_str(), arena.c_str(), mode.c_str(),
+                ScoreText(b.score).c_str(), b.score_id.empty() ? "" : b.score_id.c_str(), t, b.time_id.c_str());
+  }
+}
+
 int Sessions(const SessionsOptions& o) {
   try {
     const std::string root = o.root.empty() ? game::SessionsRoot() : o.root;
@@ -82,69 +169,27 @@ int Sessions(const SessionsOptions& o) {
       std::printf("no sessions under %s%s\n", root.c_str(), o.op.empty() ? "" : ("/" + o.op).c_str());
       return 0;
     }
-    std::printf("%-19s  %-10s  %-12s  %-7s  %-24s  %7s  %5s  %4s\n", "date", "operator", "world", "safety",
-                "outcome", "time s", "stops", "hits");
-    double flight_s = 0, best = INFINITY;
+    std::printf("%-20s  %-19s  %-10s  %-16s  %-14s  %-22s  %7s  %5s  %4s  %6s  %s\n", "id", "date", "operator",
+                "arena", "safety", "outcome", "time s", "stops", "hits", "score", "replay");
+    double flight_s = 0;
     int hits = 0, stops = 0, ok = 0;
-    struct Best {
-      double t = INFINITY;
-      std::string who, when, safety;
-    };
-    std::map<std::string, Best> best_by_arena;
     for (const game::Session& s : all) {
-      const std::string outcome = s.outcome + (s.info.aborted ? " (ended)" : "");
-      // A thinned or thickened forest is another arena as far as times go.
-      char dens[24] = "";
-      if (s.info.forest_density != 1.0) std::snprintf(dens, sizeof dens, " x%.2f", s.info.forest_density);
-      const std::string arena = s.info.world_name + dens;
-      std::printf("%-19s  %-10s  %-12s  %-7s  %-24s  %7.2f  %5d  %4d\n", s.info.started.c_str(),
-                  s.info.operator_name.c_str(), arena.c_str(), s.info.safety.c_str(), outcome.c_str(),
-                  s.time_s, s.stops, s.collided ? 1 : 0);
+      const std::string outcome = s.outcome + (s.info.aborted ? " (quit)" : "");
+      std::printf("%-20s  %-19s  %-10s  %-16s  %-14s  %-22s  %7.2f  %5d  %4d  %6s  %s\n", Id(s).c_str(),
+                  s.info.started.c_str(), s.info.operator_name.c_str(), game::ArenaLabel(s.info).c_str(),
+                  game::ModesFlown(s.info).c_str(), outcome.c_str(), s.time_s, s.stops, s.collided ? 1 : 0,
+                  ScoreText(s.info.score).c_str(), s.dir.c_str());
       flight_s += s.time_s;
       hits += s.collided ? 1 : 0;
       stops += s.stops;
-      if (s.outcome == "success") {
-        ++ok;
-        best = std::min(best, s.time_s);
-        Best& b = best_by_arena[arena];
-        if (s.time_s < b.t) b = {s.time_s, s.info.operator_name, s.info.started, s.info.safety};
-      } else {
-        best_by_arena.emplace(arena, Best{});
-      }
+      ok += s.outcome == "success";
     }
     const double n = static_cast<double>(all.size());
-    std::printf("\n%zu sessions, %d successful, %.1f min flown\n", all.size(), ok, flight_s / 60);
-    if (std::isfinite(best)) std::printf("best time            %.2f s\n", best);
-    else std::printf("best time            -- (no successful flight yet)\n");
-    std::printf("collisions/session   %.2f\n", hits / n);
-    std::printf("interventions/min    %.2f\n", flight_s > 0 ? stops / (flight_s / 60) : 0.0);
-    if (all.size() >= 4) {
-      // Trend: the first half of the sessions against the second half.
-      const size_t half = all.size() / 2;
-      auto figures = [&](size_t a, size_t b, double* hit_rate, double* per_min) {
-        double t = 0;
-        int h = 0, st = 0;
-        for (size_t i = a; i < b; ++i) {
-          t += all[i].time_s;
-          h += all[i].collided ? 1 : 0;
-          st += all[i].stops;
-        }
-        *hit_rate = h / static_cast<double>(b - a);
-        *per_min = t > 0 ? st / (t / 60) : 0;
-      };
-      double h1, p1, h2, p2;
-      figures(0, half, &h1, &p1);
-      figures(half, all.size(), &h2, &p2);
-      std::printf("trend (first %zu vs last %zu): collisions/session %.2f -> %.2f, interventions/min %.2f -> %.2f\n",
-                  half, all.size() - half, h1, h2, p1, p2);
-    }
-    std::printf("\nbest times per arena\n%-12s  %8s  %-10s  %-7s  %s\n", "arena", "time s", "operator", "safety", "date");
-    for (const auto& [arena, b] : best_by_arena) {
-      if (std::isfinite(b.t))
-        std::printf("%-12s  %8.2f  %-10s  %-7s  %s\n", arena.c_str(), b.t, b.who.c_str(), b.safety.c_str(), b.when.c_str());
-      else
-        std::printf("%-12s  %8s  (no successful flight)\n", arena.c_str(), "--");
-    }
+    std::printf("\n%zu sessions, %d successful, %.1f min flown; collisions/session %.2f, interventions/min %.2f\n",
+                all.size(), ok, flight_s / 60, hits / n, flight_s > 0 ? stops / (flight_s / 60) : 0.0);
+    std::printf("replay one: skystop replay ID (the first column) or its directory (the last)\n");
+    PrintTrend(all);
+    PrintBests(all);
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "skystop sessions: %s\n", e.what());
@@ -157,21 +202,23 @@ int Sessions(const SessionsOptions& o) {
 void RegisterReplay(CLI::App& root, std::vector<Command>* commands) {
   auto o = std::make_shared<ReplayOptions>();
   CLI::App* sub = root.add_subcommand("replay", "Re-fly a recorded play session and check it gives the same summary");
-  sub->add_option("session", o->dir, "session directory (see `skystop sessions`)")->required();
+  sub->add_option("session", o->dir, "session id or directory (both listed by `skystop sessions`)")->required();
+  sub->add_option("--root", o->root, "sessions directory a session id is looked up in (default $XDG_DATA_HOME/skystop/sessions)");
   sub->add_option("--video", o->video, "render the replay offscreen to this MP4 file");
   sub->add_option("--size,--video-size", o->size, "video size WxH")->capture_default_str();
   sub->add_option("--fps", o->fps, "video frames per second of sim time")->capture_default_str();
   sub->add_option("--camera", o->camera, "follow | fpv | top")->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "no progress on stderr");
   AddSetOption(sub, &o->sets, &o->faults);
-  sub->footer("Example: skystop replay ~/.local/share/skystop/sessions/player/20261216-101500\n"
+  sub->footer("Example: skystop replay 20261216-101500-1\n"
+              "         skystop replay ~/.local/share/skystop/sessions/player/20261216-101500-1\n"
               "         (--set replays the same sticks with a parameter changed: a what-if; it diverges)");
   commands->push_back({sub, [o] { return Replay(*o); }});
 }
 
 void RegisterSessions(CLI::App& root, std::vector<Command>* commands) {
   auto o = std::make_shared<SessionsOptions>();
-  CLI::App* sub = root.add_subcommand("sessions", "List recorded play sessions, the trend and best times");
+  CLI::App* sub = root.add_subcommand("sessions", "List recorded play sessions with their scores, the trend per arena and mode, and personal bests");
   sub->add_option("--operator", o->op, "only this operator's sessions");
   sub->add_option("--root", o->root, "sessions directory (default $XDG_DATA_HOME/skystop/sessions)");
   sub->footer("Example: skystop sessions --operator ana");

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
+#include <limits>
 
 namespace skystop::game {
 namespace {
@@ -51,11 +52,35 @@ StickCommand ScaleSticks(const Sticks& s, const TeleopParams& teleop, double max
   return c;
 }
 
-long Score(const TrialSummary& s, double max_time) {
-  const bool ok = s.outcome == "success";
-  double v = 200.0 * s.mean_speed_mps - 750.0 * (s.collided ? 1 : 0) - 150.0 * static_cast<double>(s.stops.size());
-  if (ok) v += 1000.0 + 10.0 * std::max(0.0, max_time - s.time_s);
-  return std::max(0L, std::lround(v));
+ScoreCard ScoreFlight(const TrialSummary& s, double max_time, double progress, bool quit) {
+  ScoreCard c;
+  c.quit = quit;
+  if (quit) return c;  // 0: quitting never scores
+  const bool goal = s.outcome == "success";
+  auto term = [&](const std::string& what, double points) { c.terms.push_back({what, std::lround(points)}); };
+  if (goal) {
+    term("goal reached", 1000);
+    term(Fmt("time bonus, %.0f s under the limit", std::max(0.0, max_time - s.time_s)),
+         5.0 * std::max(0.0, max_time - s.time_s));
+  }
+  const double p = std::clamp(progress, 0.0, 1.0);
+  term(Fmt("progress, %.0f %% of the way", 100 * p), 400.0 * p);
+  term(Fmt("speed, %.2f m/s mean", s.mean_speed_mps), 100.0 * s.mean_speed_mps);
+  if (s.collided) term("collision", -300);
+  if (!s.stops.empty()) term(Fmt("%zu safety stop%s", s.stops.size(), s.stops.size() == 1 ? "" : "s"),
+                             -25.0 * static_cast<double>(s.stops.size()));
+  long sum = 0;
+  for (const auto& t : c.terms) sum += t.points;
+  c.total = std::max(1L, sum);
+  return c;
+}
+
+double GoalProgress(const Trial& trial) {
+  const World& w = trial.world();
+  const double start = std::max(1e-6, (w.start_W - w.goal_W).norm() - w.goal_radius);
+  double closest = (trial.body().p_W - w.goal_W).norm();
+  for (const TrajectoryRow& r : trial.Trajectory()) closest = std::min(closest, (r.p - w.goal_W).norm());
+  return std::clamp(1.0 - std::max(0.0, closest - w.goal_radius) / start, 0.0, 1.0);
 }
 
 Game::Game(GameOptions options) : opt_(std::move(options)) {
@@ -82,6 +107,33 @@ void Game::LoadArena() {
   wo.forest_density = opt_.forest_density;
   world_ = LoadWorld(opt_.arenas[opt_.arena], opt_.seed, wo);
   rig_.Reset();
+  UpdateBest();
+}
+
+void Game::UpdateBest() {
+  if (opt_.sessions_root.empty()) {
+    best_ = "-- (flights are not recorded)";
+    return;
+  }
+  SessionInfo here;
+  here.world_name = world_.name;
+  here.forest_density = HasForestGenerator(world_) ? opt_.forest_density : 1.0;
+  const std::string arena = ArenaLabel(here), mode = MethodName(opt_.safety);
+  long score = -1;
+  double time = std::numeric_limits<double>::infinity();
+  try {
+    for (const Session& s : ListSessions(opt_.sessions_root, opt_.operator_name)) {
+      if (ArenaLabel(s.info) != arena || ModesFlown(s.info) != mode) continue;
+      score = std::max(score, s.info.score);
+      if (s.outcome == "success") time = std::min(time, s.time_s);
+    }
+  } catch (const std::exception& e) {
+    best_ = std::string("-- (") + e.what() + ")";
+    return;
+  }
+  if (score < 0) best_ = "-- (no flight yet in this arena with safety " + mode + ")";
+  else if (std::isfinite(time)) best_ = Fmt("score %ld, time %.2f s (safety %s)", score, time, mode.c_str());
+  else best_ = Fmt("score %ld, no goal reached yet (safety %s)", score, mode.c_str());
 }
 
 void Game::Quit() {
@@ -132,9 +184,13 @@ void Game::EndFlight(bool aborted) {
     result_lines_.push_back(Fmt("closest approach %.2f m   mean speed %.2f m/s", s.min_obstacle_distance_m, s.mean_speed_mps));
   else
     result_lines_.push_back(Fmt("closest approach --   mean speed %.2f m/s", s.mean_speed_mps));
-  result_lines_.push_back(Fmt("SCORE %ld", Score(s, max_time)));
-  result_lines_.push_back("score = 1000 if success + 10/s under the limit + 200 x mean speed");
-  result_lines_.push_back("        - 750 per collision - 150 per safety stop");
+  result_lines_.push_back(Fmt("interventions %zu stops, %.1f s under the safety net's control", s.stops.size(),
+                              s.intervention_time_s));
+  const double progress = GoalProgress(*trial_);
+  score_ = ScoreFlight(s, max_time, progress, aborted);
+  result_lines_.push_back(Fmt("SCORE %ld", score_.total));
+  if (score_.quit) result_lines_.push_back("  quit: no score (a flight flown to its end always scores)");
+  for (const ScoreCard::Term& t : score_.terms) result_lines_.push_back(Fmt("  %+6ld  %s", t.points, t.what.c_str()));
   if (!opt_.sessions_root.empty()) {
     SessionInfo info = DescribeTrial(trial_->config(), opt_.arenas[opt_.arena], opt_.operator_name, opt_.max_speed);
     info.steps = static_cast<long>(inputs_.size());
@@ -144,9 +200,12 @@ void Game::EndFlight(bool aborted) {
     info.input = input_source_;
     info.started = opt_.started ? opt_.started() : "";
     info.rewinds = rewinds_;
+    info.score = score_.total;
+    info.progress = progress;
     try {
       sessions_.push_back(WriteSession(opt_.sessions_root, opt_.stamp ? opt_.stamp() : "session", info, inputs_, *trial_));
       result_lines_.push_back("recorded: " + sessions_.back());
+      UpdateBest();
     } catch (const std::exception& e) {
       result_lines_.push_back(std::string("NOT recorded: ") + e.what());
     }
@@ -227,6 +286,7 @@ void Game::MenuInput(const InputFrame& in) {
       LoadArena();
     } else if (menu_row_ == 1) {
       opt_.safety = NextMethod(opt_.safety, dir);
+      UpdateBest();
     } else if (menu_row_ == 2) {
       opt_.max_speed = std::clamp(opt_.max_speed + 0.5 * dir, 0.5, 6.0);
     } else if (menu_row_ == 3) {
@@ -402,9 +462,11 @@ void Game::BuildFrame(int width, int height, render::Scene* scene) {
   } else {
     in = render::StartPose(world_);
   }
+  render::ScreenPanel& panel = in.panel;
   switch (phase_) {
     case Phase::kStart: {
-      hud_.push_back("SKYSTOP - fly to the goal; the safety module may stop you");
+      panel.title = "SKYSTOP";
+      const double goal = (world_.goal_W - world_.start_W).norm();
       const std::string rows[5] = {
           "arena      " + world_.name + "  (" + opt_.arenas[opt_.arena] + ")",
           "safety     " + std::string(MethodName(opt_.safety)), Fmt("max speed  %.1f m/s", opt_.max_speed),
@@ -412,23 +474,44 @@ void Game::BuildFrame(int width, int height, render::Scene* scene) {
               ? Fmt("density    x%.2f  (%zu trunks)", opt_.forest_density, world_.obstacles.size())
               : std::string("density    -- (no forest in this arena)"),
           Fmt("seed       %llu", static_cast<unsigned long long>(opt_.seed))};
-      for (int i = 0; i < 5; ++i) hud_.push_back(std::string(i == menu_row_ ? "> " : "  ") + rows[i]);
-      hud_.push_back("up/down: choose   left/right: change   Enter/A: fly   Esc: quit");
-      hud_.push_back("fly: W/S fwd  A/D side  arrows climb/yaw (Q/E)  Tab camera  Space pause");
-      hud_.push_back("operator " + opt_.operator_name);
-      if (!input_message_.empty()) hud_.push_back("!!! " + input_message_);
+      panel.lines.push_back("fly to the goal; the safety net may stop you");
+      panel.lines.push_back("");
+      for (int i = 0; i < 5; ++i) panel.lines.push_back(std::string(i == menu_row_ ? "> " : "  ") + rows[i]);
+      panel.lines.push_back("");
+      panel.lines.push_back(Fmt("goal       %.0f m from the start", goal));
+      panel.lines.push_back("your best  " + best_);
+      panel.lines.push_back("");
+      panel.lines.push_back("up/down (d-pad): choose   left/right: change   Enter/A: fly   Esc/B: quit");
+      panel.lines.push_back("fly: W/S fwd  A/D side  arrows climb/yaw (Q/E)  Tab camera  Space pause  L legend");
+      panel.lines.push_back("operator " + opt_.operator_name);
+      if (!input_message_.empty()) panel.lines.push_back("!!! " + input_message_);
+      in.flight_hud = false;
       break;
     }
     case Phase::kCountdown:
-      hud_.push_back(Fmt("          %d", std::max(1, static_cast<int>(std::ceil(countdown_left_ - 1e-9)))));
-      hud_.push_back("get ready: " + world_.name + ", safety " + MethodName(opt_.safety));
+      panel.title = Fmt("%d", std::max(1, static_cast<int>(std::ceil(countdown_left_ - 1e-9))));
+      panel.title_scale = 6.0f;
+      panel.lines.push_back("get ready: " + world_.name + ", safety " + MethodName(opt_.safety));
+      in.flight_hud = false;
       break;
     case Phase::kResult:
-      hud_.insert(hud_.end(), result_lines_.begin(), result_lines_.end());
+      if (!result_lines_.empty()) {
+        panel.title = result_lines_.front();
+        const TrialSummary& s = trial_->Summary();
+        panel.title_rgba = s.outcome == "success" ? Eigen::Vector4f(0.45f, 1.0f, 0.5f, 1)
+                           : s.collided           ? Eigen::Vector4f(1.0f, 0.4f, 0.35f, 1)
+                                                  : Eigen::Vector4f(1.0f, 0.8f, 0.3f, 1);
+        panel.title_scale = 1.6f;
+        panel.lines.assign(result_lines_.begin() + 1, result_lines_.end());
+      }
+      in.flight_hud = false;
+      hud_.clear();
       break;
     default:
       break;
   }
+  hud_.insert(hud_.end(), panel.lines.begin(), panel.lines.end());
+  if (!panel.title.empty()) hud_.insert(hud_.begin(), panel.title);
   render::SceneOptions so;
   so.width = width;
   so.height = height;

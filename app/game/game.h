@@ -5,12 +5,17 @@
 // fixed-step Trial by whole steps from an accumulator; BuildFrame() fills the abstract scene
 // (vehicle pose interpolated between the last two steps) with the HUD.
 //
-// Score (result screen; documented here and shown on screen):
-//   score = max(0, round( 1000 [success]
-//                       + 10 * (time limit - time) [success]   faster is better
-//                       + 200 * mean speed (m/s)
-//                       - 750 * collisions
-//                       - 150 * safety stops ))
+// Score (result screen, with its breakdown; recorded in session.json):
+//   ended by the player (Esc, restart, quit): 0, "quit: no score";
+//   else max(1, round( 1000 [goal reached]
+//                    +    5 * (time limit - time) [goal reached]     faster is better
+//                    +  400 * progress                              of the way to the goal
+//                    +  100 * mean speed (m/s)
+//                    -  300 * collisions
+//                    -   25 * safety stops ))
+// so a flight flown to its end always outscores one quit, and a timeout that got far
+// outscores one that did not. progress: 1 - (closest distance to the goal's sphere) /
+// (the start's distance to it), in [0, 1].
 //
 // Rewind: after a collision the result screen offers to go back kRewindSeconds (Backspace,
 // the pad's left shoulder): the trial's saved state from then is restored (Trial::Restore,
@@ -73,8 +78,19 @@ class LivePilot : public Pilot {
 /// Sticks in [-1, 1] to a StickCommand: forward/lateral at max_speed, the rest at teleop's.
 StickCommand ScaleSticks(const Sticks& s, const TeleopParams& teleop, double max_speed);
 
-/// The score of a finished flight (see the file comment).
-long Score(const TrialSummary& s, double max_time);
+/// A finished flight's score and its breakdown (see the file comment).
+struct ScoreCard {
+  struct Term {
+    std::string what;  ///< "goal reached", "time bonus", "progress 62 %", ...
+    long points;
+  };
+  std::vector<Term> terms;  ///< in the order of the formula; none for a quit flight
+  long total = 0;
+  bool quit = false;
+};
+ScoreCard ScoreFlight(const TrialSummary& s, double max_time, double progress, bool quit);
+/// progress of a trial towards its goal (see the file comment), from its trajectory.
+double GoalProgress(const Trial& trial);
 
 class Game {
  public:
@@ -108,6 +124,8 @@ class Game {
   bool CanRewind() const;
   /// Rewinds made in this flight.
   int rewinds() const { return rewinds_; }
+  /// The score of the last finished flight.
+  const ScoreCard& score() const { return score_; }
 
  private:
   void Enter(Phase p);
@@ -147,6 +165,9 @@ class Game {
   double clock_ = 0;          ///< game clock (sum of frame_dt)
   std::string input_message_;
   bool legend_ = false;
+  ScoreCard score_;
+  std::string best_;  ///< the start screen's personal best in this arena and mode
+  void UpdateBest();
   std::vector<std::string> screen_;
   // Interpolation between the last two steps.
   Eigen::Vector3d prev_p_ = Eigen::Vector3d::Zero();

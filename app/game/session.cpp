@@ -153,6 +153,8 @@ std::string WriteSession(const std::string& root, const std::string& stamp, cons
   j["started"] = info.started;
   j["forest_density"] = info.forest_density;
   if (info.rewinds > 0) j["rewinds"] = info.rewinds;
+  if (info.score >= 0) j["score"] = info.score;
+  if (std::isfinite(info.progress)) j["progress"] = info.progress;
   json ov = json::object();
   for (const std::string& o : info.overrides) {
     const size_t eq = o.find('=');
@@ -259,6 +261,15 @@ SessionInfo ReadSessionInfo(const json& j, const std::string& text, const std::s
     if (i.rewinds < 0) throw InputError(sp + ":" + std::to_string(KeyLine(text, "rewinds")) + ": field 'rewinds' is negative");
   }
   if (i.steps < 0) throw InputError(sp + ":" + std::to_string(KeyLine(text, "steps")) + ": field 'steps' is negative");
+  if (j.contains("score")) {  // optional: older sessions were not scored
+    i.score = Get<long>(j, text, sp, "score");
+    if (i.score < 0) throw InputError(sp + ":" + std::to_string(KeyLine(text, "score")) + ": field 'score' is negative");
+  }
+  if (j.contains("progress")) {
+    i.progress = Get<double>(j, text, sp, "progress");
+    if (!(i.progress >= 0 && i.progress <= 1))
+      throw InputError(sp + ":" + std::to_string(KeyLine(text, "progress")) + ": field 'progress': expected a fraction in [0, 1]");
+  }
   if (j.contains("forest_density")) {  // optional: older sessions flew the file's density
     i.forest_density = Get<double>(j, text, sp, "forest_density");
     if (!(i.forest_density >= 0.25 && i.forest_density <= 2.0))
@@ -326,6 +337,42 @@ Session LoadSession(const std::string& dir, bool with_inputs) {
   ReadSummary((fs::path(dir) / "summary.json").string(), &s);
   if (with_inputs) s.inputs = ReadInputs((fs::path(dir) / "inputs.csv").string(), s.info.steps);
   return s;
+}
+
+std::string ArenaLabel(const SessionInfo& info) {
+  if (info.forest_density == 1.0) return info.world_name;
+  char dens[24];
+  std::snprintf(dens, sizeof dens, " x%.2f", info.forest_density);
+  return info.world_name + dens;
+}
+
+std::string ModesFlown(const SessionInfo& info) {
+  // Presses at the same step (on, brake, limiter, off in one frame) are one change.
+  std::vector<std::string> modes = {info.safety};
+  long last_step = -1;
+  for (const auto& c : info.safety_changes) {
+    if (c.first == last_step && modes.size() > 1) modes.pop_back();
+    if (modes.back() != c.second) modes.push_back(c.second);
+    last_step = c.first;
+  }
+  std::string m;
+  for (const std::string& x : modes) m += (m.empty() ? "" : ">") + x;
+  return m;
+}
+
+std::string FindSession(const std::string& root, const std::string& id_or_dir) {
+  if (fs::is_directory(id_or_dir)) return id_or_dir;
+  std::vector<std::string> found;
+  if (id_or_dir.find('/') == std::string::npos && fs::is_directory(root))
+    for (const auto& op : fs::directory_iterator(root))
+      if (op.is_directory() && fs::is_directory(op.path() / id_or_dir)) found.push_back((op.path() / id_or_dir).string());
+  if (found.size() == 1) return found[0];
+  if (found.empty())
+    throw InputError("session '" + id_or_dir + "': no such directory, and no session of that id under " + root +
+                     " (skystop sessions lists them)");
+  std::string all;
+  for (const std::string& f : found) all += (all.empty() ? " " : ", ") + f;
+  throw InputError("session '" + id_or_dir + "': more than one operator has a session of that id; give its directory:" + all);
 }
 
 std::vector<Session> ListSessions(const std::string& root, const std::string& operator_name) {

@@ -17,6 +17,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,10 @@ struct SessionInfo {
   /// Times the player rewound after a collision (session.json `rewinds`, optional). The
   /// inputs are the flight as finally flown: what was rewound over is not in them.
   int rewinds = 0;
+  /// The game's score of the flight (game.h) and its progress to the goal (session.json
+  /// `score`, `progress`; optional: older sessions have neither, -1 / NaN here).
+  long score = -1;
+  double progress = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// A loaded session directory.
@@ -81,9 +86,20 @@ SessionInfo DescribeTrial(const TrialConfig& config, const std::string& world_ar
 std::string WriteSession(const std::string& root, const std::string& stamp, const SessionInfo& info,
                          const std::vector<StickCommand>& inputs, const Trial& trial);
 
+/// The session directory for `id_or_dir`: a directory as given, else a session id (its
+/// directory's name, as `skystop sessions` lists it) under root/<operator>/. Throws
+/// InputError when there is none or more than one.
+std::string FindSession(const std::string& root, const std::string& id_or_dir);
+
 /// Loads a session directory; throws InputError naming the file and line on a corrupt or
 /// truncated file. `with_inputs`: also reads inputs.csv (and checks it has `steps` rows).
 Session LoadSession(const std::string& dir, bool with_inputs);
+
+/// The arena as the training log groups it: the world's name, with " x0.50" for a thinned
+/// or thickened forest (another arena as far as times go).
+std::string ArenaLabel(const SessionInfo& info);
+/// The safety modes the flight flew, in order: "on", or "on>off" after a toggle.
+std::string ModesFlown(const SessionInfo& info);
 
 /// All sessions under root (one operator, or all when empty), oldest first. Throws InputError
 /// on a corrupt session.

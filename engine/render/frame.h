@@ -32,6 +32,14 @@ struct Guidance {
   double beta = 0.3;
 };
 
+/// A screen drawn centred over the view (start, countdown, result): a title and lines.
+struct ScreenPanel {
+  std::string title;               ///< "" : no panel
+  float title_scale = 2.0f;        ///< the title's size over the HUD text's
+  Eigen::Vector4f title_rgba = Eigen::Vector4f(0.96f, 0.97f, 0.98f, 1.0f);
+  std::vector<std::string> lines;  ///< below the title; a line starting "> " is highlighted
+};
+
 /// One frame's input to the scene builder.
 struct FrameInput {
   const World* world = nullptr;  ///< required
@@ -60,6 +68,9 @@ struct FrameInput {
 
   // Extras.
   std::vector<std::string> hud_lines;                      ///< extra HUD text, top-left
+  /// false: a screen replaces the flight HUD (no speed or safety lines, gauge or guidance).
+  bool flight_hud = true;
+  ScreenPanel panel;
   const std::vector<Eigen::Vector3f>* voxels_W = nullptr;  ///< observed occupied voxel centres
   double voxel_size = 0.1;                                 ///< edge of a drawn voxel (m)
   const std::vector<Eigen::Vector3d>* track_W = nullptr;   ///< past positions, oldest first

@@ -547,8 +547,41 @@ void AddLegend(const SceneOptions& o, float k, Scene* s) {
   }
 }
 
+/// A screen centred over the view: a large title, then its lines.
+void AddPanel(const ScreenPanel& p, const SceneOptions& o, float k, Scene* s) {
+  if (p.title.empty()) return;
+  const float fs = 19.0f * k, lh = 1.35f * fs, ts = p.title_scale * fs, m = 16.0f * k;
+  float w = TextWidth(p.title, ts);
+  for (const auto& l : p.lines) w = std::max(w, TextWidth(l, fs));
+  w += 2 * m;
+  const float h = 1.25f * ts + lh * static_cast<float>(p.lines.size()) + 1.5f * m;
+  const float x = 0.5f * (static_cast<float>(o.width) - w), y = std::max(m, 0.5f * (static_cast<float>(o.height) - h));
+  s->rects.push_back(Rect{x, y, w, h, Vector4f(0.05f, 0.06f, 0.08f, 0.78f)});
+  Text t;
+  t.text = p.title;
+  t.size_px = ts;
+  t.x = 0.5f * (static_cast<float>(o.width) - TextWidth(p.title, ts));
+  t.y = y + 0.5f * m;
+  t.rgba = p.title_rgba;
+  s->texts.push_back(t);
+  for (size_t i = 0; i < p.lines.size(); ++i) {
+    const bool mark = p.lines[i].rfind("> ", 0) == 0;
+    const float ly = y + 0.5f * m + 1.25f * ts + lh * static_cast<float>(i);
+    if (mark) s->rects.push_back(Rect{x + 0.5f * m, ly - 0.1f * fs, w - m, lh, Vector4f(0.25f, 0.45f, 0.85f, 0.55f)});
+    Text l;
+    l.text = p.lines[i];
+    l.size_px = fs;
+    l.x = x + m;
+    l.y = ly;
+    s->texts.push_back(l);
+  }
+}
+
 void AddHud(const FrameInput& in, const SceneOptions& o, Scene* s) {
   const float k = std::max(0.35f, static_cast<float>(o.height) / 720.0f);
+  AddPanel(in.panel, o, k, s);
+  if (in.legend) AddLegend(o, k, s);
+  if (!in.flight_hud) return;  // a screen replaces the flight HUD
   const float fs = 19.0f * k, lh = 1.35f * fs, m = 12.0f * k;
   struct Line {
     std::string text;
@@ -587,7 +620,6 @@ void AddHud(const FrameInput& in, const SceneOptions& o, Scene* s) {
     AddGuidanceBanner(guide, o, k, s);
   }
   AddStickPicture(in, o, k, s);
-  if (in.legend) AddLegend(o, k, s);
 
   size_t widest = 0;
   for (const auto& l : lines) widest = std::max(widest, l.text.size());

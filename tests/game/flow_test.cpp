@@ -341,23 +341,71 @@ TEST(Steps, FixedStepsFollowTheFrameTimeNotTheFrameCount) {
   }
 }
 
-TEST(ScoreFormula, RewardsSpeedPunishesCollisionsAndStops) {
+TEST(ScoreFormula, RewardsTheGoalProgressAndSpeedPunishesCollisionsAndStops) {
   TrialSummary s;
   s.outcome = "success";
   s.time_s = 40;
   s.mean_speed_mps = 1.5;
-  EXPECT_EQ(Score(s, 120), 1000 + 800 + 300);
+  const ScoreCard c = ScoreFlight(s, 120, 1.0, false);
+  EXPECT_EQ(c.total, 1000 + 5 * 80 + 400 + 150);
+  long sum = 0;
+  for (const auto& t : c.terms) sum += t.points;
+  EXPECT_EQ(sum, c.total);  // the breakdown adds up to the score
   TrialSummary faster = s;
   faster.time_s = 30;
   faster.mean_speed_mps = 2.0;
-  EXPECT_GT(Score(faster, 120), Score(s, 120));
+  EXPECT_GT(ScoreFlight(faster, 120, 1.0, false).total, c.total);
   TrialSummary stopped = s;
   stopped.stops.resize(2);
-  EXPECT_EQ(Score(stopped, 120), Score(s, 120) - 300);
+  EXPECT_EQ(ScoreFlight(stopped, 120, 1.0, false).total, c.total - 50);
   TrialSummary crashed = s;
   crashed.outcome = "collision";
   crashed.collided = true;
-  EXPECT_EQ(Score(crashed, 120), 0);
+  EXPECT_LT(ScoreFlight(crashed, 120, 0.5, false).total, c.total);
+  // Quitting never scores; a flight flown to its end always does, however badly.
+  TrialSummary quick = s;
+  quick.outcome = "timeout";
+  quick.time_s = 12;
+  quick.mean_speed_mps = 2.0;
+  EXPECT_EQ(ScoreFlight(quick, 120, 0.3, true).total, 0);
+  TrialSummary held = s;
+  held.outcome = "timeout";
+  held.time_s = 120;
+  held.mean_speed_mps = 0.2;
+  held.stops.resize(40);
+  EXPECT_GE(ScoreFlight(held, 120, 0.1, false).total, 1);
+  // A timeout that got further outscores one that did not.
+  held.stops.resize(4);
+  EXPECT_GT(ScoreFlight(held, 120, 0.9, false).total, ScoreFlight(held, 120, 0.2, false).total);
+}
+
+// Through the game: Esc after a few seconds of good flying scores less than a flight flown
+// to its time limit; the result screen replaces the flight HUD with the breakdown, and the
+// session records the score.
+TEST(ScoreInTheGame, AQuitFlightScoresLessThanAFlownOneAndTheResultShowsTheBreakdown) {
+  TempDir dir;
+  auto fly = [&](bool quit) {
+    Game g(Recorded(dir, 1, 15));  // warehouse, 15 s
+    StartFlying(&g);
+    Sticks fwd{};
+    fwd[Axis::kForward] = 1;
+    for (int i = 0; i < 60 * 4 && g.phase() == Phase::kFlight; ++i) g.Update(InputFrame{fwd, true, {}, "script", ""}, 1.0 / 60);
+    if (quit) g.Update(InputFrame{{}, true, {Action::kCancel}, "script", ""}, 1.0 / 60);
+    for (int i = 0; i < 60 * 20 && g.phase() == Phase::kFlight; ++i) g.Update(InputFrame{}, 1.0 / 60);
+    EXPECT_EQ(g.phase(), Phase::kResult);
+    render::Scene scene;
+    g.BuildFrame(640, 360, &scene);
+    EXPECT_TRUE(HudHas(g, "SCORE"));
+    EXPECT_FALSE(HudHas(g, "elapsed")) << "the result screen replaces the flight HUD";
+    EXPECT_FALSE(HudHas(g, "speed  ")) << "no flight HUD line under the result";
+    if (quit) EXPECT_TRUE(HudHas(g, "quit: no score"));
+    else EXPECT_TRUE(HudHas(g, "progress, "));
+    EXPECT_EQ(LoadSession(g.sessions().back(), false).info.score, g.score().total);
+    return g.score().total;
+  };
+  const long quit = fly(true), flown = fly(false);
+  EXPECT_EQ(quit, 0);
+  EXPECT_GT(flown, quit);
 }
 
 }  // namespace

@@ -75,7 +75,24 @@ TEST_F(Sessions, RecordedFlightReplaysAndLists) {
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("warehouse"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("interventions/min"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("best times per arena"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("personal bests per arena and safety mode"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("trend per arena and safety mode"), std::string::npos) << r.out;
+  // The row: its id, the modes flown, the outcome (quit: the script pressed Esc), the
+  // recorded score (0 for a quit flight), and the directory to replay.
+  const std::string id = fs::path(session_).filename().string();
+  const nlohmann::json sj2 = nlohmann::json::parse(Slurp(session_ + "/session.json"));
+  ASSERT_TRUE(sj2.contains("score"));
+  EXPECT_EQ(sj2["score"].get<long>(), 0);
+  EXPECT_TRUE(std::regex_search(r.out, std::regex(id + " .* warehouse +on +timeout \\(quit\\) .* 0  " + session_)))
+      << r.out;
+  // replay takes the id.
+  Result byid = RunSkystop({"replay", id}, {Env(dir_)});
+  EXPECT_EQ(byid.code, 0) << byid.err;
+  EXPECT_NE(byid.out.find("replay matches"), std::string::npos) << byid.out << byid.err;
+  byid = RunSkystop({"replay", "19990101-000000-9"}, {Env(dir_)});
+  EXPECT_EQ(byid.code, 2);
+  EXPECT_NE(byid.err.find("no session of that id under"), std::string::npos) << byid.err;
+  EXPECT_EQ(Lines(byid.err), 1);
   r = RunSkystop({"sessions", "--operator", "nobody"}, {Env(dir_)});
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("no sessions"), std::string::npos);
