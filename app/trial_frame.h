@@ -55,6 +55,12 @@ inline render::FrameInput TrialFrame(const Trial& trial) {
   in.voxel_size = trial.map().Resolution();
   if (in.has_safety) in.guidance = TrialGuidance(trial);
   if (sup.stops_issued() > 0) in.plan_age_s = trial.t() - sup.LastStop().t;
+  const TrialSummary& s = trial.Summary();
+  if (s.collided) {
+    in.collided = true;
+    in.collision_W = s.collision.p_W;
+    in.collision_object = s.collision.object;
+  }
   return in;
 }
 

@@ -160,6 +160,7 @@ void Game::StartFlight() {
   checkpoints_.clear();
   next_checkpoint_t_ = 0;
   rewinds_ = 0;
+  recent_.clear();
   acc_ = 0;
   track_.clear();
   voxels_.clear();
@@ -210,6 +211,10 @@ void Game::EndFlight(bool aborted) {
       result_lines_.push_back(std::string("NOT recorded: ") + e.what());
     }
   }
+  if (s.collided)
+    result_lines_.push_back(Fmt("hit %s at %.2f s: the last %.0f s, replayed from a camera that sees it",
+                                s.collision.object.c_str(), s.collision.t, kCollisionReplaySeconds));
+  replay_clock_ = 0;
   result_lines_.push_back("Enter/A: fly again   N/RB: next arena   Esc/B: menu");
   if (!aborted && s.collided && !checkpoints_.empty())
     result_lines_.push_back(Fmt("Backspace/LB: rewind %.0f s and fly on", kRewindSeconds));
@@ -251,6 +256,7 @@ void Game::Rewind() {
   next_track_t_ = c.next_track_t;
   next_checkpoint_t_ = trial_->t() + kCheckpointPeriod;
   voxels_.clear();  // refilled from the restored map
+  recent_.clear();
   voxels_seen_ = 0;
   opt_.safety = trial_->method();
   prev_p_ = trial_->body().p_W;
@@ -320,6 +326,8 @@ void Game::FlightStep(const InputFrame& in, double frame_dt) {
     prev_q_ = trial_->body().q_WB;
     trial_->Step();
     inputs_.push_back(trial_->last_stick());
+    recent_.push_back(Pose{trial_->t(), trial_->body().p_W, trial_->body().q_WB, trial_->rotors().angle});
+    while (recent_.front().t < trial_->t() - kCollisionReplaySeconds - 1e-9) recent_.pop_front();
     KeepCheckpoint();
     acc_ -= dt;
     ++n;
@@ -347,7 +355,10 @@ void Game::Update(const InputFrame& in, double frame_dt) {
     case Phase::kCountdown: CountdownInput(in, frame_dt); break;
     case Phase::kFlight:
     case Phase::kPaused: FlightInput(in, frame_dt); break;
-    case Phase::kResult: ResultInput(in); break;
+    case Phase::kResult:
+      replay_clock_ += frame_dt;
+      ResultInput(in);
+      break;
     case Phase::kQuit: break;
   }
 }
@@ -443,9 +454,26 @@ std::vector<std::string> Game::FlightHud() const {
   return h;
 }
 
+void Game::CollisionReplay(render::FrameInput* in) {
+  // The loop: the last kCollisionReplaySeconds, then a half-second pause on the hit.
+  const double span = recent_.back().t - recent_.front().t;
+  const double u = std::fmod(replay_clock_, span + 0.5);
+  replay_t_ = recent_.front().t + std::min(u, span);
+  auto it = std::lower_bound(recent_.begin(), recent_.end(), replay_t_,
+                             [](const Pose& p, double t) { return p.t < t; });
+  if (it == recent_.end()) it = std::prev(it);
+  in->p_W = it->p_W;
+  in->q_WB = it->q_WB;
+  in->rotor_angle = it->rotor;
+  in->t = it->t;
+  in->diag = nullptr;  // the safety overlay is of the end, not of the replayed instant
+  in->voxels_W = nullptr;  // nor the observed map: the true world and the vehicle, clearly
+}
+
 void Game::BuildFrame(int width, int height, render::Scene* scene) {
   render::FrameInput in;
   hud_.clear();
+  replay_t_ = std::numeric_limits<double>::quiet_NaN();
   if (trial_) {
     const Trial& t = *trial_;
     // Interpolate between the last two steps by the fraction of a step not yet simulated.
@@ -495,6 +523,7 @@ void Game::BuildFrame(int width, int height, render::Scene* scene) {
       in.flight_hud = false;
       break;
     case Phase::kResult:
+      if (trial_ && trial_->Summary().collided && !recent_.empty()) CollisionReplay(&in);
       if (!result_lines_.empty()) {
         panel.title = result_lines_.front();
         const TrialSummary& s = trial_->Summary();
@@ -503,6 +532,7 @@ void Game::BuildFrame(int width, int height, render::Scene* scene) {
                                                   : Eigen::Vector4f(1.0f, 0.8f, 0.3f, 1);
         panel.title_scale = 1.6f;
         panel.lines.assign(result_lines_.begin() + 1, result_lines_.end());
+        if (std::isfinite(replay_t_)) panel.anchor_x = 1.0f;  // the replay on the left
       }
       in.flight_hud = false;
       hud_.clear();
@@ -515,7 +545,11 @@ void Game::BuildFrame(int width, int height, render::Scene* scene) {
   render::SceneOptions so;
   so.width = width;
   so.height = height;
-  const render::Camera cam = rig_.Update(in, static_cast<float>(width) / static_cast<float>(std::max(1, height)));
+  const float aspect = static_cast<float>(width) / static_cast<float>(std::max(1, height));
+  const render::Camera cam =
+      std::isfinite(replay_t_)
+          ? render::CollisionCamera(trial_->world(), in.collision_W, recent_.front().p_W, aspect, 0.3f)
+          : rig_.Update(in, aspect);
   in.hud_lines = hud_;
   in.legend = legend_;
   render::BuildScene(in, cam, so, scene);

@@ -28,7 +28,9 @@
 #include "engine/render/scene_builder.h"
 #include "engine/trial.h"
 
+#include <array>
 #include <deque>
+#include <limits>
 #include <functional>
 #include <memory>
 #include <string>
@@ -38,6 +40,9 @@ namespace skystop::game {
 
 constexpr double kRewindSeconds = 3.0;
 constexpr double kCheckpointPeriod = 0.5;  ///< s of sim between the states kept for a rewind
+/// After a collision the result screen replays the last this-many seconds before it, on a
+/// loop, from a camera that sees the contact point (CollisionCamera).
+constexpr double kCollisionReplaySeconds = 2.0;
 
 /// Constant settings of a game.
 struct GameOptions {
@@ -124,6 +129,8 @@ class Game {
   bool CanRewind() const;
   /// Rewinds made in this flight.
   int rewinds() const { return rewinds_; }
+  /// On the result screen of a collision: the sim time of the replayed frame (NaN otherwise).
+  double replay_t() const { return replay_t_; }
   /// The score of the last finished flight.
   const ScoreCard& score() const { return score_; }
 
@@ -144,6 +151,7 @@ class Game {
   void NextCamera();
   void FlightStep(const InputFrame& in, double frame_dt);
   std::vector<std::string> FlightHud() const;
+  void CollisionReplay(render::FrameInput* in);  ///< the result screen's view of the hit
 
   GameOptions opt_;
   Phase phase_ = Phase::kStart;
@@ -166,6 +174,16 @@ class Game {
   std::string input_message_;
   bool legend_ = false;
   ScoreCard score_;
+  /// The vehicle's poses over the last kCollisionReplaySeconds of flight, for the replay.
+  struct Pose {
+    double t;
+    Eigen::Vector3d p_W;
+    Eigen::Quaterniond q_WB;
+    std::array<double, 4> rotor;
+  };
+  std::deque<Pose> recent_;
+  double replay_clock_ = 0;
+  double replay_t_ = std::numeric_limits<double>::quiet_NaN();  ///< game time on the result screen (drives the replay loop)
   std::string best_;  ///< the start screen's personal best in this arena and mode
   void UpdateBest();
   std::vector<std::string> screen_;

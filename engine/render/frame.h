@@ -38,6 +38,7 @@ struct ScreenPanel {
   float title_scale = 2.0f;        ///< the title's size over the HUD text's
   Eigen::Vector4f title_rgba = Eigen::Vector4f(0.96f, 0.97f, 0.98f, 1.0f);
   std::vector<std::string> lines;  ///< below the title; a line starting "> " is highlighted
+  float anchor_x = 0.5f;           ///< 0.5: centred; 1: against the right edge
 };
 
 /// One frame's input to the scene builder.
@@ -65,6 +66,10 @@ struct FrameInput {
   /// Seconds since the last stop was planned (NaN: none): candidates fade over a second.
   double plan_age_s = std::numeric_limits<double>::quiet_NaN();
   bool legend = false;  ///< draw the legend of the safety overlay's symbols
+  // The collision, when the trial has one: marked in the scene and named on screen.
+  bool collided = false;
+  Eigen::Vector3d collision_W = Eigen::Vector3d::Zero();
+  std::string collision_object;  ///< the world's name for what was hit ("forest#17", ...)
 
   // Extras.
   std::vector<std::string> hud_lines;                      ///< extra HUD text, top-left

@@ -555,12 +555,14 @@ void AddPanel(const ScreenPanel& p, const SceneOptions& o, float k, Scene* s) {
   for (const auto& l : p.lines) w = std::max(w, TextWidth(l, fs));
   w += 2 * m;
   const float h = 1.25f * ts + lh * static_cast<float>(p.lines.size()) + 1.5f * m;
-  const float x = 0.5f * (static_cast<float>(o.width) - w), y = std::max(m, 0.5f * (static_cast<float>(o.height) - h));
+  const float x = std::clamp(p.anchor_x * static_cast<float>(o.width) - 0.5f * w - (p.anchor_x - 0.5f) * (w + 2 * m),
+                             m, std::max(m, static_cast<float>(o.width) - w - m));
+  const float y = std::max(m, 0.5f * (static_cast<float>(o.height) - h));
   s->rects.push_back(Rect{x, y, w, h, Vector4f(0.05f, 0.06f, 0.08f, 0.78f)});
   Text t;
   t.text = p.title;
   t.size_px = ts;
-  t.x = 0.5f * (static_cast<float>(o.width) - TextWidth(p.title, ts));
+  t.x = x + 0.5f * (w - TextWidth(p.title, ts));
   t.y = y + 0.5f * m;
   t.rgba = p.title_rgba;
   s->texts.push_back(t);
@@ -676,6 +678,42 @@ void AddHud(const FrameInput& in, const SceneOptions& o, Scene* s) {
   s->texts.push_back(t);
 }
 
+/// The collision: a red ring and cross at the contact point (over everything) and its
+/// object's name beside it on screen (at the top when the point is out of view).
+void AddCollision(const FrameInput& in, const Camera& cam, Scene* s) {
+  const Vector3f c = in.collision_W.cast<float>();
+  const Vector4f red(1.0f, 0.12f, 0.1f, 1);
+  Point ring;
+  ring.p_W = c;
+  ring.rgba = red;
+  ring.size_m = 0.45f;
+  ring.shape = PointShape::kRing;
+  ring.layers = kLayerAll;
+  s->points.push_back(ring);
+  Point cross = ring;
+  cross.size_m = 0.25f;
+  cross.shape = PointShape::kCross;
+  s->points.push_back(cross);
+  const float k = std::max(0.35f, static_cast<float>(s->height) / 720.0f);
+  Text t;
+  t.text = "HIT: " + (in.collision_object.empty() ? std::string("an obstacle") : in.collision_object);
+  t.size_px = 22.0f * k;
+  t.rgba = red;
+  Eigen::Vector2f px;
+  if (ProjectToPixel(cam, s->width, s->height, c, &px) && px.x() >= 0 && px.y() >= 0 &&
+      px.x() < static_cast<float>(s->width) && px.y() < static_cast<float>(s->height)) {
+    t.x = std::min(px.x() + 14.0f * k, static_cast<float>(s->width) - TextWidth(t.text, t.size_px) - 4.0f);
+    t.y = std::max(0.0f, px.y() - 30.0f * k);
+  } else {
+    t.text += " (out of view)";
+    t.x = 0.5f * (static_cast<float>(s->width) - TextWidth(t.text, t.size_px));
+    t.y = 60.0f * k;
+  }
+  s->rects.push_back(Rect{t.x - 4 * k, t.y, TextWidth(t.text, t.size_px) + 8 * k, 1.3f * t.size_px,
+                          Vector4f(0.05f, 0.06f, 0.08f, 0.7f)});
+  s->texts.push_back(t);
+}
+
 }  // namespace
 
 const char* ToString(CameraMode mode) {
@@ -742,6 +780,54 @@ Camera MakeCamera(CameraMode mode, const FrameInput& in, float aspect) {
     }
   }
   return Camera{};
+}
+
+Camera CollisionCamera(const World& world, const Eigen::Vector3d& contact_W, const Eigen::Vector3d& from_W,
+                       float aspect, float screen_x) {
+  Eigen::Vector3d back = from_W - contact_W;
+  back.z() = 0;
+  const double base = back.norm() > 1e-6 ? std::atan2(back.y(), back.x()) : 0.0;
+  const double dist = 3.5, fovy = 60.0 * kPi / 180.0;
+  auto sees = [&](const Eigen::Vector3d& eye) {
+    const Eigen::Vector3d d = eye - contact_W;
+    const double len = d.norm();
+    const Eigen::Vector3d u = d / len;
+    for (const Obstacle& o : world.obstacles) {
+      double t;
+      if (o.Raycast(contact_W + 0.2 * u, u, len - 0.2, &t)) return false;
+    }
+    return true;
+  };
+  Eigen::Vector3d eye = contact_W + Eigen::Vector3d(dist * std::cos(base), dist * std::sin(base), 1.5);
+  // Behind the approach first, then alternately to either side, round to the front; a
+  // little higher each lap (over a wall seen from the wrong side).
+  bool found = false;
+  for (int lap = 0; lap < 3 && !found; ++lap)
+    for (int k = 0; k <= 16 && !found; ++k) {
+      const double a = base + (k % 2 ? 1.0 : -1.0) * static_cast<double>((k + 1) / 2) * (kPi / 8);
+      const double r = dist * (1.0 - 0.25 * lap);
+      const Eigen::Vector3d e = contact_W + Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 1.5 + 1.5 * lap);
+      if (e.z() > 0.3 && sees(e)) {
+        eye = e;
+        found = true;
+      }
+    }
+  Camera c;
+  c.eye = eye.cast<float>();
+  c.fovy = static_cast<float>(fovy);
+  c.up = Vector3f::UnitZ();
+  // Aim so that the contact lands at screen_x: turn the view by the angle that offsets it.
+  const Vector3f to = contact_W.cast<float>() - c.eye;
+  const Vector3f f = to.normalized();
+  Vector3f right = f.cross(Vector3f::UnitZ());
+  if (right.norm() < 1e-4f) right = Vector3f::UnitX();
+  right.normalize();
+  const float half_w = std::tan(0.5f * c.fovy) * aspect;
+  const float x_ndc = 2.0f * screen_x - 1.0f;
+  c.target = contact_W.cast<float>() - right * (x_ndc * half_w * to.norm());
+  c.znear = 0.05f;
+  c.zfar = 300.0f;
+  return c;
 }
 
 Camera MinimapCamera(const FrameInput& in, float half_height_m) {
@@ -941,6 +1027,7 @@ void BuildScene(const FrameInput& in, const Camera& camera, const SceneOptions& 
     }
   }
   if (opts.safety_overlay && in.diag) AddSafety(in, camera, s);
+  if (in.collided) AddCollision(in, camera, s);
   if (opts.hud) AddHud(in, opts, s);
 
   // Minimap in the top-right corner (not when the main view is already the map).

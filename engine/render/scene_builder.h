@@ -46,6 +46,12 @@ GuidanceText DescribeGuidance(const FrameInput& in);
 
 /// The camera for `mode` with no smoothing (the follow camera snapped to its goal pose).
 Camera MakeCamera(CameraMode mode, const FrameInput& in, float aspect);
+/// A camera that sees a collision: about 3.5 m from the contact point, on the first side
+/// (from behind the approach round to the front) with a clear line of sight to it, looking
+/// at it so that it appears at `screen_x` of the width (0.5: the centre).
+Camera CollisionCamera(const World& world, const Eigen::Vector3d& contact_W, const Eigen::Vector3d& from_W,
+                       float aspect, float screen_x = 0.5f);
+
 /// The minimap's camera: north-up orthographic, centred on the vehicle.
 Camera MinimapCamera(const FrameInput& in, float half_height_m = 12.0f);
 

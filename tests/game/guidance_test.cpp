@@ -186,6 +186,56 @@ TEST(Guidance, LegendTogglesWithItsKeyAndStartsWithTheOption) {
   EXPECT_TRUE(ScreenHas(e.game, "LEGEND"));
 }
 
+// A collision (safety off, full stick at the wall): the result screen names what was hit
+// beside a red mark at the contact point and replays the last two seconds on a loop from a
+// camera that sees it, the result panel moved aside.
+TEST(Guidance, CollisionIsMarkedNamedAndReplayedFromACameraThatSeesIt) {
+  Driver d(Warehouse(safety::Method::kOff));
+  d.Fly(Sticks{}, 30, [] { return false; });
+  for (int i = 0; i < 60 * 10 && d.game.phase() == Phase::kFlight; ++i)
+    d.game.Update(InputFrame{Side(-1), true, {}, "script", ""}, kFrame);
+  ASSERT_EQ(d.game.phase(), Phase::kResult);
+  const TrialSummary& s = d.game.trial()->Summary();
+  ASSERT_TRUE(s.collided);
+  d.game.BuildFrame(kW, kH, &d.scene);
+  EXPECT_TRUE(ScreenHas(d.game, "HIT: " + s.collision.object)) << Screen(d.game);
+  EXPECT_FALSE(ScreenHas(d.game, "out of view")) << Screen(d.game);
+  EXPECT_TRUE(ScreenHas(d.game, "replayed from a camera that sees it")) << Screen(d.game);
+  // The replay runs through the last two seconds and loops.
+  std::vector<double> ts;
+  for (int f = 0; f < 60 * 3; ++f) {
+    d.game.Update(InputFrame{}, kFrame);
+    d.game.BuildFrame(kW, kH, &d.scene);
+    ts.push_back(d.game.replay_t());
+  }
+  ASSERT_TRUE(std::isfinite(ts.front()));
+  const auto [lo, hi] = std::minmax_element(ts.begin(), ts.end());
+  EXPECT_NEAR(*hi, s.collision.t, 0.02);
+  EXPECT_NEAR(*lo, s.collision.t - kCollisionReplaySeconds, 0.1);
+  EXPECT_TRUE(std::is_sorted(ts.begin(), ts.begin() + 60));
+  EXPECT_FALSE(std::is_sorted(ts.begin(), ts.end())) << "the replay loops";
+  // The contact point is in the left part of the view and nothing stands between it and the
+  // camera: the mark's red is there in the rendered frame.
+  Eigen::Vector2f px;
+  ASSERT_TRUE(render::ProjectToPixel(d.scene.camera, kW, kH, s.collision.p_W.cast<float>(), &px));
+  EXPECT_GT(px.x(), 0.1f * kW);
+  EXPECT_LT(px.x(), 0.5f * kW);
+  EXPECT_GT(px.y(), 0.1f * kH);
+  EXPECT_LT(px.y(), 0.9f * kH);
+  const Eigen::Vector3d eye = d.scene.camera.eye.cast<double>();
+  const Eigen::Vector3d to = s.collision.p_W - eye;
+  for (const Obstacle& o : d.game.trial()->world().obstacles) {
+    double t;
+    EXPECT_FALSE(o.Raycast(eye, to.normalized(), to.norm() - 0.2, &t)) << o.name << " hides the contact";
+  }
+  render::OffscreenRenderer r(kW, kH);
+  const std::vector<uint8_t> rgb = r.Render(d.scene);
+  const int x = static_cast<int>(px.x()), y = static_cast<int>(px.y());
+  EXPECT_GT(PixelsNear(rgb, kW, std::max(0, x - 30), std::max(0, y - 30), std::min(kW, x + 30), std::min(kH, y + 30), 255,
+                       31, 26),
+            20);
+}
+
 // Asking for the guidance changes nothing in the trial: a flight whose every frame asks is
 // the same flight as one that never does.
 TEST(Guidance, AskingChangesNothing) {
