@@ -17,14 +17,12 @@ namespace skystop::app {
 namespace {
 
 struct RunOptions {
-  std::string world, pilot = "operator", safety = "on", out, video, video_size = "1280x720", camera = "follow",
-                               frames, map_out;
+  std::string world, pilot = "operator", safety = "on", out, video, frames, map_out;
+  VideoOptions video_opts;
   uint64_t seed = 0;
   double max_time = 0;
-  double fps = 30;
   std::vector<std::string> sets, faults;
   bool json = false;
-  bool legend = false;
   bool quiet = false;
   bool force = false;
   std::string command;
@@ -59,15 +57,16 @@ int Run(const RunOptions& o) {
     Trial trial(cfg, WallMicros);
     std::unique_ptr<VideoCapture> video;
     if (!o.video.empty() || !o.frames.empty()) {
-      VideoOptions vo;
+      VideoOptions vo = o.video_opts;
       vo.mp4 = o.video;
       vo.frames_dir = o.frames;
-      vo.size = o.video_size;
-      vo.fps = o.fps;
-      vo.camera = o.camera;
-      vo.legend = o.legend;
       vo.progress = !o.quiet;
       video = std::make_unique<VideoCapture>(vo, trial);  // validates before any work
+      if (vo.around_stops > 0) {  // fly it once to find its stops (it flies the same again)
+        Trial first(cfg);
+        while (!first.Done()) first.Step();
+        video->AroundStops(first.Summary());
+      }
     }
     if (!o.out.empty()) PrepareRunDir(o.out, "--out", o.force, "run", o.command);
     if (!o.map_out.empty()) {
@@ -129,10 +128,7 @@ void RegisterRun(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--map-out", o->map_out, "write the observed map as an OctoMap .bt file (octovis reads it)");
   sub->add_option("--video", o->video, "render the trial offscreen to this MP4 file");
   sub->add_option("--frames", o->frames, "render the trial to PNG frames in this directory");
-  sub->add_option("--size,--video-size", o->video_size, "video size WxH")->capture_default_str();
-  sub->add_option("--fps", o->fps, "video frames per second of sim time")->capture_default_str();
-  sub->add_option("--camera", o->camera, "follow | fpv | top")->capture_default_str();
-  sub->add_flag("--legend", o->legend, "video: draw the legend of the safety overlay's symbols");
+  AddVideoFlags(sub, &o->video_opts);
   sub->add_flag("--quiet", o->quiet, "no progress on stderr");
   AddSetOption(sub, &o->sets, &o->faults);
   sub->add_flag("--force", o->force, "--out may hold an earlier run: empty it first");

@@ -21,8 +21,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct ReplayOptions {
-  std::string dir, root, video, camera = "follow", size = "1280x720";
-  double fps = 30;
+  std::string dir, root, video;
+  VideoOptions video_opts;
   bool quiet = false;
   std::vector<std::string> sets, faults;
 };
@@ -45,13 +45,11 @@ int Replay(const ReplayOptions& o) {
     auto on_step = [&](const Trial& t) {
       if (o.video.empty()) return;
       if (!video) {
-        VideoOptions vo;
+        VideoOptions vo = o.video_opts;
         vo.mp4 = o.video;
-        vo.size = o.size;
-        vo.fps = o.fps;
-        vo.camera = o.camera;
         vo.progress = !o.quiet;
         video = std::make_unique<VideoCapture>(vo, t);
+        if (vo.around_stops > 0) video->AroundStops(game::ReplaySession(s, {}, extra)->Summary());
       }
       video->Frame(t);
     };
@@ -205,9 +203,7 @@ void RegisterReplay(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("session", o->dir, "session id or directory (both listed by `skystop sessions`)")->required();
   sub->add_option("--root", o->root, "sessions directory a session id is looked up in (default $XDG_DATA_HOME/skystop/sessions)");
   sub->add_option("--video", o->video, "render the replay offscreen to this MP4 file");
-  sub->add_option("--size,--video-size", o->size, "video size WxH")->capture_default_str();
-  sub->add_option("--fps", o->fps, "video frames per second of sim time")->capture_default_str();
-  sub->add_option("--camera", o->camera, "follow | fpv | top")->capture_default_str();
+  AddVideoFlags(sub, &o->video_opts);
   sub->add_flag("--quiet", o->quiet, "no progress on stderr");
   AddSetOption(sub, &o->sets, &o->faults);
   sub->footer("Example: skystop replay 20261216-101500-1\n"

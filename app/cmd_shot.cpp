@@ -20,6 +20,7 @@ namespace {
 
 struct ShotOptions {
   std::string world, camera = "follow", size = "1280x720", out;
+  float top_window = 0;
   uint64_t seed = 0;
   bool hud = true;
 };
@@ -52,7 +53,9 @@ int Shot(const ShotOptions& o) {
     so.hud = o.hud;
     so.minimap = o.hud;
     in.hud_lines.push_back(std::string("camera ") + render::ToString(mode) + "    seed " + std::to_string(o.seed));
-    const render::Camera cam = render::MakeCamera(mode, in, static_cast<float>(w) / static_cast<float>(h));
+    if (!(o.top_window >= 0 && o.top_window <= 1000))
+      throw InputError("--top-window: expected metres in [0, 1000] (0: the whole arena), got " + std::to_string(o.top_window));
+    const render::Camera cam = render::MakeCamera(mode, in, static_cast<float>(w) / static_cast<float>(h), o.top_window);
     render::Scene scene;
     render::BuildScene(in, cam, so, &scene);
     render::OffscreenRenderer renderer(w, h);
@@ -77,7 +80,9 @@ void RegisterShot(CLI::App& root, std::vector<Command>* commands) {
   auto o = std::make_shared<ShotOptions>();
   CLI::App* sub = root.add_subcommand("shot", "render one frame of a world (vehicle at the start pose) to a PNG");
   sub->add_option("--world", o->world, "built-in world name or world file")->required();
-  sub->add_option("--camera", o->camera, "follow | fpv | top")->capture_default_str();
+  sub->add_option("--camera", o->camera, "follow | close | fpv | fpv-level | top")->capture_default_str();
+  sub->add_option("--top-window", o->top_window, "the top camera's window in metres round the start (0: the whole arena)")
+      ->capture_default_str();
   sub->add_option("--size", o->size, "image size WxH (even, 16..7680)")->capture_default_str();
   sub->add_option("--seed", o->seed, "seed for procedural worlds")->check(SeedCheck())->capture_default_str();
   sub->add_option("--out", o->out, "output PNG file")->required();

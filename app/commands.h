@@ -15,6 +15,11 @@ struct Command {
   std::function<int()> run;
 };
 
+struct VideoOptions;
+/// The video flags run and replay share (--size, --fps, --camera, --top-window, --legend,
+/// --from, --to, --around-stops), into *vo.
+void AddVideoFlags(CLI::App* sub, VideoOptions* vo);
+
 void RegisterRun(CLI::App& root, std::vector<Command>* commands);
 void RegisterShot(CLI::App& root, std::vector<Command>* commands);
 void RegisterBench(CLI::App& root, std::vector<Command>* commands);

@@ -4,6 +4,7 @@
 // rendering and encoding overlap on the two cores.
 #include "app/video_capture.h"
 
+#include "app/commands.h"
 #include "app/io.h"
 #include "app/trial_frame.h"
 
@@ -14,8 +15,23 @@
 
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 
 namespace skystop::app {
+
+void AddVideoFlags(CLI::App* sub, VideoOptions* vo) {
+  sub->add_option("--size,--video-size", vo->size, "video size WxH")->capture_default_str();
+  sub->add_option("--fps", vo->fps, "video frames per second of sim time")->capture_default_str();
+  sub->add_option("--camera", vo->camera, "follow | close | fpv | fpv-level | top")->capture_default_str();
+  sub->add_option("--top-window", vo->top_window,
+                  "the top camera's window in metres, centred on the vehicle (0: the whole arena)")
+      ->capture_default_str();
+  sub->add_flag("--legend", vo->legend, "draw the legend of the safety overlay's symbols");
+  sub->add_option("--from", vo->from, "render from this sim time (s)");
+  sub->add_option("--to", vo->to, "render up to this sim time (s)");
+  sub->add_option("--around-stops", vo->around_stops,
+                  "render only the time from S s before each safety stop to S s after its hand-back");
+}
 
 struct VideoCapture::Impl {
   VideoOptions opt;
@@ -31,7 +47,29 @@ struct VideoCapture::Impl {
   double next_t = 0;
   long frames = 0;
   long expected = 0;
+  std::vector<std::pair<double, double>> windows;  ///< sim time rendered, sorted, disjoint
+  double max_time = 0;
+  double started_wall = 0;
+
+  bool InWindow(double t) const {
+    for (const auto& w : windows)
+      if (t >= w.first - 1e-9 && t <= w.second + 1e-9) return true;
+    return false;
+  }
+  long Expected() const {
+    double span = 0;
+    for (const auto& w : windows) span += std::max(0.0, std::min(w.second, max_time) - w.first);
+    return static_cast<long>(std::ceil(span * opt.fps)) + 1;
+  }
 };
+
+namespace {
+double WallSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+}  // namespace
 
 VideoCapture::VideoCapture(const VideoOptions& o, const Trial& trial) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
@@ -46,7 +84,17 @@ VideoCapture::VideoCapture(const VideoOptions& o, const Trial& trial) : impl_(st
     std::snprintf(got, sizeof got, "%g", o.fps);
     throw InputError(std::string("--fps: expected frames per second in (0, 240], got ") + got);
   }
+  if (!(o.top_window >= 0 && o.top_window <= 1000))
+    throw InputError("--top-window: expected metres in [0, 1000] (0: the whole arena), got " + std::to_string(o.top_window));
+  if (!(o.from >= 0) || !std::isfinite(o.from))
+    throw InputError("--from: expected a sim time in seconds >= 0, got " + std::to_string(o.from));
+  if (!(o.to > o.from)) throw InputError("--to: expected a sim time after --from (" + std::to_string(o.from) + " s)");
+  if (!(o.around_stops >= 0 && o.around_stops <= 60))
+    throw InputError("--around-stops: expected seconds in (0, 60], got " + std::to_string(o.around_stops));
   m.rig = render::CameraRig(m.mode);
+  m.rig.set_top_window(o.top_window);
+  m.windows = {{o.from, o.to}};
+  m.max_time = trial.config().max_time;
   render::VideoOptions vo;
   vo.path = o.mp4.empty() ? o.frames_dir : o.mp4;
   vo.frames_dir = o.mp4.empty();
@@ -55,7 +103,26 @@ VideoCapture::VideoCapture(const VideoOptions& o, const Trial& trial) : impl_(st
   vo.fps = o.fps;
   m.writer = std::make_unique<render::VideoWriter>(vo);  // checks ffmpeg, paths, size up front
   m.renderer = std::make_unique<render::OffscreenRenderer>(m.w, m.h);
-  m.expected = static_cast<long>(std::ceil(trial.config().max_time * o.fps)) + 1;
+  m.expected = m.Expected();
+  m.started_wall = WallSeconds();
+}
+
+void VideoCapture::AroundStops(const TrialSummary& flown) {
+  Impl& m = *impl_;
+  if (flown.stops.empty())
+    throw InputError("--around-stops: the trial has no safety stops (safety " + flown.safety + "): nothing to render");
+  std::vector<std::pair<double, double>> w;
+  const double s = m.opt.around_stops;
+  for (const StopEvent& e : flown.stops) {
+    const double end = std::isfinite(e.cost.handback_t) ? e.cost.handback_t : flown.time_s;
+    const double a = std::max(m.opt.from, e.record.t - s), b = std::min(m.opt.to, end + s);
+    if (b <= a) continue;
+    if (!w.empty() && a <= w.back().second) w.back().second = std::max(w.back().second, b);
+    else w.push_back({a, b});
+  }
+  if (w.empty()) throw InputError("--around-stops: no stop lies within --from .. --to");
+  m.windows = w;
+  m.expected = m.Expected();
 }
 
 VideoCapture::~VideoCapture() = default;  // the writer aborts (and cleans up) unless finished
@@ -84,6 +151,7 @@ void VideoCapture::Frame(const Trial& trial) {
   if (trial.t() + 1e-9 < m.next_t) return;
   m.next_t += 1.0 / m.opt.fps;
   m.track.push_back(trial.body().p_W);
+  if (!m.InWindow(trial.t())) return;  // the track and the map go on; no picture
   // The floor fills the map and hides the ground: draw what stands on it.
   const std::vector<Eigen::Vector3f>& occ = trial.map().OccupiedCentres();
   for (; m.voxels_seen < occ.size(); ++m.voxels_seen)
@@ -97,8 +165,13 @@ void VideoCapture::Frame(const Trial& trial) {
   render::BuildScene(in, cam, so, &m.scene);
   m.writer->Write(m.renderer->Render(m.scene).data());
   ++m.frames;
-  if (m.opt.progress && m.frames % 30 == 0)
-    std::fprintf(stderr, "\rvideo: %ld frames (sim t %.1f s)   ", m.frames, trial.t());
+  if (m.opt.progress && m.frames % 30 == 0) {
+    // Frames of the windows over the trial's time limit (it may end sooner: an upper bound).
+    const long total = std::max(m.expected, m.frames);
+    const double rate = m.frames / std::max(1e-6, WallSeconds() - m.started_wall);
+    std::fprintf(stderr, "\rvideo: frame %ld of at most %ld (sim t %.1f s of %.0f), about %.0f s left   ", m.frames,
+                 total, trial.t(), m.max_time, static_cast<double>(total - m.frames) / std::max(rate, 1e-6));
+  }
 }
 
 void VideoCapture::Finish() {

@@ -4,7 +4,10 @@
 
 #include "engine/trial.h"
 
+#include <limits>
 #include <memory>
+#include <utility>
+#include <vector>
 #include <string>
 
 namespace skystop::app {
@@ -17,6 +20,13 @@ struct VideoOptions {
   std::string camera = "follow";
   bool progress = true;
   bool legend = false;     ///< draw the legend of the safety overlay's symbols
+  float top_window = 20;   ///< the top camera's window (m, centred on the vehicle; 0: the arena)
+  /// Only sim time [from, to] is rendered (--from, --to).
+  double from = 0, to = std::numeric_limits<double>::infinity();
+  /// > 0: only what lies within this many seconds of a stop, from that long before it was
+  /// issued to that long after control was returned (--around-stops); AroundStops() gives
+  /// the stops, from a first flight of the same trial.
+  double around_stops = 0;
 };
 
 /// Validates everything up front (throws InputError), then takes frames as the trial runs.
@@ -24,7 +34,10 @@ class VideoCapture {
  public:
   VideoCapture(const VideoOptions& options, const Trial& trial);
   ~VideoCapture();
-  /// Renders a frame if sim time has reached the next frame time.
+  /// With around_stops: the stops of the trial to be flown (the same trial flown once
+  /// before, without video: it flies the same). Throws InputError when it has none.
+  void AroundStops(const TrialSummary& flown);
+  /// Renders a frame if sim time has reached the next frame time (and lies in a window).
   void Frame(const Trial& trial);
   /// Finishes the file (renamed into place only now).
   void Finish();

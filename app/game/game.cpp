@@ -373,7 +373,7 @@ void Game::CountdownInput(const InputFrame& in, double frame_dt) {
   if (countdown_left_ <= 1e-9) StartFlight();
 }
 
-void Game::NextCamera() { rig_.set_mode(static_cast<render::CameraMode>((static_cast<int>(rig_.mode()) + 1) % 3)); }
+void Game::NextCamera() { rig_.set_mode(static_cast<render::CameraMode>((static_cast<int>(rig_.mode()) + 1) % render::kCameraModeCount)); }
 
 void Game::FlightInput(const InputFrame& in, double frame_dt) {
   bool step = phase_ == Phase::kFlight;

@@ -63,11 +63,12 @@ Vector4f HeightColour(float z) {
   return Vector4f(0.2f + 0.6f * u, 0.35f + 0.3f * (1 - std::abs(2 * u - 1)), 0.9f - 0.6f * u, 1.0f);
 }
 
-Camera FollowCamera(const Eigen::Vector3d& focus_W, double yaw) {
+Camera FollowCamera(const Eigen::Vector3d& focus_W, double yaw, bool close = false) {
   const Vector3f p = focus_W.cast<float>();
   const Vector3f fwd(static_cast<float>(std::cos(yaw)), static_cast<float>(std::sin(yaw)), 0.0f);
   Camera c;
-  c.eye = p - 1.25f * fwd + Vector3f(0, 0, 0.5f);
+  const float back = close ? 0.7f : 1.25f, up = close ? 0.3f : 0.5f;
+  c.eye = p - back * fwd + Vector3f(0, 0, up);
   c.target = p + 1.6f * fwd + Vector3f(0, 0, -0.05f);
   c.up = Vector3f::UnitZ();
   c.fovy = static_cast<float>(65.0 * kPi / 180.0);
@@ -721,6 +722,8 @@ const char* ToString(CameraMode mode) {
     case CameraMode::kFollow: return "follow";
     case CameraMode::kFpv: return "fpv";
     case CameraMode::kTop: return "top";
+    case CameraMode::kClose: return "close";
+    case CameraMode::kFpvLevel: return "fpv-level";
   }
   return "?";
 }
@@ -729,7 +732,9 @@ CameraMode ParseCameraMode(const std::string& s, const std::string& field) {
   if (s == "follow") return CameraMode::kFollow;
   if (s == "fpv") return CameraMode::kFpv;
   if (s == "top") return CameraMode::kTop;
-  throw InputError(field + ": expected follow, fpv or top, got '" + s + "'");
+  if (s == "close") return CameraMode::kClose;
+  if (s == "fpv-level") return CameraMode::kFpvLevel;
+  throw InputError(field + ": expected follow, close, fpv, fpv-level or top, got '" + s + "'");
 }
 
 FrameInput StartPose(const World& world) {
@@ -740,12 +745,18 @@ FrameInput StartPose(const World& world) {
   return in;
 }
 
-Camera MakeCamera(CameraMode mode, const FrameInput& in, float aspect) {
+Camera MakeCamera(CameraMode mode, const FrameInput& in, float aspect, float top_window) {
   switch (mode) {
     case CameraMode::kFollow:
-      return FollowCamera(in.p_W, Heading(in.q_WB));
-    case CameraMode::kFpv: {
-      const Eigen::Matrix3f R = in.q_WB.toRotationMatrix().cast<float>();
+    case CameraMode::kClose:
+      return FollowCamera(in.p_W, Heading(in.q_WB), mode == CameraMode::kClose);
+    case CameraMode::kFpv:
+    case CameraMode::kFpvLevel: {
+      // Level: the body's heading alone, so the horizon stays put while a stop pitches it.
+      const Eigen::Matrix3f R = mode == CameraMode::kFpv
+                                    ? Eigen::Matrix3f(in.q_WB.toRotationMatrix().cast<float>())
+                                    : Eigen::Matrix3f(Eigen::AngleAxisf(static_cast<float>(Heading(in.q_WB)),
+                                                                        Vector3f::UnitZ()));
       const Vector3f p = in.p_W.cast<float>();
       Camera c;
       // Just ahead of the front rotor tips, so that no part of the vehicle is in view.
@@ -767,13 +778,18 @@ Camera MakeCamera(CameraMode mode, const FrameInput& in, float aspect) {
         lo = in.p_W.cast<float>() - Vector3f(10, 10, 0);
         hi = in.p_W.cast<float>() + Vector3f(10, 10, 5);
       }
-      const Vector3f mid = 0.5f * (lo + hi);
+      Vector3f mid = 0.5f * (lo + hi);
+      float half = 1.04f * std::max(0.5f * (hi.y() - lo.y()), 0.5f * (hi.x() - lo.x()) / aspect);
+      if (top_window > 0) {  // centred on the vehicle, top_window metres across the shorter side
+        mid = in.p_W.cast<float>();
+        half = 0.5f * top_window / std::min(1.0f, aspect);
+      }
       Camera c;
       c.ortho = true;
       c.eye = Vector3f(mid.x(), mid.y(), hi.z() + 60.0f);
       c.target = Vector3f(mid.x(), mid.y(), 0);
       c.up = Vector3f::UnitY();
-      c.ortho_half_height = 1.04f * std::max(0.5f * (hi.y() - lo.y()), 0.5f * (hi.x() - lo.x()) / aspect);
+      c.ortho_half_height = half;
       c.znear = 1.0f;
       c.zfar = hi.z() + 80.0f;
       return c;
@@ -854,7 +870,7 @@ void CameraRig::set_mode(CameraMode mode) {
 void CameraRig::Reset() { has_state_ = false; }
 
 Camera CameraRig::Update(const FrameInput& in, float aspect) {
-  if (mode_ != CameraMode::kFollow) return MakeCamera(mode_, in, aspect);
+  if (mode_ != CameraMode::kFollow && mode_ != CameraMode::kClose) return MakeCamera(mode_, in, aspect, top_window_);
   const double yaw = Heading(in.q_WB);
   const double dt = in.t - t_;
   if (!has_state_ || !(dt >= 0) || dt > 2.0) {
@@ -869,7 +885,7 @@ Camera CameraRig::Update(const FrameInput& in, float aspect) {
   }
   has_state_ = true;
   t_ = in.t;
-  Camera cam = FollowCamera(focus_W_, yaw_);
+  Camera cam = FollowCamera(focus_W_, yaw_, mode_ == CameraMode::kClose);
   // Keep the vehicle in sight: pull the eye in front of any obstacle between it and the
   // vehicle (a follow camera otherwise ends up inside a trunk after a stop beside it).
   if (in.world) {

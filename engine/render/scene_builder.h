@@ -12,14 +12,18 @@ namespace skystop::render {
 
 /// Which camera the main view uses.
 enum class CameraMode {
-  kFollow,  ///< third person, behind and above the vehicle, smoothed on sim time
-  kFpv,     ///< first person, rigidly on the vehicle's nose
-  kTop,     ///< top-down map of the whole arena (orthographic)
+  kFollow,    ///< third person, behind and above the vehicle, smoothed on sim time
+  kFpv,       ///< first person, rigidly on the vehicle's nose (it rolls and pitches with it)
+  kTop,       ///< top-down (orthographic), centred on the vehicle over a window (top_window)
+  kClose,     ///< follow, close behind (a stop fills the picture)
+  kFpvLevel,  ///< first person on the nose, horizon level: heading only, no roll or pitch
 };
+constexpr int kCameraModeCount = 5;
 
-/// "follow" | "fpv" | "top".
+/// "follow" | "fpv" | "top" | "close" | "fpv-level".
 const char* ToString(CameraMode mode);
-/// Parses "follow" | "fpv" | "top"; throws InputError (naming `field`) otherwise.
+/// Parses "follow" | "fpv" | "top" | "close" | "fpv-level"; throws InputError (naming
+/// `field`) otherwise.
 CameraMode ParseCameraMode(const std::string& s, const std::string& field = "--camera");
 
 /// What to draw besides the world and the vehicle.
@@ -44,8 +48,12 @@ struct GuidanceText {
 /// returned", for 2 s), or "SAFETY OFF".
 GuidanceText DescribeGuidance(const FrameInput& in);
 
+/// The top camera's default window: the metres of arena it shows across its shorter side.
+constexpr float kDefaultTopWindow = 20.0f;
+
 /// The camera for `mode` with no smoothing (the follow camera snapped to its goal pose).
-Camera MakeCamera(CameraMode mode, const FrameInput& in, float aspect);
+/// top_window: the top camera's window (m, centred on the vehicle); 0: the whole arena.
+Camera MakeCamera(CameraMode mode, const FrameInput& in, float aspect, float top_window = kDefaultTopWindow);
 /// A camera that sees a collision: about 3.5 m from the contact point, on the first side
 /// (from behind the approach round to the front) with a clear line of sight to it, looking
 /// at it so that it appears at `screen_x` of the width (0.5: the centre).
@@ -60,6 +68,8 @@ Camera MinimapCamera(const FrameInput& in, float half_height_m = 12.0f);
 class CameraRig {
  public:
   explicit CameraRig(CameraMode mode = CameraMode::kFollow, double tau = 0.35);
+  /// The top camera's window (m; 0: the whole arena).
+  void set_top_window(float metres) { top_window_ = metres; }
   /// Advances the smoothing to in.t (a jump back in time, or the first call, snaps).
   Camera Update(const FrameInput& in, float aspect);
   CameraMode mode() const { return mode_; }
@@ -70,6 +80,7 @@ class CameraRig {
  private:
   CameraMode mode_;
   double tau_;
+  float top_window_ = kDefaultTopWindow;
   bool has_state_ = false;
   double t_ = 0.0;
   double yaw_ = 0.0;  ///< smoothed heading the follow camera looks along

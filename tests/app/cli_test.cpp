@@ -796,3 +796,80 @@ TEST(FirstInvalidUtf8, FindsTheFirstBadByteAndAcceptsEveryValidForm) {
   EXPECT_EQ(FirstInvalidUtf8("\xf4\x90\x80\x80"), 0u);                 // beyond U+10FFFF
   EXPECT_EQ(skystop::LineOf("a\nb\nc", 4), 3);
 }
+
+// ---------------------------------------------------------------- videos of stops
+
+namespace video_windows {
+
+using namespace skystop_test;
+namespace fs = std::filesystem;
+
+size_t Frames(const std::string& dir) {
+  size_t n = 0;
+  if (!fs::is_directory(dir)) return 0;
+  for (const auto& e : fs::directory_iterator(dir)) n += e.path().extension() == ".png";
+  return n;
+}
+
+std::string StripPlanTimes(const std::string& s) { return std::regex_replace(s, std::regex("\"plan_time_us\": ?[0-9]+"), ""); }
+
+// --around-stops renders only what lies round the stops (from S before each to S after its
+// hand-back), flies the same trial as without it, and --from/--to cut a window; a trial with
+// no stops, or a bad window, exits 2 and leaves nothing behind.
+TEST(VideoWindows, AroundStopsRendersOnlyTheStopsAndFromToCutsAWindow) {
+  TempDir d;
+  const std::vector<std::string> trial = {"run", "--world", "forest", "--safety", "on", "--seed", "1"};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> a = trial;
+    a.insert(a.end(), extra.begin(), extra.end());
+    return RunSkystop(a);
+  };
+  const Result plain = with({"--json"});
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  const nlohmann::json j = nlohmann::json::parse(plain.out);
+  ASSERT_GE(j["stops"].size(), 2u);
+  // The frames a 5 fps capture takes inside the merged windows, and the 3 held at the end.
+  const double fps = 5, s = 1.0;
+  std::vector<std::pair<double, double>> w;
+  for (const auto& st : j["stops"]) {
+    const auto& c = st["cost"];
+    const double a = st["t"].get<double>() - s;
+    const double b = st["t"].get<double>() + c["stop_s"].get<double>() + c["await_neutral_s"].get<double>() +
+                     c["recovery_s"].get<double>() + c["refused_s"].get<double>() + s;
+    if (!w.empty() && a <= w.back().second) w.back().second = std::max(w.back().second, b);
+    else w.push_back({a, b});
+  }
+  long want = 0;
+  for (int k = 0; k / fps <= j["time_s"].get<double>(); ++k)
+    for (const auto& x : w) want += k / fps >= x.first && k / fps <= x.second;
+  const Result r = with({"--json", "--frames", d.path() + "/around", "--fps", "5", "--size", "160x90",
+                         "--around-stops", "1", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(StripPlanTimes(r.out), StripPlanTimes(plain.out)) << "the video's first flight changed the trial";
+  const long got = static_cast<long>(Frames(d.path() + "/around"));
+  EXPECT_NEAR(got, want + 3, 2.0 * static_cast<double>(w.size()) + 1) << w.size() << " windows";
+  EXPECT_LT(got, 0.7 * j["time_s"].get<double>() * fps);  // not the whole flight
+
+  const Result cut = with({"--frames", d.path() + "/cut", "--fps", "5", "--size", "160x90", "--from", "10", "--to",
+                           "12", "--quiet"});
+  ASSERT_EQ(cut.code, 0) << cut.err;
+  EXPECT_NEAR(static_cast<double>(Frames(d.path() + "/cut")), 11 + 3, 1);
+
+  Result bad = RunSkystop({"run", "--world", "forest", "--safety", "off", "--seed", "1", "--video",
+                           d.path() + "/none.mp4", "--around-stops", "1", "--quiet"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--around-stops: the trial has no safety stops"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(d.path() + "/none.mp4"));
+  bad = with({"--video", d.path() + "/w.mp4", "--from", "5", "--to", "4"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--to:"), std::string::npos) << bad.err;
+  bad = with({"--video", d.path() + "/w.mp4", "--top-window", "-3"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--top-window:"), std::string::npos) << bad.err;
+  bad = with({"--video", d.path() + "/w.mp4", "--camera", "sideways"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("follow, close, fpv, fpv-level or top"), std::string::npos) << bad.err;
+  for (const auto& e : fs::directory_iterator(d.path())) EXPECT_NE(e.path().extension(), ".mp4") << e.path();
+}
+
+}  // namespace video_windows

@@ -36,10 +36,47 @@ TEST(CameraModel, LeftIsLeftAndUpIsUp) {
   EXPECT_FALSE(ProjectToPixel(cam, 640, 480, Eigen::Vector3f(-5, 0, 1), &behind));
 }
 
+// The top camera over a window centred on the vehicle: 20 m across the shorter side by
+// default, the vehicle at the centre wherever it is; 0: the whole arena.
+TEST(CameraModel, TopViewCentresOnTheVehicleOverItsWindow) {
+  const World w = test::ForestWorld(40);
+  FrameInput in = StartPose(w);
+  in.p_W = Eigen::Vector3d(7, -3, 1.5);
+  const Camera cam = MakeCamera(CameraMode::kTop, in, 16.0f / 9.0f);
+  Eigen::Vector2f px;
+  ASSERT_TRUE(ProjectToPixel(cam, 1280, 720, in.p_W.cast<float>(), &px));
+  EXPECT_NEAR(px.x(), 640, 1);
+  EXPECT_NEAR(px.y(), 360, 1);
+  // 10 m north of the vehicle is the top edge of the picture (20 m across its height).
+  ASSERT_TRUE(ProjectToPixel(cam, 1280, 720, Eigen::Vector3f(7, 7, 0), &px));
+  EXPECT_NEAR(px.y(), 0, 2);
+  const Camera wide = MakeCamera(CameraMode::kTop, in, 16.0f / 9.0f, 40.0f);
+  ASSERT_TRUE(ProjectToPixel(wide, 1280, 720, Eigen::Vector3f(7, 7, 0), &px));
+  EXPECT_NEAR(px.y(), 180, 2);
+}
+
+// The levelled first-person camera keeps the horizon level while the body pitches and rolls.
+TEST(CameraModel, LevelFpvIgnoresRollAndPitch) {
+  const World w = test::ForestWorld(40);
+  FrameInput in = StartPose(w);
+  in.q_WB = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY()) *
+            Eigen::AngleAxisd(-0.3, Eigen::Vector3d::UnitX());
+  const Camera level = MakeCamera(CameraMode::kFpvLevel, in, 1.5f);
+  EXPECT_TRUE(level.up.isApprox(Eigen::Vector3f::UnitZ()));
+  EXPECT_NEAR((level.target - level.eye).z(), 0.0f, 1e-5f);
+  EXPECT_NEAR(std::atan2((level.target - level.eye).y(), (level.target - level.eye).x()), 0.7f, 1e-4f);
+  const Camera body = MakeCamera(CameraMode::kFpv, in, 1.5f);
+  EXPECT_FALSE(body.up.isApprox(Eigen::Vector3f::UnitZ(), 1e-2f));
+  // Close follow sits nearer the vehicle than follow.
+  const float d_close = (MakeCamera(CameraMode::kClose, in, 1.5f).eye - in.p_W.cast<float>()).norm();
+  const float d_follow = (MakeCamera(CameraMode::kFollow, in, 1.5f).eye - in.p_W.cast<float>()).norm();
+  EXPECT_LT(d_close, 0.7f * d_follow);
+}
+
 TEST(CameraModel, TopViewShowsTheWholeArena) {
   const World w = test::ForestWorld(40);
   const FrameInput in = StartPose(w);
-  const Camera cam = MakeCamera(CameraMode::kTop, in, 16.0f / 9.0f);
+  const Camera cam = MakeCamera(CameraMode::kTop, in, 16.0f / 9.0f, 0.0f);
   for (const auto& c : {w.bounds_min, w.bounds_max}) {
     Eigen::Vector2f px;
     ASSERT_TRUE(ProjectToPixel(cam, 1280, 720, Eigen::Vector3f(c.x(), c.y(), 0), &px));
@@ -226,6 +263,10 @@ TEST(SceneBuilder, ShadowMapCoversTheArenaAndStaysPutWhileTheCameraMoves) {
 
 TEST(Parsing, CameraModeAndVideoSize) {
   EXPECT_EQ(ParseCameraMode("fpv"), CameraMode::kFpv);
+  EXPECT_EQ(ParseCameraMode("fpv-level"), CameraMode::kFpvLevel);
+  EXPECT_EQ(ParseCameraMode("close"), CameraMode::kClose);
+  for (int m = 0; m < kCameraModeCount; ++m)
+    EXPECT_EQ(ParseCameraMode(ToString(static_cast<CameraMode>(m))), static_cast<CameraMode>(m));
   EXPECT_THROW(ParseCameraMode("chase"), InputError);
   int w = 0, h = 0;
   ParseVideoSize("1280x720", &w, &h);
