@@ -18,6 +18,13 @@
 
 #include <SDL.h>
 
+#include <spawn.h>
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <cstring>
+
+extern char** environ;
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
@@ -185,9 +192,66 @@ std::unique_ptr<render::SdlWindow> OpenWindow(const PlayOptions& o, int w, int h
   return win;
 }
 
+/// Videos of finished flights, asked for on the result screen: each is `skystop replay
+/// SESSION --video SESSION/flight.mp4` in a child process (its own OSMesa context, off the
+/// game's thread and GL context), its stderr in SESSION/flight.log. Play waits for them
+/// before it exits, so no video is left half-written.
+class VideoJobs {
+ public:
+  /// Starts one; returns the status line for the game.
+  std::string Start(const std::string& session) {
+    const std::string exe = SelfExe(), mp4 = session + "/flight.mp4", log = session + "/flight.log";
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 2, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    std::vector<std::string> args = {"skystop", "replay", session, "--video", mp4, "--quiet"};
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    pid_t pid = 0;
+    const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc != 0) return "video NOT saved: cannot start skystop replay (" + std::string(std::strerror(rc)) + ")";
+    jobs_.push_back({pid, mp4, log});
+    return "saving the video: " + mp4 + " ...";
+  }
+  /// The status of a job that has finished since the last call ("" : none).
+  std::string Poll(bool wait) {
+    for (size_t i = 0; i < jobs_.size(); ++i) {
+      int status = 0;
+      const pid_t r = waitpid(jobs_[i].pid, &status, wait ? 0 : WNOHANG);
+      if (r == 0) continue;
+      const Job j = jobs_[i];
+      jobs_.erase(jobs_.begin() + static_cast<long>(i));
+      if (r > 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+        std::remove(j.log.c_str());  // nothing to say
+        return "video saved: " + j.mp4;
+      }
+      return "video NOT saved (see " + j.log + ")";
+    }
+    return "";
+  }
+  bool busy() const { return !jobs_.empty(); }
+
+ private:
+  static std::string SelfExe() {
+    char buf[4096];
+    const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+    return n > 0 ? std::string(buf, static_cast<size_t>(n)) : std::string("skystop");
+  }
+  struct Job {
+    pid_t pid;
+    std::string mp4, log;
+  };
+  std::vector<Job> jobs_;
+};
+
 /// The frame loop: input, update, scene, draw, swap, until the game quits (or --max-frames,
 /// or the benchmark's frames).
-long RunFrames(const PlayOptions& o, game::Game* game, render::SdlWindow* win, InputSource* src, FrameTimes* times) {
+long RunFrames(const PlayOptions& o, game::Game* game, render::SdlWindow* win, InputSource* src, FrameTimes* times,
+               VideoJobs* videos) {
   render::Scene scene;
   long frame = 0;
   const long bench_frames = o.frames > 0 ? o.frames : 600;
@@ -203,6 +267,9 @@ long RunFrames(const PlayOptions& o, game::Game* game, render::SdlWindow* win, I
     game::InputFrame in = src->Next(frame, t0, &frame_dt);
     if (quit) in.actions.push_back(game::Action::kQuit);
     game->Update(in, frame_dt);
+    if (const std::string v = game->TakeVideoRequest(); !v.empty()) game->SetVideoStatus(videos->Start(v));
+    if (videos->busy())
+      if (const std::string done = videos->Poll(false); !done.empty()) game->SetVideoStatus(done);
     const long t1 = WallMicros();
     if (o.bench && game->last_steps() > 0) times->delay_us.push_back(static_cast<double>(t1 - t0));
     if (game->phase() == game::Phase::kQuit) break;
@@ -263,8 +330,11 @@ int Play(const PlayOptions& o) {
     src.dev = dev.get();
     src.bench = o.bench;
     FrameTimes times;
-    const long frames = RunFrames(o, &game, win.get(), &src, &times);
+    VideoJobs videos;
+    const long frames = RunFrames(o, &game, win.get(), &src, &times, &videos);
     if (game.phase() != game::Phase::kQuit) game.Quit();
+    if (videos.busy()) std::fprintf(stderr, "skystop play: finishing the flight videos ...\n");
+    while (videos.busy()) std::printf("%s\n", videos.Poll(true).c_str());
     if (o.bench) {
       int dw = 0, dh = 0;
       win->Size(&dw, &dh);

@@ -177,6 +177,7 @@ void Game::EndFlight(bool aborted) {
   const TrialSummary& s = trial_->Summary();
   const double max_time = trial_->config().max_time;
   result_lines_.clear();
+  last_session_.clear();
   std::string outcome = s.outcome;
   if (aborted) outcome += " (ended by the player)";
   result_lines_.push_back("RESULT: " + outcome);
@@ -205,6 +206,7 @@ void Game::EndFlight(bool aborted) {
     info.progress = progress;
     try {
       sessions_.push_back(WriteSession(opt_.sessions_root, opt_.stamp ? opt_.stamp() : "session", info, inputs_, *trial_));
+      last_session_ = sessions_.back();
       result_lines_.push_back("recorded: " + sessions_.back());
       UpdateBest();
     } catch (const std::exception& e) {
@@ -215,7 +217,9 @@ void Game::EndFlight(bool aborted) {
     result_lines_.push_back(Fmt("hit %s at %.2f s: the last %.0f s, replayed from a camera that sees it",
                                 s.collision.object.c_str(), s.collision.t, kCollisionReplaySeconds));
   replay_clock_ = 0;
+  video_status_.clear();
   result_lines_.push_back("Enter/A: fly again   N/RB: next arena   Esc/B: menu");
+  if (!last_session_.empty()) result_lines_.push_back("V/left stick: save this flight as a video");
   if (!aborted && s.collided && !checkpoints_.empty())
     result_lines_.push_back(Fmt("Backspace/LB: rewind %.0f s and fly on", kRewindSeconds));
   Enter(Phase::kResult);
@@ -411,8 +415,23 @@ void Game::ToggleSafety() {
   notice_until_ = clock_ + 2.5;
 }
 
+std::string Game::TakeVideoRequest() {
+  std::string r;
+  r.swap(video_request_);
+  return r;
+}
+
 void Game::ResultInput(const InputFrame& in) {
   for (Action a : in.actions) {
+    if (a == Action::kSaveVideo) {
+      if (last_session_.empty()) {
+        video_status_ = "no video: this flight was not recorded";
+      } else {
+        video_request_ = last_session_;
+        video_status_ = "saving the video: " + last_session_ + "/flight.mp4 ...";
+      }
+      continue;
+    }
     if (a == Action::kRewind && CanRewind()) {
       Rewind();
       return;
@@ -532,6 +551,7 @@ void Game::BuildFrame(int width, int height, render::Scene* scene) {
                                                   : Eigen::Vector4f(1.0f, 0.8f, 0.3f, 1);
         panel.title_scale = 1.6f;
         panel.lines.assign(result_lines_.begin() + 1, result_lines_.end());
+        if (!video_status_.empty()) panel.lines.push_back(video_status_);
         if (std::isfinite(replay_t_)) panel.anchor_x = 1.0f;  // the replay on the left
       }
       in.flight_hud = false;

@@ -131,6 +131,10 @@ class Game {
   int rewinds() const { return rewinds_; }
   /// On the result screen of a collision: the sim time of the replayed frame (NaN otherwise).
   double replay_t() const { return replay_t_; }
+  /// A video of the last flight asked for on the result screen (its session directory;
+  /// "" when none): the caller renders it (skystop replay) and says how it went.
+  std::string TakeVideoRequest();
+  void SetVideoStatus(const std::string& status) { video_status_ = status; }
   /// The score of the last finished flight.
   const ScoreCard& score() const { return score_; }
 
@@ -185,6 +189,8 @@ class Game {
   double replay_clock_ = 0;
   double replay_t_ = std::numeric_limits<double>::quiet_NaN();  ///< game time on the result screen (drives the replay loop)
   std::string best_;  ///< the start screen's personal best in this arena and mode
+  std::string video_request_, video_status_;
+  std::string last_session_;  ///< the session the last flight was recorded in ("" : none)
   void UpdateBest();
   std::vector<std::string> screen_;
   // Interpolation between the last two steps.

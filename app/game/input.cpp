@@ -15,7 +15,7 @@ namespace {
 
 constexpr const char* kActionNames[kActionCount] = {
     "camera", "pause", "restart", "safety", "confirm", "cancel", "next",
-    "menu_up", "menu_down", "menu_left", "menu_right", "quit", "rewind", "legend"};
+    "menu_up", "menu_down", "menu_left", "menu_right", "quit", "rewind", "legend", "save_video"};
 constexpr const char* kAxisNames[kAxisCount] = {"forward", "left", "up", "yaw"};
 
 double Raw(SDL_GameController* c, const GamepadConfig::AxisBinding& b) {
@@ -82,7 +82,8 @@ GamepadConfig DefaultGamepadConfig() {
                {SDL_CONTROLLER_BUTTON_DPAD_LEFT, Action::kMenuLeft},
                {SDL_CONTROLLER_BUTTON_DPAD_RIGHT, Action::kMenuRight},
                {SDL_CONTROLLER_BUTTON_LEFTSHOULDER, Action::kRewind},
-               {SDL_CONTROLLER_BUTTON_RIGHTSTICK, Action::kLegend}};
+               {SDL_CONTROLLER_BUTTON_RIGHTSTICK, Action::kLegend},
+               {SDL_CONTROLLER_BUTTON_LEFTSTICK, Action::kSaveVideo}};
   return c;
 }
 
@@ -115,7 +116,7 @@ GamepadConfig LoadGamepadConfig(const std::string& file) {
   if (r.Has("buttons")) {
     const YamlReader b = r.Child("buttons");
     b.RequireKeys({"camera", "pause", "restart", "safety", "confirm", "cancel", "next", "menu_up",
-                   "menu_down", "menu_left", "menu_right", "quit", "rewind", "legend"});
+                   "menu_down", "menu_left", "menu_right", "quit", "rewind", "legend", "save_video"});
     for (int i = 0; i < kActionCount; ++i) {
       if (!b.Has(kActionNames[i])) continue;
       const std::string s = b.String(kActionNames[i]);
@@ -176,6 +177,7 @@ void DeviceInput::KeyAction(SDL_Scancode sc) {
     case SDL_SCANCODE_R: pending_.push_back(Action::kRestart); break;
     case SDL_SCANCODE_BACKSPACE: pending_.push_back(Action::kRewind); break;
     case SDL_SCANCODE_L: pending_.push_back(Action::kLegend); break;
+    case SDL_SCANCODE_V: pending_.push_back(Action::kSaveVideo); break;
     case SDL_SCANCODE_TAB:
     case SDL_SCANCODE_C: pending_.push_back(Action::kCamera); break;
     case SDL_SCANCODE_F1: pending_.push_back(Action::kSafety); break;

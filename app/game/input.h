@@ -22,9 +22,9 @@ constexpr int kAxisCount = 4;
 /// One-shot actions, from buttons or keys.
 enum class Action {
   kCamera, kPause, kRestart, kSafety, kConfirm, kCancel, kNext,
-  kMenuUp, kMenuDown, kMenuLeft, kMenuRight, kQuit, kRewind, kLegend
+  kMenuUp, kMenuDown, kMenuLeft, kMenuRight, kQuit, kRewind, kLegend, kSaveVideo
 };
-constexpr int kActionCount = 14;
+constexpr int kActionCount = 15;
 /// "camera", "pause", ... (the gamepad.yaml / script names).
 const char* ActionName(Action a);
 /// Parses an action name; false when unknown.

@@ -98,6 +98,36 @@ TEST_F(Sessions, RecordedFlightReplaysAndLists) {
   EXPECT_NE(r.out.find("no sessions"), std::string::npos);
 }
 
+// From the result screen, V saves the flight as a video: `skystop replay` in a child
+// process renders it into the session directory; play waits for it before it exits.
+TEST(SaveVideo, TheResultScreenSavesTheFlightAsAnMp4InItsSession) {
+  TempDir d;
+  const std::string script = d.Write("s.csv",
+                                     "0.1,confirm\n"
+                                     "3.2,forward,0.8\n"
+                                     "5.0,cancel\n"
+                                     "5.2,save_video\n"
+                                     "5.4,quit\n");
+  const Result r = RunSkystop({"play", "--script", script, "--size", "128x72", "--operator", "ana", "--world", "warehouse",
+                               "--seed", "3"},
+                              {Env(d), "SDL_VIDEODRIVER=offscreen"});
+  if (r.code == 1 && r.err.find("window") != std::string::npos) GTEST_SKIP() << "no GL window: " << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("video saved: (\\S+flight.mp4)"))) << r.out << r.err;
+  const std::string mp4 = m[1];
+  ASSERT_TRUE(fs::exists(mp4));
+  EXPECT_GT(fs::file_size(mp4), 1000u);
+  // About 2 s of flight at 30 fps (the countdown is not flown), plus the held last frames.
+  const std::string probe = d.path() + "/probe.txt";
+  const std::string cmd = "ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames "
+                          "-of csv=p=0 '" + mp4 + "' > '" + probe + "'";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const int frames = std::stoi(Slurp(probe));
+  EXPECT_GT(frames, 40);
+  EXPECT_LT(frames, 120);
+}
+
 TEST_F(Sessions, TamperedSummaryIsReportedAsDivergence) {
   std::string s = Slurp(session_ + "/summary.json");
   const std::regex re("\"distance_flown_m\": [0-9.]+");
