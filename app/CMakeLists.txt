@@ -13,7 +13,7 @@ target_link_libraries(skystop_report PUBLIC skystop_engine CLI11::CLI11 Threads:
 
 add_executable(skystop main.cpp cmd_run.cpp cmd_bench.cpp cmd_experiment.cpp
   video_capture.cpp cmd_shot.cpp
-  cmd_play.cpp
+  cmd_play.cpp cmd_gamepad.cpp
   cmd_sessions.cpp
   cmd_falsify.cpp falsify/report.cpp cmd_params.cpp)
 target_include_directories(skystop PRIVATE ${SKYSTOP_ROOT})

@@ -323,6 +323,9 @@ int Play(const PlayOptions& o) {
     if (!win) return 1;
     std::unique_ptr<game::DeviceInput> dev;
     if (!script && !o.bench) dev = std::make_unique<game::DeviceInput>(pad, mode);
+    if (dev && mode == game::InputMode::kGamepad && !dev->has_controller())
+      std::fprintf(stderr, "skystop play: --input gamepad: no game controller found; the vehicle hovers until one is "
+                           "plugged in (--input keyboard flies with the keys; skystop gamepad shows what a pad sends)\n");
     std::fprintf(stderr, "skystop play: %s, %s\n", win->Description().c_str(),
                  script ? "scripted input" : o.bench ? "benchmark" : dev->has_controller() ? "gamepad" : "keyboard");
     InputSource src;

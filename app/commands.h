@@ -29,5 +29,6 @@ void RegisterReplay(CLI::App& root, std::vector<Command>* commands);
 void RegisterSessions(CLI::App& root, std::vector<Command>* commands);
 void RegisterFalsify(CLI::App& root, std::vector<Command>* commands);
 void RegisterParams(CLI::App& root, std::vector<Command>* commands);
+void RegisterGamepad(CLI::App& root, std::vector<Command>* commands);
 
 }  // namespace skystop::app

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   skystop::app::RegisterReplay(root, &commands);
   skystop::app::RegisterSessions(root, &commands);
   skystop::app::RegisterParams(root, &commands);
+  skystop::app::RegisterGamepad(root, &commands);
   try {
     root.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

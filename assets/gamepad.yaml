@@ -3,8 +3,14 @@
 # (horizontal). Axis names are SDL GameController names (leftx, lefty, rightx, righty,
 # lefttrigger, righttrigger); a leading '-' inverts (SDL's y axes grow downwards, and a
 # push to the right means "left" negative and yaw negative).
-deadzone: 0.08   # fraction of full travel ignored around the centre (0..0.9)
+preset: mode2    # the stick layout the axes start from: mode2, or mode1 (left stick forward
+                 # and yaw, right stick climb and sideways); `axes` below overrides it
+deadzone: 0.08   # fraction of full travel ignored around the centre (0..0.9), every axis's default
 expo: 0.35       # 0 linear .. 1 cubic: out = (1 - expo) x + expo x^3, after the dead zone
+# Each axis: an SDL axis name ('-' inverts), or a map with its own calibration, e.g.
+#   forward: {stick: righty, invert: true, deadzone: 0.05, expo: 0.5, centre: 0.02, travel: 0.93}
+# centre: the reading at rest; travel: the reading at full deflection past it (0.2..1).
+# `skystop gamepad --calibrate --write FILE` measures them and writes such a file.
 axes:
   forward: -righty
   left: -rightx

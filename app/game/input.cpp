@@ -20,8 +20,7 @@ constexpr const char* kAxisNames[kAxisCount] = {"forward", "left", "up", "yaw"};
 
 double Raw(SDL_GameController* c, const GamepadConfig::AxisBinding& b) {
   if (b.axis == SDL_CONTROLLER_AXIS_INVALID) return 0;
-  const double v = std::clamp(SDL_GameControllerGetAxis(c, b.axis) / 32767.0, -1.0, 1.0);
-  return b.invert ? -v : v;
+  return std::clamp(SDL_GameControllerGetAxis(c, b.axis) / 32767.0, -1.0, 1.0);
 }
 
 }  // namespace
@@ -64,12 +63,26 @@ double Shape(double raw, double deadzone, double expo) {
   return std::copysign(std::min(1.0, y), x);
 }
 
-GamepadConfig DefaultGamepadConfig() {
+double ShapeAxis(double raw, const GamepadConfig& c, Axis axis) {
+  const GamepadConfig::AxisBinding& b = c.axes[static_cast<int>(axis)];
+  if (!std::isfinite(raw)) return 0;
+  const double v = (raw - b.centre) / b.travel;
+  return Shape(b.invert ? -v : v, b.deadzone >= 0 ? b.deadzone : c.deadzone, b.expo >= 0 ? b.expo : c.expo);
+}
+
+GamepadConfig DefaultGamepadConfig(GamepadPreset preset) {
   GamepadConfig c;
-  c.axes[static_cast<int>(Axis::kForward)] = {SDL_CONTROLLER_AXIS_RIGHTY, true};
-  c.axes[static_cast<int>(Axis::kLeft)] = {SDL_CONTROLLER_AXIS_RIGHTX, true};
-  c.axes[static_cast<int>(Axis::kUp)] = {SDL_CONTROLLER_AXIS_LEFTY, true};
-  c.axes[static_cast<int>(Axis::kYaw)] = {SDL_CONTROLLER_AXIS_LEFTX, true};
+  c.preset = preset;
+  auto bind = [&](Axis a, SDL_GameControllerAxis stick) {
+    GamepadConfig::AxisBinding& b = c.axes[static_cast<int>(a)];
+    b.axis = stick;
+    b.invert = true;  // SDL's y grows downwards; a push right is "left" negative, yaw negative
+  };
+  const bool mode1 = preset == GamepadPreset::kMode1;
+  bind(Axis::kForward, mode1 ? SDL_CONTROLLER_AXIS_LEFTY : SDL_CONTROLLER_AXIS_RIGHTY);
+  bind(Axis::kLeft, SDL_CONTROLLER_AXIS_RIGHTX);
+  bind(Axis::kUp, mode1 ? SDL_CONTROLLER_AXIS_RIGHTY : SDL_CONTROLLER_AXIS_LEFTY);
+  bind(Axis::kYaw, SDL_CONTROLLER_AXIS_LEFTX);
   c.buttons = {{SDL_CONTROLLER_BUTTON_Y, Action::kCamera},
                {SDL_CONTROLLER_BUTTON_START, Action::kPause},
                {SDL_CONTROLLER_BUTTON_BACK, Action::kRestart},
@@ -89,8 +102,14 @@ GamepadConfig DefaultGamepadConfig() {
 
 GamepadConfig LoadGamepadConfig(const std::string& file) {
   const YamlReader r(YamlReader::LoadFile(file), file);
-  r.RequireKeys({"deadzone", "expo", "axes", "buttons", "mappings"});
-  GamepadConfig c = DefaultGamepadConfig();
+  r.RequireKeys({"preset", "deadzone", "expo", "axes", "buttons", "mappings"});
+  GamepadPreset preset = GamepadPreset::kMode2;
+  if (r.Has("preset")) {
+    const std::string p = r.String("preset");
+    if (p == "mode1") preset = GamepadPreset::kMode1;
+    else if (p != "mode2") r.Fail("preset", "expected mode2 or mode1, got '" + p + "'");
+  }
+  GamepadConfig c = DefaultGamepadConfig(preset);
   c.deadzone = r.NonNegative("deadzone", c.deadzone);
   if (c.deadzone > 0.9) r.Fail("deadzone", "expected a fraction in [0, 0.9], got " + std::to_string(c.deadzone));
   c.expo = r.NonNegative("expo", c.expo);
@@ -100,17 +119,41 @@ GamepadConfig LoadGamepadConfig(const std::string& file) {
     a.RequireKeys({"forward", "left", "up", "yaw"});
     for (int i = 0; i < kAxisCount; ++i) {
       if (!a.Has(kAxisNames[i])) continue;
-      std::string s = a.String(kAxisNames[i]);
-      GamepadConfig::AxisBinding b;
-      if (!s.empty() && (s[0] == '-' || s[0] == '+')) {
-        b.invert = s[0] == '-';
-        s = s.substr(1);
+      GamepadConfig::AxisBinding& b = c.axes[i];
+      auto stick = [&](const YamlReader& where, const char* key) {
+        std::string s = where.String(key);
+        b.invert = false;
+        if (!s.empty() && (s[0] == '-' || s[0] == '+')) {
+          b.invert = s[0] == '-';
+          s = s.substr(1);
+        }
+        b.axis = SDL_GameControllerGetAxisFromString(s.c_str());
+        if (b.axis == SDL_CONTROLLER_AXIS_INVALID)
+          where.Fail(key, "expected an SDL axis name (leftx, lefty, rightx, righty, lefttrigger, "
+                          "righttrigger), optionally with a leading '-', got '" + s + "'");
+      };
+      const YamlReader one = a.Child(kAxisNames[i]);
+      if (one.IsScalar()) {  // "forward: -righty"
+        stick(a, kAxisNames[i]);
+        continue;
       }
-      b.axis = SDL_GameControllerGetAxisFromString(s.c_str());
-      if (b.axis == SDL_CONTROLLER_AXIS_INVALID)
-        a.Fail(kAxisNames[i], "expected an SDL axis name (leftx, lefty, rightx, righty, lefttrigger, "
-                              "righttrigger), optionally with a leading '-', got '" + s + "'");
-      c.axes[i] = b;
+      // "forward: {stick: righty, invert: true, deadzone: 0.1, expo: 0.4, centre: 0.02, travel: 0.95}"
+      one.RequireKeys({"stick", "invert", "deadzone", "expo", "centre", "travel"});
+      if (one.Has("stick")) stick(one, "stick");
+      b.invert = one.Bool("invert", b.invert);
+      if (one.Has("deadzone")) {
+        b.deadzone = one.NonNegative("deadzone", 0);
+        if (b.deadzone > 0.9) one.Fail("deadzone", "expected a fraction in [0, 0.9], got " + std::to_string(b.deadzone));
+      }
+      if (one.Has("expo")) {
+        b.expo = one.NonNegative("expo", 0);
+        if (b.expo > 1) one.Fail("expo", "expected a value in [0, 1], got " + std::to_string(b.expo));
+      }
+      b.centre = one.Number("centre", b.centre);
+      if (std::abs(b.centre) > 0.5) one.Fail("centre", "expected a rest reading in [-0.5, 0.5], got " + std::to_string(b.centre));
+      b.travel = one.Number("travel", b.travel);
+      if (!(b.travel >= 0.2 && b.travel <= 1.0))
+        one.Fail("travel", "expected the full-deflection reach in [0.2, 1], got " + std::to_string(b.travel));
     }
   }
   if (r.Has("buttons")) {
@@ -137,6 +180,33 @@ GamepadConfig LoadGamepadConfig(const std::string& file) {
     c.mappings = p.string();
   }
   return c;
+}
+
+std::string GamepadConfigYaml(const GamepadConfig& c) {
+  std::ostringstream y;
+  y.precision(3);
+  y << "# Gamepad settings for `skystop play` (written by `skystop gamepad --write`; the format is\n"
+       "# assets/gamepad.yaml's). Per axis: the stick, inversion, dead zone, expo, and the calibrated\n"
+       "# rest reading (centre) and full-deflection reach (travel).\n";
+  y << "preset: " << (c.preset == GamepadPreset::kMode1 ? "mode1" : "mode2") << "\n";
+  y << "deadzone: " << c.deadzone << "\nexpo: " << c.expo << "\naxes:\n";
+  for (int i = 0; i < kAxisCount; ++i) {
+    const GamepadConfig::AxisBinding& b = c.axes[i];
+    const char* stick = SDL_GameControllerGetStringForAxis(b.axis);
+    y << "  " << kAxisNames[i] << ": {stick: " << (stick ? stick : "leftx") << ", invert: " << (b.invert ? "true" : "false")
+      << ", deadzone: " << (b.deadzone >= 0 ? b.deadzone : c.deadzone) << ", expo: " << (b.expo >= 0 ? b.expo : c.expo)
+      << ", centre: " << b.centre << ", travel: " << b.travel
+      << "}\n";
+  }
+  y << "buttons:\n";
+  for (int i = 0; i < kActionCount; ++i)
+    for (const auto& [btn, act] : c.buttons)
+      if (act == static_cast<Action>(i)) {
+        const char* name = SDL_GameControllerGetStringForButton(btn);
+        if (name) y << "  " << kActionNames[i] << ": " << name << "\n";
+      }
+  if (!c.mappings.empty()) y << "mappings: " << c.mappings << "\n";
+  return y.str();
 }
 
 InputMode ParseInputMode(const std::string& s) {
@@ -247,7 +317,7 @@ InputFrame DeviceInput::Sample() {
   const bool keyboard_allowed = mode_ != InputMode::kGamepad;
   if (controller_) {
     for (int i = 0; i < kAxisCount; ++i)
-      f.sticks.v[i] = Shape(Raw(controller_, config_.axes[i]), config_.deadzone, config_.expo);
+      f.sticks.v[i] = ShapeAxis(Raw(controller_, config_.axes[i]), config_, static_cast<Axis>(i));
     f.source = std::string("gamepad (") + (SDL_GameControllerName(controller_) ? SDL_GameControllerName(controller_) : "?") + ")";
     if (await_neutral_) {
       if (f.sticks.Neutral()) {

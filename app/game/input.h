@@ -51,13 +51,22 @@ struct InputFrame {
   bool Has(Action a) const;
 };
 
+/// Stick layouts: Mode 2 (left stick climbs and yaws, right stick flies forward and
+/// sideways) and Mode 1 (left stick forward and yaw, right stick climb and sideways).
+enum class GamepadPreset { kMode2, kMode1 };
+
 /// assets/gamepad.yaml.
 struct GamepadConfig {
-  double deadzone = 0.08;  ///< fraction of travel ignored around the centre
-  double expo = 0.35;      ///< 0 linear .. 1 cubic
+  GamepadPreset preset = GamepadPreset::kMode2;
+  double deadzone = 0.08;  ///< fraction of travel ignored around the centre (every axis's default)
+  double expo = 0.35;      ///< 0 linear .. 1 cubic (every axis's default)
+  /// One command axis: which stick axis, and its own calibration.
   struct AxisBinding {
     SDL_GameControllerAxis axis = SDL_CONTROLLER_AXIS_INVALID;
     bool invert = false;
+    double deadzone = -1, expo = -1;  ///< < 0: the config's deadzone and expo
+    double centre = 0;  ///< the raw reading at rest (a pad that does not centre at 0)
+    double travel = 1;  ///< the raw reading at full deflection, past the centre (|raw| reach)
   };
   std::array<AxisBinding, kAxisCount> axes;
   std::map<SDL_GameControllerButton, Action> buttons;
@@ -65,7 +74,12 @@ struct GamepadConfig {
 };
 
 /// The built-in defaults (same as assets/gamepad.yaml).
-GamepadConfig DefaultGamepadConfig();
+GamepadConfig DefaultGamepadConfig(GamepadPreset preset = GamepadPreset::kMode2);
+/// A raw stick reading in [-1, 1] to the command axis's deflection: the calibration (centre,
+/// travel, inversion), then Shape with the axis's own dead zone and expo.
+double ShapeAxis(double raw, const GamepadConfig& c, Axis axis);
+/// The file text of a config (the format LoadGamepadConfig reads), for `skystop gamepad --write`.
+std::string GamepadConfigYaml(const GamepadConfig& c);
 /// Loads a gamepad file; throws InputError naming file, line and field.
 GamepadConfig LoadGamepadConfig(const std::string& file);
 

@@ -2,7 +2,9 @@
 // reach the right StickCommand fields, the dead zone and expo behave, buttons give actions,
 // and a controller pulled out mid-flight hovers the vehicle until it is back and centred.
 #include "app/game/game.h"
+#include "app/game/gamepad_tool.h"
 #include "app/game/input.h"
+#include "engine/errors.h"
 
 #include <SDL.h>
 #include <gtest/gtest.h>
@@ -256,6 +258,129 @@ TEST(Keyboard, KeysFlyWhenNoControllerIsInUse) {
   EXPECT_EQ(f.sticks[Axis::kForward], -1.0);
   EXPECT_TRUE(f.actions.empty());
   SDL_Quit();
+}
+
+}  // namespace
+}  // namespace skystop::game
+
+namespace skystop::game {
+namespace {
+
+// Mode 1 through the device: the left stick flies forward, the right stick climbs.
+TEST_F(VirtualPad, Mode1PresetPutsForwardOnTheLeftStick) {
+  Attach();
+  GamepadConfig cfg = DefaultGamepadConfig(GamepadPreset::kMode1);
+  cfg.expo = 0;
+  DeviceInput dev(cfg, InputMode::kGamepad);
+  Centre();
+  SetAxis(SDL_CONTROLLER_AXIS_LEFTY, -1);
+  InputFrame f = Sample(&dev);
+  EXPECT_NEAR(f.sticks[Axis::kForward], 1.0, 1e-3);
+  EXPECT_NEAR(f.sticks[Axis::kUp], 0.0, 1e-9);
+  Centre();
+  SetAxis(SDL_CONTROLLER_AXIS_RIGHTY, -1);
+  f = Sample(&dev);
+  EXPECT_NEAR(f.sticks[Axis::kUp], 1.0, 1e-3);
+  EXPECT_NEAR(f.sticks[Axis::kForward], 0.0, 1e-9);
+}
+
+// Per-axis calibration through the device: an off-centre stick reads 0 at rest, its short
+// travel reaches full command, its own dead zone and inversion apply to it alone.
+TEST_F(VirtualPad, PerAxisCentreTravelDeadZoneAndInversion) {
+  Attach();
+  GamepadConfig cfg = DefaultGamepadConfig();
+  GamepadConfig::AxisBinding& fwd = cfg.axes[static_cast<int>(Axis::kForward)];
+  fwd.centre = 0.06;
+  fwd.travel = 0.8;
+  fwd.deadzone = 0.02;
+  fwd.expo = 0;
+  cfg.axes[static_cast<int>(Axis::kYaw)].invert = false;
+  DeviceInput dev(cfg, InputMode::kGamepad);
+  Centre();
+  SetAxis(SDL_CONTROLLER_AXIS_RIGHTY, 0.06);  // at rest, off centre
+  EXPECT_EQ(Sample(&dev).sticks[Axis::kForward], 0.0);
+  SetAxis(SDL_CONTROLLER_AXIS_RIGHTY, 0.06 - 0.8);  // its full travel (pushed away)
+  EXPECT_NEAR(Sample(&dev).sticks[Axis::kForward], 1.0, 1e-3);
+  SetAxis(SDL_CONTROLLER_AXIS_RIGHTY, 0.06 - 0.4);  // half of it: past its own small dead zone
+  EXPECT_NEAR(Sample(&dev).sticks[Axis::kForward], (0.5 - 0.02) / 0.98, 2e-3);
+  Centre();
+  SetAxis(SDL_CONTROLLER_AXIS_LEFTX, 1);  // yaw not inverted any more: right is +yaw
+  EXPECT_GT(Sample(&dev).sticks[Axis::kYaw], 0.99);
+}
+
+// The calibration `skystop gamepad --calibrate` runs, on the virtual pad: rest then sweep
+// give centre and travel; the written file reads back the same; an axis never swept is
+// named and nothing is produced.
+TEST_F(VirtualPad, CalibrationMeasuresCentreAndTravelAndItsFileReadsBack) {
+  Attach();
+  SDL_GameController* pad = OpenFirstPad(500);
+  ASSERT_NE(pad, nullptr);
+  GamepadConfig cfg = DefaultGamepadConfig();
+  Calibrator cal;
+  Centre();
+  SetAxis(SDL_CONTROLLER_AXIS_RIGHTY, 0.05);
+  SetAxis(SDL_CONTROLLER_AXIS_LEFTX, -0.03);
+  for (int i = 0; i < 20; ++i) cal.Rest(ReadPad(pad, cfg));
+  Calibrator unswept = cal;
+  for (int i = 0; i <= 40; ++i) {
+    const double u = -1 + i / 20.0;
+    SetAxis(SDL_CONTROLLER_AXIS_RIGHTY, 0.05 + 0.85 * u);
+    SetAxis(SDL_CONTROLLER_AXIS_RIGHTX, 0.9 * u);
+    SetAxis(SDL_CONTROLLER_AXIS_LEFTY, u);
+    SetAxis(SDL_CONTROLLER_AXIS_LEFTX, -0.03 + 0.7 * u);
+    cal.Move(ReadPad(pad, cfg));
+  }
+  const GamepadConfig out = cal.Apply(cfg);
+  const GamepadConfig::AxisBinding& fwd = out.axes[static_cast<int>(Axis::kForward)];
+  EXPECT_NEAR(fwd.centre, 0.05, 1e-3);
+  EXPECT_NEAR(fwd.travel, 0.85, 2e-3);
+  EXPECT_NEAR(out.axes[static_cast<int>(Axis::kYaw)].centre, -0.03, 1e-3);
+  EXPECT_NEAR(out.axes[static_cast<int>(Axis::kYaw)].travel, 0.7, 2e-3);
+  EXPECT_NEAR(ShapeAxis(0.05, out, Axis::kForward), 0.0, 1e-12);     // rest reads as centred
+  EXPECT_NEAR(ShapeAxis(0.05 - 0.85, out, Axis::kForward), 1.0, 1e-4);  // full travel as full stick (16-bit readings)
+  const std::string path = ::testing::TempDir() + "/calibrated-pad.yaml";
+  std::ofstream(path) << GamepadConfigYaml(out);
+  const GamepadConfig back = LoadGamepadConfig(path);
+  for (int i = 0; i < kAxisCount; ++i) {
+    EXPECT_EQ(back.axes[i].axis, out.axes[i].axis);
+    EXPECT_EQ(back.axes[i].invert, out.axes[i].invert);
+    EXPECT_NEAR(back.axes[i].centre, out.axes[i].centre, 1e-3);
+    EXPECT_NEAR(back.axes[i].travel, out.axes[i].travel, 1e-3);
+  }
+  EXPECT_EQ(back.buttons, out.buttons);
+  try {
+    unswept.Apply(cfg);
+    ADD_FAILURE() << "an axis that never moved was calibrated";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("hardly moved"), std::string::npos) << e.what();
+  }
+  SDL_GameControllerClose(pad);
+}
+
+TEST(GamepadConfig, PerAxisFieldsAndPresetsAreCheckedNamingTheField) {
+  const std::string dir = ::testing::TempDir();
+  auto load_error = [&](const std::string& text) {
+    const std::string f = dir + "/pad-bad.yaml";
+    std::ofstream(f) << text;
+    try {
+      LoadGamepadConfig(f);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("loaded");
+  };
+  EXPECT_NE(load_error("axes:\n  forward: {stick: righty, travel: 5}\n").find("axes.forward.travel"), std::string::npos);
+  EXPECT_NE(load_error("axes:\n  forward: {stick: sideways}\n").find("axes.forward.stick"), std::string::npos);
+  EXPECT_NE(load_error("axes:\n  forward: {stick: righty, spin: 1}\n").find("spin"), std::string::npos);
+  EXPECT_NE(load_error("preset: mode7\n").find("preset"), std::string::npos);
+  EXPECT_EQ(load_error("preset: mode1\naxes:\n  yaw: {invert: false, deadzone: 0.2}\n"), "loaded");
+  const std::string f = dir + "/pad-ok.yaml";
+  std::ofstream(f) << "preset: mode1\naxes:\n  yaw: {invert: false, deadzone: 0.2}\n";
+  const GamepadConfig c = LoadGamepadConfig(f);
+  EXPECT_EQ(c.axes[static_cast<int>(Axis::kForward)].axis, SDL_CONTROLLER_AXIS_LEFTY);
+  EXPECT_EQ(c.axes[static_cast<int>(Axis::kYaw)].axis, SDL_CONTROLLER_AXIS_LEFTX);
+  EXPECT_FALSE(c.axes[static_cast<int>(Axis::kYaw)].invert);
+  EXPECT_NEAR(ShapeAxis(0.15, c, Axis::kYaw), 0.0, 1e-12);  // its own dead zone
 }
 
 }  // namespace

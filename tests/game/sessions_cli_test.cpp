@@ -203,6 +203,34 @@ TEST_F(Sessions, TruncatedOrCorruptFilesExit2NamingFileAndLine) {
   EXPECT_EQ(r.code, 2);
 }
 
+// `skystop gamepad` with no pad says so (exit 1); a preset is written without one and reads
+// back; bad flags exit 2. `play --input gamepad` with no pad says so too.
+TEST(GamepadCommand, NoPadIsSaidPresetsAreWrittenBadFlagsExit2) {
+  TempDir d;
+  Result r = RunSkystop({"gamepad", "--wait", "0"});
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("no game controller found"), std::string::npos) << r.err;
+  EXPECT_EQ(Lines(r.err), 1) << r.err;
+  const std::string out = d.path() + "/mode1.yaml";
+  r = RunSkystop({"gamepad", "--preset", "mode1", "--write", out});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(Slurp(out).find("forward: {stick: lefty"), std::string::npos) << Slurp(out);
+  EXPECT_NE(Slurp(out).find("preset: mode1"), std::string::npos);
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"gamepad", "--preset", "mode3"}, {"gamepad", "--rest", "0"},
+        {"gamepad", "--write", d.path() + "/pad.txt"}, {"gamepad", "--gamepad", "/no/such/pad.yaml"}}) {
+    r = RunSkystop(args);
+    EXPECT_EQ(r.code, 2) << args[1] << " " << r.err;
+    EXPECT_EQ(Lines(r.err), 1) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(d.path() + "/pad.txt"));
+  r = RunSkystop({"play", "--input", "gamepad", "--max-frames", "3", "--size", "64x48", "--no-record"},
+                 {"SDL_VIDEODRIVER=offscreen", Env(d)});
+  if (r.code == 1 && r.err.find("window") != std::string::npos) GTEST_SKIP() << "no GL window: " << r.err;
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("--input gamepad: no game controller found"), std::string::npos) << r.err;
+}
+
 TEST(PlayFlags, BadInputExits2) {
   for (const std::vector<std::string>& args :
        {std::vector<std::string>{"play", "--safety", "maybe"}, {"play", "--input", "mouse"},
