@@ -24,8 +24,9 @@ std::string Fmt(const char* f, ...) {
   return buf;
 }
 
+/// Whole degrees in [0, 360) (359.7 shows as 000, not 360).
 double WrapDeg(double deg) {
-  deg = std::fmod(deg, 360.0);
+  deg = std::fmod(std::round(deg), 360.0);
   return deg < 0 ? deg + 360.0 : deg;
 }
 

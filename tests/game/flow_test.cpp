@@ -341,6 +341,52 @@ TEST(Steps, FixedStepsFollowTheFrameTimeNotTheFrameCount) {
   }
 }
 
+// The screens: the start screen shows the arena, mode, density, max speed, the goal's
+// distance and the personal best in this arena and mode (from the recorded flights); the
+// countdown is one large digit in the middle of the picture; the result replaces the HUD.
+TEST(Screens, StartShowsGoalAndPersonalBestCountdownIsLargeAndCentred) {
+  TempDir dir;
+  GameOptions go = Recorded(dir, 1, 8);  // warehouse
+  go.countdown = 3;
+  Game g(go);
+  render::Scene scene;
+  g.BuildFrame(640, 360, &scene);
+  EXPECT_TRUE(HudHas(g, "goal       44 m from the start"));
+  EXPECT_TRUE(HudHas(g, "your best  -- (no flight yet in this arena with safety on)"));
+  EXPECT_TRUE(HudHas(g, "max speed  2.0 m/s"));
+  EXPECT_TRUE(HudHas(g, "density"));
+  EXPECT_FALSE(HudHas(g, "elapsed"));
+  // Countdown: the digit is the largest text, centred.
+  g.Update(InputFrame{{}, true, {Action::kConfirm}, "script", ""}, 1.0 / 60);
+  ASSERT_EQ(g.phase(), Phase::kCountdown);
+  g.BuildFrame(640, 360, &scene);
+  const render::Text* digit = nullptr;
+  float others = 0;
+  for (const render::Text& t : scene.texts) {
+    if (t.text == "3") digit = &t;
+    else others = std::max(others, t.size_px);
+  }
+  ASSERT_NE(digit, nullptr);
+  EXPECT_GT(digit->size_px, 3 * others);
+  EXPECT_NEAR(digit->x + 0.26f * digit->size_px, 320, 40);  // its middle at the picture's
+  EXPECT_GT(digit->y, 60);
+  EXPECT_LT(digit->y + digit->size_px, 300);
+  // Fly it out (8 s hover: a timeout, flown to its end), and back on the start screen the
+  // personal best is this flight's score.
+  for (int i = 0; i < 60 * 12 && g.phase() != Phase::kResult; ++i) g.Update(InputFrame{}, 1.0 / 60);
+  ASSERT_EQ(g.phase(), Phase::kResult);
+  const long score = g.score().total;
+  EXPECT_GE(score, 1);
+  g.Update(InputFrame{{}, true, {Action::kCancel}, "script", ""}, 1.0 / 60);
+  ASSERT_EQ(g.phase(), Phase::kStart);
+  g.BuildFrame(640, 360, &scene);
+  EXPECT_TRUE(HudHas(g, "your best  score " + std::to_string(score) + ", no goal reached yet (safety on)"));
+  // Another mode has no best yet: the menu's safety row changes what is shown.
+  g.Update(InputFrame{{}, true, {Action::kMenuDown, Action::kMenuRight}, "script", ""}, 1.0 / 60);
+  g.BuildFrame(640, 360, &scene);
+  EXPECT_TRUE(HudHas(g, "your best  -- (no flight yet in this arena with safety brake)"));
+}
+
 TEST(ScoreFormula, RewardsTheGoalProgressAndSpeedPunishesCollisionsAndStops) {
   TrialSummary s;
   s.outcome = "success";
