@@ -7,15 +7,27 @@
 #include "engine/trial.h"
 
 #include <cmath>
+#include <vector>
 
 namespace skystop::app {
 
 /// Directions the guidance judges while held (every 22.5 degrees).
 constexpr int kGuidanceSectors = 16;
 
+/// The accepted pushes of the last hold asked about, kept while nothing they depend on has
+/// changed: the hold (the stop's index and start), and the map (it only grows, so equal cell
+/// counts mean the same map). A frame loop passes one so that the 16 judgements are made
+/// when a scan brings something new (at most at the scan rate), not every frame.
+struct GuidanceCache {
+  int stops = -1;
+  double hold_start_t = 0;
+  size_t occupied = 0, free = 0;
+  std::vector<int8_t> accepted;
+};
+
 /// The safety net's guidance at this instant: what it does, and (while held) which
 /// full-stick pushes the hand-back rule would accept. Asking changes nothing in the trial.
-inline render::Guidance TrialGuidance(const Trial& trial) {
+inline render::Guidance TrialGuidance(const Trial& trial, GuidanceCache* cache = nullptr) {
   const safety::Supervisor& sup = trial.supervisor();
   render::Guidance g;
   g.phase = sup.phase();
@@ -25,16 +37,23 @@ inline render::Guidance TrialGuidance(const Trial& trial) {
   if (std::isfinite(sup.handback_t())) g.since_handback_s = trial.t() - sup.handback_t();
   if (sup.state() != safety::SupervisorState::kHolding) return g;
   g.held_s = trial.t() - sup.hold_start_t();
+  const size_t occupied = trial.map().OccupiedCentres().size(), free = trial.map().FreeCells();
+  if (cache && cache->stops == sup.stops_issued() && cache->hold_start_t == sup.hold_start_t() &&
+      cache->occupied == occupied && cache->free == free) {
+    g.accepted = cache->accepted;
+    return g;
+  }
   const double speed = trial.config().vehicle.teleop.forward_speed;
   for (int k = 0; k < kGuidanceSectors; ++k) {
     const double a = 2.0 * 3.14159265358979323846 * k / kGuidanceSectors;
     const Eigen::Vector3d v(speed * std::cos(a), speed * std::sin(a), 0.0);
     g.accepted.push_back(sup.JudgeHandBack(v, trial.map()).accept ? 1 : 0);
   }
+  if (cache) *cache = GuidanceCache{sup.stops_issued(), sup.hold_start_t(), occupied, free, g.accepted};
   return g;
 }
 
-inline render::FrameInput TrialFrame(const Trial& trial) {
+inline render::FrameInput TrialFrame(const Trial& trial, GuidanceCache* cache = nullptr) {
   render::FrameInput in;
   in.world = &trial.world();
   in.p_W = trial.body().p_W;
@@ -53,7 +72,7 @@ inline render::FrameInput TrialFrame(const Trial& trial) {
   in.stops_issued = static_cast<int>(trial.Summary().stops.size());
   in.safety_mode = MethodName(trial.method());
   in.voxel_size = trial.map().Resolution();
-  if (in.has_safety) in.guidance = TrialGuidance(trial);
+  if (in.has_safety) in.guidance = TrialGuidance(trial, cache);
   if (sup.stops_issued() > 0) in.plan_age_s = trial.t() - sup.LastStop().t;
   const TrialSummary& s = trial.Summary();
   if (s.collided) {

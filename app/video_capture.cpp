@@ -48,6 +48,7 @@ struct VideoCapture::Impl {
   long frames = 0;
   long expected = 0;
   std::vector<std::pair<double, double>> windows;  ///< sim time rendered, sorted, disjoint
+  GuidanceCache guidance;
   double max_time = 0;
   double started_wall = 0;
 
@@ -130,8 +131,8 @@ VideoCapture::~VideoCapture() = default;  // the writer aborts (and cleans up) u
 namespace {
 
 render::FrameInput Input(const Trial& trial, const std::vector<Eigen::Vector3d>* track,
-                         const std::vector<Eigen::Vector3f>* voxels) {
-  render::FrameInput in = TrialFrame(trial);
+                         const std::vector<Eigen::Vector3f>* voxels, GuidanceCache* cache) {
+  render::FrameInput in = TrialFrame(trial, cache);
   in.voxels_W = voxels;
   in.track_W = track;
   char line[160];
@@ -156,7 +157,7 @@ void VideoCapture::Frame(const Trial& trial) {
   const std::vector<Eigen::Vector3f>& occ = trial.map().OccupiedCentres();
   for (; m.voxels_seen < occ.size(); ++m.voxels_seen)
     if (occ[m.voxels_seen].z() > 0.25f) m.voxels.push_back(occ[m.voxels_seen]);
-  render::FrameInput in = Input(trial, &m.track, &m.voxels);
+  render::FrameInput in = Input(trial, &m.track, &m.voxels, &m.guidance);
   in.legend = m.opt.legend;
   const render::Camera cam = m.rig.Update(in, static_cast<float>(m.w) / static_cast<float>(m.h));
   render::SceneOptions so;

@@ -498,7 +498,7 @@ void Game::BuildFrame(int width, int height, render::Scene* scene) {
     const Trial& t = *trial_;
     // Interpolate between the last two steps by the fraction of a step not yet simulated.
     const double alpha = phase_ == Phase::kFlight ? std::clamp(acc_ / t.dt(), 0.0, 1.0) : 1.0;
-    in = app::TrialFrame(t);
+    in = app::TrialFrame(t, &guidance_cache_);
     in.p_W = prev_p_ + alpha * (t.body().p_W - prev_p_);
     in.q_WB = prev_q_.slerp(alpha, t.body().q_WB);
     const std::vector<Eigen::Vector3f>& occ = t.map().OccupiedCentres();

@@ -24,6 +24,7 @@
 
 #include "app/game/input.h"
 #include "app/game/session.h"
+#include "app/trial_frame.h"
 #include "engine/render/scene.h"
 #include "engine/render/scene_builder.h"
 #include "engine/trial.h"
@@ -177,6 +178,7 @@ class Game {
   double clock_ = 0;          ///< game clock (sum of frame_dt)
   std::string input_message_;
   bool legend_ = false;
+  app::GuidanceCache guidance_cache_;
   ScoreCard score_;
   /// The vehicle's poses over the last kCollisionReplaySeconds of flight, for the replay.
   struct Pose {
