@@ -74,24 +74,22 @@ int Gamepad(const GamepadOptions& o) {
                 cfg.preset == game::GamepadPreset::kMode1 ? "mode1" : "mode2");
     if (o.calibrate) {
       game::Calibrator cal;
-      std::printf("calibration 1/2: let go of both sticks (%.0f s)\n", o.rest);
-      std::fflush(stdout);
-      for (Uint32 end = SDL_GetTicks() + static_cast<Uint32>(o.rest * 1000); !SDL_TICKS_PASSED(SDL_GetTicks(), end);
-           SDL_Delay(10)) {
-        ThrowIfInterrupted();
-        cal.Rest(game::ReadPad(pad, cfg));
-      }
-      std::printf("calibration 2/2: sweep both sticks slowly round their full travel, corner to corner (%.0f s)\n", o.move);
-      std::fflush(stdout);
-      for (Uint32 end = SDL_GetTicks() + static_cast<Uint32>(o.move * 1000); !SDL_TICKS_PASSED(SDL_GetTicks(), end);
-           SDL_Delay(10)) {
-        ThrowIfInterrupted();
-        cal.Move(game::ReadPad(pad, cfg));
-      }
+      // Samples every 10 ms for `seconds`, each into `take`.
+      auto sample = [&](double seconds, const char* say, void (game::Calibrator::*take)(const game::PadReading&)) {
+        std::printf("%s (%.0f s)\n", say, seconds);
+        std::fflush(stdout);
+        for (Uint32 end = SDL_GetTicks() + static_cast<Uint32>(seconds * 1000); !SDL_TICKS_PASSED(SDL_GetTicks(), end);
+             SDL_Delay(10)) {
+          ThrowIfInterrupted();
+          (cal.*take)(game::ReadPad(pad, cfg));
+        }
+      };
+      sample(o.rest, "calibration 1/2: let go of both sticks", &game::Calibrator::Rest);
+      sample(o.move, "calibration 2/2: sweep both sticks slowly round their full travel, corner to corner",
+             &game::Calibrator::Move);
       cfg = cal.Apply(cfg);
-      static const char* const kNames[game::kAxisCount] = {"forward", "left", "up", "yaw"};
       for (int i = 0; i < game::kAxisCount; ++i)
-        std::printf("  %-7s stick %-6s centre %+.3f  travel %.3f\n", kNames[i],
+        std::printf("  %-7s stick %-6s centre %+.3f  travel %.3f\n", game::AxisName(static_cast<game::Axis>(i)),
                     SDL_GameControllerGetStringForAxis(cfg.axes[i].axis), cfg.axes[i].centre, cfg.axes[i].travel);
     }
     // Live: a line every 0.1 s until --seconds (0: until Ctrl-C).

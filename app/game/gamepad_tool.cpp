@@ -32,9 +32,8 @@ std::string FormatReading(const PadReading& r) {
     s += buf;
   }
   s += "|";
-  static const char* const kNames[kAxisCount] = {"forward", "left", "up", "yaw"};
   for (int i = 0; i < kAxisCount; ++i) {
-    std::snprintf(buf, sizeof buf, " %s %+.2f", kNames[i], r.shaped.v[i]);
+    std::snprintf(buf, sizeof buf, " %s %+.2f", AxisName(static_cast<Axis>(i)), r.shaped.v[i]);
     s += buf;
   }
   s += " | buttons";
@@ -54,7 +53,6 @@ void Calibrator::Move(const PadReading& r) {
 
 GamepadConfig Calibrator::Apply(GamepadConfig c) const {
   if (rest_n_ == 0) throw InputError("calibration: no sample with the sticks at rest");
-  static const char* const kNames[kAxisCount] = {"forward", "left", "up", "yaw"};
   for (int i = 0; i < kAxisCount; ++i) {
     GamepadConfig::AxisBinding& b = c.axes[i];
     if (b.axis == SDL_CONTROLLER_AXIS_INVALID) continue;
@@ -62,7 +60,7 @@ GamepadConfig Calibrator::Apply(GamepadConfig c) const {
     double reach = 0;
     for (double v : moves_[b.axis]) reach = std::max(reach, std::abs(v - centre));
     if (reach < 0.2)
-      throw InputError(std::string("calibration: axis ") + kNames[i] + " (stick " +
+      throw InputError(std::string("calibration: axis ") + AxisName(static_cast<Axis>(i)) + " (stick " +
                        SDL_GameControllerGetStringForAxis(b.axis) +
                        ") hardly moved (reach " + std::to_string(reach) +
                        "): sweep every stick round its full travel, or check the binding; nothing written");

@@ -26,6 +26,7 @@ double Raw(SDL_GameController* c, const GamepadConfig::AxisBinding& b) {
 }  // namespace
 
 const char* ActionName(Action a) { return kActionNames[static_cast<int>(a)]; }
+const char* AxisName(Axis a) { return kAxisNames[static_cast<int>(a)]; }
 
 bool ParseAction(const std::string& s, Action* a) {
   for (int i = 0; i < kActionCount; ++i)

@@ -29,6 +29,8 @@ constexpr int kActionCount = 15;
 const char* ActionName(Action a);
 /// Parses an action name; false when unknown.
 bool ParseAction(const std::string& s, Action* a);
+/// "forward" | "left" | "up" | "yaw".
+const char* AxisName(Axis a);
 /// Parses "forward" | "left" | "up" | "yaw"; false when unknown.
 bool ParseAxis(const std::string& s, Axis* a);
 
