@@ -88,7 +88,9 @@ void PrintTrend(const std::vector<game::Session>& all) {
   std::printf("\ntrend per arena and safety mode (its first half of flights -> its second half)\n");
   std::printf("%-16s  %-14s  %7s  %-16s  %-18s  %-16s\n", "arena", "safety", "flights", "mean score",
               "collisions/flight", "interventions/min");
-  for (const auto& [key, v] : groups) {
+  for (const auto& group : groups) {
+    const auto& key = group.first;
+    const std::vector<const game::Session*>& v = group.second;  // (a lambda below reads it)
     struct Fig {
       double score = 0, hits = 0, per_min = 0;
       int scored = 0;
