@@ -5,8 +5,14 @@
 #include "app/campaign.h"
 #include "app/commands.h"
 #include "app/io.h"
+#include "app/trial_frame.h"
 #include "engine/errors.h"
+#include "engine/render/offscreen.h"
+#include "engine/render/scene_builder.h"
+#include "engine/render/video.h"
 #include "engine/trial.h"
+
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -20,6 +26,7 @@ struct BenchOptions {
   std::string world = "forest", pilot = "operator";
   int trials = 3;
   uint64_t seed = 1;
+  bool capture = false;
 };
 
 struct Figure {
@@ -81,6 +88,61 @@ ScanCost MeasureScans(const BenchOptions& o) {
   return c;
 }
 
+/// Offscreen capture at one size, and its two parts alone: the scenes of 5 s of the bench
+/// trial (30 fps, safety on, with its overlay) rendered only; the same number of frames
+/// encoded only (H.264 by ffmpeg, on the writer's thread as in a capture); and both, as
+/// `run --video` does them. Frames per second of each.
+struct CaptureFps {
+  double render = 0, encode = 0, capture = 0;
+};
+
+CaptureFps MeasureCapture(const BenchOptions& o, int w, int h) {
+  const TrialConfig cfg = MakeTrialConfig(o.world, o.pilot, safety::Method::kOn, o.seed, 0);
+  Trial trial(cfg);
+  constexpr int kFrames = 150;
+  std::vector<render::Scene> scenes(kFrames);
+  render::CameraRig rig;
+  render::SceneOptions so;
+  so.width = w;
+  so.height = h;
+  std::vector<Eigen::Vector3d> track;
+  for (int k = 0; k < kFrames; ++k) {
+    while (!trial.Done() && trial.t() + 1e-9 < k / 30.0) trial.Step();
+    track.push_back(trial.body().p_W);
+    render::FrameInput in = TrialFrame(trial);
+    in.track_W = &track;
+    render::BuildScene(in, rig.Update(in, static_cast<float>(w) / static_cast<float>(h)), so, &scenes[k]);
+  }
+  render::OffscreenRenderer renderer(w, h);
+  renderer.Render(scenes[0]);  // warm: shaders, the shadow map
+  CaptureFps f;
+  std::vector<std::vector<uint8_t>> frames;
+  long t0 = WallMicros();
+  for (int k = 0; k < kFrames; ++k) {
+    const std::vector<uint8_t>& rgb = renderer.Render(scenes[k]);
+    if (k % 10 == 0) frames.push_back(rgb);  // 15 distinct frames for the encode-only pass
+  }
+  f.render = kFrames / std::max(1e-9, (WallMicros() - t0) * 1e-6);
+  const std::string path = "/tmp/skystop-bench-capture-" + std::to_string(::getpid()) + ".mp4";
+  auto encode = [&](bool render_too) {
+    render::VideoOptions vo;
+    vo.path = path;
+    vo.width = w;
+    vo.height = h;
+    vo.fps = 30;
+    render::VideoWriter v(vo);
+    const long a = WallMicros();
+    for (int k = 0; k < kFrames; ++k)
+      v.Write(render_too ? renderer.Render(scenes[k]).data() : frames[static_cast<size_t>(k) % frames.size()].data());
+    v.Finish();
+    ::unlink(path.c_str());
+    return kFrames / std::max(1e-9, (WallMicros() - a) * 1e-6);
+  };
+  f.encode = encode(false);
+  f.capture = encode(true);
+  return f;
+}
+
 int Bench(const BenchOptions& o) {
   try {
     if (o.trials < 1) throw InputError("--trials: expected at least 1");
@@ -116,6 +178,19 @@ int Bench(const BenchOptions& o) {
                 rtf[0] / std::max(rtf[2], 1e-9));
     std::printf("  %-58s %8.1fx   (limit 1x)\n", "map update / the raycasts it integrates, per scan",
                 insert_ms / std::max(take_ms, 1e-9));
+    if (o.capture) {
+      std::printf("\noffscreen capture (5 s of the bench trial, safety on, 30 fps; fps, wall clock):\n");
+      std::printf("  %-12s %10s %12s %12s %22s %22s\n", "size", "capture", "render only", "encode only",
+                  "render / capture", "encode / capture");
+      for (const auto& [w, h] : {std::pair<int, int>{640, 480}, std::pair<int, int>{1280, 720}}) {
+        const CaptureFps f = MeasureCapture(o, w, h);
+        char size[24];
+        std::snprintf(size, sizeof size, "%dx%d", w, h);
+        std::printf("  %-12s %10.1f %12.1f %12.1f %18.2fx (1x) %18.2fx (1x)\n", size, f.capture, f.render, f.encode,
+                    f.render / std::max(f.capture, 1e-9), f.encode / std::max(f.capture, 1e-9));
+      }
+      std::printf("  (capture runs render and encode at once on two cores: its limit is the slower of the two)\n");
+    }
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "skystop bench: %s\n", e.what());
@@ -132,7 +207,9 @@ void RegisterBench(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--pilot", o->pilot, "pilot")->capture_default_str();
   sub->add_option("--trials", o->trials, "trials per configuration")->check(IntRangeCheck(1, 10000))->capture_default_str();
   sub->add_option("--seed", o->seed, "first seed")->check(SeedCheck())->capture_default_str();
-  sub->footer("Example: skystop bench --trials 3   (the real-time factors of the README)");
+  sub->add_flag("--capture", o->capture, "also time offscreen capture at 640x480 and 1280x720, and its render and encode apart");
+  sub->footer("Example: skystop bench --trials 3   (the real-time factors of the README)\n"
+              "         skystop bench --trials 1 --capture");
   commands->push_back({sub, [o] { return Bench(*o); }});
 }
 

@@ -873,3 +873,27 @@ TEST(VideoWindows, AroundStopsRendersOnlyTheStopsAndFromToCutsAWindow) {
 }
 
 }  // namespace video_windows
+
+namespace bench_capture {
+
+using namespace skystop_test;
+
+// `skystop bench --capture`: the capture figures and their parts in one run, as ratios next
+// to their limit (no time is asserted: the figures are the machine's).
+TEST(BenchCapture, PrintsCaptureRenderOnlyEncodeOnlyAndTheRatios) {
+  const Result r = RunSkystop({"bench", "--trials", "1", "--capture"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* want : {"offscreen capture", "render only", "encode only", "render / capture", "640x480",
+                           "1280x720", "whole trial with safety on / physics + control alone",
+                           "map update / the raycasts it integrates"})
+    EXPECT_NE(r.out.find(want), std::string::npos) << want << "\n" << r.out;
+  const std::regex row("1280x720 +([0-9.]+) +([0-9.]+) +([0-9.]+) +([0-9.]+)x \\(1x\\) +([0-9.]+)x \\(1x\\)");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, row)) << r.out;
+  const double capture = std::stod(m[1]), render = std::stod(m[2]), encode = std::stod(m[3]);
+  EXPECT_GT(capture, 0);
+  EXPECT_NEAR(std::stod(m[4]), render / capture, 0.01 + 0.01 * render / capture);
+  EXPECT_NEAR(std::stod(m[5]), encode / capture, 0.01 + 0.01 * encode / capture);
+}
+
+}  // namespace bench_capture
