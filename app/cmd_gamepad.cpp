@@ -24,6 +24,30 @@ struct GamepadOptions {
   double seconds = 0, rest = 2, move = 6, wait = 2;
 };
 
+/// The sticks at rest for --rest seconds, then swept for --move: each bound axis's centre
+/// and travel (Calibrator), printed.
+game::GamepadConfig Calibrate(const GamepadOptions& o, SDL_GameController* pad, game::GamepadConfig cfg) {
+    game::Calibrator cal;
+    // Samples every 10 ms for `seconds`, each into `take`.
+    auto sample = [&](double seconds, const char* say, void (game::Calibrator::*take)(const game::PadReading&)) {
+      std::printf("%s (%.0f s)\n", say, seconds);
+      std::fflush(stdout);
+      for (Uint32 end = SDL_GetTicks() + static_cast<Uint32>(seconds * 1000); !SDL_TICKS_PASSED(SDL_GetTicks(), end);
+           SDL_Delay(10)) {
+        ThrowIfInterrupted();
+        (cal.*take)(game::ReadPad(pad, cfg));
+      }
+    };
+    sample(o.rest, "calibration 1/2: let go of both sticks", &game::Calibrator::Rest);
+    sample(o.move, "calibration 2/2: sweep both sticks slowly round their full travel, corner to corner",
+           &game::Calibrator::Move);
+    cfg = cal.Apply(cfg);
+    for (int i = 0; i < game::kAxisCount; ++i)
+      std::printf("  %-7s stick %-6s centre %+.3f  travel %.3f\n", game::AxisName(static_cast<game::Axis>(i)),
+                  SDL_GameControllerGetStringForAxis(cfg.axes[i].axis), cfg.axes[i].centre, cfg.axes[i].travel);
+  return cfg;
+}
+
 int Gamepad(const GamepadOptions& o) {
   try {
     if (!(o.seconds >= 0 && o.seconds <= 3600)) throw InputError("--seconds: expected seconds in [0, 3600] (0: until Ctrl-C)");
@@ -72,26 +96,7 @@ int Gamepad(const GamepadOptions& o) {
     } close{pad};
     std::printf("gamepad: %s (preset %s)\n", SDL_GameControllerName(pad) ? SDL_GameControllerName(pad) : "?",
                 cfg.preset == game::GamepadPreset::kMode1 ? "mode1" : "mode2");
-    if (o.calibrate) {
-      game::Calibrator cal;
-      // Samples every 10 ms for `seconds`, each into `take`.
-      auto sample = [&](double seconds, const char* say, void (game::Calibrator::*take)(const game::PadReading&)) {
-        std::printf("%s (%.0f s)\n", say, seconds);
-        std::fflush(stdout);
-        for (Uint32 end = SDL_GetTicks() + static_cast<Uint32>(seconds * 1000); !SDL_TICKS_PASSED(SDL_GetTicks(), end);
-             SDL_Delay(10)) {
-          ThrowIfInterrupted();
-          (cal.*take)(game::ReadPad(pad, cfg));
-        }
-      };
-      sample(o.rest, "calibration 1/2: let go of both sticks", &game::Calibrator::Rest);
-      sample(o.move, "calibration 2/2: sweep both sticks slowly round their full travel, corner to corner",
-             &game::Calibrator::Move);
-      cfg = cal.Apply(cfg);
-      for (int i = 0; i < game::kAxisCount; ++i)
-        std::printf("  %-7s stick %-6s centre %+.3f  travel %.3f\n", game::AxisName(static_cast<game::Axis>(i)),
-                    SDL_GameControllerGetStringForAxis(cfg.axes[i].axis), cfg.axes[i].centre, cfg.axes[i].travel);
-    }
+    if (o.calibrate) cfg = Calibrate(o, pad, cfg);
     // Live: a line every 0.1 s until --seconds (0: until Ctrl-C).
     const bool tty = isatty(fileno(stdout));
     const Uint32 start = SDL_GetTicks();

@@ -490,26 +490,8 @@ void Game::CollisionReplay(render::FrameInput* in) {
   in->voxels_W = nullptr;  // nor the observed map: the true world and the vehicle, clearly
 }
 
-void Game::BuildFrame(int width, int height, render::Scene* scene) {
-  render::FrameInput in;
-  hud_.clear();
-  replay_t_ = std::numeric_limits<double>::quiet_NaN();
-  if (trial_) {
-    const Trial& t = *trial_;
-    // Interpolate between the last two steps by the fraction of a step not yet simulated.
-    const double alpha = phase_ == Phase::kFlight ? std::clamp(acc_ / t.dt(), 0.0, 1.0) : 1.0;
-    in = app::TrialFrame(t, &guidance_cache_);
-    in.p_W = prev_p_ + alpha * (t.body().p_W - prev_p_);
-    in.q_WB = prev_q_.slerp(alpha, t.body().q_WB);
-    const std::vector<Eigen::Vector3f>& occ = t.map().OccupiedCentres();
-    for (; voxels_seen_ < occ.size(); ++voxels_seen_)
-      if (occ[voxels_seen_].z() > 0.25f) voxels_.push_back(occ[voxels_seen_]);
-    in.voxels_W = &voxels_;
-    in.track_W = &track_;
-    hud_ = FlightHud();
-  } else {
-    in = render::StartPose(world_);
-  }
+void Game::FillScreen(render::FrameInput* frame) {
+  render::FrameInput& in = *frame;
   render::ScreenPanel& panel = in.panel;
   switch (phase_) {
     case Phase::kStart: {
@@ -561,6 +543,30 @@ void Game::BuildFrame(int width, int height, render::Scene* scene) {
     default:
       break;
   }
+}
+
+void Game::BuildFrame(int width, int height, render::Scene* scene) {
+  render::FrameInput in;
+  hud_.clear();
+  replay_t_ = std::numeric_limits<double>::quiet_NaN();
+  if (trial_) {
+    const Trial& t = *trial_;
+    // Interpolate between the last two steps by the fraction of a step not yet simulated.
+    const double alpha = phase_ == Phase::kFlight ? std::clamp(acc_ / t.dt(), 0.0, 1.0) : 1.0;
+    in = app::TrialFrame(t, &guidance_cache_);
+    in.p_W = prev_p_ + alpha * (t.body().p_W - prev_p_);
+    in.q_WB = prev_q_.slerp(alpha, t.body().q_WB);
+    const std::vector<Eigen::Vector3f>& occ = t.map().OccupiedCentres();
+    for (; voxels_seen_ < occ.size(); ++voxels_seen_)
+      if (occ[voxels_seen_].z() > 0.25f) voxels_.push_back(occ[voxels_seen_]);
+    in.voxels_W = &voxels_;
+    in.track_W = &track_;
+    hud_ = FlightHud();
+  } else {
+    in = render::StartPose(world_);
+  }
+  FillScreen(&in);
+  const render::ScreenPanel& panel = in.panel;
   hud_.insert(hud_.end(), panel.lines.begin(), panel.lines.end());
   if (!panel.title.empty()) hud_.insert(hud_.begin(), panel.title);
   render::SceneOptions so;

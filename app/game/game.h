@@ -157,6 +157,9 @@ class Game {
   void FlightStep(const InputFrame& in, double frame_dt);
   std::vector<std::string> FlightHud() const;
   void CollisionReplay(render::FrameInput* in);  ///< the result screen's view of the hit
+  /// The phase's screen (start menu, countdown, result) into in->panel, hud_ cleared where a
+  /// screen replaces the flight HUD.
+  void FillScreen(render::FrameInput* in);
 
   GameOptions opt_;
   Phase phase_ = Phase::kStart;

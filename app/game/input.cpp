@@ -101,6 +101,46 @@ GamepadConfig DefaultGamepadConfig(GamepadPreset preset) {
   return c;
 }
 
+/// One command axis of the file's `axes`: an SDL axis name ('-' inverts) or a map with its
+/// own calibration (gamepad.yaml documents both).
+static void ReadAxisBinding(const YamlReader& a, const char* name, GamepadConfig::AxisBinding* binding) {
+  GamepadConfig::AxisBinding& b = *binding;
+  auto stick = [&](const YamlReader& where, const char* key) {
+    std::string s = where.String(key);
+    b.invert = false;
+    if (!s.empty() && (s[0] == '-' || s[0] == '+')) {
+      b.invert = s[0] == '-';
+      s = s.substr(1);
+    }
+    b.axis = SDL_GameControllerGetAxisFromString(s.c_str());
+    if (b.axis == SDL_CONTROLLER_AXIS_INVALID)
+      where.Fail(key, "expected an SDL axis name (leftx, lefty, rightx, righty, lefttrigger, "
+                      "righttrigger), optionally with a leading '-', got '" + s + "'");
+  };
+  const YamlReader one = a.Child(name);
+  if (one.IsScalar()) {  // "forward: -righty"
+    stick(a, name);
+    return;
+  }
+  // "forward: {stick: righty, invert: true, deadzone: 0.1, expo: 0.4, centre: 0.02, travel: 0.95}"
+  one.RequireKeys({"stick", "invert", "deadzone", "expo", "centre", "travel"});
+  if (one.Has("stick")) stick(one, "stick");
+  b.invert = one.Bool("invert", b.invert);
+  if (one.Has("deadzone")) {
+    b.deadzone = one.NonNegative("deadzone", 0);
+    if (b.deadzone > 0.9) one.Fail("deadzone", "expected a fraction in [0, 0.9], got " + std::to_string(b.deadzone));
+  }
+  if (one.Has("expo")) {
+    b.expo = one.NonNegative("expo", 0);
+    if (b.expo > 1) one.Fail("expo", "expected a value in [0, 1], got " + std::to_string(b.expo));
+  }
+  b.centre = one.Number("centre", b.centre);
+  if (std::abs(b.centre) > 0.5) one.Fail("centre", "expected a rest reading in [-0.5, 0.5], got " + std::to_string(b.centre));
+  b.travel = one.Number("travel", b.travel);
+  if (!(b.travel >= 0.2 && b.travel <= 1.0))
+    one.Fail("travel", "expected the full-deflection reach in [0.2, 1], got " + std::to_string(b.travel));
+}
+
 GamepadConfig LoadGamepadConfig(const std::string& file) {
   const YamlReader r(YamlReader::LoadFile(file), file);
   r.RequireKeys({"preset", "deadzone", "expo", "axes", "buttons", "mappings"});
@@ -120,41 +160,7 @@ GamepadConfig LoadGamepadConfig(const std::string& file) {
     a.RequireKeys({"forward", "left", "up", "yaw"});
     for (int i = 0; i < kAxisCount; ++i) {
       if (!a.Has(kAxisNames[i])) continue;
-      GamepadConfig::AxisBinding& b = c.axes[i];
-      auto stick = [&](const YamlReader& where, const char* key) {
-        std::string s = where.String(key);
-        b.invert = false;
-        if (!s.empty() && (s[0] == '-' || s[0] == '+')) {
-          b.invert = s[0] == '-';
-          s = s.substr(1);
-        }
-        b.axis = SDL_GameControllerGetAxisFromString(s.c_str());
-        if (b.axis == SDL_CONTROLLER_AXIS_INVALID)
-          where.Fail(key, "expected an SDL axis name (leftx, lefty, rightx, righty, lefttrigger, "
-                          "righttrigger), optionally with a leading '-', got '" + s + "'");
-      };
-      const YamlReader one = a.Child(kAxisNames[i]);
-      if (one.IsScalar()) {  // "forward: -righty"
-        stick(a, kAxisNames[i]);
-        continue;
-      }
-      // "forward: {stick: righty, invert: true, deadzone: 0.1, expo: 0.4, centre: 0.02, travel: 0.95}"
-      one.RequireKeys({"stick", "invert", "deadzone", "expo", "centre", "travel"});
-      if (one.Has("stick")) stick(one, "stick");
-      b.invert = one.Bool("invert", b.invert);
-      if (one.Has("deadzone")) {
-        b.deadzone = one.NonNegative("deadzone", 0);
-        if (b.deadzone > 0.9) one.Fail("deadzone", "expected a fraction in [0, 0.9], got " + std::to_string(b.deadzone));
-      }
-      if (one.Has("expo")) {
-        b.expo = one.NonNegative("expo", 0);
-        if (b.expo > 1) one.Fail("expo", "expected a value in [0, 1], got " + std::to_string(b.expo));
-      }
-      b.centre = one.Number("centre", b.centre);
-      if (std::abs(b.centre) > 0.5) one.Fail("centre", "expected a rest reading in [-0.5, 0.5], got " + std::to_string(b.centre));
-      b.travel = one.Number("travel", b.travel);
-      if (!(b.travel >= 0.2 && b.travel <= 1.0))
-        one.Fail("travel", "expected the full-deflection reach in [0.2, 1], got " + std::to_string(b.travel));
+      ReadAxisBinding(a, kAxisNames[i], &c.axes[i]);
     }
   }
   if (r.Has("buttons")) {

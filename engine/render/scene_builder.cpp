@@ -239,6 +239,30 @@ constexpr double kCandidateFade = 1.0;
 /// Queried obstacle points are drawn this near the vehicle only (m), and none of the floor's.
 constexpr float kQueriedNear = 2.5f;
 
+/// Held: arrows of the pushes the hand-back rule accepts (green) around the vehicle, short
+/// red ticks where it refuses.
+void AddHoldArrows(const FrameInput& in, Scene* s) {
+  const Vector3f vp = in.p_W.cast<float>();
+  const size_t k = in.guidance.accepted.size();
+  for (size_t i = 0; i < k; ++i) {
+    const float a = static_cast<float>(2 * kPi * static_cast<double>(i) / static_cast<double>(k));
+    const Vector3f u(std::cos(a), std::sin(a), 0), side(-u.y(), u.x(), 0);
+    Polyline l;
+    l.layers = kLayerMain;
+    if (in.guidance.accepted[i]) {
+      const Vector3f tip = vp + 0.8f * u;
+      l.points_W = {vp + 0.3f * u, tip, tip - 0.12f * u + 0.07f * side, tip, tip - 0.12f * u - 0.07f * side};
+      l.rgba = palette::kAccept;
+      l.width_px = 4;
+    } else {
+      l.points_W = {vp + 0.35f * u, vp + 0.5f * u};
+      l.rgba = palette::kRefuse;
+      l.width_px = 3;
+    }
+    s->lines.push_back(std::move(l));
+  }
+}
+
 void AddSafety(const FrameInput& in, const Camera& cam, Scene* s) {
   const safety::Diagnostics& d = *in.diag;
   const bool stopping = in.state != safety::SupervisorState::kMonitoring;
@@ -311,26 +335,7 @@ void AddSafety(const FrameInput& in, const Camera& cam, Scene* s) {
     dot.shape = PointShape::kDisc;
     s->points.push_back(dot);
   }
-  // Held: arrows of the pushes the hand-back rule accepts (green) around the vehicle, short
-  // red ticks where it refuses.
-  const size_t k = in.guidance.accepted.size();
-  for (size_t i = 0; i < k; ++i) {
-    const float a = static_cast<float>(2 * kPi * static_cast<double>(i) / static_cast<double>(k));
-    const Vector3f u(std::cos(a), std::sin(a), 0), side(-u.y(), u.x(), 0);
-    Polyline l;
-    l.layers = kLayerMain;
-    if (in.guidance.accepted[i]) {
-      const Vector3f tip = vp + 0.8f * u;
-      l.points_W = {vp + 0.3f * u, tip, tip - 0.12f * u + 0.07f * side, tip, tip - 0.12f * u - 0.07f * side};
-      l.rgba = palette::kAccept;
-      l.width_px = 4;
-    } else {
-      l.points_W = {vp + 0.35f * u, vp + 0.5f * u};
-      l.rgba = palette::kRefuse;
-      l.width_px = 3;
-    }
-    s->lines.push_back(std::move(l));
-  }
+  AddHoldArrows(in, s);
 }
 
 const char* const kDirectionWords[8] = {"forward", "forward-left", "left", "back-left",
@@ -580,6 +585,46 @@ void AddPanel(const ScreenPanel& p, const SceneOptions& o, float k, Scene* s) {
   }
 }
 
+/// The C_stop gauge at the bottom left: the bar spans [lo, hi]; a stop is issued when
+/// C_stop < beta, marked (and named) on the bar.
+void AddGauge(const FrameInput& in, const SceneOptions& o, float k, Scene* s) {
+  const float fs = 19.0f * k, lh = 1.35f * fs, m = 12.0f * k;
+  const Vector4f white(0.96f, 0.97f, 0.98f, 1);
+  char buf[96];
+  const float lo = -0.5f, hi = 2.5f;
+  const float bw = 300 * k, bh = 16 * k;
+  const float bx = m, by = static_cast<float>(o.height) - m - bh;
+  Rect bg{bx - 0.5f * m, by - lh - 0.5f * m, bw + m, bh + lh + m, Vector4f(0.05f, 0.06f, 0.08f, 0.55f)};
+  s->rects.push_back(bg);
+  s->rects.push_back(Rect{bx, by, bw, bh, Vector4f(0.18f, 0.19f, 0.22f, 0.95f)});
+  const double c = in.c_stop_min;
+  if (std::isfinite(c)) {
+    const float u = std::clamp((static_cast<float>(c) - lo) / (hi - lo), 0.0f, 1.0f);
+    Vector4f col(0.3f, 0.85f, 0.35f, 1);
+    if (c < in.beta) col = Vector4f(0.95f, 0.22f, 0.18f, 1);
+    else if (c < in.beta + 0.4) col = Vector4f(0.98f, 0.72f, 0.15f, 1);
+    s->rects.push_back(Rect{bx, by, u * bw, bh, col});
+  }
+  const float ub = std::clamp((static_cast<float>(in.beta) - lo) / (hi - lo), 0.0f, 1.0f);
+  s->rects.push_back(Rect{bx + ub * bw - 1.5f * k, by - 3 * k, 3 * k, bh + 6 * k, white});
+  Text bl;  // the threshold named where it sits on the bar
+  bl.text = "beta";
+  bl.size_px = 0.8f * fs;
+  bl.x = bx + ub * bw + 4 * k;
+  bl.y = by + 0.5f * (bh - 1.2f * bl.size_px);
+  bl.rgba = white;
+  s->texts.push_back(bl);
+  if (std::isfinite(c)) std::snprintf(buf, sizeof buf, "C_stop min %6.2f    stop below beta %.2f", c, in.beta);
+  else std::snprintf(buf, sizeof buf, "C_stop min   --     stop below beta %.2f", in.beta);
+  Text t;
+  t.text = buf;
+  t.x = bx;
+  t.y = by - lh;
+  t.size_px = fs;
+  t.rgba = white;
+  s->texts.push_back(t);
+}
+
 void AddHud(const FrameInput& in, const SceneOptions& o, Scene* s) {
   const float k = std::max(0.35f, static_cast<float>(o.height) / 720.0f);
   AddPanel(in.panel, o, k, s);
@@ -643,40 +688,7 @@ void AddHud(const FrameInput& in, const SceneOptions& o, Scene* s) {
     s->texts.push_back(t);
   }
 
-  if (!in.has_safety) return;
-  // C_stop gauge: the bar spans [lo, hi]; a stop is issued when C_stop < beta.
-  const float lo = -0.5f, hi = 2.5f;
-  const float bw = 300 * k, bh = 16 * k;
-  const float bx = m, by = static_cast<float>(o.height) - m - bh;
-  Rect bg{bx - 0.5f * m, by - lh - 0.5f * m, bw + m, bh + lh + m, Vector4f(0.05f, 0.06f, 0.08f, 0.55f)};
-  s->rects.push_back(bg);
-  s->rects.push_back(Rect{bx, by, bw, bh, Vector4f(0.18f, 0.19f, 0.22f, 0.95f)});
-  const double c = in.c_stop_min;
-  if (std::isfinite(c)) {
-    const float u = std::clamp((static_cast<float>(c) - lo) / (hi - lo), 0.0f, 1.0f);
-    Vector4f col(0.3f, 0.85f, 0.35f, 1);
-    if (c < in.beta) col = Vector4f(0.95f, 0.22f, 0.18f, 1);
-    else if (c < in.beta + 0.4) col = Vector4f(0.98f, 0.72f, 0.15f, 1);
-    s->rects.push_back(Rect{bx, by, u * bw, bh, col});
-  }
-  const float ub = std::clamp((static_cast<float>(in.beta) - lo) / (hi - lo), 0.0f, 1.0f);
-  s->rects.push_back(Rect{bx + ub * bw - 1.5f * k, by - 3 * k, 3 * k, bh + 6 * k, white});
-  Text bl;  // the threshold named where it sits on the bar
-  bl.text = "beta";
-  bl.size_px = 0.8f * fs;
-  bl.x = bx + ub * bw + 4 * k;
-  bl.y = by + 0.5f * (bh - 1.2f * bl.size_px);
-  bl.rgba = white;
-  s->texts.push_back(bl);
-  if (std::isfinite(c)) std::snprintf(buf, sizeof buf, "C_stop min %6.2f    stop below beta %.2f", c, in.beta);
-  else std::snprintf(buf, sizeof buf, "C_stop min   --     stop below beta %.2f", in.beta);
-  Text t;
-  t.text = buf;
-  t.x = bx;
-  t.y = by - lh;
-  t.size_px = fs;
-  t.rgba = white;
-  s->texts.push_back(t);
+  if (in.has_safety) AddGauge(in, o, k, s);
 }
 
 /// The collision: a red ring and cross at the contact point (over everything) and its
