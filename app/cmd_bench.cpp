@@ -5,16 +5,19 @@
 #include "app/campaign.h"
 #include "app/commands.h"
 #include "app/io.h"
+#include "app/report.h"
 #include "app/trial_frame.h"
 #include "engine/errors.h"
 #include "engine/render/offscreen.h"
 #include "engine/render/scene_builder.h"
 #include "engine/render/video.h"
 #include "engine/trial.h"
+#include "safety/stop_planner.h"
 
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <vector>
@@ -27,6 +30,7 @@ struct BenchOptions {
   int trials = 3;
   uint64_t seed = 1;
   bool capture = false;
+  int plan_trials = 0;  ///< --plans: trials per arena whose stops are replayed
 };
 
 struct Figure {
@@ -143,6 +147,109 @@ CaptureFps MeasureCapture(const BenchOptions& o, int w, int h) {
   return f;
 }
 
+/// One stop of a real trial, its supervisor step replayed from the state and map it was
+/// issued from: the whole step (what plan_time_us times in a trial) and its plan's phases.
+struct PlanReplay {
+  double first_us = 0, median_us = 0;  ///< the first replay; the median of kPlanReplays
+  safety::PlanProfile phases;          ///< of the median replay
+};
+constexpr int kPlanReplays = 5;
+
+/// Flies `trials` trials of `world` with safety on; at each stop issued, replays the
+/// supervisor's step kPlanReplays times from a copy of the supervisor as it was, with the
+/// state it saw, the pilot's command and the map of that step.
+std::vector<PlanReplay> ReplayPlans(const BenchOptions& o, const std::string& world) {
+  using Clock = std::chrono::steady_clock;
+  std::vector<PlanReplay> out;
+  for (int i = 0; i < o.plan_trials; ++i) {
+    const TrialConfig cfg = MakeTrialConfig(world, o.pilot, safety::Method::kOn, o.seed + i, 0);
+    std::vector<double> stop_t;
+    {
+      Trial first(cfg);
+      first.RunToEnd();
+      for (const StopEvent& e : first.Summary().stops) stop_t.push_back(e.record.t);
+    }
+    Trial trial(cfg);
+    for (const double ts : stop_t) {
+      while (!trial.Done() && trial.t() < ts - 0.5 * trial.dt()) trial.Step();
+      if (trial.Done()) break;
+      const safety::Supervisor before = trial.supervisor();
+      const safety::VehicleState seen = trial.vehicle_state();
+      const double t = trial.t();
+      const size_t stops = trial.Summary().stops.size();
+      trial.Step();
+      if (trial.Summary().stops.size() != stops + 1)
+        throw std::runtime_error("bench --plans: the second flight of " + world + " seed " +
+                                 std::to_string(o.seed + i) + " did not stop where the first did");
+      std::vector<std::pair<double, safety::PlanProfile>> reps;
+      for (int r = 0; r < kPlanReplays; ++r) {
+        safety::Supervisor s = before;
+        safety::PlanProfile prof;
+        s.SetPlanProfile(&prof);
+        const Clock::time_point c0 = Clock::now();
+        const safety::SupervisorOutput step = s.Step(t, seen, trial.pilot_command(), trial.map());
+        const double us = std::chrono::duration<double, std::micro>(Clock::now() - c0).count();
+        if (!step.stop_issued) throw std::runtime_error("bench --plans: a replayed step did not stop");
+        reps.emplace_back(us, prof);
+      }
+      PlanReplay p;
+      p.first_us = reps.front().first;
+      std::sort(reps.begin(), reps.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+      p.median_us = reps[kPlanReplays / 2].first;
+      p.phases = reps[kPlanReplays / 2].second;
+      out.push_back(p);
+    }
+  }
+  return out;
+}
+
+/// The replayed stops of both arenas: the step's median, p99 and worst, then per phase the
+/// mean and p99 (microseconds), and the rest of the step (the monitor, the records).
+void PrintPlans(const BenchOptions& o) {
+  std::printf("\nstop plans of real trials (%d trial(s) per arena, safety on, seeds from %llu; each stop's\n"
+              "supervisor step replayed %d times from its state and map; us, wall clock):\n",
+              o.plan_trials, static_cast<unsigned long long>(o.seed), kPlanReplays);
+  std::printf("  %-10s %6s %8s %8s %8s %10s %10s   %s\n", "arena", "stops", "median", "p99", "worst",
+              "p99 first", "worst first", "(limits: p99 1000, worst 2000)");
+  struct Phase {
+    const char* name;
+    double safety::PlanProfile::*field;
+  };
+  const Phase phases[] = {{"local obstacle set", &safety::PlanProfile::gather},
+                          {"escape grid + map queries", &safety::PlanProfile::grid},
+                          {"sampling", &safety::PlanProfile::sampling},
+                          {"candidates: duration + feasibility", &safety::PlanProfile::solve},
+                          {"candidates: collision checks", &safety::PlanProfile::collision},
+                          {"fallback", &safety::PlanProfile::fallback}};
+  for (const char* world : {"forest", "warehouse"}) {
+    const std::vector<PlanReplay> r = ReplayPlans(o, world);
+    std::vector<double> med, first;
+    for (const PlanReplay& p : r) med.push_back(p.median_us), first.push_back(p.first_us);
+    const double worst = med.empty() ? 0 : *std::max_element(med.begin(), med.end());
+    const double worst_first = first.empty() ? 0 : *std::max_element(first.begin(), first.end());
+    std::printf("  %-10s %6zu %8.0f %8.0f %8.0f %10.0f %10.0f\n", world, r.size(), Percentile(med, 0.5),
+                Percentile(med, 0.99), worst, Percentile(first, 0.99), worst_first);
+    double cands = 0, fallbacks = 0, points = 0;
+    for (const PlanReplay& p : r)
+      cands += p.phases.candidates, fallbacks += p.phases.fallbacks, points += p.phases.points;
+    const double n = static_cast<double>(std::max<size_t>(1, r.size()));
+    std::printf("    %-36s %10s %10s   (per stop: %.2f candidates, %.0f obstacle points; %.0f fallbacks)\n",
+                "phase", "mean", "p99", cands / n, points / n, fallbacks);
+    for (const Phase& ph : phases) {
+      std::vector<double> v;
+      for (const PlanReplay& p : r) v.push_back(p.phases.*ph.field * 1e6);
+      double mean = 0;
+      for (double x : v) mean += x / std::max<size_t>(1, v.size());
+      std::printf("    %-36s %10.1f %10.1f\n", ph.name, mean, Percentile(v, 0.99));
+    }
+    std::vector<double> rest;
+    for (const PlanReplay& p : r) rest.push_back(p.median_us - p.phases.Total() * 1e6);
+    double mean = 0;
+    for (double x : rest) mean += x / std::max<size_t>(1, rest.size());
+    std::printf("    %-36s %10.1f %10.1f\n", "rest of the step (monitor, records)", mean, Percentile(rest, 0.99));
+  }
+}
+
 int Bench(const BenchOptions& o) {
   try {
     if (o.trials < 1) throw InputError("--trials: expected at least 1");
@@ -191,6 +298,7 @@ int Bench(const BenchOptions& o) {
       }
       std::printf("  (capture runs render and encode at once on two cores: its limit is the slower of the two)\n");
     }
+    if (o.plan_trials > 0) PrintPlans(o);
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "skystop bench: %s\n", e.what());
@@ -208,8 +316,12 @@ void RegisterBench(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--trials", o->trials, "trials per configuration")->check(IntRangeCheck(1, 10000))->capture_default_str();
   sub->add_option("--seed", o->seed, "first seed")->check(SeedCheck())->capture_default_str();
   sub->add_flag("--capture", o->capture, "also time offscreen capture at 640x480 and 1280x720, and its render and encode apart");
+  sub->add_option("--plans", o->plan_trials,
+                  "also replay the stop plans of N trials per arena (forest, warehouse), timed by phase")
+      ->check(IntRangeCheck(0, 10000));
   sub->footer("Example: skystop bench --trials 3   (the real-time factors of the README)\n"
-              "         skystop bench --trials 1 --capture");
+              "         skystop bench --trials 1 --capture\n"
+              "         skystop bench --trials 1 --plans 20");
   commands->push_back({sub, [o] { return Bench(*o); }});
 }
 

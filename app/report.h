@@ -60,10 +60,10 @@ ExperimentMeta ReadMeta(const std::string& path);
 /// Sorts trial and stop rows into the canonical order (world order, mode order, seed, t).
 void SortRows(const ExperimentMeta& m, CsvTable* trials, CsvTable* stops);
 
-/// The q-quantile (0..1) of v, linear between order statistics; NaN when v is empty.
 /// The per-stop cost columns of stops.csv (optional: older files lack them).
 const std::vector<CsvColumn>& StopCostCsvColumns();
 
+/// The q-quantile (0..1) of v, linear between order statistics; NaN when v is empty.
 double Percentile(std::vector<double> v, double q);
 
 /// Writes plot_dir/plots.gp and runs gnuplot on it (its errors in plot_dir/gnuplot.log).

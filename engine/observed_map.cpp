@@ -1,10 +1,10 @@
 #include "engine/observed_map.h"
 
 #include "engine/errors.h"
-#include "engine/nanoflann_include.h"
 #include <octomap/OcTree.h>
 
 #include <algorithm>
+#include <array>
 #include <climits>
 #include <cmath>
 #include <cstdlib>
@@ -16,57 +16,9 @@
 
 namespace skystop {
 
-/// The occupied cell centres, in insertion order, as nanoflann's dataset (held behind a
-/// pointer: the KD-tree refers to it, and a moved map keeps its address).
+/// The occupied cell centres, in insertion order (for drawing and the reference test).
 struct ObservedMap::Cloud {
   std::vector<Eigen::Vector3f> pts;
-  size_t kdtree_get_point_count() const { return pts.size(); }
-  float kdtree_get_pt(size_t i, size_t d) const { return pts[i][static_cast<int>(d)]; }
-  template <class B>
-  bool kdtree_get_bbox(B&) const { return false; }
-};
-
-struct ObservedMap::Index {
-  using Base = nanoflann::KDTreeSingleIndexDynamicAdaptor<
-      nanoflann::L2_Simple_Adaptor<float, Cloud>, Cloud, 3, size_t>;
-  /// The dynamic index, with a deep copy: the sub-trees' nodes cloned as they are (not
-  /// rebuilt), so a copy has the same shape, points in the same order, and answers the same.
-  struct Tree : Base {
-    using Base::Base;
-    void CopyFrom(const Tree& o) {
-      SKYSTOP_CHECK(this->index.size() == o.index.size());
-      this->m_leaf_max_size = o.m_leaf_max_size;
-      this->pointCount = o.pointCount;
-      this->treeIndex = o.treeIndex;  // (assigned in place: the sub-trees refer to this vector)
-      this->removedPoints = o.removedPoints;
-      for (size_t i = 0; i < this->index.size(); ++i) CopySub(o.index[i], &this->index[i]);
-    }
-
-   private:
-    using Sub = typename Base::index_container_t;
-    using Node = typename Sub::Node;
-    static void CopySub(const Sub& from, Sub* to) {
-      to->freeIndex(*to);
-      to->vAcc = from.vAcc;
-      to->m_leaf_max_size = from.m_leaf_max_size;
-      to->m_size = from.m_size;
-      to->m_size_at_index_build = from.m_size_at_index_build;
-      to->dim = from.dim;
-      to->root_bbox = from.root_bbox;
-      to->root_node = Clone(from.root_node, &to->pool);
-    }
-    static Node* Clone(const Node* n, nanoflann::PooledAllocator* pool) {
-      if (n == nullptr) return nullptr;
-      Node* c = pool->template allocate<Node>();
-      *c = *n;
-      c->child1 = Clone(n->child1, pool);
-      c->child2 = Clone(n->child2, pool);
-      return c;
-    }
-  };
-  explicit Index(const Cloud& c)
-      : tree(3, c, nanoflann::KDTreeSingleIndexAdaptorParams(16), size_t(1) << 24) {}
-  Tree tree;
 };
 
 namespace {
@@ -181,7 +133,6 @@ ObservedMap::ObservedMap(double res, const Eigen::Vector3d& lo, const Eigen::Vec
     }
   }
   cloud_ = std::make_unique<Cloud>();
-  index_ = std::make_unique<Index>(*cloud_);
   tree_ = std::make_unique<octomap::OcTree>(res);
 }
 
@@ -230,17 +181,9 @@ void ObservedMap::CopyFrom(const ObservedMap& o) {
     done_.reset(static_cast<uint64_t*>(std::malloc(size_t(done_words_) * sizeof(uint64_t))));
     std::copy(o.done_.get(), o.done_.get() + done_words_, done_.get());
   }
-  indexed_ = o.indexed_;
   free_count_ = o.free_count_;
-  // The KD-tree: into this map's own when it has one (an assignment: its buffers are
-  // reused), else into one built over no points (nanoflann would otherwise index its
-  // dataset at construction), then made a copy of the original's tree.
-  if (!index_) {
-    cloud_ = std::make_unique<Cloud>();
-    index_ = std::make_unique<Index>(*cloud_);
-  }
+  if (!cloud_) cloud_ = std::make_unique<Cloud>();
   cloud_->pts = o.cloud_->pts;
-  index_->tree.CopyFrom(o.index_->tree);
   tree_ = std::make_unique<octomap::OcTree>(*o.tree_);
   tree_dirty_ = o.tree_dirty_;
 }
@@ -659,35 +602,79 @@ MapUpdateStats ObservedMap::Insert(const Scan& scan) {
     }
     if (r.hit) MarkOccupied(int(std::floor(e.x())), int(std::floor(e.y())), int(std::floor(e.z())), &st);
   }
-  const size_t occupied = cloud_->pts.size();
-  if (occupied > indexed_) {
-    index_->tree.addPoints(indexed_, occupied - 1);
-    indexed_ = occupied;
-  }
   return st;
+}
+
+template <class Visit>
+void ObservedMap::ForEachOccupiedNear(const Eigen::Vector3d& p, double radius,
+                                      const Visit& visit) const {
+  if (cloud_->pts.empty() || !(radius >= 0.0)) return;
+  const float q[3] = {float(p.x()), float(p.y()), float(p.z())};
+  int lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    // One cell of slack each side: the caller's float test decides.
+    lo[a] = std::max(lo_cell_[a], int(std::floor((p[a] - radius) / res_)) - 1);
+    hi[a] = std::min(hi_cell_[a], int(std::floor((p[a] + radius) / res_)) + 1);
+    if (lo[a] > hi[a]) return;
+  }
+  // The centres' coordinates per axis over the box, as MarkOccupied rounds them. (Read from
+  // a table: GCC 12 at -O3 drops the float rounding of float((x + 0.5) r) when it converts a
+  // pair of them together and the result is widened again; the table keeps the floats.)
+  std::array<std::vector<float>, 3> axis;  // local: queries on one map may run concurrently
+  for (int a = 0; a < 3; ++a) {
+    axis[a].resize(size_t(hi[a] - lo[a] + 1));
+    for (int i = lo[a]; i <= hi[a]; ++i) axis[a][size_t(i - lo[a])] = float((i + 0.5) * res_);
+  }
+  for (int bz = lo[2] >> 4; bz <= hi[2] >> 4; ++bz) {
+    for (int by = lo[1] >> 4; by <= hi[1] >> 4; ++by) {
+      for (int bx = lo[0] >> 4; bx <= hi[0] >> 4; ++bx) {
+        const Block* b = FindBlock(bx, by, bz);
+        if (!b) continue;
+        for (int c = 0; c < 64; ++c) {
+          uint64_t m = b->occ[c];
+          if (!m) continue;
+          const int x0 = bx * kB + (c & 3) * 4, y0 = by * kB + ((c >> 2) & 3) * 4,
+                    z0 = bz * kB + (c >> 4) * 4;
+          if (x0 > hi[0] || x0 + 3 < lo[0] || y0 > hi[1] || y0 + 3 < lo[1] || z0 > hi[2] ||
+              z0 + 3 < lo[2])
+            continue;
+          while (m) {
+            const int bit = __builtin_ctzll(m);
+            m &= m - 1;
+            const int x = x0 + (bit & 3), y = y0 + ((bit >> 2) & 3), z = z0 + (bit >> 4);
+            if (x < lo[0] || x > hi[0] || y < lo[1] || y > hi[1] || z < lo[2] || z > hi[2]) continue;
+            const float cx = axis[0][size_t(x - lo[0])], cy = axis[1][size_t(y - lo[1])],
+                        cz = axis[2][size_t(z - lo[2])];
+            // Squared distance as nanoflann's L2_Simple_Adaptor sums it (float, x, y, z).
+            const float dx = q[0] - cx, dy = q[1] - cy, dz = q[2] - cz;
+            float d2 = dx * dx;
+            d2 += dy * dy;
+            d2 += dz * dz;
+            visit(d2, cx, cy, cz);
+          }
+        }
+      }
+    }
+  }
 }
 
 void ObservedMap::OccupiedWithin(const Eigen::Vector3d& p, double radius,
                                  std::vector<Eigen::Vector3d>* out) const {
-  if (indexed_ == 0) return;
-  const float q[3] = {float(p.x()), float(p.y()), float(p.z())};
-  std::vector<std::pair<size_t, float>> hits;
-  nanoflann::RadiusResultSet<float, size_t> rs(float(radius * radius), hits);
-  index_->tree.findNeighbors(rs, q, nanoflann::SearchParams(32, 0, false));
-  out->reserve(out->size() + hits.size());
-  for (const auto& h : hits) out->push_back(cloud_->pts[h.first].cast<double>());
+  // Strictly below float(radius^2), nanoflann's radius test: the set its radius search over
+  // the centres returned (the reference test checks it against one); in the blocks' order.
+  const float r2 = float(radius * radius);
+  ForEachOccupiedNear(p, radius, [&](float d2, float x, float y, float z) {
+    if (d2 < r2) out->emplace_back(double(x), double(y), double(z));
+  });
 }
 
 double ObservedMap::Clearance(const Eigen::Vector3d& p, double max_distance) const {
-  if (indexed_ == 0) return max_distance;
-  const float q[3] = {float(p.x()), float(p.y()), float(p.z())};
-  size_t idx = 0;
-  float d2 = 0;
-  nanoflann::KNNResultSet<float, size_t> rs(1);
-  rs.init(&idx, &d2);
-  index_->tree.findNeighbors(rs, q, nanoflann::SearchParams());
-  if (rs.size() == 0) return max_distance;
-  return std::min(max_distance, double(std::sqrt(d2)));
+  // The nearest centre's float distance, as nanoflann's nearest-neighbour search gave it;
+  // any centre beyond the box is farther than max_distance.
+  float best = std::numeric_limits<float>::infinity();
+  ForEachOccupiedNear(p, max_distance, [&](float d2, float, float, float) { best = std::min(best, d2); });
+  if (!std::isfinite(best)) return max_distance;
+  return std::min(max_distance, double(std::sqrt(best)));
 }
 
 safety::Occupancy ObservedMap::OccupancyAt(const Eigen::Vector3d& p) const {

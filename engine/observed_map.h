@@ -21,8 +21,11 @@
 //    with `eager_tree`, every changed cell goes to it as the scan is integrated (lazy inner
 //    nodes). Both give the same tree; eager mode costs about a microsecond per new cell
 //    (see the README's map figures), which a 100x-real-time trial cannot afford;
-//  * occupied cell centres go into a nanoflann KD-tree with incremental inserts, which
-//    answers the nearest-point and radius queries.
+//  * the radius and nearest-point queries (OccupiedWithin: the monitor every step and each
+//    stop plan's obstacle set; Clearance) read the blocks' occupancy bits over the query's
+//    box and compute each centre's distance as a nanoflann KD-tree over the centres did (in
+//    float), so they answer exactly as it did (the reference test keeps such a tree); no
+//    index is kept, so a scan adds nothing to keep up and a saved state copies none.
 // Cells are aligned like octomap's keys: cell i spans [i r, (i + 1) r).
 
 #include "engine/sensor.h"
@@ -30,6 +33,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -94,8 +98,11 @@ class ObservedMap final : public safety::MapQuery {
   void ForEachKnownCube(F&& f) const;
 
  private:
-  struct Cloud;  // the occupied cell centres, nanoflann's dataset
-  struct Index;
+  struct Cloud;  // the occupied cell centres, in insertion order
+  /// Calls visit(d2, x, y, z) for every occupied centre in the box p +- radius (a cell of
+  /// slack), d2 its squared distance from p summed in float.
+  template <class Visit>
+  void ForEachOccupiedNear(const Eigen::Vector3d& p, double radius, const Visit& visit) const;
   /// 16^3 cells as two bitsets (1 KB, so that the hot working set stays in cache):
   /// known (observed at all) and occupied. Unknown = !known. `full`: bit c is set when all
   /// 64 cells of cube c are known (known[c] == ~0).
@@ -151,11 +158,9 @@ class ObservedMap final : public safety::MapQuery {
   long cube_nx_ = 0, cube_nxy_ = 0;
   void SetCubeDone(int cx, int cy, int cz);
   void CopyFrom(const ObservedMap& o);
-  size_t indexed_ = 0;
   long grid_count_ = 0, done_words_ = 0;
   size_t free_count_ = 0;
   std::unique_ptr<Cloud> cloud_;
-  std::unique_ptr<Index> index_;
   std::unique_ptr<octomap::OcTree> tree_;
   mutable bool tree_dirty_ = false;
 };

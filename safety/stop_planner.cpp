@@ -1,6 +1,7 @@
 #include "safety/stop_planner.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -197,26 +198,46 @@ bool StopPlanner::CollisionFree(const StopTrajectory& traj, const MapQuery& map,
 
 bool StopPlanner::Plan(double t0, const VehicleState& state, const MapQuery& map,
                        uint64_t seed, StopTrajectory* out) {
+  // With a profile attached, each phase's wall time is added to its field (lap() reads the
+  // clock once per phase boundary; without one it reads nothing).
+  using Clock = std::chrono::steady_clock;
+  Clock::time_point mark = profile_ ? Clock::now() : Clock::time_point{};
+  auto lap = [&](double PlanProfile::*phase) {
+    if (!profile_) return;
+    const Clock::time_point now = Clock::now();
+    profile_->*phase += std::chrono::duration<double>(now - mark).count();
+    mark = now;
+  };
+  if (profile_) ++profile_->plans;
   grid_.clear();
   cost_.clear();
   samples_.clear();
   verdicts_.clear();
   tried_ = 0;
   Gather(state, map);
+  lap(&PlanProfile::gather);
+  if (profile_) profile_->points += static_cast<long>(obstacles_.points().size());
   if (state.v_W.norm() > 0.0) {
     BuildEscapeGrid(params_, state.p_W, state.v_W, map, obstacles_, bounds_, &grid_, &cost_);
+    lap(&PlanProfile::grid);
     StratifiedSample(params_, cost_, seed, &samples_);
+    lap(&PlanProfile::sampling);
   }
   verdicts_.assign(samples_.size(), kUntried);
   for (size_t c = 0; c < samples_.size(); ++c) {
     ++tried_;
+    if (profile_) ++profile_->candidates;
     StopTrajectory traj;
     double peak = 0.0;
-    if (!Solve(t0, state, grid_[samples_[c]], &traj, &peak)) {
+    const bool feasible = Solve(t0, state, grid_[samples_[c]], &traj, &peak);
+    lap(&PlanProfile::solve);
+    if (!feasible) {
       verdicts_[c] = kInfeasible;
       continue;
     }
-    if (!CollisionFree(traj, map, peak)) {
+    const bool free = CollisionFree(traj, map, peak);
+    lap(&PlanProfile::collision);
+    if (!free) {
       verdicts_[c] = kCollides;
       continue;
     }
@@ -225,6 +246,8 @@ bool StopPlanner::Plan(double t0, const VehicleState& state, const MapQuery& map
     return true;
   }
   *out = Fallback(t0, state, map, /*gather=*/false);
+  if (profile_) ++profile_->fallbacks;
+  lap(&PlanProfile::fallback);
   return false;
 }
 

@@ -87,6 +87,20 @@ bool ThrustFeasible(const SafetyParams& params, const Eigen::Vector3d& a_W);
 bool Feasible(const SafetyParams& params, const StopTrajectory& traj,
               double* peak_speed = nullptr);
 
+/// Where plans' time went, by phase (wall clock, seconds, summed over the plans made while it
+/// is attached with StopPlanner::SetProfile; benchmarks only: a trial attaches none).
+struct PlanProfile {
+  double gather = 0;     ///< the local obstacle set (LocalObstacles::Build, the start's clearance)
+  double grid = 0;       ///< the escape grid and its map queries, costed (BuildEscapeGrid)
+  double sampling = 0;   ///< stratified sampling on cost rank
+  double solve = 0;      ///< candidates' duration search and feasibility (Solve)
+  double collision = 0;  ///< candidates' collision checks against the map (CollisionFree)
+  double fallback = 0;   ///< the goal-free fallback, when no candidate passed
+  int plans = 0, candidates = 0, fallbacks = 0;
+  long points = 0;  ///< occupied points gathered into the local obstacle sets
+  double Total() const { return gather + grid + sampling + solve + collision + fallback; }
+};
+
 /// Plans stops. Owns its scratch buffers (reused plan to plan).
 class StopPlanner {
  public:
@@ -94,6 +108,9 @@ class StopPlanner {
 
   void SetBounds(const Bounds& bounds) { bounds_ = bounds; }
   const Bounds& bounds() const { return bounds_; }
+  /// Times each phase of every Plan() into *profile (nullptr: none, the default). A copy of
+  /// the planner writes to the same profile.
+  void SetProfile(PlanProfile* profile) { profile_ = profile; }
 
   /// The paper's plan: escape grid, stratified candidates, first safe and feasible one.
   /// Returns true for an escape, false when it fell back (out holds the fallback then).
@@ -138,6 +155,7 @@ class StopPlanner {
   std::vector<int> samples_, verdicts_;
   int tried_ = 0;
   double required_clearance_ = 0.0;
+  PlanProfile* profile_ = nullptr;
 };
 
 }  // namespace skystop::safety

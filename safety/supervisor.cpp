@@ -185,6 +185,7 @@ void Supervisor::SetBounds(const Eigen::Vector3d& lo_W, const Eigen::Vector3d& h
   impl_->planner.SetBounds(b);
 }
 
+void Supervisor::SetPlanProfile(PlanProfile* profile) { impl_->planner.SetProfile(profile); }
 SupervisorState Supervisor::state() const { return impl_->state; }
 Phase Supervisor::phase() const { return impl_->phase; }
 const StopRecord& Supervisor::LastStop() const { return impl_->last_stop; }

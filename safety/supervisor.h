@@ -17,6 +17,8 @@
 
 namespace skystop::safety {
 
+struct PlanProfile;  // stop_planner.h
+
 /// Which safety method runs: none, the paper's method, or a baseline.
 enum class Method { kOff, kOn, kBrake, kLimiter };
 
@@ -145,6 +147,10 @@ class Supervisor {
   /// Escape points and stop trajectories must stay inside [lo_W, hi_W] shrunk by
   /// vehicle_radius + collision_margin (default: unbounded). Call before the first Step().
   void SetBounds(const Eigen::Vector3d& lo_W, const Eigen::Vector3d& hi_W);
+
+  /// Times the phases of every stop plan into *profile (benchmarks; nullptr: none). Copies
+  /// of this supervisor write to the same profile.
+  void SetPlanProfile(PlanProfile* profile);
 
   SupervisorState state() const;
   Phase phase() const;                     ///< of the latest Step()

@@ -7,7 +7,7 @@
 //  * the occupied-centre list, in order, bit for bit; FreeCells();
 //  * the counters that describe the map (rays, new free, new occupied cells);
 //  * the answers to OccupancyAt / Clearance / OccupiedWithin at random points (exact
-//    equality, OccupiedWithin in order);
+//    equality, OccupiedWithin as a set: the same points, each exactly);
 // and at the end of each run every cell over the bounds (plus a margin) through OccupancyAt.
 // Scans: every scan of whole trials (forest and warehouse, the operator pilot, safety on),
 // replayed from the trial's own sensor stream along its flown path, and random synthetic
@@ -130,14 +130,22 @@ class Comparer {
         ADD_FAILURE() << what << ": Clearance(" << p.transpose() << ") " << qa << " vs " << qb;
         return false;
       }
-      const double radius = rng_.Uniform(0.1, 3.0);
+      const double radius = rng_.Uniform(0.1, 4.0);
       pa.clear();
       pb.clear();
       m.OccupiedWithin(p, radius, &pa);
       r.OccupiedWithin(p, radius, &pb);
+      // The same points (the reference's come in its KD-tree's order, the map's in its
+      // blocks'; the contract is unsorted), each exactly.
+      auto lexicographic = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+        return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+      };
+      std::sort(pa.begin(), pa.end(), lexicographic);
+      std::sort(pb.begin(), pb.end(), lexicographic);
       if (pa != pb) {
+        for (size_t i = 0; i < pa.size() && i < pb.size(); ++i) if (pa[i] != pb[i]) { printf("%zu: %.17g %.17g %.17g vs %.17g %.17g %.17g\n", i, pa[i].x(), pa[i].y(), pa[i].z(), pb[i].x(), pb[i].y(), pb[i].z()); }
         ADD_FAILURE() << what << ": OccupiedWithin(" << p.transpose() << ", " << radius << ") "
-                      << pa.size() << " vs " << pb.size() << " points (or their order)";
+                      << pa.size() << " vs " << pb.size() << " points (or which)";
         return false;
       }
     }
