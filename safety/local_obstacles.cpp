@@ -37,6 +37,20 @@ void LocalObstacles::Build(const MapQuery& map, const Eigen::Vector3d& centre_W,
   for (size_t p = 0; p < points_.size(); ++p) sorted_[cursor_[bucket_of_[p]]++] = points_[p];
 }
 
+void LocalObstacles::Reserve(size_t points, size_t buckets) {
+  // assign() writes the memory, so its pages are faulted in now; clear() keeps the capacity.
+  points_.assign(points, Eigen::Vector3d::Zero());
+  sorted_.assign(points, Eigen::Vector3d::Zero());
+  bucket_of_.assign(points, 0);
+  start_.assign(buckets + 1, 0);
+  cursor_.assign(buckets, 0);
+  points_.clear();
+  sorted_.clear();
+  bucket_of_.clear();
+  start_.clear();
+  cursor_.clear();
+}
+
 bool LocalObstacles::Covered(const Eigen::Vector3d& p_W, double radius) const {
   return (p_W - centre_W_).norm() + radius <= radius_;
 }

@@ -25,6 +25,11 @@ class LocalObstacles {
   /// True when some occupied cell centre lies strictly closer than `radius` to p_W.
   bool AnyWithin(const Eigen::Vector3d& p_W, double radius) const;
 
+  /// Allocates (and touches) the buffers for `points` points and `buckets` buckets, so that
+  /// a Build within them allocates nothing (the first plan of a trial paid ~1.5 ms of page
+  /// faults otherwise).
+  void Reserve(size_t points, size_t buckets);
+
   const std::vector<Eigen::Vector3d>& points() const { return points_; }
   /// Queries that fell back to the map since the last Build (for tests and benchmarks).
   int fallbacks() const { return fallbacks_; }

@@ -93,14 +93,37 @@ bool Feasible(const SafetyParams& params, const StopTrajectory& traj, double* pe
   return true;
 }
 
+namespace {
+/// The gather radius for a speed (the ball the grid's clearances and the candidates' checks
+/// stay in: the grid's corner, plus the clearance cap or the free run, plus a grid spacing).
+double GatherRadius(const SafetyParams& p, double speed) {
+  const double L = GridHalfExtent(p, speed);
+  const double cap = std::max(p.escape_d_reference, Inset(p));
+  const double run = p.escape_f_weight > 0.0 ? p.escape_f_reference : 0.0;
+  return std::sqrt(2.0 * L * L + p.grid_z_half_extent * p.grid_z_half_extent) +
+         std::max(cap, run + Inset(p)) + p.grid_spacing;
+}
+}  // namespace
+
+StopPlanner::StopPlanner(const SafetyParams& params) : params_(params) {
+  // Plans allocate nothing up to these sizes: the largest grid, 100 samples, 16 k obstacle
+  // points (a warehouse plan gathers ~9 k) and the buckets of the largest ball (capped at 2^20).
+  const double h = std::max(params_.grid_spacing, 1e-3);
+  const double nxy = 2.0 * std::floor(params_.grid_extent_max / h) + 1.0;
+  const double nz = 2.0 * std::floor(params_.grid_z_half_extent / h) + 1.0;
+  const size_t grid = static_cast<size_t>(std::min(nxy * nxy * nz, double(1 << 20)));
+  grid_.reserve(grid);
+  cost_.reserve(grid);
+  samples_.reserve(128);
+  verdicts_.reserve(128);
+  const double cell = BucketCell(params_);
+  const double r = GatherRadius(params_, 1e9);  // the grid's extent is capped: any speed
+  const double n = std::ceil(2.0 * r / cell);
+  obstacles_.Reserve(1 << 14, static_cast<size_t>(std::min(n * n * n, double(1 << 20))));
+}
+
 void StopPlanner::Gather(const VehicleState& state, const MapQuery& map) {
-  const double L = GridHalfExtent(params_, state.v_W.norm());
-  const double cap = std::max(params_.escape_d_reference, Inset(params_));
-  const double run = params_.escape_f_weight > 0.0 ? params_.escape_f_reference : 0.0;
-  const double radius =
-      std::sqrt(2.0 * L * L + params_.grid_z_half_extent * params_.grid_z_half_extent) +
-      std::max(cap, run + Inset(params_)) + params_.grid_spacing;
-  obstacles_.Build(map, state.p_W, radius, BucketCell(params_));
+  obstacles_.Build(map, state.p_W, GatherRadius(params_, state.v_W.norm()), BucketCell(params_));
   // A start already near the inset (a stop issued near an obstacle) may not get much
   // closer, rather than must be clear by the inset: every candidate would fail its first
   // samples otherwise. The slack is what the stop unavoidably travels towards it.

@@ -104,7 +104,9 @@ struct PlanProfile {
 /// Plans stops. Owns its scratch buffers (reused plan to plan).
 class StopPlanner {
  public:
-  explicit StopPlanner(const SafetyParams& params) : params_(params) {}
+  /// Reserves the scratch buffers for the largest grid the parameters allow and a gathered
+  /// obstacle set of typical size (see Reserve()).
+  explicit StopPlanner(const SafetyParams& params);
 
   void SetBounds(const Bounds& bounds) { bounds_ = bounds; }
   const Bounds& bounds() const { return bounds_; }
