@@ -492,7 +492,7 @@ std::string TableTwoSection(const CsvTable& trials, const CsvTable& stops, const
   std::ostringstream md;
   // Table II
   md << "\n## Table II: stops issued (modes that stop)\n\n";
-  md << "| environment | mode | stops per trial | velocity at stop (m/s) | obstacle distance at stop (m) | fallback stops | candidates tried | plan time median / p99 (µs) |\n";
+  md << "| environment | mode | stops per trial | velocity at stop (m/s) | obstacle distance at stop (m) | fallback stops | candidates tried | plan time median / p99 / worst (µs) |\n";
   md << "|---|---|---|---|---|---|---|---|\n";
   for (const std::string& w : m.world_names) {
     for (const std::string& mode : m.modes) {
@@ -510,8 +510,9 @@ std::string TableTwoSection(const CsvTable& trials, const CsvTable& stops, const
         cand.push_back(std::stod(r[sc]));
         fallback += r[sk] == "fallback";
       }
-      char pl[64];
-      std::snprintf(pl, sizeof pl, "%.0f / %.0f", Percentile(plan, 0.5), Percentile(plan, 0.99));
+      char pl[80];
+      std::snprintf(pl, sizeof pl, "%.0f / %.0f / %.0f", Percentile(plan, 0.5), Percentile(plan, 0.99),
+                    Percentile(plan, 1.0));
       md << "| " << w << " | " << mode << " | " << Fmt(MeanSd(per_trial), 1) << " | "
          << Fmt(MeanSd(vel)) << " | " << Fmt(MeanSd(dist)) << " | " << fallback << " of "
          << vel.size() << " | " << Fmt(MeanSd(cand), 1) << " | " << (plan.empty() ? "n/a" : pl)

@@ -896,4 +896,33 @@ TEST(BenchCapture, PrintsCaptureRenderOnlyEncodeOnlyAndTheRatios) {
   EXPECT_NEAR(std::stod(m[5]), encode / capture, 0.01 + 0.01 * encode / capture);
 }
 
+TEST(BenchPlans, ReplaysTheStopsOfRealTrialsInBothArenasWithTheirPhases) {
+  const Result r = RunSkystop({"bench", "--trials", "1", "--plans", "1", "--seed", "3"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("stop plans of real trials"), std::string::npos) << r.out;
+  for (const char* arena : {"forest", "warehouse"}) {
+    // arena, stops, median, p99, worst of the median replays; p99 and worst of the first.
+    const std::regex row(std::string("\\n  ") + arena + " +([0-9]+) +([0-9]+) +([0-9]+) +([0-9]+) +([0-9]+) +([0-9]+)\\n");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(r.out, m, row)) << arena << "\n" << r.out;
+    EXPECT_GT(std::stoi(m[1]), 0) << arena << ": the operator stops in every arena";
+    EXPECT_LE(std::stod(m[2]), std::stod(m[3]));
+    EXPECT_LE(std::stod(m[3]), std::stod(m[4]));
+    // The phases follow the arena's row; the candidates' phases and the fallback are there.
+    const std::string after = m.suffix();
+    for (const char* phase : {"local obstacle set", "escape grid + map queries", "sampling",
+                              "candidates: duration + feasibility", "candidates: collision checks",
+                              "fallback", "rest of the step"})
+      EXPECT_NE(after.find(phase), std::string::npos) << arena << ": " << phase;
+  }
+  // The same stops as a run of that trial reports.
+  const Result run = RunSkystop({"run", "--world", "forest", "--safety", "on", "--seed", "3", "--json"});
+  ASSERT_EQ(run.code, 0) << run.err;
+  const nlohmann::json j = nlohmann::json::parse(run.out);
+  const std::regex forest("\\n  forest +([0-9]+) ");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, forest));
+  EXPECT_EQ(std::stoul(m[1]), j["stops"].size());
+}
+
 }  // namespace bench_capture

@@ -212,6 +212,36 @@ TEST(Plan, BoxedInFallsBack) {
   EXPECT_GT(t.EndPosition().x(), s.p_W.x());  // it stops ahead, along its velocity
 }
 
+TEST(PlanProfile, TimesEachPhaseWithoutChangingThePlan) {
+  SafetyParams p;
+  TestMap map(0.1);
+  map.AddFree({-10, -10, 0}, {0.85, 10, 5});
+  map.AddBox({0.9, -3, 0.5}, {1.0, 3, 2.5});  // boxed in: every phase runs, the fallback too
+  map.AddFree({-10, -10, 0}, {10, 10, 5});
+  const VehicleState boxed = Moving({0.05, 0.05, 1.55}, {4, 0, 0});
+  const VehicleState open = Moving({-5, 0, 1.5}, {2, 0.2, 0});
+  for (const VehicleState& s : {boxed, open}) {
+    StopPlanner plain(p), timed(p);
+    PlanProfile prof;
+    timed.SetProfile(&prof);
+    StopTrajectory a, b;
+    const bool ea = plain.Plan(1.0, s, map, 7, &a), eb = timed.Plan(1.0, s, map, 7, &b);
+    EXPECT_EQ(ea, eb);
+    EXPECT_EQ(a.EndPosition(), b.EndPosition());
+    EXPECT_EQ(a.duration, b.duration);
+    EXPECT_EQ(plain.candidates_tried(), timed.candidates_tried());
+    EXPECT_EQ(prof.plans, 1);
+    EXPECT_EQ(prof.candidates, timed.candidates_tried());
+    EXPECT_EQ(prof.fallbacks, eb ? 0 : 1);
+    EXPECT_EQ(prof.points, static_cast<long>(timed.obstacles().points().size()));
+    EXPECT_GT(prof.gather, 0.0);
+    EXPECT_GT(prof.grid, 0.0);
+    EXPECT_GT(prof.solve, 0.0);
+    EXPECT_EQ(prof.fallback > 0.0, !eb);
+    EXPECT_NEAR(prof.Total(), prof.gather + prof.grid + prof.sampling + prof.solve + prof.collision + prof.fallback, 1e-12);
+  }
+}
+
 TEST(Plan, AllUnknownAheadFallsBack) {
   SafetyParams p;
   TestMap map(0.1);  // nothing observed free at all
