@@ -31,6 +31,10 @@ void AddVideoFlags(CLI::App* sub, VideoOptions* vo) {
   sub->add_option("--to", vo->to, "render up to this sim time (s)");
   sub->add_option("--around-stops", vo->around_stops,
                   "render only the time from S s before each safety stop to S s after its hand-back");
+  sub->add_option("--x264-preset", vo->preset,
+                  "H.264 speed preset: ultrafast .. placebo (slower: smaller files at the same --crf)")
+      ->capture_default_str();
+  sub->add_option("--crf", vo->crf, "H.264 quality, 0..51 (lower: better, bigger)")->capture_default_str();
 }
 
 struct VideoCapture::Impl {
@@ -57,10 +61,13 @@ struct VideoCapture::Impl {
       if (t >= w.first - 1e-9 && t <= w.second + 1e-9) return true;
     return false;
   }
+  /// Frames Finish() adds, holding the last one so that the outcome can be read (0.5 s).
+  long HoldFrames() const { return std::lround(0.5 * opt.fps); }
+  /// At most this many frames in all: the windows over the time limit, and the hold.
   long Expected() const {
     double span = 0;
     for (const auto& w : windows) span += std::max(0.0, std::min(w.second, max_time) - w.first);
-    return static_cast<long>(std::ceil(span * opt.fps)) + 1;
+    return static_cast<long>(std::ceil(span * opt.fps)) + 1 + HoldFrames();
   }
 };
 
@@ -102,6 +109,8 @@ VideoCapture::VideoCapture(const VideoOptions& o, const Trial& trial) : impl_(st
   vo.width = m.w;
   vo.height = m.h;
   vo.fps = o.fps;
+  vo.preset = o.preset;
+  vo.crf = o.crf;
   m.writer = std::make_unique<render::VideoWriter>(vo);  // checks ffmpeg, paths, size up front
   m.renderer = std::make_unique<render::OffscreenRenderer>(m.w, m.h);
   m.expected = m.Expected();
@@ -177,8 +186,7 @@ void VideoCapture::Frame(const Trial& trial) {
 
 void VideoCapture::Finish() {
   Impl& m = *impl_;
-  // Hold the last frame for half a second so the outcome can be read.
-  const long hold = std::lround(0.5 * m.opt.fps);
+  const long hold = m.HoldFrames();
   if (m.frames > 0)
     for (long i = 0; i < hold; ++i) m.writer->Write(m.renderer->rgb().data());
   try {

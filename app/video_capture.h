@@ -27,6 +27,8 @@ struct VideoOptions {
   /// issued to that long after control was returned (--around-stops); AroundStops() gives
   /// the stops, from a first flight of the same trial.
   double around_stops = 0;
+  std::string preset = "superfast";  ///< x264 preset (--x264-preset)
+  int crf = 23;                      ///< x264 quality, 0..51, lower is better (--crf)
 };
 
 /// Validates everything up front (throws InputError), then takes frames as the trial runs.

@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cmath>
@@ -232,8 +233,14 @@ VideoWriter::VideoWriter(const VideoOptions& options) : impl_(std::make_unique<I
                                                          std::to_string(o.width) + "x" + std::to_string(o.height)));
   if (!std::isfinite(o.fps) || o.fps <= 0 || o.fps > 240)
     throw InputError(InputMessage(o.path, 0, "fps", "expected a frame rate in (0, 240], got " + std::to_string(o.fps)));
-  if (o.crf < 0 || o.crf > 51) throw InputError(InputMessage(o.path, 0, "crf", "expected 0..51"));
+  if (o.crf < 0 || o.crf > 51) throw InputError(InputMessage(o.path, 0, "--crf", "expected 0..51, got " + std::to_string(o.crf)));
   if (o.queue_frames < 1) throw InputError(InputMessage(o.path, 0, "queue_frames", "expected >= 1"));
+  static const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast",
+                                         "medium", "slow", "slower", "veryslow", "placebo"};
+  if (std::find(std::begin(kPresets), std::end(kPresets), o.preset) == std::end(kPresets))
+    throw InputError(InputMessage(o.path, 0, "--x264-preset",
+                                  "expected an x264 preset (ultrafast, superfast, veryfast, faster, fast, "
+                                  "medium, slow, slower, veryslow, placebo), got '" + o.preset + "'"));
 
   // 2. The target's directory must exist and be writable.
   std::string dir, base;

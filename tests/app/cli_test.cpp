@@ -581,6 +581,14 @@ TEST_F(Cli, NamesFlagsVersionAndFormatsHelp) {
   ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--video", dir_.path() + "/v.avi"}),
                  {"--video", "ending in .mp4", "'.avi'"});
   EXPECT_FALSE(fs::exists(dir_.path() + "/v.avi"));
+  // The encoder's settings: refused up front, naming the flag and the choices; nothing written.
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--video", dir_.path() + "/p.mp4",
+                             "--x264-preset", "fastest"}),
+                 {"--x264-preset", "ultrafast", "placebo", "'fastest'"});
+  ExpectBadInput(RunSkystop({"run", "--world", world_, "--pilot", pilot_, "--video", dir_.path() + "/p.mp4",
+                             "--crf", "60"}),
+                 {"--crf", "0..51", "60"});
+  EXPECT_FALSE(fs::exists(dir_.path() + "/p.mp4"));
   ExpectBadInput(RunSkystop({"shot", "--world", world_, "--out", dir_.path() + "/s.jpg"}), {"--out", "ending in .png"});
   ExpectBadInput(RunSkystop({"falsify", "--seed", "-1", "--out", dir_.path() + "/f"}), {"--seed"});
 }
