@@ -625,32 +625,56 @@ void ObservedMap::ForEachOccupiedNear(const Eigen::Vector3d& p, double radius,
     axis[a].resize(size_t(hi[a] - lo[a] + 1));
     for (int i = lo[a]; i <= hi[a]; ++i) axis[a][size_t(i - lo[a])] = float((i + 0.5) * res_);
   }
+  // Cubes whose centres all lie farther than this from p are skipped (the float test cannot
+  // take them: its error is ~1e-7 relative; the slack is 1e-4 m).
+  const double reach = radius + 1e-4;
+  const double reach2 = reach * reach;
+  auto gap = [&](int a, int c0) {  // p's distance along axis a to cube cells c0..c0+3's centres
+    const double lo_c = (c0 + 0.5) * res_, hi_c = (c0 + 3.5) * res_;
+    return p[a] < lo_c ? lo_c - p[a] : (p[a] > hi_c ? p[a] - hi_c : 0.0);
+  };
   for (int bz = lo[2] >> 4; bz <= hi[2] >> 4; ++bz) {
     for (int by = lo[1] >> 4; by <= hi[1] >> 4; ++by) {
       for (int bx = lo[0] >> 4; bx <= hi[0] >> 4; ++bx) {
         const Block* b = FindBlock(bx, by, bz);
         if (!b) continue;
-        for (int c = 0; c < 64; ++c) {
-          uint64_t m = b->occ[c];
-          if (!m) continue;
-          const int x0 = bx * kB + (c & 3) * 4, y0 = by * kB + ((c >> 2) & 3) * 4,
-                    z0 = bz * kB + (c >> 4) * 4;
-          if (x0 > hi[0] || x0 + 3 < lo[0] || y0 > hi[1] || y0 + 3 < lo[1] || z0 > hi[2] ||
-              z0 + 3 < lo[2])
-            continue;
-          while (m) {
-            const int bit = __builtin_ctzll(m);
-            m &= m - 1;
-            const int x = x0 + (bit & 3), y = y0 + ((bit >> 2) & 3), z = z0 + (bit >> 4);
-            if (x < lo[0] || x > hi[0] || y < lo[1] || y > hi[1] || z < lo[2] || z > hi[2]) continue;
-            const float cx = axis[0][size_t(x - lo[0])], cy = axis[1][size_t(y - lo[1])],
-                        cz = axis[2][size_t(z - lo[2])];
-            // Squared distance as nanoflann's L2_Simple_Adaptor sums it (float, x, y, z).
-            const float dx = q[0] - cx, dy = q[1] - cy, dz = q[2] - cz;
-            float d2 = dx * dx;
-            d2 += dy * dy;
-            d2 += dz * dz;
-            visit(d2, cx, cy, cz);
+        // The block's cubes that overlap the box, in index order (z, y, x): the visiting
+        // order is the blocks', whatever the box.
+        const int b0[3] = {bx * kB, by * kB, bz * kB};
+        int c_lo[3], c_hi[3];
+        for (int a = 0; a < 3; ++a) {
+          c_lo[a] = std::max(0, (lo[a] - b0[a]) >> 2);
+          c_hi[a] = std::min(3, (hi[a] - b0[a]) >> 2);
+        }
+        for (int cz = c_lo[2]; cz <= c_hi[2]; ++cz) {
+          const int z0 = b0[2] + cz * 4;
+          const double gz = gap(2, z0);
+          for (int cy = c_lo[1]; cy <= c_hi[1]; ++cy) {
+            const int y0 = b0[1] + cy * 4;
+            const double gyz = gap(1, y0) * gap(1, y0) + gz * gz;
+            if (gyz > reach2) continue;
+            for (int cx = c_lo[0]; cx <= c_hi[0]; ++cx) {
+              const int c = (cz * 4 + cy) * 4 + cx;
+              uint64_t m = b->occ[c];
+              if (!m) continue;
+              const int x0 = b0[0] + cx * 4;
+              const double gx = gap(0, x0);
+              if (gx * gx + gyz > reach2) continue;
+              while (m) {
+                const int bit = __builtin_ctzll(m);
+                m &= m - 1;
+                const int x = x0 + (bit & 3), y = y0 + ((bit >> 2) & 3), z = z0 + (bit >> 4);
+                if (x < lo[0] || x > hi[0] || y < lo[1] || y > hi[1] || z < lo[2] || z > hi[2]) continue;
+                const float fx = axis[0][size_t(x - lo[0])], fy = axis[1][size_t(y - lo[1])],
+                            fz = axis[2][size_t(z - lo[2])];
+                // Squared distance as nanoflann's L2_Simple_Adaptor sums it (float, x, y, z).
+                const float dx = q[0] - fx, dy = q[1] - fy, dz = q[2] - fz;
+                float d2 = dx * dx;
+                d2 += dy * dy;
+                d2 += dz * dz;
+                visit(d2, fx, fy, fz);
+              }
+            }
           }
         }
       }
