@@ -693,12 +693,21 @@ void ObservedMap::OccupiedWithin(const Eigen::Vector3d& p, double radius,
 }
 
 double ObservedMap::Clearance(const Eigen::Vector3d& p, double max_distance) const {
-  // The nearest centre's float distance, as nanoflann's nearest-neighbour search gave it;
-  // any centre beyond the box is farther than max_distance.
-  float best = std::numeric_limits<float>::infinity();
-  ForEachOccupiedNear(p, max_distance, [&](float d2, float, float, float) { best = std::min(best, d2); });
-  if (!std::isfinite(best)) return max_distance;
-  return std::min(max_distance, double(std::sqrt(best)));
+  // The nearest centre's float distance, as nanoflann's nearest-neighbour search gave it.
+  // Boxes of growing reach: once the nearest found is inside the reach (by a millimetre, far
+  // beyond the float test's error), nothing outside it can be nearer; any centre beyond
+  // max_distance's box is farther than max_distance.
+  if (cloud_->pts.empty() || !(max_distance >= 0.0)) return max_distance;
+  double reach = std::min(max_distance, 4 * res_);
+  for (;;) {
+    float best = std::numeric_limits<float>::infinity();
+    ForEachOccupiedNear(p, reach, [&](float d2, float, float, float) { best = std::min(best, d2); });
+    const bool found = std::isfinite(best) && double(std::sqrt(best)) <= reach - 1e-3;
+    if (found || reach >= max_distance) {
+      return std::isfinite(best) ? std::min(max_distance, double(std::sqrt(best))) : max_distance;
+    }
+    reach = std::min(max_distance, 2.0 * reach);
+  }
 }
 
 safety::Occupancy ObservedMap::OccupancyAt(const Eigen::Vector3d& p) const {
