@@ -21,6 +21,19 @@ struct ObservedMap::Cloud {
   std::vector<Eigen::Vector3f> pts;
 };
 
+struct ObservedMap::NearCache {
+  std::mutex mutex;  // queries on one map may run concurrently
+  bool valid = false;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  double radius = 0;
+  std::vector<float> xyz;  ///< the centres within radius of centre, x y z each, blocks' order
+};
+
+void ObservedMap::ForgetNear() {
+  if (!near_) near_ = std::make_unique<NearCache>();
+  near_->valid = false;
+}
+
 namespace {
 constexpr int kB = 16;  // block edge in cells
 inline uint64_t BlockKey(int bx, int by, int bz) {
@@ -133,6 +146,7 @@ ObservedMap::ObservedMap(double res, const Eigen::Vector3d& lo, const Eigen::Vec
     }
   }
   cloud_ = std::make_unique<Cloud>();
+  near_ = std::make_unique<NearCache>();
   tree_ = std::make_unique<octomap::OcTree>(res);
 }
 
@@ -184,6 +198,7 @@ void ObservedMap::CopyFrom(const ObservedMap& o) {
   free_count_ = o.free_count_;
   if (!cloud_) cloud_ = std::make_unique<Cloud>();
   cloud_->pts = o.cloud_->pts;
+  ForgetNear();
   tree_ = std::make_unique<octomap::OcTree>(*o.tree_);
   tree_dirty_ = o.tree_dirty_;
 }
@@ -602,13 +617,14 @@ MapUpdateStats ObservedMap::Insert(const Scan& scan) {
     }
     if (r.hit) MarkOccupied(int(std::floor(e.x())), int(std::floor(e.y())), int(std::floor(e.z())), &st);
   }
+  if (st.new_occupied > 0) ForgetNear();
   return st;
 }
 
 template <class Visit>
 void ObservedMap::ForEachOccupiedNear(const Eigen::Vector3d& p, double radius,
                                       const Visit& visit) const {
-  if (cloud_->pts.empty() || !(radius >= 0.0)) return;
+  if (cloud_->pts.empty() || !(radius >= 0.0) || !p.allFinite()) return;
   const float q[3] = {float(p.x()), float(p.y()), float(p.z())};
   int lo[3], hi[3];
   for (int a = 0; a < 3; ++a) {
@@ -687,6 +703,35 @@ void ObservedMap::OccupiedWithin(const Eigen::Vector3d& p, double radius,
   // Strictly below float(radius^2), nanoflann's radius test: the set its radius search over
   // the centres returned (the reference test checks it against one); in the blocks' order.
   const float r2 = float(radius * radius);
+  // A small query inside the cached ball filters the ball's centres (kept in the blocks'
+  // order, so the order is the walk's too); else the ball is taken again around p, a margin
+  // wider. Any centre the float test takes is within radius + 1e-6 of p, so inside the ball
+  // by the slack. A large query (a stop plan's) walks the blocks and leaves the ball alone.
+  constexpr double kCachedMax = 2.5, kMargin = 0.3, kSlack = 1e-3;  // m
+  if (near_ && radius >= 0.0 && radius <= kCachedMax && p.allFinite()) {
+    NearCache& c = *near_;
+    std::lock_guard<std::mutex> lock(c.mutex);
+    if (!(c.valid && (p - c.centre).norm() + radius + kSlack <= c.radius)) {
+      c.xyz.clear();
+      c.centre = p;
+      c.radius = radius + kMargin;
+      const float R2 = float(c.radius * c.radius);
+      ForEachOccupiedNear(p, c.radius, [&](float d2, float x, float y, float z) {
+        if (d2 < R2) c.xyz.insert(c.xyz.end(), {x, y, z});
+      });
+      c.valid = true;
+    }
+    const float q[3] = {float(p.x()), float(p.y()), float(p.z())};
+    for (size_t i = 0; i + 2 < c.xyz.size(); i += 3) {
+      const float fx = c.xyz[i], fy = c.xyz[i + 1], fz = c.xyz[i + 2];
+      const float dx = q[0] - fx, dy = q[1] - fy, dz = q[2] - fz;
+      float d2 = dx * dx;
+      d2 += dy * dy;
+      d2 += dz * dz;
+      if (d2 < r2) out->emplace_back(double(fx), double(fy), double(fz));
+    }
+    return;
+  }
   ForEachOccupiedNear(p, radius, [&](float d2, float x, float y, float z) {
     if (d2 < r2) out->emplace_back(double(x), double(y), double(z));
   });

@@ -36,6 +36,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -99,6 +100,12 @@ class ObservedMap final : public safety::MapQuery {
 
  private:
   struct Cloud;  // the occupied cell centres, in insertion order
+  /// The occupied centres within a ball, in the blocks' order, for the small radius queries
+  /// that follow the vehicle (the monitor's, every step): a query inside the ball filters it
+  /// instead of walking the blocks. Emptied whenever the occupied cells change.
+  struct NearCache;
+  mutable std::unique_ptr<NearCache> near_;
+  void ForgetNear();
   /// Calls visit(d2, x, y, z) for every occupied centre in the box p +- radius (a cell of
   /// slack), d2 its squared distance from p summed in float.
   template <class Visit>

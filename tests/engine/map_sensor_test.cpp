@@ -452,5 +452,51 @@ TEST(ObservedMap, RealScansGiveOccupiedCellsOnSurfacesAndQueriesMatchBruteForce)
   }
 }
 
+// The monitor's query every step reuses a ball of centres around the vehicle: along a walk
+// its answers (points and order) are a fresh map's, a scan that adds occupied cells is seen at
+// once, and a copy or an assignment answers from its own cells.
+TEST(ObservedMap, SmallQueriesAlongAWalkAnswerAsAFreshMapDoes) {
+  const World w = Room();
+  const WorldIndex index(w);
+  RangeSensor sensor(Exact(), 21);
+  ObservedMap map(kRes, w.bounds_min, w.bounds_max, false, 5.0);
+  Scan scan;
+  sensor.Take(index, Eigen::Vector3d(0, 0, 1.5), &scan);
+  map.Insert(scan);
+  auto fresh_answer = [](const ObservedMap& m, const Eigen::Vector3d& p, double r) {
+    const ObservedMap copy = m;  // a copy starts with no ball
+    std::vector<Eigen::Vector3d> out;
+    copy.OccupiedWithin(p, r, &out);
+    return out;
+  };
+  std::vector<Eigen::Vector3d> got;
+  long nonempty = 0;
+  for (int k = 0; k < 300; ++k) {
+    // 1 cm steps towards a wall, the radius swinging as the monitor's does with speed.
+    const Eigen::Vector3d p(-3.0 + 0.01 * k, 0.3 * std::sin(0.05 * k), 1.5);
+    const double r = 1.2 + 0.6 * std::sin(0.11 * k);
+    got.clear();
+    map.OccupiedWithin(p, r, &got);
+    ASSERT_EQ(got, fresh_answer(map, p, r)) << "step " << k;
+    nonempty += !got.empty();
+    if (k == 150) {  // a scan from elsewhere adds occupied cells near the walk
+      const size_t before = map.OccupiedCentres().size();
+      sensor.Take(index, Eigen::Vector3d(-1.0, 2.5, 1.0), &scan);
+      map.Insert(scan);
+      ASSERT_GT(map.OccupiedCentres().size(), before);
+    }
+  }
+  EXPECT_GT(nonempty, 100);
+  // Assigned another map's cells, a map answers from them, not from its old ball.
+  ObservedMap other(kRes, w.bounds_min, w.bounds_max, false, 5.0);
+  const Eigen::Vector3d p(0.0, 0.0, 1.5);
+  std::vector<Eigen::Vector3d> a, b;
+  map.OccupiedWithin(p, 2.0, &a);
+  ASSERT_FALSE(a.empty());
+  map = other;
+  map.OccupiedWithin(p, 2.0, &b);
+  EXPECT_TRUE(b.empty());
+}
+
 }  // namespace
 }  // namespace skystop
