@@ -25,7 +25,10 @@
 //    stop plan's obstacle set; Clearance) read the blocks' occupancy bits over the query's
 //    box and compute each centre's distance as a nanoflann KD-tree over the centres did (in
 //    float), so they answer exactly as it did (the reference test keeps such a tree); no
-//    index is kept, so a scan adds nothing to keep up and a saved state copies none.
+//    index is kept, so a scan adds nothing to keep up and a saved state copies none. The
+//    small radius queries that follow the vehicle filter a ball of centres kept from the
+//    last walk (NearCache, in the walk's order), until the occupied cells change. Queries
+//    may run from several threads at once on one map.
 // Cells are aligned like octomap's keys: cell i spans [i r, (i + 1) r).
 
 #include "engine/sensor.h"
