@@ -235,18 +235,19 @@ void PrintPlans(const BenchOptions& o) {
     const double n = static_cast<double>(std::max<size_t>(1, r.size()));
     std::printf("    %-36s %10s %10s   (per stop: %.2f candidates, %.0f obstacle points; %.0f fallbacks)\n",
                 "phase", "mean", "p99", cands / n, points / n, fallbacks);
+    auto row = [&](const char* name, const std::vector<double>& v) {  // mean and p99
+      double sum = 0;
+      for (double x : v) sum += x;
+      std::printf("    %-36s %10.1f %10.1f\n", name, sum / n, Percentile(v, 0.99));
+    };
     for (const Phase& ph : phases) {
       std::vector<double> v;
       for (const PlanReplay& p : r) v.push_back(p.phases.*ph.field * 1e6);
-      double mean = 0;
-      for (double x : v) mean += x / std::max<size_t>(1, v.size());
-      std::printf("    %-36s %10.1f %10.1f\n", ph.name, mean, Percentile(v, 0.99));
+      row(ph.name, v);
     }
     std::vector<double> rest;
     for (const PlanReplay& p : r) rest.push_back(p.median_us - p.phases.Total() * 1e6);
-    double mean = 0;
-    for (double x : rest) mean += x / std::max<size_t>(1, rest.size());
-    std::printf("    %-36s %10.1f %10.1f\n", "rest of the step (monitor, records)", mean, Percentile(rest, 0.99));
+    row("rest of the step (monitor, records)", rest);
   }
 }
 
