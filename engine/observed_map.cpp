@@ -628,10 +628,12 @@ void ObservedMap::ForEachOccupiedNear(const Eigen::Vector3d& p, double radius,
   const float q[3] = {float(p.x()), float(p.y()), float(p.z())};
   int lo[3], hi[3];
   for (int a = 0; a < 3; ++a) {
-    // One cell of slack each side: the caller's float test decides.
-    lo[a] = std::max(lo_cell_[a], int(std::floor((p[a] - radius) / res_)) - 1);
-    hi[a] = std::min(hi_cell_[a], int(std::floor((p[a] + radius) / res_)) + 1);
-    if (lo[a] > hi[a]) return;
+    // One cell of slack each side: the caller's float test decides. Clamped to the region in
+    // double first, so a huge radius or a far point cannot overflow the int.
+    const double l = std::floor((p[a] - radius) / res_) - 1.0, h = std::floor((p[a] + radius) / res_) + 1.0;
+    if (l > hi_cell_[a] || h < lo_cell_[a]) return;
+    lo[a] = std::max(lo_cell_[a], int(std::max(l, double(lo_cell_[a]))));
+    hi[a] = std::min(hi_cell_[a], int(std::min(h, double(hi_cell_[a]))));
   }
   // The centres' coordinates per axis over the box, as MarkOccupied rounds them. (Read from
   // a table: GCC 12 at -O3 drops the float rounding of float((x + 0.5) r) when it converts a
@@ -743,12 +745,16 @@ double ObservedMap::Clearance(const Eigen::Vector3d& p, double max_distance) con
   // beyond the float test's error), nothing outside it can be nearer; any centre beyond
   // max_distance's box is farther than max_distance.
   if (cloud_->pts.empty() || !(max_distance >= 0.0)) return max_distance;
+  // A reach past every stored cell's centre is final whatever max_distance asks.
+  const Eigen::Vector3d lo_W = (lo_cell_.cast<double>() + Eigen::Vector3d::Constant(0.5)) * res_;
+  const Eigen::Vector3d hi_W = (hi_cell_.cast<double>() + Eigen::Vector3d::Constant(0.5)) * res_;
+  const double all = (p - lo_W).cwiseAbs().cwiseMax((p - hi_W).cwiseAbs()).norm() + res_;
   double reach = std::min(max_distance, 4 * res_);
   for (;;) {
     float best = std::numeric_limits<float>::infinity();
     ForEachOccupiedNear(p, reach, [&](float d2, float, float, float) { best = std::min(best, d2); });
     const bool found = std::isfinite(best) && double(std::sqrt(best)) <= reach - 1e-3;
-    if (found || reach >= max_distance) {
+    if (found || reach >= max_distance || reach >= all) {
       return std::isfinite(best) ? std::min(max_distance, double(std::sqrt(best))) : max_distance;
     }
     reach = std::min(max_distance, 2.0 * reach);

@@ -127,6 +127,12 @@ TEST(ObservedMap, ClearanceAndOccupiedWithinEqualBruteForceOverCentres) {
     for (const auto& c : centres) brute = std::min(brute, (c - p).norm());
     EXPECT_NEAR(map.Clearance(p, 50.0), brute, 1e-5);
     EXPECT_NEAR(map.Clearance(p, 0.5 * brute), 0.5 * brute, 1e-9) << "capped at max_distance";
+    if (k % 100 == 0) {  // a cap or radius far beyond the region: the whole region, no overflow
+      EXPECT_NEAR(map.Clearance(p, 1e12), brute, 1e-5);
+      std::vector<Eigen::Vector3d> all;
+      map.OccupiedWithin(p, 1e12, &all);
+      EXPECT_EQ(all.size(), centres.size());
+    }
     const double radius = rng.Uniform(0.1, 3.0);
     std::vector<Eigen::Vector3d> out;
     map.OccupiedWithin(p, radius, &out);
