@@ -5,6 +5,7 @@
 #include "engine/yaml_reader.h"
 
 #include <algorithm>
+#include <unordered_map>
 #include <cmath>
 #include <limits>
 
@@ -292,6 +293,14 @@ void GenerateForest(const YamlReader& r, uint64_t trial_seed, double density_sca
   const double auto_clear = 1.5;
   Rng rng(fixed ? seed : MixSeed(seed, trial_seed));
   std::vector<Obstacle> trunks;
+  // The placed trunks by cell of a grid whose edge is the farthest a conflicting centre can
+  // be (2 rmax + gap), so the gap test looks at 3 x 3 cells, not every trunk: a region too
+  // small for its count (9,000 trunks at 1 m gaps in 1,800 m^2) tried 1.8 M candidates
+  // against thousands of trunks each, for minutes. The same test, the same trunks.
+  const double extent = std::max(hi[0] - lo[0], hi[1] - lo[1]);
+  const double cell = std::max(2.0 * rmax + gap, extent * 1e-6);
+  std::unordered_map<long long, std::vector<int>> grid;
+  auto key = [&](long long ix, long long iy) { return ix * 4000037LL + iy; };
   const long long max_attempts = 200 * std::max<long long>(count, 1);
   for (long long a = 0; a < max_attempts && static_cast<long long>(trunks.size()) < count; ++a) {
     const Eigen::Vector2d c(rng.Uniform(lo[0], hi[0]), rng.Uniform(lo[1], hi[1]));
@@ -302,9 +311,17 @@ void GenerateForest(const YamlReader& r, uint64_t trial_seed, double density_sca
       if ((c - p).norm() < clear_r + rad) ok = false;
     for (const Eigen::Vector3d& p : {w.start_W, w.goal_W})
       if ((c - p.head<2>()).norm() < auto_clear + rad) ok = false;
-    for (size_t i = 0; ok && i < trunks.size(); ++i)
-      if ((c - trunks[i].origin_W.head<2>()).norm() < rad + trunks[i].radius + gap) ok = false;
+    const long long ix = static_cast<long long>(std::floor((c.x() - lo[0]) / cell));
+    const long long iy = static_cast<long long>(std::floor((c.y() - lo[1]) / cell));
+    for (long long jx = ix - 1; ok && jx <= ix + 1; ++jx)
+      for (long long jy = iy - 1; ok && jy <= iy + 1; ++jy) {
+        const auto it = grid.find(key(jx, jy));
+        if (it == grid.end()) continue;
+        for (const int i : it->second)
+          if ((c - trunks[i].origin_W.head<2>()).norm() < rad + trunks[i].radius + gap) ok = false;
+      }
     if (!ok) continue;
+    grid[key(ix, iy)].push_back(static_cast<int>(trunks.size()));
     Obstacle o;
     o.type = Obstacle::Type::kCylinder;
     o.origin_W = Eigen::Vector3d(c.x(), c.y(), base_z);
