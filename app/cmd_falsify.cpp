@@ -282,6 +282,11 @@ int Falsify(const FalsifyOptions& o, const std::string& command) {
     const std::vector<std::string> families = ParseFamilies(o.families);
     setup.modes = ParseModes(o.modes, "--modes");
     setup.overrides = ParseSetsAndFaults(o.sets, o.faults);
+    for (const Override& v : setup.overrides)
+      if (v.section == "operator")
+        throw InputError("--set " + v.Text() + ": operator.* does not apply to falsify (each case draws its own pilot: "
+                         "a script, or the operator model with its speed, lookahead, margin, noise and reaction "
+                         "as search dimensions)");
     if (o.trials < 1 || o.trials > 100000)
       throw InputError("--trials: expected a number of cases from 1 to 100000, got " + std::to_string(o.trials));
     if (o.seed < 0) throw InputError("--seed: expected a seed >= 0, got " + std::to_string(o.seed));

@@ -201,6 +201,9 @@ TEST(FalsifyCli, BadInputExitsTwoNamingTheFlagAndLeavesNothingBehind) {
       {{"--shard", "2/2"}, "--shard"},
       {{"--shard", "x"}, "--shard"},
       {{"--seed", "-1"}, "--seed"},
+      // The cases draw their own pilots: an operator.* override was an internal error
+      // (exit 1) from the first scripted case.
+      {{"--set", "operator.speed=6"}, "operator.speed"},
   };
   for (const auto& [args, flag] : cases) {
     std::vector<std::string> a = {"--trials", "1", "--out", out};
