@@ -2,6 +2,7 @@
 // Offscreen video capture of a running trial: frames at fixed sim-time intervals, rendered
 // by the shared GL renderer into an OSMesa buffer and encoded to H.264 by ffmpeg.
 
+#include "engine/render/video.h"
 #include "engine/trial.h"
 
 #include <limits>
@@ -27,8 +28,8 @@ struct VideoOptions {
   /// issued to that long after control was returned (--around-stops); AroundStops() gives
   /// the stops, from a first flight of the same trial.
   double around_stops = 0;
-  std::string preset = "superfast";  ///< x264 preset (--x264-preset)
-  int crf = 23;                      ///< x264 quality, 0..51, lower is better (--crf)
+  std::string preset = render::VideoOptions().preset;  ///< x264 preset (--x264-preset)
+  int crf = render::VideoOptions().crf;  ///< x264 quality, 0..51, lower is better (--crf)
 };
 
 /// Validates everything up front (throws InputError), then takes frames as the trial runs.

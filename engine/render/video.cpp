@@ -237,10 +237,12 @@ VideoWriter::VideoWriter(const VideoOptions& options) : impl_(std::make_unique<I
   if (o.queue_frames < 1) throw InputError(InputMessage(o.path, 0, "queue_frames", "expected >= 1"));
   static const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast",
                                          "medium", "slow", "slower", "veryslow", "placebo"};
-  if (std::find(std::begin(kPresets), std::end(kPresets), o.preset) == std::end(kPresets))
+  if (std::find(std::begin(kPresets), std::end(kPresets), o.preset) == std::end(kPresets)) {
+    std::string names;
+    for (const char* name : kPresets) names += std::string(names.empty() ? "" : ", ") + name;
     throw InputError(InputMessage(o.path, 0, "--x264-preset",
-                                  "expected an x264 preset (ultrafast, superfast, veryfast, faster, fast, "
-                                  "medium, slow, slower, veryslow, placebo), got '" + o.preset + "'"));
+                                  "expected an x264 preset (" + names + "), got '" + o.preset + "'"));
+  }
 
   // 2. The target's directory must exist and be writable.
   std::string dir, base;
