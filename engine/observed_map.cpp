@@ -91,6 +91,16 @@ struct RangeBits {
 };
 constexpr RangeBits kRangeBits;
 
+/// The squared distance from q to (x, y, z) as nanoflann's L2_Simple_Adaptor sums it: in
+/// float, x then y then z (the map's queries answer exactly as its KD-tree did).
+inline float SquaredDistance(const float q[3], float x, float y, float z) {
+  const float dx = q[0] - x, dy = q[1] - y, dz = q[2] - z;
+  float d2 = dx * dx;
+  d2 += dy * dy;
+  d2 += dz * dz;
+  return d2;
+}
+
 /// Bits set in x (inline: without -mpopcnt the builtin is a library call).
 inline int PopCount(uint64_t x) {
   x = x - ((x >> 1) & 0x5555555555555555ull);
@@ -685,12 +695,7 @@ void ObservedMap::ForEachOccupiedNear(const Eigen::Vector3d& p, double radius,
                 if (x < lo[0] || x > hi[0] || y < lo[1] || y > hi[1] || z < lo[2] || z > hi[2]) continue;
                 const float fx = axis[0][size_t(x - lo[0])], fy = axis[1][size_t(y - lo[1])],
                             fz = axis[2][size_t(z - lo[2])];
-                // Squared distance as nanoflann's L2_Simple_Adaptor sums it (float, x, y, z).
-                const float dx = q[0] - fx, dy = q[1] - fy, dz = q[2] - fz;
-                float d2 = dx * dx;
-                d2 += dy * dy;
-                d2 += dz * dz;
-                visit(d2, fx, fy, fz);
+                visit(SquaredDistance(q, fx, fy, fz), fx, fy, fz);
               }
             }
           }
@@ -726,11 +731,7 @@ void ObservedMap::OccupiedWithin(const Eigen::Vector3d& p, double radius,
     const float q[3] = {float(p.x()), float(p.y()), float(p.z())};
     for (size_t i = 0; i + 2 < c.xyz.size(); i += 3) {
       const float fx = c.xyz[i], fy = c.xyz[i + 1], fz = c.xyz[i + 2];
-      const float dx = q[0] - fx, dy = q[1] - fy, dz = q[2] - fz;
-      float d2 = dx * dx;
-      d2 += dy * dy;
-      d2 += dz * dz;
-      if (d2 < r2) out->emplace_back(double(fx), double(fy), double(fz));
+      if (SquaredDistance(q, fx, fy, fz) < r2) out->emplace_back(double(fx), double(fy), double(fz));
     }
     return;
   }
