@@ -10,7 +10,7 @@ w1: 0.6                       # 1/m: C_stop weight of the distance |r| to an obs
 w2: 0.4                       # s/m: C_stop weight of the speed |v| (paper)
 w3: 1.2                       # 1/rad: C_stop weight of the angle acos(proj) (paper)
 beta: 0.3                     # stop when C_stop < beta (paper)
-speed_floor: 0.01             # m/s: below this speed nothing stops (direction undefined)
+speed_floor: 0.01             # m/s: below this speed C_stop and always-stop say nothing (the sweep still runs)
 search_radius: 3              # m: cap on the monitor's query radius (the exact trigger bound below it)
 k: 0                          # most points evaluated, nearest first; 0 = every point in the radius
 always_stop_distance: 0.5     # m: a point ahead closer than this always stops
@@ -25,6 +25,7 @@ path_reaction: 0.1            # s: distance lost before a stop bites = this x sp
 path_buffer: 0.1              # m: added to the stopping distance (or path_buffer_time x speed if less)
 path_buffer_time: 1           # s: see path_buffer
 path_approach: 0.02           # m: a point counts when the path passes it this much closer than now
+path_approach_ratio: 0.25     # ... or by this fraction of the path's length, when that is less
 handback_horizon: 0.5         # s: the hand-back sweeps this much commanded motion beyond its stop
 handback_resume_speed: true   # judge a hand-back command at the speed the stop interrupted
 envelope_range: 5             # m: speed envelope: stopping distance + hull fits in this; 0 = none

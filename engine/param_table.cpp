@@ -128,7 +128,7 @@ std::vector<ParamDecl> BuildTable() {
   add(SP(w2, "s/m", 0, 100, "C_stop weight of the speed |v| (paper)"));
   add(SP(w3, "1/rad", 0, 100, "C_stop weight of the angle acos(proj) (paper)"));
   add(SP(beta, "", 0, 100, "stop when C_stop < beta (paper)"));
-  add(SP(speed_floor, "m/s", 0, 10, "below this speed nothing stops (direction undefined)"));
+  add(SP(speed_floor, "m/s", 0, 10, "below this speed C_stop and always-stop say nothing (the sweep still runs)"));
   add(SP(search_radius, "m", 1e-3, 100, "cap on the monitor's query radius (the exact trigger bound below it)"));
   add(SP(k, "", 0, 1000000, "most points evaluated, nearest first; 0 = every point in the radius"));
   add(SP(always_stop_distance, "m", 0, 100, "a point ahead closer than this always stops"));
@@ -142,6 +142,7 @@ std::vector<ParamDecl> BuildTable() {
   add(SP(path_buffer, "m", 0, 10, "added to the stopping distance (or path_buffer_time x speed if less)"));
   add(SP(path_buffer_time, "s", 0, 100, "see path_buffer"));
   add(SP(path_approach, "m", 0, 1, "a point counts when the path passes it this much closer than now"));
+  add(SP(path_approach_ratio, "", 0, 1, "... or by this fraction of the path's length, when that is less"));
   add(SP(handback_horizon, "s", 0, 60, "the hand-back sweeps this much commanded motion beyond its stop"));
   add(SP(handback_resume_speed, "", 0, 1, "judge a hand-back command at the speed the stop interrupted"));
   add(SP(envelope_range, "m", 0, 1000, "speed envelope: stopping distance + hull fits in this; 0 = none"));

@@ -51,7 +51,11 @@ MonitorResult Monitor::Evaluate(const Eigen::Vector3d& p_W, const Eigen::Vector3
   MonitorResult out;
   if (evaluated_W) evaluated_W->clear();
   const double speed = v_W.norm();
-  if (!std::isfinite(speed) || speed < params_.speed_floor || speed <= 0.0) return out;
+  if (!std::isfinite(speed) || speed <= 0.0) return out;
+  // Below speed_floor C_stop and the always-stop rule say nothing (the paper's floor); the
+  // hull sweep still runs: a creep of millimetres a second still meets what it creeps into.
+  const bool rated = speed >= params_.speed_floor;
+  if (!rated && !params_.path_trigger) return out;
   const Eigen::Vector3d u = v_W / speed;
 
   points_.clear();
@@ -97,7 +101,9 @@ MonitorResult Monitor::Evaluate(const Eigen::Vector3d& p_W, const Eigen::Vector3
       const double dc2 = std::max(0.0, d2 - 2.0 * s * along + s * s);  // |r - s u|^2
       if (dc2 < tube2) {
         const double dc = std::sqrt(dc2);
-        if (dist - dc > params_.path_approach) {
+        // Approaching: the sweep closes on the point by path_approach, or by
+        // path_approach_ratio of its own length when it is shorter than that allows.
+        if (dist - dc > std::min(params_.path_approach, params_.path_approach_ratio * s)) {
           const double off2 = std::max(0.0, d2 - along * along);
           const double entry = along - std::sqrt(std::max(0.0, tube2 - off2));
           if (entry < path_entry) {
@@ -107,6 +113,7 @@ MonitorResult Monitor::Evaluate(const Eigen::Vector3d& p_W, const Eigen::Vector3
         }
       }
     }
+    if (!rated) continue;
     if (d2 < always_d2 && proj >= params_.always_stop_min_proj) {
       const double along = u.dot(r);
       const double off2 = std::max(0.0, d2 - along * along);  // squared distance to the line
@@ -132,7 +139,7 @@ MonitorResult Monitor::Evaluate(const Eigen::Vector3d& p_W, const Eigen::Vector3
   }
   // Points behind are outside the half-space the always-stop rule may also cover
   // (always_stop_min_proj < 0): scan them too in that case.
-  if (params_.always_stop_min_proj < 0.0 && always_d2 > 0.0) {
+  if (rated && params_.always_stop_min_proj < 0.0 && always_d2 > 0.0) {
     for (int i = 0; i < static_cast<int>(points_.size()); ++i) {
       const Eigen::Vector3d r = points_[i] - p_W;
       const double d2 = r.squaredNorm();

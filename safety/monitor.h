@@ -4,7 +4,8 @@
 // For observed occupied points p with r = p - x and proj = <v/|v|, r/|r|>, points with
 // proj < 0 are discarded and C_stop = w1 |r| - w2 |v| + w3 acos(proj). A stop is due when
 // any C_stop < beta, or when a point ahead (proj >= always_stop_min_proj) is closer than
-// always_stop_distance. Nothing stops below speed_floor (proj is undefined at v = 0).
+// always_stop_distance. Below speed_floor these two rules say nothing (the paper's floor);
+// the swept-path trigger below runs at every speed above zero.
 //
 // WHICH POINTS (our reading of "a set of closest obstacle locations"). The k nearest points
 // in plain distance are the wrong set: the sensor sees the floor, the floor is in the map,
@@ -28,11 +29,14 @@
 //   H(v) = path_reaction |v| + |v|^2 / (2 path_decel) + min(path_buffer, path_buffer_time |v|)
 // and stop when some observed point p with along = u.(p - x) > 0 comes within
 // R = vehicle_radius + collision_margin of the swept segment [x, x + H u] (its closest
-// approach d_c < R) AND the sweep passes it at least path_approach closer than it is now
-// (|p - x| - d_c > path_approach). The second condition is what "approaching" means: flying
-// directly away from, or along, a wall one is already near is not a collision course, so a
-// vehicle stopped close to a wall can leave it. No speed floor but speed_floor; the query
-// radius covers H + R at every speed (the search radius does not cap it: at 6 m/s H is 4.3 m).
+// approach d_c < R) AND the sweep passes it closer than it is now by
+//   |p - x| - d_c > min(path_approach, path_approach_ratio s),  s = min(along, H).
+// The second condition is what "approaching" means: flying directly away from, or along, a
+// wall one is already near is not a collision course, so a vehicle stopped close to a wall
+// can leave it. Its absolute part (2 cm) ignores grazes at flying speeds; its relative part
+// keeps a short sweep able to qualify (at 0.01 m/s H is 1.1 cm: an absolute 2 cm was never
+// met and a creep flew into the wall). No speed floor; the query radius covers H + R at every
+// speed (the search radius does not cap it: at 6 m/s H is 4.3 m).
 
 #include "safety/map_query.h"
 #include "safety/params.h"

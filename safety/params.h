@@ -16,7 +16,9 @@ struct SafetyParams {
   double w2 = 0.4;    ///< weight of the speed |v| (s/m)
   double w3 = 1.2;    ///< weight of the angle acos(proj) (1/rad)
   double beta = 0.3;  ///< stop threshold (the paper's units: radians-equivalent cost)
-  double speed_floor = 0.01;  ///< m/s; below it the direction is undefined and nothing stops
+  /// m/s; below it C_stop and the always-stop rule say nothing (the paper: no stop at a near
+  /// standstill); the swept-path trigger runs at every speed above zero.
+  double speed_floor = 0.01;
   /// m; the largest query radius. The monitor queries min(search_radius, the exact trigger
   /// bound (beta + w2|v|)/w1, but at least always_stop_distance) + 1 mm.
   double search_radius = 3.0;
@@ -58,6 +60,11 @@ struct SafetyParams {
   /// m; a point counts only when the swept path passes it at least this much closer than
   /// it is now (moving along or away from a wall one is already near is no approach).
   double path_approach = 0.02;
+  /// A sweep shorter than path_approach / path_approach_ratio counts a point when it closes
+  /// on it by this fraction of its own length instead (0.25: a point within 75 degrees of
+  /// the motion, in the limit of a short sweep): a creep of millimetres a second sweeps
+  /// millimetres, and an absolute 2 cm would never be met (a creep into a wall went unchecked).
+  double path_approach_ratio = 0.25;
   /// s; the hand-back also sweeps this much of the commanded motion beyond its stopping
   /// distance, so that control is not returned only to be taken again at once.
   double handback_horizon = 0.5;

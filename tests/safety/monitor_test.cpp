@@ -98,15 +98,28 @@ TEST(Monitor, PointsBehindAreDiscarded) {
   EXPECT_EQ(r.evaluated, 0);
 }
 
-TEST(Monitor, BelowTheSpeedFloorNothingStops) {
+TEST(Monitor, BelowTheSpeedFloorOnlyTheSweptHullStops) {
+  // Below speed_floor C_stop and the always-stop rule say nothing; the hull sweep still runs,
+  // so a creep into a point already inside the tube (0.2 m < 0.255 m) stops at 5 mm/s. (It
+  // used to return before any rule: creeps under 2 cm/s flew into walls, issue 26.)
   SafetyParams p = Plain();
   PointMap map;
   map.Add({0.2, 0, 1.5});
-  Monitor m(p);
-  EXPECT_FALSE(m.Evaluate({0, 0, 1.5}, {0.005, 0, 0}, map).stop);
-  EXPECT_FALSE(m.Evaluate({0, 0, 1.5}, {0, 0, 0}, map).stop);
+  const MonitorResult creep = Monitor(p).Evaluate({0, 0, 1.5}, {0.005, 0, 0}, map);
+  EXPECT_TRUE(creep.stop);
+  EXPECT_TRUE(creep.path_stop);
+  EXPECT_FALSE(creep.always_stop);
+  EXPECT_TRUE(std::isnan(creep.c_stop_min)) << "no C_stop below the floor";
+  EXPECT_FALSE(Monitor(p).Evaluate({0, 0, 1.5}, {0, 0, 0}, map).stop) << "no direction at rest";
+  // The same point 0.4 m ahead: outside the tube and the 5.5 mm sweep.
+  PointMap far;
+  far.Add({0.4, 0, 1.5});
+  EXPECT_FALSE(Monitor(p).Evaluate({0, 0, 1.5}, {0.005, 0, 0}, far).stop);
+  // Without the sweep nothing stops below the floor, as the paper's monitor.
+  p.path_trigger = false;
+  EXPECT_FALSE(Monitor(p).Evaluate({0, 0, 1.5}, {0.005, 0, 0}, map).stop);
   // Just above the floor the always-stop distance fires.
-  const MonitorResult r = m.Evaluate({0, 0, 1.5}, {0.02, 0, 0}, map);
+  const MonitorResult r = Monitor(p).Evaluate({0, 0, 1.5}, {0.02, 0, 0}, map);
   EXPECT_TRUE(r.stop);
   EXPECT_TRUE(r.always_stop);
 }
@@ -245,18 +258,47 @@ TEST(PathTrigger, LeavingOrFlyingAlongAWallOneIsNearIsNoApproach) {
 }
 
 TEST(PathTrigger, DriftOfACentimetrePerSecondSweepsACentimetre) {
-  // A vehicle 0.2 m from a wall drifting along it at 1.1 cm/s must not be re-stopped: the
-  // buffer is 1 s of the speed below 0.1 m/s, less than the 2 cm approach. (Drift *at* a
-  // wall within 0.5 m is C_stop's call: 0.6 |r| < beta there at any speed above the floor.)
+  // The buffer is 1 s of the speed below 0.1 m/s: drift of 1.1 cm/s sweeps 1.2 cm, not 0.1 m.
+  // A vehicle 0.3 m from a wall (outside the 0.255 m tube) drifting along it or towards it at
+  // that speed is not stopped; one 0.2 m from it (its hull 4.5 cm from the wall) is, whether
+  // it drifts along it (as at 5 cm/s) or towards it.
   SafetyParams p = Product();
   PointMap map;
   for (double x = -2.0; x <= 2.0 + 1e-9; x += 0.1) map.Add({x, 0.2, 0.0});
   EXPECT_NEAR(StoppingDistance(p, 0.011), 0.0011 + 0.011 + 0.011 * 0.011 / 10.0, 1e-12);
-  EXPECT_FALSE(Monitor(p).Evaluate({0, 0, 0}, {0.011, 0.0, 0}, map).stop);
-  // Along it at 5 cm/s, within the margin, does stop (H = 0.055 m > the 2 cm approach).
-  const MonitorResult r = Monitor(p).Evaluate({0, 0, 0}, {0.05, 0.0, 0}, map);
-  EXPECT_TRUE(r.stop);
-  EXPECT_TRUE(r.path_stop);
+  EXPECT_FALSE(Monitor(p).Evaluate({0, -0.1, 0}, {0.011, 0.0, 0}, map).stop);
+  // (Drift *at* a wall within 0.5 m is C_stop's call: 0.6 |r| < beta at any speed above the
+  // floor. The sweep does not fire there.)
+  EXPECT_FALSE(Monitor(p).Evaluate({0, -0.1, 0}, {0.0, 0.011, 0}, map).path_stop);
+  for (const Eigen::Vector3d& v : {Eigen::Vector3d(0.011, 0, 0), Eigen::Vector3d(0.05, 0, 0),
+                                   Eigen::Vector3d(0, 0.011, 0)}) {
+    const MonitorResult r = Monitor(p).Evaluate({0, 0, 0}, v, map);
+    EXPECT_TRUE(r.stop) << v.transpose();
+    EXPECT_TRUE(r.path_stop) << v.transpose();
+  }
+  // Straight away from it, slowly: no approach.
+  EXPECT_FALSE(Monitor(p).Evaluate({0, 0, 0}, {0.0, -0.011, 0}, map).stop);
+}
+
+TEST(PathTrigger, ACreepOfMillimetresASecondMeetsWhatItCreepsInto) {
+  // A wall of points at x = 0.25 (a cell grid, y and z every 0.1 m); creeps from 0.5 mm/s to
+  // 3 cm/s, head on and at 30 and 60 degrees to its normal, are stopped by the sweep once the
+  // wall is inside the tube; 5 cm further back, or parallel to the wall, the sweep is silent.
+  SafetyParams p = Product();
+  PointMap map;
+  for (double y = -1.0; y <= 1.0 + 1e-9; y += 0.1)
+    for (double z = -0.5; z <= 0.5 + 1e-9; z += 0.1) map.Add({0.25, y, z});
+  for (double v : {0.0005, 0.005, 0.009, 0.015, 0.019, 0.03})
+    for (double deg : {0.0, 30.0, 60.0}) {
+      const Eigen::Vector3d vel = v * Eigen::Vector3d(std::cos(deg * kDeg), std::sin(deg * kDeg), 0);
+      const MonitorResult r = Monitor(p).Evaluate({0, 0, 0}, vel, map);
+      EXPECT_TRUE(r.stop && r.path_stop) << v << " m/s at " << deg << " deg";
+      // 0.3 m away the sweep does not reach the tube (C_stop may fire above the floor).
+      EXPECT_FALSE(Monitor(p).Evaluate({-0.05, 0, 0}, vel, map).path_stop)
+          << "0.3 m away, outside the tube and the sweep: " << v << " m/s at " << deg << " deg";
+    }
+  EXPECT_FALSE(Monitor(p).Evaluate({-0.05, 0, 0}, {0, 0.005, 0}, map).stop) << "parallel, 0.3 m off";
+  EXPECT_FALSE(Monitor(p).Evaluate({-0.05, 0, 0}, {0, 0.015, 0}, map).stop) << "parallel, 0.3 m off";
 }
 
 TEST(PathTrigger, FastFlightSeesPastTheSearchRadius) {

@@ -1,0 +1,8 @@
+name: creep-wall-v0.005-a0-y0-corner
+description: "a creep too slow for the swept-path rule's absolute 2 cm approach (issue 26); collided with safety on before"
+bounds: {min: [-8, -8, 0], max: [8, 8, 5]}
+start: {position: [0.0, 0.0, 1.5], yaw_deg: 0}
+goal: {position: [-6, 6, 1.5], radius: 0.3}
+max_time: 160.0
+obstacles:
+  - {type: box, center: [1.1000, 0.0000, 2.5], size: [1, 12, 5], yaw_deg: 0}
