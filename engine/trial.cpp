@@ -248,6 +248,8 @@ safety::SupervisorOutput Trial::Supervise() {
   }
   const long t0 = clock_us_ ? clock_us_() : 0;
   const safety::SupervisorOutput out = s_.supervisor.Step(s_.t, seen, s_.pilot_cmd, s_.map);
+  s_.seen = seen;
+  s_.last_out = out;
   if (out.stop_issued) {
     StopEvent ev;
     ev.record = s_.supervisor.LastStop();
@@ -379,14 +381,28 @@ void Trial::Log() {
   s_.metrics.rows.push_back(r);
 }
 
+namespace {
+// The summary's figures that are sums until the end: as they stand at time t.
+void FinishFigures(const TrialMetrics& m, double t, const std::string& outcome, TrialSummary* s) {
+  s->outcome = outcome;
+  s->time_s = t;
+  s->mean_speed_mps = t > 0 ? s->distance_flown_m / t : 0;
+  s->controlled_mean_speed_mps = m.controlled_time > 0 ? m.controlled_distance / m.controlled_time : 0;
+  s->mean_obstacle_distance_m = m.dist_n ? m.dist_sum / m.dist_n : 0;
+  if (!std::isfinite(s->min_obstacle_distance_m)) s->min_obstacle_distance_m = 0;
+}
+}  // namespace
+
 void Trial::Finish(const std::string& outcome) {
   s_.done = true;
-  s_.metrics.summary.outcome = outcome;
-  s_.metrics.summary.time_s = s_.t;
-  s_.metrics.summary.mean_speed_mps = s_.t > 0 ? s_.metrics.summary.distance_flown_m / s_.t : 0;
-  s_.metrics.summary.controlled_mean_speed_mps = s_.metrics.controlled_time > 0 ? s_.metrics.controlled_distance / s_.metrics.controlled_time : 0;
-  s_.metrics.summary.mean_obstacle_distance_m = s_.metrics.dist_n ? s_.metrics.dist_sum / s_.metrics.dist_n : 0;
-  if (!std::isfinite(s_.metrics.summary.min_obstacle_distance_m)) s_.metrics.summary.min_obstacle_distance_m = 0;
+  FinishFigures(s_.metrics, s_.t, outcome, &s_.metrics.summary);
+}
+
+TrialSummary Trial::SummarySoFar() const {
+  if (s_.done) return s_.metrics.summary;
+  TrialSummary s = s_.metrics.summary;
+  FinishFigures(s_.metrics, s_.t, "timeout", &s);
+  return s;
 }
 
 namespace {

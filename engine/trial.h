@@ -168,6 +168,8 @@ struct TrialState {
   double next_scan = 0;
   // The safety module, the method in force and one asked for (the game's toggle).
   safety::Supervisor supervisor;
+  safety::VehicleState seen;          ///< the estimate the supervisor was given (faults in)
+  safety::SupervisorOutput last_out;  ///< what the supervisor let through at the last step
   safety::Method method = safety::Method::kOn, pending_method = safety::Method::kOn;
   bool last_tracking = false;
   // Faults (engine/faults.h): their own random stream, so that a trial without faults
@@ -220,6 +222,13 @@ class Trial {
   const safety::Supervisor& supervisor() const { return s_.supervisor; }
   const safety::VelocityCommand& pilot_command() const { return s_.pilot_cmd; }
   const TrialSummary& Summary() const { return s_.metrics.summary; }
+  /// The summary of the flight so far: Summary() once Done(), else the figures as if the
+  /// trial ended now with outcome "timeout" (the Python module's Trial.summary()).
+  TrialSummary SummarySoFar() const;
+  /// The estimate the supervisor was given at the last step (the state estimate with the
+  /// state faults added) and what it let through to the controller.
+  const safety::VehicleState& seen_state() const { return s_.seen; }
+  const safety::SupervisorOutput& supervisor_output() const { return s_.last_out; }
   /// The stick command the pilot gave at the last Step() (heading frame).
   const StickCommand& last_stick() const { return s_.stick; }
   /// Asks for another safety method mid-flight (the game's toggle). It takes effect at the
