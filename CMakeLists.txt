@@ -12,9 +12,17 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# The libraries link into the executable and into the Python module (app/python), a shared
+# object: position-independent code, without interposition so that code generation stays as
+# it was (Debian's default PIE).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-fno-semantic-interposition)
 
 option(SKYSTOP_BUILD_TESTS "Build the test suite" ON)
 option(SKYSTOP_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+# The Python module (app/python, `import skystop`); scripts/sanitize builds without it (an
+# instrumented extension cannot load into an uninstrumented interpreter).
+option(SKYSTOP_BUILD_PYTHON "Build the Python module" ON)
 # scripts/sanitize: the whole suite under AddressSanitizer + UndefinedBehaviorSanitizer, and
 # the libFuzzer harnesses of tests/fuzz (clang), in a build of its own.
 option(SKYSTOP_SANITIZE "Build with -fsanitize=address,undefined" OFF)

@@ -19,3 +19,6 @@ add_executable(skystop main.cpp cmd_run.cpp cmd_bench.cpp cmd_experiment.cpp
 target_include_directories(skystop PRIVATE ${SKYSTOP_ROOT})
 target_link_libraries(skystop PRIVATE skystop_engine skystop_report skystop_falsify skystop_render CLI11::CLI11 Threads::Threads)
 target_link_libraries(skystop PRIVATE skystop_game)
+if(SKYSTOP_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()

@@ -1,0 +1,82 @@
+"""The Python module's speed figures (README "Measured figures"), in one run:
+
+    PYTHONPATH=build/python /usr/bin/python3 tests/bench/bench_python.py
+
+1. A trial flown by a Python callable pilot (called every control step) against the same
+   trial flown by the equivalent timeline file: the callable's share of the timeline's speed.
+2. The batched env: steps per second of VectorEnv(8) on the machine's cores against Env (one).
+Each figure is the median of alternating rounds.
+"""
+import os
+import statistics
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+import skystop
+
+ROUNDS = int(os.environ.get("ROUNDS", "5"))
+
+
+def go2(obs):
+    return (2.0, 0.0, 0.0, 0.0) if obs.t >= 0.5 else (0.0, 0.0, 0.0, 0.0)
+
+
+def fly(world, pilot):
+    t0 = time.perf_counter()
+    s = skystop.run(world, pilot=pilot, safety="on", seed=3, max_time=40)
+    return s["time_s"] / (time.perf_counter() - t0), s
+
+
+def callable_against_timeline(world):
+    with tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False) as f:
+        f.write("type: timeline\ncommands:\n  - {t: 0.0}\n  - {t: 0.5, forward: 2.0}\n")
+        timeline = f.name
+    try:
+        fly(world, go2), fly(world, timeline)  # warm
+        ratios, rt_c, rt_t = [], [], []
+        for _ in range(ROUNDS):
+            a, sa = fly(world, go2)
+            b, sb = fly(world, timeline)
+            assert {k: v for k, v in sa.items() if k not in ("pilot", "stops")} == \
+                   {k: v for k, v in sb.items() if k not in ("pilot", "stops")}
+            ratios.append(a / b)
+            rt_c.append(a)
+            rt_t.append(b)
+        return statistics.median(rt_c), statistics.median(rt_t), statistics.median(ratios)
+    finally:
+        os.unlink(timeline)
+
+
+def steps_per_second(env_factory, n, steps=200):
+    env = env_factory()
+    env.reset(seed=5)
+    a = np.tile([1.5, 0.0, 0.0, 10.0], (n, 1)) if n > 1 else np.array([1.5, 0.0, 0.0, 10.0])
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        env.step(a)
+    return n * steps * env.frame_skip / (time.perf_counter() - t0)
+
+
+def batched(world):
+    one, eight = [], []
+    for _ in range(ROUNDS):
+        one.append(steps_per_second(lambda: skystop.Env(world, frame_skip=10), 1))
+        eight.append(steps_per_second(lambda: skystop.VectorEnv(8, world, frame_skip=10), 8))
+    return statistics.median(one), statistics.median(eight)
+
+
+def main():
+    world = sys.argv[1] if len(sys.argv) > 1 else "forest"
+    c, t, r = callable_against_timeline(world)
+    print(f"{world}: callable pilot {c:.1f}x real time, timeline {t:.1f}x: the callable keeps {100 * r:.0f} %"
+          f" (median of {ROUNDS} alternating rounds)")
+    one, eight = batched(world)
+    print(f"{world}: Env {one:,.0f} control steps/s, VectorEnv(8) on {os.cpu_count()} cores {eight:,.0f}:"
+          f" {eight / one:.2f}x")
+
+
+if __name__ == "__main__":
+    main()
