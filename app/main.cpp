@@ -6,9 +6,71 @@
 #include "engine/version.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <exception>
 #include <string>
+
+namespace {
+
+/// The first flag among argv[first..] that `sub` does not know ("--saftey" of
+/// "--saftey=off"), or "" when every flag is known.
+std::string UnknownFlag(const CLI::App& sub, int first, int argc, char** argv) {
+  std::vector<std::string> known;
+  for (const CLI::Option* opt : sub.get_options()) {
+    for (const std::string& l : opt->get_lnames()) known.push_back("--" + l);
+    for (const std::string& s : opt->get_snames()) known.push_back("-" + s);
+  }
+  for (int i = first; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--") break;  // the rest are values
+    const bool flag = a.size() > 2 && a.rfind("--", 0) == 0;
+    const bool short_flag = a.size() == 2 && a[0] == '-' && std::isalpha(static_cast<unsigned char>(a[1]));
+    if (!flag && !short_flag) continue;
+    a = a.substr(0, a.find('='));
+    if (std::find(known.begin(), known.end(), a) == known.end()) return a;
+  }
+  return "";
+}
+
+/// Reports a command line CLI11 refused, once, for every subcommand alike (exit 2): an
+/// unknown subcommand with the closest one, an unknown flag by name with the closest flag
+/// of its subcommand, anything else in CLI11's words.
+int ParseFailure(const CLI::App& root, const CLI::ParseError& e, const std::vector<skystop::app::Command>& commands,
+                 int argc, char** argv) {
+  std::vector<std::string> names;
+  for (const auto& c : commands) names.push_back(c.sub->get_name());
+  const std::string given = argc > 1 ? argv[1] : "";
+  const auto sub = std::find_if(commands.begin(), commands.end(),
+                                [&](const skystop::app::Command& c) { return c.sub->get_name() == given; });
+  if (sub == commands.end() && !given.empty() && given[0] != '-') {
+    std::string list;
+    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+    std::fprintf(stderr, "skystop: unknown subcommand '%s'%s (expected one of: %s)\n", given.c_str(),
+                 skystop::DidYouMean(given, names).c_str(), list.c_str());
+    return 2;
+  }
+  if (sub == commands.end()) {
+    const std::string flag = UnknownFlag(root, 1, argc, argv);
+    std::fprintf(stderr, "skystop: %s (see skystop --help)\n",
+                 flag.empty() ? e.what() : ("unknown flag " + flag + " (expected a subcommand first)").c_str());
+    return 2;
+  }
+  const std::string flag = UnknownFlag(*sub->sub, 2, argc, argv);
+  if (!flag.empty()) {
+    std::vector<std::string> flags;
+    for (const CLI::Option* opt : sub->sub->get_options())
+      for (const std::string& l : opt->get_lnames()) flags.push_back("--" + l);
+    const std::string close = skystop::ClosestName(flag, flags);
+    std::fprintf(stderr, "skystop %s: unknown flag %s%s (see skystop %s --help)\n", given.c_str(), flag.c_str(),
+                 close.empty() ? "" : ("; did you mean " + close + "?").c_str(), given.c_str());
+    return 2;
+  }
+  std::fprintf(stderr, "skystop %s: %s (see skystop %s --help)\n", given.c_str(), e.what(), given.c_str());
+  return 2;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App root{
@@ -41,34 +103,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return root.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::vector<std::string> names;
-    for (const auto& c : commands) names.push_back(c.sub->get_name());
-    if (root.get_subcommands().empty() && argc > 1 && argv[1][0] != '-') {
-      std::string list;
-      for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-      std::fprintf(stderr, "skystop: unknown subcommand '%s'%s (expected one of: %s)\n", argv[1],
-                   skystop::DidYouMean(argv[1], names).c_str(), list.c_str());
-      return 2;
-    }
-    // A mistyped flag: name the closest flag of the subcommand.
-    std::string hint;
-    for (const auto& c : commands) {
-      if (argc < 2 || c.sub->get_name() != argv[1]) continue;
-      std::vector<std::string> flags;
-      for (const CLI::Option* opt : c.sub->get_options())
-        for (const std::string& l : opt->get_lnames()) flags.push_back("--" + l);
-      for (int i = 2; i < argc && hint.empty(); ++i) {
-        std::string a = argv[i];
-        if (a.rfind("--", 0) != 0) continue;
-        a = a.substr(0, a.find('='));
-        if (std::find(flags.begin(), flags.end(), a) == flags.end()) {
-          const std::string close = skystop::ClosestName(a, flags);
-          if (!close.empty()) hint = "; did you mean " + close + "?";
-        }
-      }
-    }
-    std::fprintf(stderr, "skystop: %s%s (see --help)\n", e.what(), hint.c_str());
-    return 2;
+    return ParseFailure(root, e, commands, argc, argv);
   }
   // The game's window loop takes SIGINT from SDL as a quit event; play and replay keep that
   // (and the default action). Every other command stops cleanly on SIGINT / SIGTERM.

@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -934,3 +935,45 @@ TEST(BenchPlans, ReplaysTheStopsOfRealTrialsInBothArenasWithTheirPhases) {
 }
 
 }  // namespace bench_capture
+
+// ---------------------------------------------------------------- issue 26, the smaller items
+
+namespace issue26 {
+
+using skystop_test::ExpectBadInput;
+using skystop_test::Result;
+using skystop_test::RunSkystop;
+using skystop_test::Slurp;
+using skystop_test::TempDir;
+
+// A near-miss of a real flag, under every subcommand (main's one handler): exit 2, one line
+// naming the unknown flag and the flag meant, never CLI11's "not expected: off --saftey".
+TEST(UnknownFlag, EverySubcommandNamesItAndSuggestsTheRealOne) {
+  const std::vector<std::vector<std::string>> cases = {
+      {"run", "--saftey", "--safety"},         {"experiment", "--saftey", "--safety"},
+      {"report", "--froce", "--force"},        {"falsify", "--famlies", "--families"},
+      {"shot", "--wrold", "--world"},          {"bench", "--trails", "--trials"},
+      {"play", "--saftey", "--safety"},        {"replay", "--cmaera", "--camera"},
+      {"sessions", "--opreator", "--operator"}, {"params", "--secton", "--section"},
+      {"gamepad", "--calibarte", "--calibrate"}};
+  // Every subcommand the binary lists has its case (a new one must answer the same way).
+  const Result top = RunSkystop({"--help"});
+  std::istringstream lines(top.out.substr(top.out.find("Subcommands:")));
+  std::set<std::string> listed, covered;
+  for (std::string l; std::getline(lines, l) && !(l.empty() && !listed.empty());)
+    if (l.rfind("  ", 0) == 0 && l.size() > 2 && l[2] != ' ') listed.insert(l.substr(2, l.find(' ', 2) - 2));
+  for (const auto& c : cases) covered.insert(c[0]);
+  EXPECT_EQ(listed, covered);
+  for (const auto& c : cases) {
+    const Result r = RunSkystop({c[0], c[1], "off", "--out", "/nonexistent/x"});
+    ExpectBadInput(r, {"skystop " + c[0] + ": unknown flag " + c[1], "did you mean " + c[2] + "?"});
+    EXPECT_EQ(r.err.find("not expected"), std::string::npos) << r.err;
+  }
+  // The same with the value joined by '=', and a flag close to none.
+  ExpectBadInput(RunSkystop({"run", "--world", "forest", "--saftey=off"}), {"unknown flag --saftey;", "--safety?"});
+  const Result far = RunSkystop({"run", "--world", "forest", "--zzzzzzzz", "1"});
+  ExpectBadInput(far, {"skystop run: unknown flag --zzzzzzzz", "skystop run --help"});
+  EXPECT_EQ(far.err.find("did you mean"), std::string::npos) << far.err;
+}
+
+}  // namespace issue26
