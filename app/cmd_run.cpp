@@ -31,6 +31,14 @@ struct RunOptions {
 void PrintHuman(const TrialSummary& s) {
   std::printf("world %s, pilot %s, safety %s, seed %llu\n", s.world.c_str(), s.pilot.c_str(),
               s.safety.c_str(), static_cast<unsigned long long>(s.seed));
+  // What flew differently from the shipped parameters: the --set and --fault in force.
+  std::string sets, faults;
+  for (const Override& v : s.overrides) {
+    std::string& list = v.section == "fault" ? faults : sets;
+    list += (list.empty() ? "" : ", ") + (v.section == "fault" ? v.key + "=" + v.value : v.Text());
+  }
+  std::printf("  overrides         %s\n", sets.empty() ? "none (the shipped parameters)" : sets.c_str());
+  std::printf("  faults            %s\n", faults.empty() ? "none" : faults.c_str());
   std::printf("  outcome           %s", s.outcome.c_str());
   if (s.collided)
     std::printf(" (hit %s at t = %.2f s, [%.2f, %.2f, %.2f])", s.collision.object.c_str(),

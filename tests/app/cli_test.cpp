@@ -976,4 +976,21 @@ TEST(UnknownFlag, EverySubcommandNamesItAndSuggestsTheRealOne) {
   EXPECT_EQ(far.err.find("did you mean"), std::string::npos) << far.err;
 }
 
+// The human summary of `run` lists the --set and --fault in force (and says when there are none).
+TEST(RunSummary, ListsTheOverridesAndFaultsInForce) {
+  TempDir d;
+  const std::string world = d.Write("hall.yaml", skystop_test::kHallWorld);
+  const Result plain = RunSkystop({"run", "--world", world, "--max-time", "0.5"});
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  EXPECT_NE(plain.out.find("\n  overrides         none (the shipped parameters)\n"), std::string::npos) << plain.out;
+  EXPECT_NE(plain.out.find("\n  faults            none\n"), std::string::npos) << plain.out;
+  const Result set = RunSkystop({"run", "--world", world, "--max-time", "0.5", "--set", "safety.beta=0.25",
+                                 "--set", "operator.speed=1.5", "--fault", "wind.speed=1", "--fault",
+                                 "sensor.dropout=0.2"});
+  ASSERT_EQ(set.code, 0) << set.err;
+  EXPECT_NE(set.out.find("\n  overrides         safety.beta=0.25, operator.speed=1.5\n"), std::string::npos)
+      << set.out;
+  EXPECT_NE(set.out.find("\n  faults            wind.speed=1, sensor.dropout=0.2\n"), std::string::npos) << set.out;
+}
+
 }  // namespace issue26
