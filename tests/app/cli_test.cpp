@@ -993,4 +993,32 @@ TEST(RunSummary, ListsTheOverridesAndFaultsInForce) {
   EXPECT_NE(set.out.find("\n  faults            wind.speed=1, sensor.dropout=0.2\n"), std::string::npos) << set.out;
 }
 
+/// The README section that starts at `heading`, up to the next heading of its level.
+std::string ReadmeSection(const std::string& heading) {
+  const std::string readme = Slurp(std::string(SKYSTOP_ASSETS_DIR) + "/../README.md");
+  const size_t at = readme.find("\n" + heading + "\n");
+  if (at == std::string::npos) return "";
+  const size_t end = readme.find("\n### ", at + 1);
+  return readme.substr(at, end == std::string::npos ? std::string::npos : end - at);
+}
+
+// The README's pilot section documents the waypoints pilot's keys with a file that flies.
+TEST(ReadmePilots, TheWaypointsPilotsKeysAreDocumentedByAnExampleThatFlies) {
+  const std::string section = ReadmeSection("### Pilot files (interfaces.md section 3)");
+  ASSERT_FALSE(section.empty());
+  const size_t at = section.find("```yaml\ntype: waypoints\n");
+  ASSERT_NE(at, std::string::npos) << "no waypoints example in the pilot section";
+  const size_t end = section.find("```\n", at + 8);
+  const std::string yaml = section.substr(at + 8, end - at - 8);
+  for (const char* key : {"\nspeed:", "\ntolerance:", "\nwaypoints:"})
+    EXPECT_NE(yaml.find(key), std::string::npos) << key << " not in the example:\n" << yaml;
+  TempDir d;
+  const Result r = RunSkystop({"run", "--world", "forest", "--pilot", d.Write("wp.yaml", yaml), "--max-time", "2",
+                               "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["pilot"], "waypoints");
+  EXPECT_GT(j["distance_flown_m"].get<double>(), 1.0) << "it flies at the first waypoint";
+}
+
 }  // namespace issue26
