@@ -264,11 +264,16 @@ std::vector<ParamDecl> BuildTable() {
 }
 #undef SKYSTOP_P
 
-// The section structs at their defaults (the initialisers are the defaults).
+// The section structs at their defaults (the initialisers are the defaults; the safety
+// module's derived values as every trial derives them, from the default vehicle).
 const void* DefaultStruct(const std::string& section) {
   static const VehicleParams v;
   static const SensorParams n;
-  static const safety::SafetyParams s;
+  static const safety::SafetyParams s = [] {
+    safety::SafetyParams p;
+    DeriveSafetyFromVehicle(VehicleParams{}, &p);
+    return p;
+  }();
   static const OperatorParams o;
   static const Faults f;
   if (section == "fault") return &f;

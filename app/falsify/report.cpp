@@ -5,6 +5,7 @@
 #include "app/campaign.h"
 #include "app/io.h"
 #include "engine/errors.h"
+#include "engine/param_table.h"
 
 #include <nlohmann/json.hpp>
 
@@ -202,6 +203,14 @@ void Header(std::ostream& md, const FalsifyMeta& m, const Totals& tot) {
 
 }
 
+/// The hull radius as `skystop params` writes safety.vehicle_radius (derived from the
+/// vehicle's arm_length + rotor_radius in one place): the same text for the same value.
+std::string RadiusText(double radius) {
+  safety::SafetyParams p;
+  p.vehicle_radius = radius;
+  return ParamValueText(*FindParam("safety", "vehicle_radius"), &p);
+}
+
 void HowItCounts(std::ostream& md, const FalsifyMeta& m) {
   md << "## How a case is made and how it counts\n\n"
         "Each case is a small world (22 x 14 x 6 m, the flight along +x from the start) and a pilot "
@@ -212,7 +221,7 @@ void HowItCounts(std::ostream& md, const FalsifyMeta& m) {
         "step in the parameter cube (sigma 0.25, halving every round), with the parent's trial seed; "
         "children join the island and can be picked again (at most twice per case). The score is "
         "the smallest true hull clearance over the trial: the smaller of `min_clearance_m` (the "
-        "summary's `min_obstacle_distance_m` minus the vehicle radius " << Fixed(m.hull_radius, 3)
+        "summary's `min_obstacle_distance_m` minus the vehicle radius " << RadiusText(m.hull_radius)
      << " m, ground excluded) and `min_ground_clearance_m` (lowest centre height minus the hull's "
         "half height), and at most 0 on contact.\n\n"
         "Observability, decided from the true world and the real sensor's map:\n\n"

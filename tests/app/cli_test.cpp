@@ -14,6 +14,7 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -1019,6 +1020,39 @@ TEST(ReadmePilots, TheWaypointsPilotsKeysAreDocumentedByAnExampleThatFlies) {
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["pilot"], "waypoints");
   EXPECT_GT(j["distance_flown_m"].get<double>(), 1.0) << "it flies at the first waypoint";
+}
+
+/// The value column of `skystop params` for one parameter.
+std::string ParamsValue(const std::string& out, const std::string& name) {
+  std::istringstream lines(out);
+  for (std::string l; std::getline(lines, l);) {
+    std::istringstream f(l);
+    std::string n, a, b;
+    f >> n >> a >> b;
+    if (n == name) return std::isdigit(static_cast<unsigned char>(a[0])) ? a : b;  // unit "" or not
+  }
+  return "";
+}
+
+// The vehicle radius is one value: `skystop params` gives the derived one (arm_length +
+// rotor_radius), in the text the falsify report gives it (it said 0.155 against 0.153).
+TEST(VehicleRadius, ParamsAndTheFalsifyReportGiveTheOneDerivedValue) {
+  const Result p = RunSkystop({"params"});
+  ASSERT_EQ(p.code, 0) << p.err;
+  const std::string radius = ParamsValue(p.out, "safety.vehicle_radius");
+  ASSERT_FALSE(radius.empty()) << p.out;
+  EXPECT_DOUBLE_EQ(std::stod(radius), std::stod(ParamsValue(p.out, "vehicle.arm_length")) +
+                                          std::stod(ParamsValue(p.out, "vehicle.rotor_radius")));
+  TempDir d;
+  const Result f = RunSkystop({"falsify", "--trials", "2", "--families", "pole", "--quiet", "--out", d.path() + "/f"});
+  ASSERT_EQ(f.code, 0) << f.err;
+  const std::string md = Slurp(d.path() + "/f/report.md");
+  EXPECT_NE(md.find("minus the vehicle radius " + radius + " m"), std::string::npos) << radius << "\n" << md;
+  // A longer arm moves it, from the same one place.
+  const Result g = RunSkystop({"falsify", "--trials", "2", "--families", "pole", "--quiet", "--set",
+                               "vehicle.arm_length=0.1", "--out", d.path() + "/g"});
+  ASSERT_EQ(g.code, 0) << g.err;
+  EXPECT_NE(Slurp(d.path() + "/g/report.md").find("minus the vehicle radius 0.1635 m"), std::string::npos);
 }
 
 }  // namespace issue26
