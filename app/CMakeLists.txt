@@ -7,7 +7,7 @@ target_link_libraries(skystop_falsify PUBLIC skystop_engine)
 
 # The experiment directory's reading, checking and report, the output helpers and the
 # campaign helpers: a library so that the fuzz harnesses reach the same code.
-add_library(skystop_report STATIC report.cpp figures.cpp io.cpp campaign.cpp)
+add_library(skystop_report STATIC report.cpp figures.cpp io.cpp campaign.cpp sweep.cpp)
 target_include_directories(skystop_report PUBLIC ${SKYSTOP_ROOT})
 target_link_libraries(skystop_report PUBLIC skystop_engine CLI11::CLI11 Threads::Threads)
 

@@ -4,6 +4,7 @@
 #include "app/commands.h"
 #include "app/io.h"
 #include "app/report.h"
+#include "app/sweep.h"
 #include "engine/errors.h"
 #include "engine/param_table.h"
 #include "engine/trial.h"
@@ -226,6 +227,7 @@ struct ExperimentOptions {
 struct Plan {
   ExperimentMeta meta;
   std::vector<Overrides> grid, point_overrides;
+  std::vector<std::vector<std::string>> points;  ///< each grid point's values (GridPoints)
   std::vector<Job> work;
 };
 
@@ -272,12 +274,18 @@ Plan PlanExperiment(const ExperimentOptions& o, const std::string& command) {
     meta.world_names.push_back(cfg.world.name);
   }
   meta.jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // A mode flies a grid point only where a key it reads takes a new value (sweep.h): `off`
+  // under a safety.* sweep flies each seed once, at the first point.
+  plan.points = GridPoints(meta.sweep);
+  std::map<std::string, std::vector<bool>> flown;
+  for (const std::string& m : modes) flown[m] = FlownPoints(m, meta.sweep, plan.points);
   for (size_t wi = 0; wi < worlds.size(); ++wi)
     for (size_t g = 0; g < grid.size(); ++g)
       for (int i = 0; i < o.trials; ++i) {
         if (i % shard_n != shard_i) continue;
         for (const std::string& m : modes)
-          plan.work.push_back({worlds[wi], ParseMode(m, "--safety"), o.seed + i, i == shard_i && g == 0, g, wi});
+          if (flown[m][g])
+            plan.work.push_back({worlds[wi], ParseMode(m, "--safety"), o.seed + i, i == shard_i && g == 0, g, wi});
       }
   return plan;
 }
@@ -303,6 +311,10 @@ void AssembleTables(const ExperimentMeta& meta, const std::vector<Job>& work,
     trials.rows.push_back(t.rows[0]);
     stops.rows.insert(stops.rows.end(), st.rows.begin(), st.rows.end());
   }
+  // Trials kept by an interrupted run of an earlier build hold every swept cell: the same form
+  // as the rest (sweep.h).
+  CollapseUnreadAxes(meta, &trials);
+  CollapseUnreadAxes(meta, &stops);
   SortRows(meta, &trials, &stops);
   WriteFileAtomic(out + "/trials.csv", CsvText(trials));
   WriteFileAtomic(out + "/stops.csv", CsvText(stops));
@@ -315,7 +327,6 @@ int Experiment(const ExperimentOptions& o, const std::string& command, const std
   try {
     const Plan plan = PlanExperiment(o, command);
     ExperimentMeta meta = plan.meta;
-    const std::vector<Overrides>& grid = plan.grid;
     const std::vector<Overrides>& point_overrides = plan.point_overrides;
     const std::vector<Job>& work = plan.work;
     const int jobs = meta.jobs;
@@ -362,8 +373,7 @@ int Experiment(const ExperimentOptions& o, const std::string& command, const std
       const Job& job = work[todo[q]];
       Result res;
       RunJob(job, o.pilot, point_overrides[job.point], &res);
-      std::vector<std::string> point;
-      for (const Override& v : grid[job.point]) point.push_back(v.value);
+      const std::vector<std::string> point = PointCells(MethodName(job.mode), meta.sweep, plan.points[job.point]);
       WriteJobProgress(job, res, point, trial_header, stop_header, o.out, done_file(job));
       success += res.summary.outcome == "success";
       if (++finished == sigint_after) std::raise(SIGINT);
@@ -488,23 +498,23 @@ Parts ReadParts(const std::vector<std::string>& dirs) {
     meta.wall_s += m.wall_s;
     const int cw = t.Col("world"), cs = t.Col("safety"), cd = t.Col("seed");
     if (cw < 0 || cs < 0 || cd < 0) throw InputError(d + "/trials.csv: missing world, safety or seed columns");
-    // A sweep's trials are told apart by their grid point too (one column per axis).
-    std::vector<int> axes;
-    std::vector<CsvColumn> axis_columns;
-    for (const SweepAxis& a : m.sweep) {
-      axes.push_back(t.Col(a.name));
-      axis_columns.push_back({a.name.c_str(), CsvKind::kNumber});
-    }
-    ValidateCsv(t, d + "/trials.csv", axis_columns);
-    ValidateCsv(s, d + "/stops.csv", axis_columns);
-    for (const auto& r : t.rows) {
+    // A sweep's trials are told apart by their grid point too (one column per axis; empty
+    // where the mode does not read the key). A directory written before such a mode was
+    // flown once holds a copy per grid point: only the first is kept (sweep.h).
+    ValidateSweepCells(t, d + "/trials.csv", m);
+    ValidateSweepCells(s, d + "/stops.csv", m);
+    CsvTable part = t, part_stops = s;
+    CollapseUnreadAxes(m, &part);
+    CollapseUnreadAxes(m, &part_stops);
+    for (const auto& r : part.rows) {
       std::string key = r[cw] + "/" + r[cs] + "/" + r[cd];
-      for (size_t ai = 0; ai < axes.size(); ++ai) key += "/" + m.sweep[ai].name + "=" + r[axes[ai]];
+      const std::vector<std::string> cells = AxisCells(part, m.sweep, r);
+      for (size_t ai = 0; ai < cells.size(); ++ai) key += "/" + m.sweep[ai].name + "=" + cells[ai];
       if (!keys.insert(key).second)
         throw InputError(d + "/trials.csv: trial " + key + " appears in two parts");
       trials.rows.push_back(r);
     }
-    stops.rows.insert(stops.rows.end(), s.rows.begin(), s.rows.end());
+    stops.rows.insert(stops.rows.end(), part_stops.rows.begin(), part_stops.rows.end());
     ReadTracks(d, &tracks);
   }
   return p;
@@ -567,7 +577,9 @@ void FlyAgain(const std::vector<Refly>& refly, const ExperimentMeta& meta, const
     for (const auto& r : trials.rows) {
       if (r[cw] != refly[i].world_name || r[cs] != s.safety || r[cd] != std::to_string(s.seed)) continue;
       bool first_point = true;
-      for (const SweepAxis& a : meta.sweep) first_point = first_point && r[trials.Col(a.name)] == a.values.front();
+      const std::vector<std::string> cells = AxisCells(trials, meta.sweep, r);
+      for (size_t ai = 0; ai < cells.size(); ++ai)  // empty: one trial for every value
+        first_point = first_point && (cells[ai].empty() || cells[ai] == meta.sweep[ai].values.front());
       if (!first_point) continue;
       same = true;
       for (size_t c = 0; c < row.size() && c < kTrialColumns.size(); ++c) {

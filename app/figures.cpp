@@ -1,12 +1,14 @@
 #include "app/figures.h"
 
 #include "app/campaign.h"
+#include "app/sweep.h"
 #include "engine/errors.h"
 #include "engine/world.h"
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -134,8 +136,8 @@ std::vector<const std::vector<std::string>*> FirstPoint(const CsvTable& t, const
   for (const SweepAxis& a : m.sweep) axes.push_back({t.Col(a.name), a.values.front()});
   std::vector<const std::vector<std::string>*> rows;
   for (const auto& r : t.rows) {
-    bool keep = true;
-    for (const auto& [c, v] : axes) keep = keep && c >= 0 && r[c] == v;
+    bool keep = true;  // an empty cell: a trial flown once for every value of the key
+    for (const auto& [c, v] : axes) keep = keep && c >= 0 && (r[c] == v || r[c].empty());
     if (keep) rows.push_back(&r);
   }
   return rows;
@@ -568,61 +570,128 @@ Figure CStopFigure(const FigureInputs& in, const DrawnTrial& d) {
   return f;
 }
 
-std::vector<Figure> SweepFigures(const FigureInputs& in, const std::string& pd) {
-  std::vector<Figure> figs;
+/// A sweep figure's columns per value: n, then success and collisions (% of trials, with
+/// the 95 % Wilson interval) and mean speed and stops per trial (with the 95 % t interval of
+/// the mean), each as value, low, high; NaN where there is no figure.
+std::vector<std::string> SweepStats(const CsvTable& t, const std::vector<const std::vector<std::string>*>& rows) {
+  const int co = t.Col("outcome"), cv = t.Col("mean_speed_mps"), cn = t.Col("stops_issued"), ck = t.Col("collided");
+  const int n = static_cast<int>(rows.size());
+  std::vector<std::string> out = {std::to_string(n)};
+  if (n == 0) {
+    out.insert(out.end(), 12, "NaN");
+    return out;
+  }
+  int k = 0, c = 0;
+  std::vector<double> speed, stops;
+  for (const auto* r : rows) {
+    k += (*r)[co] == "success";
+    c += (*r)[ck] == "true";
+    speed.push_back(std::stod((*r)[cv]));
+    stops.push_back(std::stod((*r)[cn]));
+  }
+  auto num = [](double x) { return std::isfinite(x) ? Num(x) : std::string("NaN"); };
+  for (int hits : {k, c}) {
+    double lo, hi;
+    Wilson95(hits, n, &lo, &hi);
+    out.insert(out.end(), {Num(100.0 * hits / n, 2), Num(100 * lo, 2), Num(100 * hi, 2)});
+  }
+  for (const std::vector<double>* v : {&speed, &stops}) {
+    double lo, hi;
+    MeanInterval95(*v, &lo, &hi);
+    // Neither can be negative (and gnuplot leaves a bar below a fixed 0 out of the autoscale).
+    out.insert(out.end(), {Num(Mean(*v)), num(std::isfinite(lo) ? std::max(0.0, lo) : lo), num(hi)});
+  }
+  return out;
+}
+
+/// The plot clauses of one world/mode series of a sweep figure's panel q (0 success, 1
+/// collisions, 2 speed, 3 stops): points with their 95 % intervals as error bars, or, for a
+/// mode that does not read the key (flown once), one dashed line over its interval as a band.
+void AddSweepSeries(const std::string& file, int q, int lt, bool reads, const std::string& title, Plot* p) {
+  const std::string y = std::to_string(3 + 3 * q), lo = std::to_string(4 + 3 * q), hi = std::to_string(5 + 3 * q);
+  const std::string style = " lt " + std::to_string(lt);
+  if (reads) {
+    p->Add(file + " using 1:" + y + " with linespoints lw 2" + style + " title '" + PathText(title) + "'");
+    p->Add(file + " using 1:" + y + ":" + lo + ":" + hi + " with yerrorbars pt 0" + style + " notitle");
+  } else {
+    p->Add(file + " using 1:" + lo + ":" + hi + " with filledcurves fs transparent solid 0.15 noborder" + style + " notitle");
+    p->Add(file + " using 1:" + y + " with lines dt 2 lw 2" + style + " title '" + PathText(title) + "'");
+  }
+}
+
+/// The sweep figure of one swept key: four panels against its values, one series per world
+/// and mode, each value's trials pooled over the other swept keys.
+Figure SweepFigure(const FigureInputs& in, const std::string& pd, const SweepAxis& a) {
+  Figure f;
   const ExperimentMeta& m = in.meta;
   const CsvTable& t = in.trials;
-  const int cw = t.Col("world"), cs = t.Col("safety"), co = t.Col("outcome"), cv = t.Col("mean_speed_mps"),
-            cn = t.Col("stops_issued"), ck = t.Col("collided");
-  for (const SweepAxis& a : m.sweep) {
-    const int ca = t.Col(a.name);
-    if (ca < 0) continue;
-    const std::string slug = Slug(a.name);
-    Series d(pd + "/data/sweep_" + slug + ".dat",
-             "value, then per world/mode: success_pct collision_pct speed_mean stops_mean");
-    std::vector<std::string> series;
-    for (const std::string& w : m.world_names)
-      for (const std::string& mode : m.modes) series.push_back(w + "/" + mode);
-    for (const std::string& v : a.values) {
-      std::vector<std::string> row = {v};
-      for (const std::string& w : m.world_names)
-        for (const std::string& mode : m.modes) {
-          int n = 0, k = 0, c = 0;
-          std::vector<double> speed, stops;
-          for (const auto& r : t.rows) {
-            if (r[cw] != w || r[cs] != mode || r[ca] != v) continue;
-            ++n;
-            k += r[co] == "success";
-            c += r[ck] == "true";
-            speed.push_back(std::stod(r[cv]));
-            stops.push_back(std::stod(r[cn]));
-          }
-          if (n == 0) row.insert(row.end(), {"NaN", "NaN", "NaN", "NaN"});
-          else row.insert(row.end(), {Num(100.0 * k / n, 2), Num(100.0 * c / n, 2), Num(Mean(speed)), Num(Mean(stops))});
-        }
-      d.Row(row);
+  const int cw = t.Col("world"), cs = t.Col("safety"), ca = t.Col(a.name);
+  if (ca < 0) return f;
+  f.name = "sweep_" + Slug(a.name);
+  // The values in increasing order (as given when one is not a number), so lines run left to right.
+  std::vector<std::string> values = a.values;
+  auto number = [](const std::string& v) {
+    char* end = nullptr;
+    const double x = std::strtod(v.c_str(), &end);
+    return end && *end == '\0' && !v.empty() ? x : NAN;
+  };
+  if (std::all_of(values.begin(), values.end(), [&](const std::string& v) { return std::isfinite(number(v)); }))
+    std::stable_sort(values.begin(), values.end(),
+                     [&](const std::string& x, const std::string& y) { return number(x) < number(y); });
+  std::vector<std::pair<std::string, bool>> files;  // a series' file, whether its mode reads the key
+  std::vector<std::string> titles;
+  for (const std::string& w : m.world_names)
+    for (const std::string& mode : m.modes) {
+      const bool reads = ModeReadsAxis(mode, a.name);
+      Series d(pd + "/data/" + f.name + "-" + Slug(w) + "-" + mode + ".dat",
+               "value n success_pct lo hi collision_pct lo hi speed_mean lo hi stops_mean lo hi (95 % intervals)" +
+                   std::string(reads ? "" : "; flown once: the same trials at both ends of the axis"));
+      // A mode that does not read the key: its one set of trials, drawn across the values.
+      const std::vector<std::string> xs = reads ? values : std::vector<std::string>{values.front(), values.back()};
+      for (const std::string& x : xs) {
+        std::vector<const std::vector<std::string>*> rows;
+        for (const auto& r : t.rows)
+          if (r[cw] == w && r[cs] == mode && r[ca] == (reads ? x : "")) rows.push_back(&r);
+        if (rows.empty()) continue;
+        std::vector<std::string> row = {x};
+        for (const std::string& v : SweepStats(t, rows)) row.push_back(v);
+        d.Row(row);
+      }
+      const std::string file = d.Write();
+      if (file.empty()) continue;
+      files.emplace_back(file, reads);
+      titles.push_back(w + "/" + mode + (reads ? "" : " (flown once: does not read " + a.name + ")"));
     }
-    const std::string file = d.Write();
-    if (file.empty()) continue;
-    const std::string others = m.sweep.size() > 1 ? " (averaged over the other swept parameters)" : "";
-    std::ostringstream b;
-    b << "set multiplot layout 2,2 title 'Sweep of " << GnuplotText(a.name) << others << "'\n"
-      << "set key bottom left font ',8' noenhanced\nset xlabel '" << GnuplotText(a.name) << "'\n";
-    const char* what[4] = {"success (%)", "collisions (% of trials)", "mean speed (m/s)", "stops per trial"};
-    for (int q = 0; q < 4; ++q) {
-      b << "set ylabel '" << what[q] << "'\n" << (q < 2 ? "set yrange [0:105]\n" : "set yrange [0:*]\n");
-      Plot p;
-      for (size_t si = 0; si < series.size(); ++si)
-        p.Add((si ? std::string("''") : file) + " using 1:" + std::to_string(2 + 4 * si + q) +
-              " with linespoints lw 2 title '" + PathText(series[si]) + "'");
-      b << p.Text();
-    }
-    b << "unset multiplot\n";
-    Figure f;
-    f.name = "sweep_" + slug;
-    f.body = b.str();
-    f.caption = "success, collisions, mean speed and stops per trial against `" + a.name + "`, per world and mode" + others;
-    figs.push_back(f);
+  if (files.empty()) return f;
+  const std::string label = GnuplotText(AxisLabel(a.name)), others = m.sweep.size() > 1 ? " (pooled over the other swept keys)" : "";
+  std::ostringstream b;
+  b << "set multiplot layout 2,2 title 'Sweep of " << label << others << ": " << GnuplotText(AxisMeaning(a.name))
+    << " (95 % intervals)' font ',10'\nset key bottom left font ',8' noenhanced\nset xlabel '" << label << "'\n"
+    << "set offsets graph 0.08, graph 0.08, 0, 0\n";  // room for the end points' error bars
+  const char* what[4] = {"success (%)", "collisions (% of trials)", "mean speed (m/s)", "stops per trial"};
+  for (int q = 0; q < 4; ++q) {
+    b << "set ylabel '" << what[q] << "'\n" << (q < 2 ? "set yrange [0:105]\n" : "set yrange [0:*]\n");
+    Plot p;
+    for (size_t si = 0; si < files.size(); ++si)
+      AddSweepSeries(files[si].first, q, static_cast<int>(si) + 1, files[si].second, titles[si], &p);
+    b << p.Text();
+  }
+  b << "unset multiplot\n";
+  f.body = b.str();
+  f.width = 1100;
+  f.height = 760;
+  f.caption = "success, collisions, mean speed and stops per trial against " + AxisLabel(a.name) + " (`" + a.name +
+              "`), per world and mode" + others + ", each point with its 95 % interval (Wilson for the rates, "
+              "Student's t for the means); a mode that does not read the key is flown once and drawn as one dashed "
+              "line over its interval";
+  return f;
+}
+
+std::vector<Figure> SweepFigures(const FigureInputs& in, const std::string& pd) {
+  std::vector<Figure> figs;
+  for (const SweepAxis& a : in.meta.sweep) {
+    Figure f = SweepFigure(in, pd, a);
+    if (!f.body.empty()) figs.push_back(f);
   }
   return figs;
 }

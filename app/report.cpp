@@ -3,6 +3,7 @@
 #include "app/campaign.h"
 #include "app/figures.h"
 #include "app/io.h"
+#include "app/sweep.h"
 #include "engine/assets.h"
 #include "engine/errors.h"
 #include "engine/param_table.h"
@@ -17,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 namespace skystop::app {
@@ -39,6 +41,8 @@ bool IsNumber(const std::string& v, bool integer) {
   return errno == 0 && end && *end == '\0';
 }
 }  // namespace
+
+bool IsCsvNumber(const std::string& v) { return IsNumber(v, false); }
 
 void ValidateCsv(const CsvTable& t, const std::string& path, const std::vector<CsvColumn>& columns) {
   for (const CsvColumn& c : columns) {
@@ -159,9 +163,12 @@ void SortRows(const ExperimentMeta& m, CsvTable* trials, CsvTable* stops) {
     const int w = t.Col("world"), s = t.Col("safety"), d = t.Col("seed");
     std::vector<int> axes;  // the sweep's columns: the grid point sorts after the world
     for (const SweepAxis& a : m.sweep) axes.push_back(t.Col(a.name));
+    // An empty cell (a trial standing for every value of the key) sorts with the first value,
+    // where it was flown.
     auto point = [=, &m](const std::vector<std::string>& r) {
       std::vector<int> p;
-      for (size_t i = 0; i < axes.size(); ++i) p.push_back(axes[i] < 0 ? 0 : rank(m.sweep[i].values, r[axes[i]]));
+      for (size_t i = 0; i < axes.size(); ++i)
+        p.push_back(axes[i] < 0 || r[axes[i]].empty() ? 0 : rank(m.sweep[i].values, r[axes[i]]));
       return p;
     };
     return [=, &m](const std::vector<std::string>& a, const std::vector<std::string>& b) {
@@ -196,19 +203,6 @@ Stat MeanSd(const std::vector<double>& v) {
   for (double x : v) ss += (x - s.mean) * (x - s.mean);
   s.sd = v.size() > 1 ? std::sqrt(ss / (v.size() - 1)) : 0.0;
   return s;
-}
-
-/// Wilson score interval for k successes in n trials, 95 %.
-void Wilson(int k, int n, double* lo, double* hi) {
-  if (n == 0) {
-    *lo = *hi = NAN;
-    return;
-  }
-  const double z = 1.959964, p = double(k) / n, z2 = z * z;
-  const double c = (p + z2 / (2 * n)) / (1 + z2 / n);
-  const double h = z * std::sqrt(p * (1 - p) / n + z2 / (4.0 * n * n)) / (1 + z2 / n);
-  *lo = std::max(0.0, c - h);
-  *hi = std::min(1.0, c + h);
 }
 
 std::string Fmt(const Stat& s, int prec = 2) {
@@ -246,6 +240,39 @@ const char* ModeLabel(const std::string& m) {
 
 
 }  // namespace
+
+void Wilson95(int k, int n, double* lo, double* hi) {
+  if (n == 0) {
+    *lo = *hi = NAN;
+    return;
+  }
+  const double z = 1.959964, p = double(k) / n, z2 = z * z;
+  const double c = (p + z2 / (2 * n)) / (1 + z2 / n);
+  const double h = z * std::sqrt(p * (1 - p) / n + z2 / (4.0 * n * n)) / (1 + z2 / n);
+  *lo = std::max(0.0, c - h);
+  *hi = std::min(1.0, c + h);
+}
+
+void MeanInterval95(const std::vector<double>& v, double* lo, double* hi) {
+  *lo = *hi = NAN;
+  if (v.size() < 2) return;
+  // Student's t, 97.5 % quantile: the table to 30 degrees of freedom, then the Cornish-Fisher
+  // expansion about the normal quantile (within 1e-3 of the exact value beyond 30).
+  static const double kT[30] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
+                                2.201,  2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
+                                2.080,  2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
+  const double df = static_cast<double>(v.size() - 1), z = 1.959964;
+  const double t = df <= 30 ? kT[v.size() - 2]
+                            : z + (z * z * z + z) / (4 * df) +
+                                  (5 * std::pow(z, 5) + 16 * z * z * z + 3 * z) / (96 * df * df);
+  double sum = 0, ss = 0;
+  for (double x : v) sum += x;
+  const double mean = sum / v.size();
+  for (double x : v) ss += (x - mean) * (x - mean);
+  const double half = t * std::sqrt(ss / df / v.size());
+  *lo = mean - half;
+  *hi = mean + half;
+}
 
 double Percentile(std::vector<double> v, double q) {
   if (v.empty()) return NAN;
@@ -336,71 +363,82 @@ std::string StopCostSection(const CsvTable& stops, const ExperimentMeta& m) {
 
 namespace {
 
-/// The sweep's table (one row per world, mode and grid point; figures.cpp plots it against
-/// each swept parameter); "" without a sweep.
-std::string SweepSection(const CsvTable& trials, const ExperimentMeta& m) {
-  if (m.sweep.empty()) return "";
+struct SweepCell {
+  int n = 0, success = 0, collisions = 0;
+  std::vector<double> speed, stops;
+};
+
+/// The trials of each (world, mode, axis cells as written: "" for a key the mode does not
+/// read, so such a trial sits in one cell, not one per grid point).
+std::map<std::vector<std::string>, SweepCell> SweepCells(const CsvTable& trials, const ExperimentMeta& m) {
   const int cw = trials.Col("world"), cs = trials.Col("safety"), co = trials.Col("outcome"),
-            cv = trials.Col("mean_speed_mps"), cn = trials.Col("stops_issued"),
-            ck = trials.Col("collided");
-  std::vector<int> axes;
-  for (const SweepAxis& a : m.sweep) {
-    axes.push_back(trials.Col(a.name));
-    if (axes.back() < 0) throw InputError("trials.csv: expected a column '" + a.name + "' for the sweep");
-  }
-  struct Cell {
-    int n = 0, success = 0, collisions = 0;
-    std::vector<double> speed, stops;
-  };
-  // Key: world, mode, the values of every axis.
-  std::map<std::vector<std::string>, Cell> cells;
+            cv = trials.Col("mean_speed_mps"), cn = trials.Col("stops_issued"), ck = trials.Col("collided");
+  for (const SweepAxis& a : m.sweep)
+    if (trials.Col(a.name) < 0) throw InputError("trials.csv: expected a column '" + a.name + "' for the sweep");
+  std::map<std::vector<std::string>, SweepCell> cells;
   for (const auto& r : trials.rows) {
     std::vector<std::string> key = {r[cw], r[cs]};
-    for (int c : axes) key.push_back(r[c]);
-    Cell& c = cells[key];
+    for (const std::string& v : AxisCells(trials, m.sweep, r)) key.push_back(v);
+    SweepCell& c = cells[key];
     ++c.n;
     c.success += r[co] == "success";
     c.collisions += r[ck] == "true";
     c.speed.push_back(std::stod(r[cv]));
     c.stops.push_back(std::stod(r[cn]));
   }
+  return cells;
+}
+
+/// The sweep section's opening: the grid, and how a mode that does not read a key counts.
+std::string SweepIntro(const ExperimentMeta& m) {
   std::ostringstream md;
   md << "## Parameter sweep\n\nThe same paired seeds flown at every point of the grid (";
-  for (size_t i = 0; i < m.sweep.size(); ++i)
-    md << (i ? " x " : "") << "`" << m.sweep[i].name << "` in {" << [&] {
-      std::string v;
-      for (const auto& x : m.sweep[i].values) v += (v.empty() ? "" : ", ") + x;
-      return v;
-    }() << "}";
-  md << "). The tables after this section pool every grid point.\n\n| world | mode |";
+  for (size_t i = 0; i < m.sweep.size(); ++i) {
+    std::string v;
+    for (const auto& x : m.sweep[i].values) v += (v.empty() ? "" : ", ") + x;
+    md << (i ? " x " : "") << "`" << m.sweep[i].name << "`, " << AxisLabel(m.sweep[i].name) << ", in {" << v << "}";
+  }
+  md << ").";
+  for (const std::string& mode : m.modes) {
+    std::string keys;
+    int unread = 0;
+    for (const SweepAxis& a : m.sweep)
+      if (!ModeReadsAxis(mode, a.name)) keys += (unread++ ? ", `" : "`") + a.name + "`";
+    if (unread)
+      md << " `" << mode << "` does not read " << keys << ": each of its trials is flown once for every value of "
+         << (unread > 1 ? "those keys" : "it") << " (its cells empty in trials.csv, *any* below) and counted once.";
+  }
+  md << " The tables after this section pool every grid point, each trial counted once.\n\n";
+  return md.str();
+}
+
+/// The sweep's table (one row per world, mode and the grid point's keys that mode reads;
+/// figures.cpp plots it against each swept parameter); "" without a sweep.
+std::string SweepSection(const CsvTable& trials, const ExperimentMeta& m) {
+  if (m.sweep.empty()) return "";
+  const std::map<std::vector<std::string>, SweepCell> cells = SweepCells(trials, m);
+  std::ostringstream md;
+  md << SweepIntro(m) << "| world | mode |";
   for (const SweepAxis& a : m.sweep) md << " `" << a.name << "` |";
   md << " n | success | 95 % interval | collisions | velocity (m/s) | stops per trial |\n|---|---|";
   for (size_t i = 0; i < m.sweep.size(); ++i) md << "---|";
   md << "---|---|---|---|---|---|\n";
-  // Rows in the meta's order: world, grid point (first axis slowest), mode.
-  std::vector<std::vector<std::string>> points(1);
-  for (const SweepAxis& a : m.sweep) {
-    std::vector<std::vector<std::string>> next;
-    for (const auto& p : points)
-      for (const auto& v : a.values) {
-        auto q = p;
-        q.push_back(v);
-        next.push_back(q);
-      }
-    points = next;
-  }
+  // Rows in the meta's order: world, grid point (first axis slowest), mode; a cell standing
+  // for several grid points at the first of them.
+  std::set<std::vector<std::string>> shown;
   for (const std::string& w : m.world_names)
-    for (const auto& p : points)
+    for (const auto& p : GridPoints(m.sweep))
       for (const std::string& mode : m.modes) {
         std::vector<std::string> key = {w, mode};
-        key.insert(key.end(), p.begin(), p.end());
+        const std::vector<std::string> point = PointCells(mode, m.sweep, p);
+        key.insert(key.end(), point.begin(), point.end());
         auto it = cells.find(key);
-        if (it == cells.end()) continue;
-        const Cell& c = it->second;
+        if (it == cells.end() || !shown.insert(key).second) continue;
+        const SweepCell& c = it->second;
         double lo, hi;
-        Wilson(c.success, c.n, &lo, &hi);
+        Wilson95(c.success, c.n, &lo, &hi);
         md << "| " << w << " | " << mode << " |";
-        for (const auto& v : p) md << " " << v << " |";
+        for (const auto& v : point) md << " " << (v.empty() ? "*any*" : v) << " |";
         md << " " << c.n << " | " << Fixed(100.0 * c.success / c.n, 0) << " % | " << Fixed(100 * lo, 0)
            << "-" << Fixed(100 * hi, 0) << " % | " << c.collisions << " | " << Fmt(MeanSd(c.speed)) << " | "
            << Fmt(MeanSd(c.stops), 1) << " |\n";
@@ -468,7 +506,7 @@ std::string TableOneSection(const CsvTable& trials, const ExperimentMeta& m) {
       }
       if (n == 0) continue;
       double lo, hi;
-      Wilson(k, n, &lo, &hi);
+      Wilson95(k, n, &lo, &hi);
       char rate[32], ci[48];
       std::snprintf(rate, sizeof rate, "%.0f %%", 100.0 * k / n);
       std::snprintf(ci, sizeof ci, "%.0f–%.0f %%", 100 * lo, 100 * hi);

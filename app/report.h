@@ -26,6 +26,8 @@ struct CsvColumn {
 /// Checks that every listed column exists and every cell of it holds its kind; throws
 /// InputError "PATH:LINE: column 'C': expected ..., got '...'" for the first bad one.
 void ValidateCsv(const CsvTable& t, const std::string& path, const std::vector<CsvColumn>& columns);
+/// Whether a CSV cell holds a finite number (or "nan", a figure with no value).
+bool IsCsvNumber(const std::string& v);
 /// The columns `skystop report` reads from trials.csv and stops.csv.
 const std::vector<CsvColumn>& TrialCsvColumns();
 const std::vector<CsvColumn>& StopCsvColumns();
@@ -62,6 +64,12 @@ void SortRows(const ExperimentMeta& m, CsvTable* trials, CsvTable* stops);
 
 /// The per-stop cost columns of stops.csv (optional: older files lack them).
 const std::vector<CsvColumn>& StopCostCsvColumns();
+
+/// The 95 % Wilson score interval of a rate, k successes in n trials (NaN, NaN when n = 0).
+void Wilson95(int k, int n, double* lo, double* hi);
+/// The 95 % interval of the mean of v (Student's t with n - 1 degrees of freedom); NaN, NaN
+/// when v holds fewer than two values.
+void MeanInterval95(const std::vector<double>& v, double* lo, double* hi);
 
 /// The q-quantile (0..1) of v, linear between order statistics; NaN when v is empty.
 double Percentile(std::vector<double> v, double q);

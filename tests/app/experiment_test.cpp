@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <map>
 #include <regex>
 #include <set>
@@ -277,7 +279,7 @@ namespace {
 
 // interfaces.md section 6: a sweep of two values flies the same seeds at both, one column
 // per swept key, two rows per cell; the report has the sweep's table and plot.
-TEST(Experiment, SweepOfTwoValuesGivesTwoRowsPerCellWithTheValue) {
+TEST(Experiment, SweepOfTwoValuesGivesARowPerValueWhereTheModeReadsTheKey) {
   TempDir d;
   const std::string world = d.Write("lane.yaml", kWorld);
   const std::string pilot = d.Write("push.yaml", "type: timeline\ncommands:\n  - {t: 0.3, forward: 2.0}\n");
@@ -289,11 +291,12 @@ TEST(Experiment, SweepOfTwoValuesGivesTwoRowsPerCellWithTheValue) {
   const Csv t = ReadCsv(out + "/trials.csv");
   const int cb = t.Col("safety.beta"), cs = t.Col("safety");
   ASSERT_GE(cb, 0) << "no column for the swept key";
-  std::map<std::string, std::set<std::string>> values;  // mode -> beta values
+  std::map<std::string, std::multiset<std::string>> values;  // mode -> beta values
   for (const auto& row : t.rows) values[row[cs]].insert(row[cb]);
-  EXPECT_EQ(t.rows.size(), 4u);
-  EXPECT_EQ(values["on"], (std::set<std::string>{"0.2", "0.5"}));
-  EXPECT_EQ(values["off"], (std::set<std::string>{"0.2", "0.5"}));
+  EXPECT_EQ(t.rows.size(), 3u);
+  EXPECT_EQ(values["on"], (std::multiset<std::string>{"0.2", "0.5"}));
+  // `off` reads no safety.* key: flown once, its beta cell empty (it stands for both).
+  EXPECT_EQ(values["off"], (std::multiset<std::string>{""}));
   const std::string report = Slurp(out + "/report.md");
   EXPECT_NE(report.find("## Parameter sweep"), std::string::npos);
   EXPECT_NE(report.find("`safety.always_stop_distance=0.4`"), std::string::npos);
@@ -471,6 +474,180 @@ TEST(Columns, EveryCsvOfEveryOutputDirectoryHasItsUnitsInTheManifest) {
   ASSERT_EQ(table.code, 0) << table.err;
   EXPECT_NE(table.out.find("plan_time_us"), std::string::npos) << table.out;
   EXPECT_TRUE(std::regex_search(table.out, std::regex("\nc_stop_point_angle_deg +deg +its angle"))) << table.out;
+}
+
+}  // namespace
+
+namespace {
+
+// Issue 26: a mode the swept keys cannot change is flown once per seed and counted once.
+
+/// The 95 % Wilson interval of k in n, in whole percent as the report prints it ("21–94 %").
+std::string WilsonText(int k, int n) {
+  const double z = 1.959964, p = double(k) / n, z2 = z * z;
+  const double c = (p + z2 / (2 * n)) / (1 + z2 / n);
+  const double h = z * std::sqrt(p * (1 - p) / n + z2 / (4.0 * n * n)) / (1 + z2 / n);
+  char b[64];
+  std::snprintf(b, sizeof b, "%.0f–%.0f %%", 100 * std::max(0.0, c - h), 100 * std::min(1.0, c + h));
+  return b;
+}
+
+/// The report.md line that starts with `prefix` ("" when none).
+std::string LineOf(const std::string& md, const std::string& prefix) {
+  const size_t at = md.find("\n" + prefix);
+  return at == std::string::npos ? "" : md.substr(at + 1, md.find('\n', at + 1) - at - 1);
+}
+
+/// The rows of trials.csv under `mode`.
+std::vector<std::vector<std::string>> RowsOf(const Csv& t, const std::string& mode) {
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& r : t.rows)
+    if (r[t.Col("safety")] == mode) rows.push_back(r);
+  return rows;
+}
+
+class SweepOnce : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    world_ = dir_->Write("lane.yaml", kWorld);
+    out_ = dir_->path() + "/whole";
+    const Result r = RunSkystop(Args({"--jobs", "2", "--out", out_}));
+    ASSERT_EQ(r.code, 0) << r.err;
+    err_ = r.err;
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  /// The experiment: 3 trials, off and on, beta at two values; `extra` appended (--jobs, --out).
+  static std::vector<std::string> Args(const std::vector<std::string>& extra) {
+    std::vector<std::string> a = {"experiment", "--worlds", world_, "--trials", "3", "--safety", "off,on",
+                                  "--seed", "1", "--sweep", "safety.beta=0.2,0.4"};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  }
+  static TempDir* dir_;
+  static std::string world_, out_, err_;
+};
+TempDir* SweepOnce::dir_ = nullptr;
+std::string SweepOnce::world_, SweepOnce::out_, SweepOnce::err_;
+
+TEST_F(SweepOnce, OffIsFlownOncePerSeedAndEveryTableCountsEachTrialOnce) {
+  const Csv t = ReadCsv(out_ + "/trials.csv");
+  const auto off = RowsOf(t, "off"), on = RowsOf(t, "on");
+  ASSERT_EQ(off.size(), 3u) << "exactly 3 off trials for 3 seeds";
+  ASSERT_EQ(on.size(), 6u) << "on at both values of beta";
+  std::multiset<std::string> off_seeds;
+  for (const auto& r : off) {
+    off_seeds.insert(r[t.Col("seed")]);
+    EXPECT_EQ(r[t.Col("safety.beta")], "") << "the off trial stands for every beta";
+  }
+  EXPECT_EQ(off_seeds, (std::multiset<std::string>{"1", "2", "3"}));
+  EXPECT_NE(err_.find("skystop experiment: 9 trials in"), std::string::npos) << err_;
+  int k_off = 0, k_on = 0;
+  for (const auto& r : off) k_off += r[t.Col("outcome")] == "success";
+  for (const auto& r : on) k_on += r[t.Col("outcome")] == "success";
+  const std::string md = Slurp(out_ + "/report.md");
+  EXPECT_NE(md.find(" 9 trials in this report"), std::string::npos);
+  // Table I: the interval from the 3 distinct off trials (not 6 copies), n 3 and 6.
+  const std::string t1_off = LineOf(md, "| off (no safety) |"), t1_on = LineOf(md, "| on (the paper's method) |");
+  EXPECT_NE(t1_off.find("| " + WilsonText(k_off, 3) + " |"), std::string::npos) << t1_off;
+  EXPECT_EQ(t1_off.substr(t1_off.size() - 5), "| 3 |") << t1_off;
+  EXPECT_NE(t1_on.find("| " + WilsonText(k_on, 6) + " |"), std::string::npos) << t1_on;
+  EXPECT_EQ(t1_on.substr(t1_on.size() - 5), "| 6 |") << t1_on;
+  // The sweep table shows off once, for any beta; the outcomes table counts 3 and 6.
+  const std::string sweep = md.substr(md.find("## Parameter sweep"), md.find("## Table I") - md.find("## Parameter sweep"));
+  EXPECT_NE(sweep.find("| lane | off | *any* | 3 |"), std::string::npos) << sweep;
+  EXPECT_EQ(sweep.find("| lane | off | 0."), std::string::npos) << sweep;
+  EXPECT_NE(sweep.find("| lane | on | 0.2 | 3 |"), std::string::npos) << sweep;
+  EXPECT_NE(sweep.find("| lane | on | 0.4 | 3 |"), std::string::npos) << sweep;
+  for (const auto& [mode, n] : std::map<std::string, int>{{"off", 3}, {"on", 6}}) {
+    std::istringstream f(LineOf(md.substr(md.find("## Outcomes")), "| lane | " + mode + " |"));
+    std::string cell;
+    std::vector<std::string> cells;
+    while (std::getline(f, cell, '|')) cells.push_back(cell);
+    ASSERT_GE(cells.size(), 7u) << mode;
+    EXPECT_EQ(std::stoi(cells[3]) + std::stoi(cells[4]) + std::stoi(cells[5]) + std::stoi(cells[6]), n) << mode;
+  }
+}
+
+// --shard, report's merge and --resume give what the unsharded, uninterrupted run gives.
+TEST_F(SweepOnce, ShardsMergeAndAnInterruptedRunResumesToTheWholeRun) {
+  const std::string s0 = dir_->path() + "/s0", s1 = dir_->path() + "/s1", merged = dir_->path() + "/merged";
+  ASSERT_EQ(RunSkystop(Args({"--shard", "0/2", "--jobs", "2", "--quiet", "--out", s0})).code, 0);
+  ASSERT_EQ(RunSkystop(Args({"--shard", "1/2", "--jobs", "2", "--quiet", "--out", s1})).code, 0);
+  EXPECT_EQ(RowsOf(ReadCsv(s0 + "/trials.csv"), "off").size() + RowsOf(ReadCsv(s1 + "/trials.csv"), "off").size(), 3u);
+  const Result m = RunSkystop({"report", s1, s0, "--out", merged});
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_EQ(Slurp(merged + "/trials.csv"), Slurp(out_ + "/trials.csv"));
+  EXPECT_EQ(StopsWithoutClock(merged + "/stops.csv"), StopsWithoutClock(out_ + "/stops.csv"));
+  const std::string a = dir_->path() + "/interrupted";
+  const Result cut = RunSkystop(Args({"--jobs", "1", "--quiet", "--out", a}), {"SKYSTOP_TEST_SIGINT_AFTER_TRIALS=4"});
+  ASSERT_EQ(cut.code, 130) << cut.err;
+  EXPECT_NE(cut.err.find("4 of 9 trials are kept"), std::string::npos) << cut.err;
+  ASSERT_EQ(RunSkystop(Args({"--jobs", "1", "--quiet", "--out", a, "--resume"})).code, 0);
+  EXPECT_EQ(Slurp(a + "/trials.csv"), Slurp(out_ + "/trials.csv"));
+  EXPECT_EQ(StopsWithoutClock(a + "/stops.csv"), StopsWithoutClock(out_ + "/stops.csv"));
+}
+
+// A directory written before (a copy of each off trial at every grid point, every cell
+// filled) reads as the new one: report keeps one copy, empties its cell, counts it once.
+TEST_F(SweepOnce, AnOlderDirectoryWithACopyAtEveryPointReadsAsTheNewOne) {
+  const std::string old = dir_->path() + "/old", conv = dir_->path() + "/converted";
+  fs::copy(out_, old, fs::copy_options::recursive);
+  const Csv t = ReadCsv(out_ + "/trials.csv");
+  const int cs = t.Col("safety"), cb = t.Col("safety.beta");
+  std::string text;
+  for (const auto& h : t.header) text += (text.empty() ? "" : ",") + h;
+  text += "\n";
+  for (const char* beta : {"0.2", "0.4"})  // the old order: grid point, mode, seed
+    for (const auto& r : t.rows) {
+      if (r[cs] == "on" && r[cb] != beta) continue;
+      std::vector<std::string> row = r;
+      row[cb] = beta;
+      for (size_t i = 0; i < row.size(); ++i) text += (i ? "," : "") + row[i];
+      text += "\n";
+    }
+  std::ofstream(old + "/trials.csv") << text;
+  ASSERT_EQ(ReadCsv(old + "/trials.csv").rows.size(), 12u);
+  const Result r = RunSkystop({"report", old, "--out", conv});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(Slurp(conv + "/trials.csv"), Slurp(out_ + "/trials.csv"));
+  auto tables = [](const std::string& md) { return md.substr(md.find("## Parameter sweep"), md.find("## Figures") - md.find("## Parameter sweep")); };
+  EXPECT_EQ(tables(Slurp(conv + "/report.md")), tables(Slurp(out_ + "/report.md")));
+  // An empty cell where the mode reads the key is refused, naming the file, line and column.
+  std::string bad = Slurp(out_ + "/trials.csv");
+  const size_t on = bad.find(",0.2\n");
+  bad.replace(on, 5, ",\n");
+  std::ofstream(old + "/trials.csv") << bad;
+  ExpectBadInput(RunSkystop({"report", old, "--out", dir_->path() + "/bad"}), {"trials.csv:", "column 'safety.beta'"});
+}
+
+// What lets `off` fly once: no safety.* key changes an `off` trial. Each safety key set to
+// another value in its range, the `off` summary is the default's but for its `overrides`.
+TEST(SweepOnceRule, NoSafetyKeyChangesAnOffTrial) {
+  TempDir d;
+  const std::string world = d.Write("lane.yaml", kWorld);
+  auto summary = [&](const std::vector<std::string>& sets, const std::string& mode = "off") {
+    std::vector<std::string> a = {"run", "--world", world, "--safety", mode, "--seed", "1", "--json"};
+    for (const std::string& s : sets) a.insert(a.end(), {"--set", s});
+    const Result r = RunSkystop(a);
+    EXPECT_EQ(r.code, 0) << r.err;
+    nlohmann::json j = nlohmann::json::parse(r.out.empty() ? "{}" : r.out);
+    j.erase("overrides");
+    return j;
+  };
+  const nlohmann::json plain = summary({});
+  ASSERT_FALSE(plain.empty());
+  EXPECT_TRUE(plain["collided"].get<bool>()) << "the operator collides here without safety";
+  const std::vector<std::string> sets = {
+      "safety.beta=2", "safety.w1=0.5", "safety.w2=3", "safety.w3=0.2", "safety.always_stop_distance=1.5",
+      "safety.path_trigger=false", "safety.envelope_range=0.5", "safety.speed_floor=2", "safety.search_radius=0.2",
+      "safety.a_max=2", "safety.collision_margin=1", "safety.limiter_range=0.5", "safety.seed=99"};
+  for (const std::string& s : sets) EXPECT_EQ(summary({s}), plain) << s;
+  EXPECT_EQ(summary(sets), plain) << "all at once";
+  // The comparison sees a change where there is one: a vehicle key changes the off trial,
+  // and beta the trial of the paper's method.
+  EXPECT_NE(summary({"vehicle.mass=1.6"}), plain);
+  EXPECT_NE(summary({"safety.beta=2"}, "on"), summary({}, "on"));
 }
 
 }  // namespace

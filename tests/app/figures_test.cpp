@@ -254,6 +254,61 @@ TEST(FiguresSweep, BoundaryUsesTheFirstGridPointsBeta) {
   ExpectThreeFormats(out + "/plots", "sweep_safety_beta");
 }
 
+// Issue 26: the sweep plot draws each point's 95 % interval (Wilson for the rates, Student's t
+// for the means, from the distinct trials of trials.csv), names the key by its name and unit
+// from the parameter table, and draws `off` (which reads no safety key) once, as a band.
+TEST(FiguresSweep, EachPointCarriesIts95IntervalAndTheAxisItsNameAndUnit) {
+  TempDir d;
+  const std::string world = d.Write("lane.yaml", kLane);
+  const std::string out = d.path() + "/sweep";
+  const Result r = RunSkystop({"experiment", "--worlds", world, "--trials", "3", "--safety", "off,on", "--pilot",
+                               "operator", "--quiet", "--jobs", "2", "--sweep", "safety.beta=0.4,0.2", "--sweep",
+                               "safety.always_stop_distance=0.3,0.5", "--out", out});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string gp = Slurp(out + "/plots/plots.gp");
+  EXPECT_NE(gp.find("set xlabel 'beta (dimensionless)'"), std::string::npos) << gp.substr(0, 600);
+  EXPECT_NE(gp.find("set xlabel 'always stop distance (m)'"), std::string::npos);
+  EXPECT_EQ(gp.find("set xlabel 'safety"), std::string::npos) << "the raw key as the axis label";
+  EXPECT_NE(gp.find("with yerrorbars"), std::string::npos);
+  EXPECT_NE(gp.find("title 'lane/off (flown once: does not read safety.beta)'"), std::string::npos);
+  ExpectThreeFormats(out + "/plots", "sweep_safety_always_stop_distance");
+  const Csv t = ReadCsv(out + "/trials.csv");
+  const int cs = t.Col("safety"), cb = t.Col("safety.beta"), co = t.Col("outcome"), cv = t.Col("mean_speed_mps");
+  // on, per beta (pooled over the other key): n 6, the rates' Wilson and the speed's t interval.
+  const auto on = ReadDat(out + "/plots/data/sweep_safety_beta-lane-on.dat");
+  ASSERT_EQ(on.size(), 2u);
+  EXPECT_EQ(on[0][0], "0.2") << "values in increasing order";
+  for (const auto& row : on) {
+    std::vector<double> v;
+    int k = 0;
+    for (const auto& tr : t.rows) {
+      if (tr[cs] != "on" || tr[cb] != row[0]) continue;
+      k += tr[co] == "success";
+      v.push_back(std::stod(tr[cv]));
+    }
+    ASSERT_EQ(v.size(), 6u);
+    EXPECT_EQ(row[1], "6");
+    const double z = 1.959964, n = 6, p = k / n, c = (p + z * z / (2 * n)) / (1 + z * z / n);
+    const double h = z * std::sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n);
+    EXPECT_NEAR(std::stod(row[2]), 100 * p, 0.01);
+    EXPECT_NEAR(std::stod(row[3]), 100 * std::max(0.0, c - h), 0.01);
+    EXPECT_NEAR(std::stod(row[4]), 100 * std::min(1.0, c + h), 0.01);
+    double mean = 0, ss = 0;
+    for (double x : v) mean += x / v.size();
+    for (double x : v) ss += (x - mean) * (x - mean);
+    const double half = 2.571 * std::sqrt(ss / 5 / 6);  // t(0.975, 5 degrees of freedom)
+    EXPECT_NEAR(std::stod(row[8]), mean, 1e-3);
+    EXPECT_NEAR(std::stod(row[9]), std::max(0.0, mean - half), 1e-3);
+    EXPECT_NEAR(std::stod(row[10]), mean + half, 1e-3);
+  }
+  // off: its 3 trials once, drawn across the axis (the same figures at both ends).
+  const auto off = ReadDat(out + "/plots/data/sweep_safety_beta-lane-off.dat");
+  ASSERT_EQ(off.size(), 2u);
+  EXPECT_EQ(off[0][1], "3");
+  EXPECT_EQ(std::vector<std::string>(off[0].begin() + 1, off[0].end()),
+            std::vector<std::string>(off[1].begin() + 1, off[1].end()));
+}
+
 TEST(FiguresText, UserTextPrintsAsItselfInEnhancedMode) {
   using skystop::app::GnuplotText;
   EXPECT_EQ(GnuplotText("my_world"), "my\\_world");
