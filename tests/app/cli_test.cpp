@@ -14,10 +14,12 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -934,3 +936,123 @@ TEST(BenchPlans, ReplaysTheStopsOfRealTrialsInBothArenasWithTheirPhases) {
 }
 
 }  // namespace bench_capture
+
+// ---------------------------------------------------------------- issue 26, the smaller items
+
+namespace issue26 {
+
+using skystop_test::ExpectBadInput;
+using skystop_test::Result;
+using skystop_test::RunSkystop;
+using skystop_test::Slurp;
+using skystop_test::TempDir;
+
+// A near-miss of a real flag, under every subcommand (main's one handler): exit 2, one line
+// naming the unknown flag and the flag meant, never CLI11's "not expected: off --saftey".
+TEST(UnknownFlag, EverySubcommandNamesItAndSuggestsTheRealOne) {
+  const std::vector<std::vector<std::string>> cases = {
+      {"run", "--saftey", "--safety"},         {"experiment", "--saftey", "--safety"},
+      {"report", "--froce", "--force"},        {"falsify", "--famlies", "--families"},
+      {"shot", "--wrold", "--world"},          {"bench", "--trails", "--trials"},
+      {"play", "--saftey", "--safety"},        {"replay", "--cmaera", "--camera"},
+      {"sessions", "--opreator", "--operator"}, {"params", "--secton", "--section"},
+      {"gamepad", "--calibarte", "--calibrate"}};
+  // Every subcommand the binary lists has its case (a new one must answer the same way).
+  const Result top = RunSkystop({"--help"});
+  std::istringstream lines(top.out.substr(top.out.find("Subcommands:")));
+  std::set<std::string> listed, covered;
+  for (std::string l; std::getline(lines, l) && !(l.empty() && !listed.empty());)
+    if (l.rfind("  ", 0) == 0 && l.size() > 2 && l[2] != ' ') listed.insert(l.substr(2, l.find(' ', 2) - 2));
+  for (const auto& c : cases) covered.insert(c[0]);
+  EXPECT_EQ(listed, covered);
+  for (const auto& c : cases) {
+    const Result r = RunSkystop({c[0], c[1], "off", "--out", "/nonexistent/x"});
+    ExpectBadInput(r, {"skystop " + c[0] + ": unknown flag " + c[1], "did you mean " + c[2] + "?"});
+    EXPECT_EQ(r.err.find("not expected"), std::string::npos) << r.err;
+  }
+  // The same with the value joined by '=', and a flag close to none.
+  ExpectBadInput(RunSkystop({"run", "--world", "forest", "--saftey=off"}), {"unknown flag --saftey;", "--safety?"});
+  const Result far = RunSkystop({"run", "--world", "forest", "--zzzzzzzz", "1"});
+  ExpectBadInput(far, {"skystop run: unknown flag --zzzzzzzz", "skystop run --help"});
+  EXPECT_EQ(far.err.find("did you mean"), std::string::npos) << far.err;
+}
+
+// The human summary of `run` lists the --set and --fault in force (and says when there are none).
+TEST(RunSummary, ListsTheOverridesAndFaultsInForce) {
+  TempDir d;
+  const std::string world = d.Write("hall.yaml", skystop_test::kHallWorld);
+  const Result plain = RunSkystop({"run", "--world", world, "--max-time", "0.5"});
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  EXPECT_NE(plain.out.find("\n  overrides         none (the shipped parameters)\n"), std::string::npos) << plain.out;
+  EXPECT_NE(plain.out.find("\n  faults            none\n"), std::string::npos) << plain.out;
+  const Result set = RunSkystop({"run", "--world", world, "--max-time", "0.5", "--set", "safety.beta=0.25",
+                                 "--set", "operator.speed=1.5", "--fault", "wind.speed=1", "--fault",
+                                 "sensor.dropout=0.2"});
+  ASSERT_EQ(set.code, 0) << set.err;
+  EXPECT_NE(set.out.find("\n  overrides         safety.beta=0.25, operator.speed=1.5\n"), std::string::npos)
+      << set.out;
+  EXPECT_NE(set.out.find("\n  faults            wind.speed=1, sensor.dropout=0.2\n"), std::string::npos) << set.out;
+}
+
+/// The README section that starts at `heading`, up to the next heading of its level.
+std::string ReadmeSection(const std::string& heading) {
+  const std::string readme = Slurp(std::string(SKYSTOP_ASSETS_DIR) + "/../README.md");
+  const size_t at = readme.find("\n" + heading + "\n");
+  if (at == std::string::npos) return "";
+  const size_t end = readme.find("\n### ", at + 1);
+  return readme.substr(at, end == std::string::npos ? std::string::npos : end - at);
+}
+
+// The README's pilot section documents the waypoints pilot's keys with a file that flies.
+TEST(ReadmePilots, TheWaypointsPilotsKeysAreDocumentedByAnExampleThatFlies) {
+  const std::string section = ReadmeSection("### Pilot files (interfaces.md section 3)");
+  ASSERT_FALSE(section.empty());
+  const size_t at = section.find("```yaml\ntype: waypoints\n");
+  ASSERT_NE(at, std::string::npos) << "no waypoints example in the pilot section";
+  const size_t end = section.find("```\n", at + 8);
+  const std::string yaml = section.substr(at + 8, end - at - 8);
+  for (const char* key : {"\nspeed:", "\ntolerance:", "\nwaypoints:"})
+    EXPECT_NE(yaml.find(key), std::string::npos) << key << " not in the example:\n" << yaml;
+  TempDir d;
+  const Result r = RunSkystop({"run", "--world", "forest", "--pilot", d.Write("wp.yaml", yaml), "--max-time", "2",
+                               "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["pilot"], "waypoints");
+  EXPECT_GT(j["distance_flown_m"].get<double>(), 1.0) << "it flies at the first waypoint";
+}
+
+/// The value column of `skystop params` for one parameter.
+std::string ParamsValue(const std::string& out, const std::string& name) {
+  std::istringstream lines(out);
+  for (std::string l; std::getline(lines, l);) {
+    std::istringstream f(l);
+    std::string n, a, b;
+    f >> n >> a >> b;
+    if (n == name) return std::isdigit(static_cast<unsigned char>(a[0])) ? a : b;  // unit "" or not
+  }
+  return "";
+}
+
+// The vehicle radius is one value: `skystop params` gives the derived one (arm_length +
+// rotor_radius), in the text the falsify report gives it (it said 0.155 against 0.153).
+TEST(VehicleRadius, ParamsAndTheFalsifyReportGiveTheOneDerivedValue) {
+  const Result p = RunSkystop({"params"});
+  ASSERT_EQ(p.code, 0) << p.err;
+  const std::string radius = ParamsValue(p.out, "safety.vehicle_radius");
+  ASSERT_FALSE(radius.empty()) << p.out;
+  EXPECT_DOUBLE_EQ(std::stod(radius), std::stod(ParamsValue(p.out, "vehicle.arm_length")) +
+                                          std::stod(ParamsValue(p.out, "vehicle.rotor_radius")));
+  TempDir d;
+  const Result f = RunSkystop({"falsify", "--trials", "2", "--families", "pole", "--quiet", "--out", d.path() + "/f"});
+  ASSERT_EQ(f.code, 0) << f.err;
+  const std::string md = Slurp(d.path() + "/f/report.md");
+  EXPECT_NE(md.find("minus the vehicle radius " + radius + " m"), std::string::npos) << radius << "\n" << md;
+  // A longer arm moves it, from the same one place.
+  const Result g = RunSkystop({"falsify", "--trials", "2", "--families", "pole", "--quiet", "--set",
+                               "vehicle.arm_length=0.1", "--out", d.path() + "/g"});
+  ASSERT_EQ(g.code, 0) << g.err;
+  EXPECT_NE(Slurp(d.path() + "/g/report.md").find("minus the vehicle radius 0.1635 m"), std::string::npos);
+}
+
+}  // namespace issue26
