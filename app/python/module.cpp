@@ -511,6 +511,44 @@ class Batch {
   }
   Trial& at(size_t i) { return *trials_.at(i); }
 
+  /// The env's numbers for every trial, filled in place (skystop/_env.py: OBS_NAMES):
+  /// obs (n, 13), the distance to the goal, the outcome (0 flying, 1 success, 2 collision,
+  /// 3 timeout, 4 out of bounds), stops so far, tracking, the supervisor's state and phase.
+  struct Arrays {
+    py::array_t<double> obs, goal_dist, t, c_stop;
+    py::array_t<int> outcome, stops, tracking, state, phase;
+  };
+  Arrays Fill() {
+    const auto n = static_cast<py::ssize_t>(trials_.size());
+    Arrays a{py::array_t<double>({n, py::ssize_t{13}}), py::array_t<double>(n), py::array_t<double>(n),
+             py::array_t<double>(n), py::array_t<int>(n), py::array_t<int>(n), py::array_t<int>(n),
+             py::array_t<int>(n), py::array_t<int>(n)};
+    auto o = a.obs.mutable_unchecked<2>();
+    auto gd = a.goal_dist.mutable_unchecked<1>(), tt = a.t.mutable_unchecked<1>(), cs = a.c_stop.mutable_unchecked<1>();
+    auto oc = a.outcome.mutable_unchecked<1>(), st = a.stops.mutable_unchecked<1>();
+    auto tr = a.tracking.mutable_unchecked<1>(), ss = a.state.mutable_unchecked<1>(), ph = a.phase.mutable_unchecked<1>();
+    for (py::ssize_t i = 0; i < n; ++i) {
+      const Trial& t = *trials_[static_cast<size_t>(i)];
+      const Eigen::Vector3d& p = t.body().p_W;
+      const Eigen::Vector3d g = t.world().goal_W - p;
+      const double c = t.supervisor().diagnostics().c_stop_min;
+      const double row[13] = {p.x(), p.y(), p.z(), t.body().v_W.x(), t.body().v_W.y(), t.body().v_W.z(),
+                              t.vehicle_state().yaw, g.x(), g.y(), g.z(), std::isfinite(c) ? std::min(c, 10.0) : 10.0,
+                              static_cast<double>(t.supervisor().state()), t.map().Clearance(p, 5.0)};
+      for (int k = 0; k < 13; ++k) o(i, k) = row[k];
+      gd(i) = g.norm();
+      tt(i) = SnapTime(t.t());
+      cs(i) = c;
+      const std::string& out = t.Summary().outcome;
+      oc(i) = !t.Done() ? 0 : out == "success" ? 1 : out == "collision" ? 2 : out == "timeout" ? 3 : 4;
+      st(i) = static_cast<int>(t.Summary().stops.size());
+      tr(i) = t.supervisor_output().track ? 1 : 0;
+      ss(i) = static_cast<int>(t.supervisor().state());
+      ph(i) = static_cast<int>(t.supervisor().phase());
+    }
+    return a;
+  }
+
  private:
   std::vector<BatchSpec> specs_;
   int threads_;
@@ -666,8 +704,18 @@ brake | limiter. overrides: {"safety.beta": 0.25, ...} as --set takes them; faul
             if (!std::isfinite(r(k, j))) throw InputError("step: expected finite actions, env " + std::to_string(i));
           sticks[i] = {r(k, 0), r(k, 1), r(k, 2), r(k, 3) / kDegPerRad};
         }
-        py::gil_scoped_release nogil;
-        b.Step(sticks, steps);
+        {
+          py::gil_scoped_release nogil;
+          b.Step(sticks, steps);
+        }
+        const Batch::Arrays r2 = b.Fill();
+        return py::make_tuple(r2.obs, r2.goal_dist, r2.outcome, r2.stops, r2.tracking, r2.state, r2.phase, r2.t,
+                              r2.c_stop);
+      })
+      .def("fill", [](Batch& b) {
+        const Batch::Arrays r2 = b.Fill();
+        return py::make_tuple(r2.obs, r2.goal_dist, r2.outcome, r2.stops, r2.tracking, r2.state, r2.phase, r2.t,
+                              r2.c_stop);
       })
       .def("size", &Batch::size)
       .def("obs", [](Batch& b, size_t i) { return Observe(b.at(i)); })

@@ -26,7 +26,10 @@ OBS_NAMES = ("x", "y", "z", "vx", "vy", "vz", "yaw", "goal_dx", "goal_dy", "goal
 ahead), the supervisor's state (0 monitoring, 1 stopping, 2 holding) and the observed map's
 clearance at the vehicle (m, capped at 5)."""
 
-_STATE_CODE = {"monitoring": 0.0, "stopping": 1.0, "holding": 2.0}
+_STATES = ("monitoring", "stopping", "holding")
+_PHASES = ("free", "stopping", "await_neutral", "neutral_hold", "refused", "hand_back")
+_OUTCOMES = ("", "success", "collision", "timeout", "out_of_bounds")
+_BONUS = np.array([0.0, 10.0, -10.0, 0.0, -5.0])
 _C_CAP, _CLEAR_CAP = 10.0, 5.0
 
 
@@ -65,15 +68,6 @@ def _space(low, high, names):
     if _gym is not None:  # pragma: no cover
         return _gym.spaces.Box(np.asarray(low), np.asarray(high), dtype=np.float64)
     return Box(low, high, names=names)
-
-
-def _obs_vector(o, clearance):
-    p, v, g = o.position, o.velocity, o.goal
-    c = o.c_stop_min
-    c = _C_CAP if not math.isfinite(c) else min(c, _C_CAP)
-    return np.array([p[0], p[1], p[2], v[0], v[1], v[2], math.radians(o.yaw_deg),
-                     g[0] - p[0], g[1] - p[1], g[2] - p[2], c, _STATE_CODE[o.safety_state],
-                     min(clearance, _CLEAR_CAP)])
 
 
 class VectorEnv:
@@ -121,7 +115,7 @@ class VectorEnv:
 
     def _one(self, i):
         o = self._batch.obs(i)
-        return o, _obs_vector(o, self._batch.clearance(i, _CLEAR_CAP))
+        return o, self._batch.fill()[0][i]
 
     def reset_one(self, i, seed):
         """A new trial in slot i with this seed; returns (obs, info)."""
@@ -147,39 +141,30 @@ class VectorEnv:
             raise _skystop.InputError(f"actions: expected shape ({self.num_envs}, 4), got {a.shape}")
         if not np.all(np.isfinite(a)):
             raise _skystop.InputError("actions: expected finite numbers")
-        self._batch.step(np.clip(a, self._lo, self._hi), self.frame_skip)
-        n = self.num_envs
-        obs, rew = np.empty((n, 13)), np.zeros(n)
-        term, trunc = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+        obs, dist, outcome, stops, tracking, state, phase, t, c_stop = \
+            self._batch.step(np.clip(a, self._lo, self._hi), self.frame_skip)
+        ended = np.array(self._ended)
+        rew = np.where(ended, 0.0, self._dist - dist)
+        done = outcome > 0
+        rew += np.where(done & ~ended, _BONUS[outcome], 0.0)
+        term = done & (outcome != 3)
+        trunc = outcome == 3
+        self._dist = dist
         infos = []
-        for i in range(n):
-            o, obs[i] = self._one(i)
-            info = self._info(i, o)
-            d = float(np.linalg.norm(o.goal - o.position))
-            if not self._ended[i]:
-                rew[i] = self._dist[i] - d
-            self._dist[i] = d
-            if self._batch.done(i):
-                outcome = self._batch.outcome(i)
-                info["outcome"] = outcome
-                if not self._ended[i]:
-                    rew[i] += {"success": 10.0, "collision": -10.0, "out_of_bounds": -5.0}.get(outcome, 0.0)
+        for i in range(self.num_envs):
+            info = {"t": float(t[i]), "safety_state": _STATES[state[i]], "phase": _PHASES[phase[i]],
+                    "intervened": bool(tracking[i]), "c_stop_min": float(c_stop[i]),
+                    "stops_issued": int(stops[i]), "stop_issued": bool(stops[i] > self._stops[i])}
+            if info["stop_issued"]:
+                info["stop"] = self._batch.last_stop(i)
+            if state[i] == 2:
+                info["refusal"] = self._batch.refusal(i)
+            if done[i]:
+                info["outcome"] = _OUTCOMES[outcome[i]]
                 self._ended[i] = True
-                term[i] = outcome in ("success", "collision", "out_of_bounds")
-                trunc[i] = outcome == "timeout"
+            self._stops[i] = int(stops[i])
             infos.append(info)
         return obs, rew, term, trunc, infos
-
-    def _info(self, i, o):
-        info = {"t": o.t, "safety_state": o.safety_state, "phase": o.phase,
-                "intervened": bool(o.tracking), "c_stop_min": o.c_stop_min,
-                "stops_issued": o.stops_issued, "stop_issued": o.stops_issued > self._stops[i]}
-        if info["stop_issued"]:
-            info["stop"] = self._batch.last_stop(i)
-        self._stops[i] = o.stops_issued
-        if o.safety_state == "holding":
-            info["refusal"] = self._batch.refusal(i)
-        return info
 
     def summary(self, i):
         """The `run --json` dict of env i's flight so far."""
