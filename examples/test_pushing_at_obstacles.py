@@ -12,14 +12,17 @@ class Rammer:
     """Flies at the nearest observed obstacle point at `speed`; the trial is given afterwards."""
 
     def __init__(self, speed):
-        self.speed, self.trial = speed, None
+        self.speed, self.trial, self.target, self.next_look = speed, None, None, 0.0
 
     def __call__(self, obs):
-        pts = self.trial.occupied_within(obs.position, 4.0)
-        pts = pts[pts[:, 2] > 0.3] if len(pts) else pts  # not the floor
-        if not len(pts):
+        if obs.t >= self.next_look:  # looks around ten times a second
+            self.next_look = obs.t + 0.1
+            pts = self.trial.occupied_within(obs.position, 4.0)
+            pts = pts[pts[:, 2] > 0.3] if len(pts) else pts  # not the floor
+            self.target = pts[np.argmin(np.linalg.norm(pts - obs.position, axis=1))] if len(pts) else None
+        if self.target is None:
             return (self.speed, 0.0, 0.0, 0.0)
-        d = pts[np.argmin(np.linalg.norm(pts - obs.position, axis=1))] - obs.position
+        d = self.target - obs.position
         h = np.radians(obs.yaw_deg)
         fwd, left = np.cos(h) * d[0] + np.sin(h) * d[1], -np.sin(h) * d[0] + np.cos(h) * d[1]
         n = max(np.hypot(fwd, left), 1e-9)
@@ -27,7 +30,7 @@ class Rammer:
 
     def __deepcopy__(self, memo):  # the trial is not the pilot's state
         c = Rammer(self.speed)
-        c.trial = self.trial
+        c.trial, c.target, c.next_look = self.trial, self.target, self.next_look
         return c
 
 
