@@ -895,25 +895,52 @@ Camera CameraRig::Update(const FrameInput& in, float aspect) {
     focus_W_ += ap * (in.p_W - focus_W_);
     yaw_ = WrapAngle(yaw_ + ay * WrapAngle(yaw - yaw_));
   }
+  const bool snap = !has_state_;
   has_state_ = true;
   t_ = in.t;
   Camera cam = FollowCamera(focus_W_, yaw_, mode_ == CameraMode::kClose);
-  // Keep the vehicle in sight: pull the eye in front of any obstacle between it and the
-  // vehicle (a follow camera otherwise ends up inside a trunk after a stop beside it).
-  if (in.world) {
-    const Eigen::Vector3d target = cam.target.cast<double>(), eye = cam.eye.cast<double>();
-    const double len = (eye - target).norm();
-    if (len > 1e-6) {
-      const Eigen::Vector3d dir = (eye - target) / len;
-      double best = len;
-      for (const Obstacle& o : in.world->obstacles) {
-        double t;
-        if (o.Raycast(target, dir, best, &t) && t < best) best = t;
-      }
-      if (best < len) cam.eye = (target + dir * std::max(0.3, best - 0.25)).cast<float>();
-    }
-  }
+  if (in.world) KeepInSight(*in.world, in.p_W, snap ? -1.0 : dt, &cam);
   return cam;
+}
+
+namespace {
+// The first obstacle the segment from o along unit d meets within len (len if none).
+double FirstHit(const World& w, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double len) {
+  double best = len;
+  for (const Obstacle& ob : w.obstacles) {
+    double t;
+    if (ob.Raycast(o, d, best, &t) && t < best) best = t;
+  }
+  return best;
+}
+}  // namespace
+
+void CameraRig::KeepInSight(const World& w, const Eigen::Vector3d& vehicle_W, double dt, Camera* cam) {
+  // Sight lines are cast from the vehicle, not from the look-at point (which may lie inside
+  // a trunk the vehicle is held in front of). The look-at point comes back towards the
+  // vehicle until the line to it is free; the eye sits on a spring arm from the vehicle: it
+  // jumps in at once to stay in front of anything on the line, and eases back out.
+  constexpr double kClear = 0.25, kArmMin = 0.3, kEaseOut = 0.6;  // m, m, s
+  const Eigen::Vector3d target = cam->target.cast<double>();
+  const Eigen::Vector3d to_target = target - vehicle_W;
+  const double lt = to_target.norm();
+  if (lt > 1e-6) {
+    const double free = FirstHit(w, vehicle_W, to_target / lt, lt + kClear);
+    if (free < lt + kClear) cam->target = (vehicle_W + to_target * std::max(0.0, (free - kClear) / lt)).cast<float>();
+  }
+  const Eigen::Vector3d arm = cam->eye.cast<double>() - vehicle_W;
+  const double len = arm.norm();
+  if (len < 1e-6) return;
+  const Eigen::Vector3d dir = arm / len;
+  const double hit = FirstHit(w, vehicle_W, dir, len + kClear);
+  double want = hit < len + kClear ? hit - kClear : len;
+  want = std::clamp(want, std::min({kArmMin, 0.5 * hit, len}), len);
+  if (dt < 0 || want < arm_ || !(arm_ > 0)) {
+    arm_ = want;
+  } else {
+    arm_ += (want - arm_) * (1.0 - std::exp(-dt / kEaseOut));
+  }
+  cam->eye = (vehicle_W + dir * arm_).cast<float>();
 }
 
 void BuildScene(const FrameInput& in, const Camera& camera, const SceneOptions& opts, Scene* s) {

@@ -84,6 +84,10 @@ class CameraRig {
   bool has_state_ = false;
   double t_ = 0.0;
   double yaw_ = 0.0;  ///< smoothed heading the follow camera looks along
+  double arm_ = 0.0;  ///< m from the vehicle to the eye (the spring arm, see KeepInSight)
+  /// Keeps the vehicle in sight of *cam: the look-at point and the eye pulled in front of
+  /// whatever stands between them and the vehicle (dt < 0: snap).
+  void KeepInSight(const World& w, const Eigen::Vector3d& vehicle_W, double dt, Camera* cam);
   Eigen::Vector3d focus_W_ = Eigen::Vector3d::Zero();  ///< smoothed vehicle position
 };
 

@@ -118,6 +118,17 @@ TEST(CameraRig, FollowSmoothingRunsOnSimTimeAndIsDeterministic) {
   EXPECT_GT(a.back().eye.x(), goal.eye.x() - 1.0f);
 }
 
+// A wall across a line, as a box 0.2 m thick and 3.2 m wide and tall, centred at c.
+Obstacle WallAcross(const Eigen::Vector3d& c, const Eigen::Vector3d& along) {
+  Obstacle wall;
+  wall.type = Obstacle::Type::kBox;
+  wall.origin_W = c;
+  wall.size = Eigen::Vector3d(0.2, 3.2, 3.2);
+  wall.yaw = std::atan2(along.y(), along.x());
+  wall.name = "wall";
+  return wall;
+}
+
 TEST(CameraRig, FollowCameraPullsInFrontOfAnObstacleBetweenItAndTheVehicle) {
   World w = test::SmallWorld();
   w.obstacles.clear();
@@ -125,24 +136,37 @@ TEST(CameraRig, FollowCameraPullsInFrontOfAnObstacleBetweenItAndTheVehicle) {
   in.world = &w;
   CameraRig free_rig(CameraMode::kFollow);
   const Camera free_cam = free_rig.Update(in, 1.5f);
+  const Eigen::Vector3d eye = free_cam.eye.cast<double>(), v = in.p_W;
   // A wall across the line of sight, halfway between the free eye and the vehicle.
-  const Eigen::Vector3d eye = free_cam.eye.cast<double>(), target = free_cam.target.cast<double>();
-  Obstacle wall;
-  wall.type = Obstacle::Type::kBox;
-  wall.origin_W = 0.5 * (eye + target);
-  wall.size = Eigen::Vector3d(0.2, 0.2, 0.2) + 3.0 * Eigen::Vector3d::Ones();
-  wall.size.x() = 0.2;
-  wall.yaw = std::atan2((target - eye).y(), (target - eye).x());
-  wall.name = "wall";
+  const Obstacle wall = WallAcross(0.5 * (eye + v), v - eye);
   w.obstacles.push_back(wall);
   CameraRig rig(CameraMode::kFollow);
   const Camera cam = rig.Update(in, 1.5f);
   const Eigen::Vector3d e = cam.eye.cast<double>();
-  const double len = (target - e).norm();
+  const double len = (v - e).norm();
   double t;
-  EXPECT_FALSE(wall.Raycast(e, (target - e) / len, len, &t)) << "the wall still hides the vehicle";
-  EXPECT_LT((e - target).norm(), (eye - target).norm());
+  EXPECT_FALSE(wall.Raycast(e, (v - e) / len, len, &t)) << "the wall still hides the vehicle";
+  EXPECT_LT((e - v).norm(), (eye - v).norm());
   EXPECT_GT(wall.SignedDistance(e), 0.0) << "the eye is inside the wall";
+}
+
+TEST(CameraRig, AnObstacleJustAheadBringsTheLookAtPointBackNotTheEyePastTheVehicle) {
+  // Held 0.5 m in front of a wall: the look-at point (1.6 m ahead) would be behind it. The
+  // sight lines are cast from the vehicle, so the eye stays behind the vehicle and the
+  // look-at point comes back in front of the wall.
+  World w = test::SmallWorld();
+  w.obstacles.clear();
+  FrameInput in = StartPose(w);
+  in.world = &w;
+  const Eigen::Vector3d fwd(std::cos(w.start_yaw), std::sin(w.start_yaw), 0);
+  w.obstacles.push_back(WallAcross(in.p_W + 0.6 * fwd, fwd));
+  CameraRig rig(CameraMode::kFollow);
+  const Camera cam = rig.Update(in, 1.5f);
+  const Eigen::Vector3d e = cam.eye.cast<double>(), c = cam.target.cast<double>();
+  EXPECT_LT((e - in.p_W).dot(fwd), -1.0) << "the eye went past the vehicle";
+  EXPECT_LT((c - in.p_W).dot(fwd), 0.5 - 0.2) << "the look-at point is in or behind the wall";
+  Eigen::Vector2f px;
+  EXPECT_TRUE(ProjectToPixel(cam, 640, 480, in.p_W.cast<float>(), &px));
 }
 
 TEST(SceneBuilder, OneInstancePerObstacleAndTheVehicle) {
