@@ -27,7 +27,8 @@ std::string Fmt(const char* f, ...) {
 /// Whole degrees in [0, 360) (359.7 shows as 000, not 360).
 double WrapDeg(double deg) {
   deg = std::fmod(std::round(deg), 360.0);
-  return deg < 0 ? deg + 360.0 : deg;
+  if (deg < 0) deg += 360.0;
+  return deg == 0.0 ? 0.0 : deg;  // never -0 ("heading -00 deg")
 }
 
 }  // namespace

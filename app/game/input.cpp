@@ -352,7 +352,7 @@ InputFrame DeviceInput::Sample() {
   if (!keyboard_allowed) {
     f.sticks_valid = !used_controller_;
     f.source = "none";
-    f.message = "no gamepad: connect one (--input gamepad)";
+    f.message = "no gamepad found: connect one, or fly with the keyboard (--input keyboard)";
     return f;
   }
   f.sticks = kb;
