@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <cctype>
 #include <unordered_map>
 #include <cmath>
 #include <cstdio>
@@ -360,12 +361,11 @@ std::string AcceptedWords(const Guidance& g) {
   return out;
 }
 
-std::string RefusalWords(const safety::HandBackVerdict& v, double beta) {
+std::string RefusalWords(const safety::HandBackVerdict& v) {
   char buf[160];
   switch (v.reason) {
     case safety::Refusal::kCStop:
-      std::snprintf(buf, sizeof buf, "that way closes on an obstacle %.1f m off (C_stop %.2f < beta %.2f)",
-                    v.distance, v.c_stop, beta);
+      std::snprintf(buf, sizeof buf, "that way closes on an obstacle %.1f m off", v.distance);
       return buf;
     case safety::Refusal::kAlwaysStop:
       std::snprintf(buf, sizeof buf, "an obstacle %.1f m off that way, inside the always-stop distance", v.distance);
@@ -380,6 +380,74 @@ std::string RefusalWords(const safety::HandBackVerdict& v, double beta) {
     case safety::Refusal::kNone: break;
   }
   return "";
+}
+
+/// What the trainee would call the true obstacle nearest `p_W` ("a tree", "a wall", ...).
+std::string ObstacleWords(const World* w, const Eigen::Vector3d& p_W) {
+  if (!w || !p_W.allFinite()) return "an obstacle";
+  const Obstacle* best = nullptr;
+  double d = 0.3;  // the observed point lies within a cell or two of the surface it saw
+  for (const Obstacle& o : w->obstacles) {
+    const double sd = std::abs(o.SignedDistance(p_W));
+    if (sd < d) d = sd, best = &o;
+  }
+  if (!best) return p_W.z() < kFloorPointMaxZ ? "the ground" : "an obstacle";
+  const std::string& tag = best->tag;
+  if (tag == "trunk") return "a tree";
+  if (tag == "shelf" || tag == "wall" || tag == "pillar" || tag == "box" || tag == "ceiling") return "a " + tag;
+  if (tag == "collapsed") return "a fallen shelf";
+  return best->type == Obstacle::Type::kCylinder ? "a pillar" : best->type == Obstacle::Type::kSphere ? "a ball" : "an obstacle";
+}
+
+/// The accepted pushes nearest the direction the trainee pushed (that of the point that
+/// refused it), and the next word over: "left or back-left"; "" when none is accepted.
+std::string NearestAcceptedWords(const Guidance& g, double want_yaw) {
+  const size_t n = g.accepted.size();
+  double best = 1e9;
+  for (size_t i = 0; i < n; ++i)
+    if (g.accepted[i]) best = std::min(best, std::abs(WrapAngle(2 * kPi * static_cast<double>(i) / static_cast<double>(n) - want_yaw)));
+  if (best > 1e8) return "";
+  std::string out;
+  int last = -1;
+  for (size_t i = 0; i < n; ++i) {
+    const double a = 2 * kPi * static_cast<double>(i) / static_cast<double>(n);
+    if (!g.accepted[i] || std::abs(WrapAngle(a - want_yaw)) > best + kPi / 4 + 1e-9) continue;
+    const int k = DirectionIndex(a, g.yaw);
+    if (k == last || out.find(kDirectionWords[k]) != std::string::npos) continue;
+    out += (out.empty() ? "" : " or ") + std::string(kDirectionWords[k]);
+    last = k;
+  }
+  return out;
+}
+
+/// "ahead", "to the left", ...: where p_W lies from the vehicle, in the trainee's frame.
+std::string WhereWords(const FrameInput& in, const Eigen::Vector3d& p_W) {
+  static const char* const kWhere[8] = {"ahead", "ahead-left", "to the left", "behind-left",
+                                        "behind", "behind-right", "to the right", "ahead-right"};
+  const Eigen::Vector3d r = p_W - in.p_W;
+  if (r.head<2>().norm() < 0.5 * std::abs(r.z())) return r.z() < 0 ? "below" : "above";
+  return kWhere[DirectionIndex(std::atan2(r.y(), r.x()), in.guidance.yaw)];
+}
+
+/// After kCoachAfter s held with a refused push: the hint in plain words, naming what blocks
+/// the way and the accepted way nearest the one pushed.
+constexpr double kCoachAfter = 3.0;  // s
+void Coach(const FrameInput& in, GuidanceText* t) {
+  const Guidance& g = in.guidance;
+  const Eigen::Vector3d p = g.last.point_W;
+  char buf[200];
+  const double want = p.allFinite() ? std::atan2(p.y() - in.p_W.y(), p.x() - in.p_W.x()) : g.yaw;
+  const std::string way = NearestAcceptedWords(g, want);
+  const std::string what = ObstacleWords(in.world, p);
+  const double dist = p.allFinite() ? (p - in.p_W).norm() : g.last.distance;
+  if (way.empty())
+    std::snprintf(buf, sizeof buf, "%s %.1f m %s: no way is clear here; yaw to look around", what.c_str(), dist,
+                  p.allFinite() ? WhereWords(in, p).c_str() : "off");
+  else
+    std::snprintf(buf, sizeof buf, "%s %.1f m %s: push %s to fly on", what.c_str(), dist,
+                  p.allFinite() ? WhereWords(in, p).c_str() : "off", way.c_str());
+  t->headline = buf;
+  if (!t->headline.empty()) t->headline[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(t->headline[0])));
 }
 
 }  // namespace
@@ -413,7 +481,7 @@ GuidanceText DescribeGuidance(const FrameInput& in) {
     case safety::Phase::kNeutralHold:
     case safety::Phase::kRefused:
       if (g.phase == safety::Phase::kRefused) {
-        std::snprintf(buf, sizeof buf, "REFUSED (held %.1f s): %s", g.held_s, RefusalWords(g.last, g.beta).c_str());
+        std::snprintf(buf, sizeof buf, "REFUSED (held %.1f s): %s", g.held_s, RefusalWords(g.last).c_str());
       } else {
         std::snprintf(buf, sizeof buf, "HELD %.1f s: push toward a green arrow to fly on", g.held_s);
       }
@@ -422,6 +490,12 @@ GuidanceText DescribeGuidance(const FrameInput& in) {
         t.detail = "no way is clear at full stick here: yaw to look around (yaw is free)";
       else
         t.detail = "accepted: " + words + " (yaw is free)";
+      // The figures behind a refusal are for the detail line, not the trainee's headline.
+      if (g.phase == safety::Phase::kRefused && g.last.reason == safety::Refusal::kCStop) {
+        std::snprintf(buf, sizeof buf, "  [C_stop %.2f < beta %.2f]", g.last.c_stop, g.beta);
+        t.detail += buf;
+      }
+      if (g.phase == safety::Phase::kRefused && g.held_s >= kCoachAfter) Coach(in, &t);
       t.level = g.phase == safety::Phase::kRefused ? GuidanceText::kWarning : GuidanceText::kHeld;
       return t;
     case safety::Phase::kHandBack:

@@ -302,3 +302,51 @@ TEST(Parsing, CameraModeAndVideoSize) {
 
 }  // namespace
 }  // namespace skystop::render
+
+namespace skystop::render {
+namespace {
+
+// A trainee held in front of a tree and pushing into it is coached in words after a few
+// seconds: what blocks the way, where, and the accepted push nearest the one refused; the
+// C_stop figures go to the detail line.
+TEST(Guidance, AHoldIsCoachedInPlainWordsAfterAFewSeconds) {
+  World w = test::SmallWorld();
+  w.obstacles.clear();
+  Obstacle trunk;
+  trunk.type = Obstacle::Type::kCylinder;
+  trunk.origin_W = Eigen::Vector3d(1.4, 0, 0);
+  trunk.radius = 0.3;
+  trunk.height = 6;
+  trunk.tag = "trunk";
+  w.obstacles.push_back(trunk);
+  FrameInput in;
+  in.world = &w;
+  in.p_W = Eigen::Vector3d(0, 0, 1.5);
+  in.has_safety = true;
+  in.safety_mode = "on";
+  Guidance& g = in.guidance;
+  g.phase = safety::Phase::kRefused;
+  g.yaw = 0;
+  g.beta = 0.3;
+  g.last.reason = safety::Refusal::kCStop;
+  g.last.c_stop = -0.09;
+  g.last.point_W = Eigen::Vector3d(1.1, 0.02, 1.5);
+  g.last.distance = 1.1;
+  g.accepted.assign(16, 0);
+  g.accepted[4] = g.accepted[6] = g.accepted[7] = 1;  // left, back-left (and one step further)
+  g.held_s = 1.0;
+  GuidanceText early = DescribeGuidance(in);
+  EXPECT_EQ(early.headline.rfind("REFUSED (held 1.0 s)", 0), 0u) << early.headline;
+  EXPECT_EQ(early.headline.find("C_stop"), std::string::npos) << early.headline;
+  EXPECT_NE(early.detail.find("[C_stop -0.09 < beta 0.30]"), std::string::npos) << early.detail;
+  g.held_s = 4.0;
+  const GuidanceText coached = DescribeGuidance(in);
+  EXPECT_EQ(coached.headline, "A tree 1.1 m ahead: push left or back-left to fly on") << coached.headline;
+  EXPECT_NE(coached.detail.find("C_stop -0.09"), std::string::npos) << coached.detail;
+  // Nothing accepted: it says so and points at the free yaw.
+  g.accepted.assign(16, 0);
+  EXPECT_EQ(DescribeGuidance(in).headline, "A tree 1.1 m ahead: no way is clear here; yaw to look around");
+}
+
+}  // namespace
+}  // namespace skystop::render
