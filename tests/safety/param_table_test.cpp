@@ -287,3 +287,19 @@ TEST(ParamTable, ReadmeReferenceIsTheGeneratedOne) {
 
 }  // namespace
 }  // namespace skystop
+
+namespace skystop {
+namespace {
+
+// docs/interfaces.md is the contract the code cites; ../shared/spec/interfaces.md is the
+// outside checks' copy. They must never disagree (skipped where the shared copy is absent).
+TEST(Docs, TheRepositorysContractIsTheSharedOne) {
+  const std::string shared = SKYSTOP_ROOT_DIR "/../shared/spec/interfaces.md";
+  std::ifstream probe(shared);
+  if (!probe) GTEST_SKIP() << "no shared copy at " << shared;
+  EXPECT_EQ(ReadText(SKYSTOP_ROOT_DIR "/docs/interfaces.md"), ReadText(shared))
+      << "docs/interfaces.md disagrees with ../shared/spec/interfaces.md";
+}
+
+}  // namespace
+}  // namespace skystop
