@@ -1,4 +1,0 @@
-type: timeline
-commands:
-  - {t: 0.0}
-  - {t: 1.0, forward: 0.030000, left: -0.000000}
