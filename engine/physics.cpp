@@ -1,5 +1,6 @@
 #include "engine/physics.h"
 
+#include "engine/collision_shapes.h"
 #include "engine/errors.h"
 
 #include <algorithm>
@@ -16,8 +17,6 @@ namespace {
 
 btVector3 Bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
 Eigen::Vector3d Ei(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
-
-constexpr double kShapeMargin = 0.002;  // Bullet's default 0.04 m is larger than a rotor disc
 
 /// Which manifold is which, independently of the order Bullet created them in: the object
 /// the vehicle touches (its user index; the vehicle's is -1) and the vehicle's child shape
@@ -114,41 +113,14 @@ struct Physics::Impl {
     AddStatic(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), 0), btTransform::getIdentity(),
               "ground");
     for (const Obstacle& o : w.obstacles) {
-      std::unique_ptr<btCollisionShape> s;
-      btTransform tf = btTransform::getIdentity();
-      switch (o.type) {
-        case Obstacle::Type::kCylinder:
-          s = std::make_unique<btCylinderShapeZ>(btVector3(o.radius, o.radius, 0.5 * o.height));
-          tf.setOrigin(Bt(o.origin_W + Eigen::Vector3d(0, 0, 0.5 * o.height)));
-          break;
-        case Obstacle::Type::kBox:
-          s = std::make_unique<btBoxShape>(Bt(0.5 * o.size));
-          tf.setOrigin(Bt(o.origin_W));
-          tf.setRotation(btQuaternion(btVector3(0, 0, 1), o.yaw));
-          break;
-        case Obstacle::Type::kSphere:
-          s = std::make_unique<btSphereShape>(o.radius);
-          tf.setOrigin(Bt(o.origin_W));
-          break;
-      }
-      s->setMargin(std::min<double>(kShapeMargin, s->getMargin()));
-      AddStatic(std::move(s), tf, o.name);
+      btTransform tf;
+      AddStatic(MakeObstacleShape(o, &tf), tf, o.name);
     }
     // The vehicle: central body plus four rotor discs, centred on the centre of mass.
     hull = std::make_unique<btCompoundShape>();
-    auto box = std::make_unique<btBoxShape>(
-        btVector3(0.5 * p.body_size_xy, 0.5 * p.body_size_xy, 0.5 * p.body_height));
-    box->setMargin(kShapeMargin);
-    hull->addChildShape(btTransform::getIdentity(), box.get());
-    shapes.push_back(std::move(box));
-    for (int i = 0; i < 4; ++i) {
-      auto disc = std::make_unique<btCylinderShapeZ>(
-          btVector3(p.rotor_radius, p.rotor_radius, 0.5 * p.rotor_height));
-      disc->setMargin(kShapeMargin);
-      btTransform tf = btTransform::getIdentity();
-      tf.setOrigin(Bt(p.RotorPosition(i)));
-      hull->addChildShape(tf, disc.get());
-      shapes.push_back(std::move(disc));
+    for (HullPart& part : MakeHullParts(p)) {
+      hull->addChildShape(part.tf_B, part.shape.get());
+      shapes.push_back(std::move(part.shape));
     }
     motion = std::make_unique<btDefaultMotionState>();
     btRigidBody::btRigidBodyConstructionInfo info(p.mass, motion.get(), hull.get(), Bt(p.inertia));

@@ -4,6 +4,10 @@ skystop_add_test(engine_tests
   SOURCES flight_test.cpp geometry_test.cpp determinism_test.cpp map_sensor_test.cpp faults_test.cpp plant_test.cpp operator_test.cpp
           trial_state_test.cpp
   LIBS skystop_engine)
+# The hull's true clearance against hand-placed geometry, a sampled hull and Bullet's contacts.
+skystop_add_test(engine_hull_tests
+  SOURCES hull_clearance_test.cpp
+  LIBS skystop_engine)
 skystop_add_test(engine_closed_loop_tests
   SOURCES closed_loop_test.cpp
   LIBS skystop_engine)
