@@ -246,7 +246,7 @@ class Campaign {
     RunParallel(work.size(), s_.jobs, [&](size_t k) {
       Case* c = work[k].first;
       const std::string d = s_.scratch + "/" + c->id;
-      falsify::Run r = FlyCase(d + "/world.yaml", d + "/pilot.yaml", c->spec, ParseMode(s_.modes[work[k].second], "--modes"), s_.limits, WallMicros,
+      falsify::Run r = FlyCase(d + "/world.yaml", d + "/pilot.yaml", c->spec, ParseMode(s_.modes[work[k].second], "--modes"), WallMicros,
                                   s_.overrides, s_.branches);
       if (r.mode != safety::Method::kOff && r.summary.collided && r.seen_at_contact) ++safety_hits_;
       for (const BranchRun& b : r.branches) safety_hits_ += b.run.summary.collided && b.run.seen_at_contact;

@@ -211,10 +211,18 @@ void HowItCounts(std::ostream& md, const FalsifyMeta& m) {
         "cases of the island (lowest score under the safety modes) get one child each, a Gaussian "
         "step in the parameter cube (sigma 0.25, halving every round), with the parent's trial seed; "
         "children join the island and can be picked again (at most twice per case). The score is "
-        "the smallest true hull clearance over the trial: the smaller of `min_clearance_m` (the "
-        "summary's `min_obstacle_distance_m` minus the vehicle radius " << Fixed(m.hull_radius, 3)
-     << " m, ground excluded) and `min_ground_clearance_m` (lowest centre height minus the hull's "
-        "half height), and at most 0 on contact.\n\n"
+        "the smallest true hull clearance over the trial, the smaller of `min_clearance_m` and "
+        "`min_ground_clearance_m`, and at most 0 on contact.\n\n"
+        "`min_clearance_m` is the hull's true clearance: the least distance, over every physics "
+        "step, from the vehicle's collision hull exactly as simulated (the central body box and "
+        "the four rotor discs of the X, at the vehicle's position and attitude) to the true "
+        "obstacles, ground excluded, by Bullet's closest-point query (negative: overlapping). It "
+        "is not a disc: the X reaches " << Fixed(m.hull_radius, 4) << " m from the centre along a "
+        "rotor arm (a rotor tip towards the obstacle) and less between the arms. The physics "
+        "can count a contact from 2 mm off a surface (Bullet's margin, engine/physics.cpp), so "
+        "a collided run's `min_clearance_m` is at most 0.002. "
+        "`min_ground_clearance_m` is the least height of the hull's lowest "
+        "point (a body corner or a disc's rim, tilt included) above the ground.\n\n"
         "Observability, decided from the true world and the real sensor's map:\n\n"
         "- **start_too_close**: the hull clearance at the start (true distance from the vehicle "
         "centre to the nearest surface, ground included, minus the radius) must be at least the "
@@ -265,8 +273,8 @@ void Outcomes(std::ostream& md, const FalsifyMeta& m, const Rows& rows, const Co
 /// Quantiles of the clearance per mode (cases, not branches); returns the values per mode.
 std::map<std::string, std::vector<double>> Clearance(std::ostream& md, const FalsifyMeta& m, const Rows& rows, const Cols& c) {
   md << "\n## Clearance per mode\n\n";
-  md << "Quantiles of `min_clearance_m` (m; hull clearance to obstacles, ground excluded) over the "
-        "cases that did not start too close.\n\n";
+  md << "Quantiles of `min_clearance_m` (m; the true hull's least distance to the obstacles, ground "
+        "excluded) over the cases that did not start too close.\n\n";
   md << "| mode | n | min | 5 % | 25 % | median | 75 % | 95 % | max | <= 0 | < 0.05 m | < 0.1 m |\n";
   md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::map<std::string, std::vector<double>> clear;
@@ -390,7 +398,7 @@ bool Plots(std::ostream& md, const std::string& dir, const FalsifyMeta& m,
   } else {
     fs::create_directories(pd + "/data");
     std::ostringstream gp;
-    gp << "set title 'Smallest hull clearance per case (ground excluded), per mode'\n"
+    gp << "set title 'Smallest true hull clearance per case (ground excluded), per mode'\n"
        << "set xlabel 'min clearance (m), clipped to [-0.2, 3]'\nset ylabel 'cases'\n"
        << "bw = 0.05\nbin(x) = bw * floor(x / bw) + bw / 2\nset xrange [-0.2:3]\nset boxwidth bw absolute\nset style fill transparent solid 0.35\n"
        << "plot ";

@@ -1,6 +1,7 @@
 #include "app/falsify/search.h"
 
 #include "engine/errors.h"
+#include "engine/hull_clearance.h"
 #include "engine/param_table.h"
 #include "safety/random.h"
 
@@ -67,24 +68,35 @@ int CellsOfObjectNear(const Trial& trial, const Eigen::Vector3d& p_W, double rad
   return n;
 }
 
-/// The flight's record that a run's figures are made from.
+/// The flight's record that a run's figures are made from: the least clearance of the true
+/// hull (at the vehicle's attitude) to the obstacles and to the ground, over every step.
 struct FlightTrack {
-  double min_z = 0, speed_before = 0;
-  void Start(const Trial& t) { min_z = t.body().p_W.z(); }
+  const HullClearance* hull = nullptr;
+  double min_clearance = INFINITY, min_ground = INFINITY;  ///< m, so far
+  double speed_before = 0;
+  void Start(const Trial& t) { Observe(t); }
   void Step(Trial* t) {
     speed_before = t->body().v_W.norm();  // the contact step's impulse changes the speed
     t->Step();
-    min_z = std::min(min_z, t->body().p_W.z());
+    Observe(*t);
+  }
+
+ private:
+  void Observe(const Trial& t) {
+    const BodyState& b = t.body();
+    // Only a step that can beat the minimum is measured exactly (the cutoff).
+    min_clearance = std::min(min_clearance, hull->ToObstacles(b.p_W, b.q_WB, min_clearance));
+    min_ground = std::min(min_ground, hull->ToGround(b.p_W, b.q_WB));
   }
 };
 
-Run Conclude(const Trial& trial, safety::Method mode, const VehicleLimits& v, const FlightTrack& f) {
+Run Conclude(const Trial& trial, safety::Method mode, const FlightTrack& f) {
   Run r;
   r.mode = mode;
   r.summary = trial.Summary();
   const double radius = trial.config().vehicle.Radius();
-  r.min_clearance = r.summary.has_obstacles ? r.summary.min_obstacle_distance_m - radius : NAN;
-  r.min_ground_clearance = f.min_z - v.body_half_height;
+  r.min_clearance = r.summary.has_obstacles ? f.min_clearance : NAN;
+  r.min_ground_clearance = f.min_ground;
   r.start_clearance = StartClearance(trial.world(), radius);
   if (r.summary.collided) {
     // The map as it stood at the step of contact: was the object observed there?
@@ -101,7 +113,7 @@ class NearMissTracker {
  public:
   struct Kept {
     std::shared_ptr<TrialState> state;  ///< (never changed once kept but when recycled unshared)
-    double min_z = 0;
+    FlightTrack track;                  ///< the flight's record up to the state
     Eigen::Vector3d near_p_W = Eigen::Vector3d::Zero();  ///< where the closest approach was
   };
   void Observe(const Trial& trial, const FlightTrack& f) {
@@ -113,9 +125,9 @@ class NearMissTracker {
         ring_.push_back(std::move(ring_.front()));
         ring_.pop_front();
         trial.SaveTo(ring_.back().state.get());
-        ring_.back().min_z = f.min_z;
+        ring_.back().track = f;
       } else {
-        ring_.push_back({std::make_shared<TrialState>(trial.Save()), f.min_z, Eigen::Vector3d::Zero()});
+        ring_.push_back({std::make_shared<TrialState>(trial.Save()), f, Eigen::Vector3d::Zero()});
         if (ring_.size() > keep) ring_.pop_front();
       }
     }
@@ -182,21 +194,23 @@ BranchRun PlanBranch(const Trial& trial, const NearMissTracker::Kept& kept, cons
 }  // namespace
 
 Run FlyCase(const std::string& world_path, const std::string& pilot_path, const CaseSpec& spec,
-            safety::Method mode, const VehicleLimits& v, std::function<long()> clock_us,
+            safety::Method mode, std::function<long()> clock_us,
             const Overrides& overrides, int branches) {
   const safety::Method method = mode;
   // Exactly what `skystop run --world W --pilot P --safety MODE --seed N --max-time T --set ...` does.
   const TrialConfig cfg = MakeTrialConfig(world_path, pilot_path, method, spec.seed, spec.max_time, overrides);
   Trial trial(cfg, std::move(clock_us));
   const bool branching = branches > 0 && method != safety::Method::kOff && !cfg.world.obstacles.empty();
+  const HullClearance hull(trial.world(), trial.config().vehicle);
   FlightTrack track;
+  track.hull = &hull;
   track.Start(trial);
   NearMissTracker near;
   while (!trial.Done()) {
     if (branching) near.Observe(trial, track);
     track.Step(&trial);
   }
-  Run r = Conclude(trial, mode, v, track);
+  Run r = Conclude(trial, mode, track);
   if (!branching || r.summary.collided || near.best() == nullptr) return r;
   const NearMissTracker::Kept kept = *near.best();
   // The obstacle nearest the closest approach, found once for every branch.
@@ -213,10 +227,9 @@ Run FlyCase(const std::string& world_path, const std::string& pilot_path, const 
     trial.Restore(*kept.state);
     trial.SetMaxTime(b.max_time);
     trial.SetPilot(MakePilot(path, cfg.seed, cfg.vehicle, OverridesOf(cfg.overrides, "operator")));
-    FlightTrack f;
-    f.min_z = kept.min_z;
+    FlightTrack f = kept.track;
     while (!trial.Done()) f.Step(&trial);
-    b.run = Conclude(trial, mode, v, f);
+    b.run = Conclude(trial, mode, f);
     r.branches.push_back(std::move(b));
   }
   return r;

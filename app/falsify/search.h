@@ -70,8 +70,11 @@ constexpr double kBranchHorizon = 5.0; ///< s a branch flies after the takeover 
 struct Run {
   safety::Method mode = safety::Method::kOff;
   TrialSummary summary;
-  double min_clearance = NAN;         ///< min over time of true obstacle distance - radius (ground excluded)
-  double min_ground_clearance = NAN;  ///< min over time of centre height - hull half height
+  /// min over the steps of the distance from the true hull (body and rotor discs at the
+  /// vehicle's attitude, engine/hull_clearance.h) to the true obstacles, ground excluded (m;
+  /// negative: overlapping; NaN: no obstacles)
+  double min_clearance = NAN;
+  double min_ground_clearance = NAN;  ///< min over the steps of the hull's lowest point's height (m)
   double start_clearance = NAN;       ///< hull clearance at the start, ground included (m)
   double contact_speed = 0;           ///< m/s at the start of the step of first contact
   bool seen_at_contact = true;        ///< collided: occupied cells of the object near the contact
@@ -93,7 +96,7 @@ struct BranchRun {
 /// With `branches` > 0 and a mode other than off, a run that did not collide also flies
 /// its first `branches` branches (their pilot files are written beside pilot_path).
 Run FlyCase(const std::string& world_path, const std::string& pilot_path, const CaseSpec& spec,
-            safety::Method mode, const VehicleLimits& v, std::function<long()> clock_us = {},
+            safety::Method mode, std::function<long()> clock_us = {},
             const Overrides& overrides = {}, int branches = 0);
 
 /// The hull clearance at the start, ground included (m).

@@ -208,13 +208,13 @@ TEST(FalsifyCases, AWallAcrossAConstantStickCollidesWithSafetyOffAndNotOn) {
   ASSERT_NE(c.params.find("mode=crossing"), std::string::npos) << c.params;
   ASSERT_NE(c.params.find("pilot=constant"), std::string::npos) << c.params;
   const std::string w = d.Write("world.yaml", c.world_yaml), p = d.Write("pilot.yaml", c.pilot_yaml);
-  const falsify::Run off = FlyCase(w, p, c, safety::Method::kOff, Limits());
+  const falsify::Run off = FlyCase(w, p, c, safety::Method::kOff);
   EXPECT_TRUE(off.summary.collided) << c.world_yaml << c.pilot_yaml;
   EXPECT_EQ(off.summary.collision.object, "wall");
   EXPECT_TRUE(off.seen_at_contact);
   EXPECT_GT(off.seen_cells, 0);
   EXPECT_LE(off.Score(), 0.0);
-  const falsify::Run on = FlyCase(w, p, c, safety::Method::kOn, Limits());
+  const falsify::Run on = FlyCase(w, p, c, safety::Method::kOn);
   EXPECT_FALSE(on.summary.collided);
   EXPECT_GE(on.summary.stops.size(), 1u);
   EXPECT_GT(on.Score(), 0.0);
@@ -229,10 +229,10 @@ TEST(FalsifyCases, BranchesFlyFromTheNearMissAsTheirFilesFlyFromTheStart) {
   TempDir d;
   const CaseSpec c = BuildCase("wall", u, 3, "wall-branch", Shape(), Builtins());
   const std::string w = d.Write("world.yaml", c.world_yaml), p = d.Write("pilot.yaml", c.pilot_yaml);
-  const falsify::Run on = FlyCase(w, p, c, safety::Method::kOn, Limits(), {}, {}, kMaxBranches);
+  const falsify::Run on = FlyCase(w, p, c, safety::Method::kOn, {}, {}, kMaxBranches);
   ASSERT_FALSE(on.summary.collided);
   ASSERT_EQ(on.branches.size(), static_cast<size_t>(kMaxBranches));
-  const falsify::Run plain = FlyCase(w, p, c, safety::Method::kOn, Limits());
+  const falsify::Run plain = FlyCase(w, p, c, safety::Method::kOn);
   EXPECT_EQ(SummaryJson(plain.summary), SummaryJson(on.summary)) << "branching changed the run itself";
   EXPECT_TRUE(plain.branches.empty());
   for (const BranchRun& b : on.branches) {
@@ -243,13 +243,40 @@ TEST(FalsifyCases, BranchesFlyFromTheNearMissAsTheirFilesFlyFromTheStart) {
     CaseSpec spec = c;
     spec.max_time = b.max_time;
     const std::string bp = d.Write("branch" + std::to_string(b.k) + ".yaml", b.pilot_yaml);
-    const falsify::Run again = FlyCase(w, bp, spec, safety::Method::kOn, Limits());
+    const falsify::Run again = FlyCase(w, bp, spec, safety::Method::kOn);
     EXPECT_EQ(SummaryJson(again.summary), SummaryJson(b.run.summary));
     EXPECT_EQ(again.min_clearance, b.run.min_clearance);
     EXPECT_EQ(again.min_ground_clearance, b.run.min_ground_clearance);
   }
   // The off run does not branch: the pushes test a safety mode.
-  EXPECT_TRUE(FlyCase(w, p, c, safety::Method::kOff, Limits(), {}, {}, kMaxBranches).branches.empty());
+  EXPECT_TRUE(FlyCase(w, p, c, safety::Method::kOff, {}, {}, kMaxBranches).branches.empty());
+}
+
+// cases.csv's min_clearance_m is the true hull's, at its heading: hovering 0.6 m from a
+// wall, the X's two front rims are arm cos 45 + rotor radius ahead of the centre, and turned
+// 45 degrees one rotor tip is arm + rotor radius ahead; a disc would give both the same.
+TEST(FalsifyCases, MinClearanceIsTheTrueHullAtItsHeadingNotADisc) {
+  TempDir d;
+  const VehicleParams vp = Vehicle();
+  const double reach[2] = {vp.arm_length * std::cos(M_PI / 4) + vp.rotor_radius, vp.arm_length + vp.rotor_radius};
+  double clearance[2];
+  for (int i = 0; i < 2; ++i) {
+    const std::string w = d.Write("hover.yaml",
+                                  std::string("name: hover\nbounds: {min: [-4, -4, 0], max: [4, 4, 4]}\n") +
+                                      "start: {position: [0, 0, 1.5], yaw_deg: " + (i ? "45" : "0") + "}\n" +
+                                      "goal: {position: [-3, 0, 1.5], radius: 0.3}\n"
+                                      "obstacles:\n  - {type: box, center: [1.1, 0, 2.5], size: [1, 6, 5], name: wall}\n");
+    const std::string p = d.Write("still.yaml", "type: timeline\ncommands:\n  - {t: 0, forward: 0}\n");
+    CaseSpec c;
+    c.seed = 1;
+    c.max_time = 2;
+    const falsify::Run r = FlyCase(w, p, c, safety::Method::kOff);
+    ASSERT_FALSE(r.summary.collided);
+    clearance[i] = r.min_clearance;
+    EXPECT_NEAR(r.min_clearance, 0.6 - reach[i], 1e-3) << "yaw " << 45 * i;
+    EXPECT_NEAR(r.min_ground_clearance, 1.5 - 0.5 * vp.body_height, 1e-3);
+  }
+  EXPECT_NEAR(clearance[0] - clearance[1], reach[1] - reach[0], 5e-4);
 }
 
 // A 4 cm ball met at 8 m/s is still seen before contact: the omnidirectional scanner's
@@ -266,7 +293,7 @@ TEST(FalsifyCases, ATinyBallMetFastIsSeenAtContact) {
   CaseSpec c;
   c.seed = 1;
   c.max_time = 6;
-  const falsify::Run off = FlyCase(w, p, c, safety::Method::kOff, Limits());
+  const falsify::Run off = FlyCase(w, p, c, safety::Method::kOff);
   ASSERT_TRUE(off.summary.collided);
   EXPECT_EQ(off.summary.collision.object, "ball");
   EXPECT_TRUE(off.seen_at_contact);
