@@ -20,6 +20,14 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 const Eigen::Vector3d kBoundsMin(-4, -7, 0), kBoundsMax(18, 7, 6);
 constexpr double kWallHeight = 5.0;  // walls stand on the ground, 5 m tall
 constexpr double kMinStartDistance = 0.2;  // an obstacle closer to the start is dropped (LoadWorld needs 0.17)
+// Time limits. A flight is aimed at most 17 s out; a slow one (down to kMinSpeed) as long as
+// it takes to cover kSlowReach, at most kMaxAimTime, and it flies on kSlowTail past its aim
+// (3 s for a fast one), so that a 5 mm/s creep reaches what it is aimed at.
+constexpr double kMinSpeed = 0.005;    // m/s: the slowest stick the pilots push
+constexpr double kSlowReach = 0.6;     // m
+constexpr double kSlowTail = 0.05;     // m
+constexpr double kMaxAimTime = 100.0;  // s
+constexpr double kHorizon = kMaxAimTime + 2.0;  // s of nominal flight simulated
 
 double Clamp01(double u) { return std::clamp(u, 0.0, 1.0); }
 double Lerp(double u, double lo, double hi) { return lo + (hi - lo) * Clamp01(u); }
@@ -141,12 +149,18 @@ Nominal Simulate(const std::vector<Stick>& sticks, double yaw0, double horizon) 
 
 constexpr int kPilotDims = 10;
 
+/// How long the nominal flight is simulated (s): 20 s, or for a slow last leg from t_move at
+/// v_end what it needs to cover kSlowReach (at most kHorizon).
+double NominalHorizon(double t_move, double v_end) {
+  return std::min(kHorizon, std::max(20.0, t_move + kSlowReach / v_end + 2.0));
+}
+
 /// How a family wants its pilot: the direction of flight (zero: the pilot's slot picks
 /// forward / left / right / back), the speed range, and the box the aim must stay in.
 struct PilotOptions {
   Eigen::Vector3d body_dir = Eigen::Vector3d::Zero();
   std::string dir_label;
-  double v_lo = 0.05, v_hi = 8.0;
+  double v_lo = kMinSpeed, v_hi = 8.0;
   bool allow_operator = true;
   Eigen::Vector3d start = Eigen::Vector3d(0, 0, 1.5);
   Eigen::Vector3d lo = kBoundsMin + Eigen::Vector3d(0.5, 0.5, 0.3);
@@ -162,6 +176,7 @@ struct PilotPlan {
   double t_move = 0;            ///< when the approach starts (s)
   double t_lo = 0, t_hi = 0;    ///< the range of aim times
   double t_aim = 0;             ///< when the nominal flight meets the obstacle (s)
+  double v_end = 0;             ///< speed of the approach's last leg (m/s; timelines)
   double max_time = 10;         ///< s
   // The operator model (kind == operator): flies from the start to a goal `goal_distance`
   // ahead along +x.
@@ -170,10 +185,70 @@ struct PilotPlan {
   bool IsOperator() const { return kind == "operator"; }
 };
 
+/// The operator model's parameters (u[1], u[4]..u[9]) and where it aims: straight at its goal.
+void DecodeOperator(const double* u, PilotPlan* p) {
+  PilotPlan& pl = *p;
+  pl.speed = Lerp(u[1], 0.8, 4.0);
+  pl.lookahead = Lerp(u[5], 0.8, 4.0);
+  pl.margin = Lerp(u[6], -0.05, 0.35);
+  pl.stick_noise = Lerp(u[7], 0.0, 1.2);
+  pl.reaction_time = Lerp(u[8], 0.1, 0.5);
+  pl.goal_distance = Lerp(u[9], 6.0, 14.0);
+  pl.params.Add("speed", pl.speed, 2);
+  pl.params.Add("lookahead", pl.lookahead, 2);
+  pl.params.Add("margin", pl.margin, 3);
+  pl.params.Add("stick_noise", pl.stick_noise, 2);
+  pl.params.Add("reaction", pl.reaction_time, 2);
+  pl.params.Add("goal_dist", pl.goal_distance, 1);
+  // Straight at the goal, at speed: what the obstacles are aimed at.
+  pl.sticks = {MakeStick(0, Eigen::Vector3d(pl.speed, 0, 0))};
+  pl.path = Simulate(pl.sticks, 0.0, 20.0);
+  const double s_aim = Lerp(u[4], 1.0, pl.goal_distance - 1.5);
+  pl.t_lo = 1.0 / pl.speed;
+  pl.t_hi = (pl.goal_distance - 1.5) / pl.speed;
+  pl.t_aim = s_aim / pl.speed + 0.3;
+  pl.max_time = std::clamp(RoundUpHalf(pl.goal_distance / pl.speed * 1.4 + 3.0), 6.0, 20.0);
+  pl.params.Add("aim_dist", s_aim, 2);
+}
+
+/// The direction of flight in the heading frame (the family's, else forward / left / right /
+/// back from u_dir), and the start heading that points it at +x.
+Eigen::Vector3d DecodeDirection(double u_dir, const PilotOptions& opt, PilotPlan* pl) {
+  Eigen::Vector3d dir = opt.body_dir;
+  std::string dir_label = opt.dir_label;
+  if (dir.norm() < 1e-9) {
+    static const char* kDirs[] = {"forward", "left", "right", "back"};
+    const int d = Pick(u_dir, {0.5, 0.67, 0.84, 1.0});
+    const Eigen::Vector3d dirs[] = {{1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {-1, 0, 0}};
+    const double yaws[] = {0.0, -90.0, 90.0, 180.0};
+    dir = dirs[d];
+    dir_label = kDirs[d];
+    pl->yaw0 = yaws[d] * kDeg;
+  }
+  pl->params.Add("dir", dir_label);
+  return dir.normalized();
+}
+
+/// The nominal flight of a timeline, its aim time (from u_aim, over the times the flight
+/// can meet an obstacle within `span` s of t_move) and its time limit.
+void AimAndLimitTime(double u_aim, double span, const PilotOptions& opt, PilotPlan* p) {
+  PilotPlan& pl = *p;
+  pl.path = Simulate(pl.sticks, pl.yaw0, NominalHorizon(pl.t_move, pl.v_end));
+  // Aim somewhere the flight gets to: at least 0.5 m out, at most 11 m, inside the arena, and
+  // in time (a slow approach gets the time it needs to cover kSlowReach).
+  const double slow = kSlowReach / pl.v_end;
+  const double t_cap = std::clamp(pl.t_move + slow, 17.0, kMaxAimTime);
+  pl.t_lo = std::max(pl.t_move + 0.3, pl.path.TimeAtDistance(0.5));
+  pl.t_hi = std::min({pl.t_move + std::max(span, slow), t_cap, pl.path.TimeAtDistance(11.0),
+                      pl.path.TimeLeaving(opt.start, opt.lo, opt.hi)});
+  if (!std::isfinite(pl.t_lo)) pl.t_lo = t_cap;
+  if (!(pl.t_hi >= pl.t_lo)) pl.t_hi = pl.t_lo;
+  pl.t_aim = Lerp(u_aim, pl.t_lo, pl.t_hi);
+  pl.max_time = std::clamp(RoundUpHalf(pl.t_aim + std::max(3.0, kSlowTail / pl.v_end)), 4.0, kMaxCaseTime);
+}
+
 /// Decodes kPilotDims unit values starting at u[0].
 PilotPlan DecodePilot(const double* u, const PilotOptions& opt) {
-  // Long (108 lines) because: decodes the parameter vector in coordinate order (the order is the
-  // family's format), one short block per pilot kind.
   PilotPlan pl;
   static const char* kKinds[] = {"constant", "piecewise", "creep", "hover_go", "operator"};
   int kind = Pick(u[0], {0.3, 0.5, 0.7, 0.85, 1.0});
@@ -181,43 +256,10 @@ PilotPlan DecodePilot(const double* u, const PilotOptions& opt) {
   pl.kind = kKinds[kind];
   pl.params.Add("pilot", pl.kind);
   if (pl.IsOperator()) {
-    pl.speed = Lerp(u[1], 0.8, 4.0);
-    pl.lookahead = Lerp(u[5], 0.8, 4.0);
-    pl.margin = Lerp(u[6], -0.05, 0.35);
-    pl.stick_noise = Lerp(u[7], 0.0, 1.2);
-    pl.reaction_time = Lerp(u[8], 0.1, 0.5);
-    pl.goal_distance = Lerp(u[9], 6.0, 14.0);
-    pl.params.Add("speed", pl.speed, 2);
-    pl.params.Add("lookahead", pl.lookahead, 2);
-    pl.params.Add("margin", pl.margin, 3);
-    pl.params.Add("stick_noise", pl.stick_noise, 2);
-    pl.params.Add("reaction", pl.reaction_time, 2);
-    pl.params.Add("goal_dist", pl.goal_distance, 1);
-    // Straight at the goal, at speed: what the obstacles are aimed at.
-    pl.sticks = {MakeStick(0, Eigen::Vector3d(pl.speed, 0, 0))};
-    pl.path = Simulate(pl.sticks, 0.0, 20.0);
-    const double s_aim = Lerp(u[4], 1.0, pl.goal_distance - 1.5);
-    pl.t_lo = 1.0 / pl.speed;
-    pl.t_hi = (pl.goal_distance - 1.5) / pl.speed;
-    pl.t_aim = s_aim / pl.speed + 0.3;
-    pl.max_time = std::clamp(RoundUpHalf(pl.goal_distance / pl.speed * 1.4 + 3.0), 6.0, 20.0);
-    pl.params.Add("aim_dist", s_aim, 2);
+    DecodeOperator(u, &pl);
     return pl;
   }
-  // The direction of flight in the heading frame, and the start heading that points it at +x.
-  Eigen::Vector3d dir = opt.body_dir;
-  std::string dir_label = opt.dir_label;
-  if (dir.norm() < 1e-9) {
-    static const char* kDirs[] = {"forward", "left", "right", "back"};
-    const int d = Pick(u[2], {0.5, 0.67, 0.84, 1.0});
-    const Eigen::Vector3d dirs[] = {{1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {-1, 0, 0}};
-    const double yaws[] = {0.0, -90.0, 90.0, 180.0};
-    dir = dirs[d];
-    dir_label = kDirs[d];
-    pl.yaw0 = yaws[d] * kDeg;
-  }
-  dir.normalize();
-  pl.params.Add("dir", dir_label);
+  const Eigen::Vector3d dir = DecodeDirection(u[2], opt, &pl);
   Eigen::Vector3d side = Left(dir);  // a sideways stick for piecewise commands
   side = side.norm() > 1e-9 ? Eigen::Vector3d(side.normalized()) : Eigen::Vector3d(1, 0, 0);
   double yaw_rate = 0;
@@ -230,7 +272,8 @@ PilotPlan DecodePilot(const double* u, const PilotOptions& opt) {
   switch (kind) {
     case 0:
       pl.sticks = {MakeStick(0, v * dir, yaw_rate)};
-      pl.params.Add("v", v, 3);
+      pl.v_end = v;
+      pl.params.Add("v", v, 4);
       pl.params.Add("yaw_rate_deg", yaw_rate / kDeg, 1);
       break;
     case 1: {
@@ -239,45 +282,41 @@ PilotPlan DecodePilot(const double* u, const PilotOptions& opt) {
       const double lat = Lerp(u[6], -1.0, 1.0) * std::min(v2, 2.0);
       const double yaw2 = limit_turn(u[8] < 0.5 ? 0.0 : Lerp(u[8] * 2 - 1, -20.0, 20.0) * kDeg, std::hypot(v2, lat));
       pl.sticks = {MakeStick(0, v * dir, yaw_rate), MakeStick(t1, v2 * dir + lat * side, yaw2)};
-      pl.params.Add("v", v, 3);
+      pl.v_end = std::hypot(v2, lat);
+      pl.params.Add("v", v, 4);
       pl.params.Add("yaw_rate_deg", yaw_rate / kDeg, 1);
       pl.params.Add("t_switch", t1, 2);
-      pl.params.Add("v2", v2, 3);
-      pl.params.Add("lateral2", lat, 3);
+      pl.params.Add("v2", v2, 4);
+      pl.params.Add("lateral2", lat, 4);
       pl.params.Add("yaw_rate2_deg", yaw2 / kDeg, 1);
       break;
     }
     case 2: {
       const double v1 = std::min(Lerp(u[1], 1.0, 4.0), opt.v_hi);
-      const double t1 = Lerp(u[7], 1.0, 3.0), rest = Lerp(u[6], 0.5, 2.0), vc = Lerp(u[5], 0.05, 0.3);
+      const double t1 = Lerp(u[7], 1.0, 3.0), rest = Lerp(u[6], 0.5, 2.0);
+      const double vc = LogLerp(u[5], kMinSpeed, 0.3);
       pl.sticks = {MakeStick(0, v1 * dir), MakeStick(t1, Eigen::Vector3d::Zero()),
                    MakeStick(t1 + rest, vc * dir)};
       pl.t_move = t1 + rest;
+      pl.v_end = vc;
       pl.params.Add("v1", v1, 2);
       pl.params.Add("t1", t1, 2);
       pl.params.Add("rest", rest, 2);
-      pl.params.Add("creep", vc, 3);
+      pl.params.Add("creep", vc, 4);
       break;
     }
     case 3: {
       const double hover = Lerp(u[5], 0.5, 3.0);
       pl.sticks = {MakeStick(0, Eigen::Vector3d::Zero()), MakeStick(hover, v * dir, yaw_rate)};
       pl.t_move = hover;
+      pl.v_end = v;
       pl.params.Add("hover", hover, 2);
-      pl.params.Add("v", v, 3);
+      pl.params.Add("v", v, 4);
       pl.params.Add("yaw_rate_deg", yaw_rate / kDeg, 1);
       break;
     }
   }
-  pl.path = Simulate(pl.sticks, pl.yaw0, 20.0);
-  // Aim somewhere the flight gets to: at least 0.5 m out, at most 11 m, inside the arena.
-  pl.t_lo = std::max(pl.t_move + 0.3, pl.path.TimeAtDistance(0.5));
-  pl.t_hi = std::min({pl.t_move + (kind == 2 ? 10.0 : 12.0), 17.0, pl.path.TimeAtDistance(11.0),
-                      pl.path.TimeLeaving(opt.start, opt.lo, opt.hi)});
-  if (!std::isfinite(pl.t_lo)) pl.t_lo = 17.0;
-  if (!(pl.t_hi >= pl.t_lo)) pl.t_hi = pl.t_lo;
-  pl.t_aim = Lerp(u[4], pl.t_lo, pl.t_hi);
-  pl.max_time = std::clamp(RoundUpHalf(pl.t_aim + 3.0), 4.0, 20.0);
+  AimAndLimitTime(u[4], kind == 2 ? 10.0 : 12.0, opt, &pl);
   pl.params.Add("t_aim", pl.t_aim, 2);
   return pl;
 }
@@ -298,8 +337,8 @@ std::string PilotYaml(const PilotPlan& pl, const std::string& description) {
     << "description: \"" << description << "\"\n"
     << "commands:\n";
   for (const Stick& s : pl.sticks)
-    y << "  - {t: " << Num(s.t) << ", forward: " << Num(s.forward) << ", left: " << Num(s.left)
-      << ", up: " << Num(s.up) << ", yaw_rate_deg: " << Num(s.yaw_rate / kDeg) << "}\n";
+    y << "  - {t: " << Num(s.t) << ", forward: " << Num(s.forward, 6) << ", left: " << Num(s.left, 6)
+      << ", up: " << Num(s.up, 6) << ", yaw_rate_deg: " << Num(s.yaw_rate / kDeg) << "}\n";
   return y.str();
 }
 
@@ -363,7 +402,7 @@ Eigen::Vector3d ChooseGoal(const Build& b) {
   if (b.pilot.IsOperator())
     candidates.push_back(b.start + Eigen::Vector3d(b.pilot.goal_distance, 0, 0));
   else
-    candidates.push_back(b.PathAt(std::min(b.max_time + 1.0, 20.0)));
+    candidates.push_back(b.PathAt(std::min(b.max_time + 1.0, kHorizon)));
   candidates.push_back(Eigen::Vector3d(17.5, 6.5, 5.6));
   candidates.push_back(Eigen::Vector3d(17.5, -6.5, 5.6));
   candidates.push_back(Eigen::Vector3d(-3.5, 6.5, 5.6));
@@ -657,7 +696,7 @@ void BuildCeilingFloor(const double* u, Build* b) {
 // then turns the corner (sideways, sometimes after letting go of the sticks) past the pillar.
 constexpr int kHiddenDims = 14;
 void BuildHidden(const double* h, Build* b) {
-  const double v1 = LogLerp(h[0], 0.3, 4.0), t1 = Lerp(h[1], 1.0, 3.5), v2 = LogLerp(h[2], 0.05, 3.0);
+  const double v1 = LogLerp(h[0], 0.3, 4.0), t1 = Lerp(h[1], 1.0, 3.5), v2 = LogLerp(h[2], kMinSpeed, 3.0);
   const double f2 = Lerp(h[3], 0.0, 0.7) * v2;
   const double side = h[4] < 0.5 ? 1.0 : -1.0;
   const double wall_gap = Lerp(h[5], 0.3, 1.0), corner_gap = Lerp(h[6], -0.3, 1.0);
@@ -672,7 +711,8 @@ void BuildHidden(const double* h, Build* b) {
   pl.sticks = {MakeStick(0, Eigen::Vector3d(v1, 0, 0))};
   if (rest > 0) pl.sticks.push_back(MakeStick(t1, Eigen::Vector3d::Zero()));
   pl.sticks.push_back(MakeStick(t1 + rest, Eigen::Vector3d(f2, side * v2, 0)));
-  pl.path = Simulate(pl.sticks, 0.0, 20.0);
+  pl.v_end = std::hypot(f2, v2);
+  pl.path = Simulate(pl.sticks, 0.0, NominalHorizon(t1 + rest, pl.v_end));
   const VehicleShape& vs = b->vehicle;
   // The wall runs along the first leg on the side of the turn; it ends where the flight
   // crosses its face line, less the hull and the corner gap.
@@ -690,7 +730,8 @@ void BuildHidden(const double* h, Build* b) {
                               x_end + 2.0, th, "wall"));
   // The pillar: on the second leg, beside its line by `gap`.
   const double t_turn = std::isfinite(t_cross) ? t_cross : t1 + rest;
-  const double t_hi = std::min({t_turn + 8.0, 17.0,
+  const double slow = kSlowReach / pl.v_end;
+  const double t_hi = std::min({t_turn + std::max(8.0, slow), std::clamp(t_turn + slow, 17.0, kMaxAimTime),
                                 pl.path.TimeLeaving(b->start, kBoundsMin + Eigen::Vector3d(0.5, 0.5, 0.3),
                                                     kBoundsMax - Eigen::Vector3d(0.5, 0.5, 0.5))});
   pl.t_aim = Lerp(h[9], t_turn + 0.3, std::max(t_turn + 0.3, t_hi));
@@ -705,13 +746,13 @@ void BuildHidden(const double* h, Build* b) {
   double t_wall = kInf, t_pillar = kInf;
   b->obstacles[0].Raycast(b->start, to.normalized(), to.norm(), &t_wall);
   b->obstacles[1].Raycast(b->start, to.normalized(), to.norm(), &t_pillar);
-  pl.max_time = std::clamp(RoundUpHalf(pl.t_aim + 3.0), 4.0, 20.0);
+  pl.max_time = std::clamp(RoundUpHalf(pl.t_aim + std::max(3.0, kSlowTail / pl.v_end)), 4.0, kMaxCaseTime);
   b->params.Add("pilot", "turn");
   b->params.Add("v1", v1, 2);
   b->params.Add("t_turn", t1, 2);
   b->params.Add("rest", rest, 2);
-  b->params.Add("v2", v2, 3);
-  b->params.Add("forward2", f2, 3);
+  b->params.Add("v2", v2, 4);
+  b->params.Add("forward2", f2, 4);
   b->params.Add("side", side > 0 ? "L" : "R");
   b->params.Add("z0", z0, 2);
   b->params.Add("wall_gap", wall_gap, 2);

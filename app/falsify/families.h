@@ -35,6 +35,9 @@ struct CaseSpec {
   std::string params;      ///< the decoded parameters, "key=value ..." (no commas)
 };
 
+/// The longest time limit a case gets (s): a 5 mm/s creep aimed half a metre out.
+constexpr double kMaxCaseTime = 120.0;
+
 /// Length of a family's parameter vector.
 int Dimensions(const std::string& family);
 /// A uniform draw from the unit cube of `family`.

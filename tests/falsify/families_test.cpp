@@ -12,6 +12,7 @@
 #include "engine/world.h"
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -57,7 +58,10 @@ std::vector<std::string> Builtins() {
   return {Slurp(ResolveWorldPath("forest")), Slurp(ResolveWorldPath("warehouse"))};
 }
 
-VehicleParams Vehicle() { return LoadVehicleParams(std::string(SKYSTOP_ASSETS_DIR) + "/vehicle.yaml"); }
+const VehicleParams& Vehicle() {
+  static const VehicleParams v = LoadVehicleParams(std::string(SKYSTOP_ASSETS_DIR) + "/vehicle.yaml");
+  return v;
+}
 
 VehicleShape Shape() {
   const VehicleParams v = Vehicle();
@@ -100,7 +104,7 @@ TEST(FalsifyFamilies, EveryFamilyMakesValidWorldsAndPilotsOverManySeedsAndSearch
           ADD_FAILURE() << e.what();
         }
         EXPECT_GE(c.max_time, 4.0);
-        EXPECT_LE(c.max_time, 20.0);
+        EXPECT_LE(c.max_time, kMaxCaseTime);
         EXPECT_EQ(c.max_time * 2, std::round(c.max_time * 2)) << "max_time is a multiple of 0.5 s";
         EXPECT_EQ(c.params.find(','), std::string::npos) << c.params;
         EXPECT_EQ(c.params.find('\n'), std::string::npos) << c.params;
@@ -127,6 +131,48 @@ TEST(FalsifyFamilies, TheSameParametersGiveTheSameTextByteForByte) {
     EXPECT_EQ(ca.world_yaml, cb.world_yaml);
     EXPECT_EQ(ca.pilot_yaml, cb.pilot_yaml);
     EXPECT_EQ(ca.params, cb.params);
+  }
+}
+
+/// A timeline's commands turned from the heading frame by the start yaw, in order (the world
+/// velocities of the legs flown before any yaw rate turns the heading: enough to compare two
+/// cases with the same yaw rates).
+std::vector<Eigen::Vector3d> WorldVelocities(const CaseSpec& c, double start_yaw) {
+  std::vector<Eigen::Vector3d> out;
+  const YAML::Node p = YAML::Load(c.pilot_yaml);
+  if (p["type"].as<std::string>() != "timeline") return out;
+  for (const YAML::Node& k : p["commands"]) {
+    const double f = k["forward"].as<double>(), l = k["left"].as<double>(), up = k["up"].as<double>();
+    out.emplace_back(std::cos(start_yaw) * f - std::sin(start_yaw) * l, std::sin(start_yaw) * f + std::cos(start_yaw) * l, up);
+  }
+  return out;
+}
+
+const std::vector<std::string> kPlacedFamilies = {"pole", "wall", "corridor", "deadend", "ceiling_floor", "hidden", "cluster"};
+
+// The creep class (issue 26): the pilots push as slowly as 5 mm/s, a good share of them
+// below 1 cm/s, and give such a flight a time limit it can arrive in (up to kMaxCaseTime).
+TEST(FalsifyFamilies, SticksCreepDownToFiveMillimetresPerSecond) {
+  const std::vector<std::string> builtin = Builtins();
+  for (const std::string& family : kPlacedFamilies) {
+    int timelines = 0, below_1cm = 0;
+    double slowest = INFINITY, longest = 0;
+    for (uint64_t seed = 0; seed < 300; ++seed) {
+      Rng rng(MixSeed(seed, 4321));
+      const CaseSpec c = BuildCase(family, SampleUnit(family, &rng), seed, "creep", Shape(), builtin);
+      const std::vector<Eigen::Vector3d> v = WorldVelocities(c, 0.0);
+      if (v.empty()) continue;
+      ++timelines;
+      const double last = v.back().norm();
+      slowest = std::min(slowest, last);
+      below_1cm += last < 0.01;
+      if (last < 0.01) longest = std::max(longest, c.max_time);
+    }
+    SCOPED_TRACE(family);
+    EXPECT_GE(slowest, 0.005 * (1 - 1e-3));
+    EXPECT_LT(slowest, 0.0075);
+    EXPECT_GE(below_1cm, timelines / 30) << below_1cm << " of " << timelines;
+    EXPECT_GT(longest, 50.0) << "a creep below 1 cm/s needs time to cover half a metre";
   }
 }
 
@@ -191,7 +237,7 @@ VehicleLimits Limits() {
 std::vector<double> WallAcrossAConstantStick() {
   std::vector<double> u(Dimensions("wall"), 0.5);
   u[0] = 0.1;                                          // pilot: a constant stick
-  u[1] = std::log(2.0 / 0.05) / std::log(8.0 / 0.05);  // at 2 m/s
+  u[1] = std::log(2.0 / 0.005) / std::log(8.0 / 0.005);  // at 2 m/s
   u[2] = 0.1;                                          // forward
   u[3] = 0.1;                                          // no yaw rate
   u[4] = 0.3;                                          // aimed early in the flight
