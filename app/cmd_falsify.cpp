@@ -104,6 +104,7 @@ VehicleLimits ProbeLimits(const std::string& scratch, const Overrides& overrides
   v.shape.down = 0.5 * cfg.vehicle.body_height;
   v.body_half_height = 0.5 * cfg.vehicle.body_height;
   v.a_max = cfg.safety.a_max;
+  v.map_resolution = cfg.sensor.map_resolution;
   return v;
 }
 
@@ -203,10 +204,11 @@ class Campaign {
       Rng rng(MixSeed(cs, 0xC41Dull));
       const double sigma = kFirstStep * std::pow(0.5, round);
       c.spec = BuildCase(is.family, Perturb(parent->spec.u, sigma, &rng), parent->spec.seed, c.id,
-                         s_.limits.shape, s_.builtin_worlds);
+                         s_.limits.shape, s_.builtin_worlds, s_.limits.map_resolution);
     } else {
       Rng rng(MixSeed(cs, 0x5A3B1Eull));
-      c.spec = BuildCase(is.family, SampleUnit(is.family, &rng), cs, c.id, s_.limits.shape, s_.builtin_worlds);
+      c.spec = BuildCase(is.family, SampleUnit(is.family, &rng), cs, c.id, s_.limits.shape, s_.builtin_worlds,
+                         s_.limits.map_resolution);
     }
     c.runs.resize(s_.modes.size());
     const std::string d = s_.scratch + "/" + c.id;

@@ -388,6 +388,10 @@ struct Build {
   Params params;
   std::string verbatim_world;  ///< arena: the built-in world file's text, as is
   double max_time = 10;
+  Eigen::Vector3d bounds_min = kBoundsMin, bounds_max = kBoundsMax;
+  /// The ground is what the flight goes for (or the operator model holds its own height over
+  /// it): the case is not moved up and down on the map's grid.
+  bool ground_relative = false;
 
   Eigen::Vector3d AimPoint() const { return start + pilot.path.At(pilot.t_aim); }
   Eigen::Vector3d PathAt(double t) const { return start + pilot.path.At(t); }
@@ -426,7 +430,7 @@ std::string WorldYaml(const Build& b, const std::string& name, const std::string
   std::ostringstream y;
   y << "name: " << name << "\n"
     << "description: \"" << description << "\"\n"
-    << "bounds: {min: " << Vec(kBoundsMin) << ", max: " << Vec(kBoundsMax) << "}\n"
+    << "bounds: {min: " << Vec(b.bounds_min) << ", max: " << Vec(b.bounds_max) << "}\n"
     << "start: {position: " << Vec(b.start) << ", yaw_deg: " << Num(b.pilot.yaw0 / kDeg, 3) << "}\n"
     << "goal: {position: " << Vec(goal) << ", radius: 0.4}\n"
     << "max_time: " << Num(b.max_time) << "\n"
@@ -647,6 +651,7 @@ void BuildCeilingFloor(const double* u, Build* b) {
   opt.lo.z() = -kInf;  // the ground is the obstacle or the family places the ceiling
   opt.hi.z() = 5.3;
   b->params.Add("variant", kVariants[variant]);
+  b->ground_relative = variant == 1 || variant == 3;
   const auto roof = [&] {  // far above: the world has an obstacle to measure clearance to
     b->obstacles.push_back(Box(Eigen::Vector3d(7, 0, 5.85), Eigen::Vector3d(22, 14, 0.3), 0, "roof"));
   };
@@ -825,6 +830,52 @@ void BuildArena(const double* a, Build* b, const std::vector<std::string>& built
   b->params.Add("reaction", pl.reaction_time, 2);
 }
 
+// --- placement (every family but the arena, the last kPlacementDims coordinates): where the
+// case sits on the map's grid and how the hull is turned against the flight.
+struct Placement {
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< each in [0, map resolution), 4 decimals
+  double yaw = 0;  ///< rad, the heading's turn from the flight's: -45..45 degrees, 0.001 degree steps
+};
+Placement DecodePlacement(const double* u, double resolution, bool ground_relative) {
+  const auto in_cell = [&](double x) { return std::floor(Clamp01(x) * resolution * 1e4) / 1e4; };
+  Placement p;
+  p.offset = Eigen::Vector3d(in_cell(u[0]), in_cell(u[1]), ground_relative ? 0.0 : in_cell(u[2]));
+  p.yaw = std::round(Lerp(u[3], -45.0, 45.0) * 1000.0) / 1000.0 * kDeg;
+  return p;
+}
+
+/// Turns the vehicle's start heading by `yaw` and every stick back by it, so that the
+/// heading-frame commands fly the same path in the world with the hull turned.
+void TurnHeading(double yaw, PilotPlan* pl) {
+  pl->yaw0 = std::remainder(pl->yaw0 + yaw, 2 * M_PI);
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  for (Stick& k : pl->sticks) {
+    const double f = k.forward, l = k.left;
+    k.forward = c * f + s * l;
+    k.left = -s * f + c * l;
+  }
+}
+
+/// Moves the whole case by d: the start, the goal, the bounds and the obstacles, what stands
+/// on the ground growing by d.z instead of lifting off it (the ground stays at z = 0).
+void ShiftCase(const Eigen::Vector3d& d, Build* b, Eigen::Vector3d* goal) {
+  b->start += d;
+  *goal += d;
+  b->bounds_min += Eigen::Vector3d(d.x(), d.y(), 0.0);
+  b->bounds_max += d;
+  for (Obstacle& o : b->obstacles) {
+    o.origin_W += Eigen::Vector3d(d.x(), d.y(), 0.0);
+    const bool grounded = (o.type == Obstacle::Type::kCylinder && std::fabs(o.origin_W.z()) < 1e-9) ||
+                          (o.type == Obstacle::Type::kBox && std::fabs(o.origin_W.z() - 0.5 * o.size.z()) < 1e-9);
+    if (!grounded) o.origin_W.z() += d.z();
+    else if (o.type == Obstacle::Type::kCylinder) o.height += d.z();
+    else {
+      o.size.z() += d.z();
+      o.origin_W.z() += 0.5 * d.z();
+    }
+  }
+}
+
 }  // namespace
 
 const std::vector<std::string>& FamilyNames() {
@@ -839,13 +890,13 @@ bool IsFamily(const std::string& name) {
 }
 
 int Dimensions(const std::string& family) {
-  if (family == "pole") return kPoleDims;
-  if (family == "wall") return kWallDims;
-  if (family == "corridor") return kCorridorDims;
-  if (family == "deadend") return kDeadendDims;
-  if (family == "ceiling_floor") return kCeilingDims;
-  if (family == "hidden") return kHiddenDims;
-  if (family == "cluster") return kClusterDims;
+  if (family == "pole") return kPoleDims + kPlacementDims;
+  if (family == "wall") return kWallDims + kPlacementDims;
+  if (family == "corridor") return kCorridorDims + kPlacementDims;
+  if (family == "deadend") return kDeadendDims + kPlacementDims;
+  if (family == "ceiling_floor") return kCeilingDims + kPlacementDims;
+  if (family == "hidden") return kHiddenDims + kPlacementDims;
+  if (family == "cluster") return kClusterDims + kPlacementDims;
   if (family == "arena") return kArenaDims;
   SKYSTOP_CHECK(false && "unknown family");
   return 0;
@@ -872,8 +923,9 @@ std::vector<double> Perturb(const std::vector<double>& u, double sigma, Rng* rng
 
 CaseSpec BuildCase(const std::string& family, const std::vector<double>& u, uint64_t seed,
                    const std::string& name, const VehicleShape& vehicle,
-                   const std::vector<std::string>& builtin_worlds) {
+                   const std::vector<std::string>& builtin_worlds, double map_resolution) {
   SKYSTOP_CHECK(static_cast<int>(u.size()) == Dimensions(family));
+  SKYSTOP_CHECK(map_resolution > 0);
   Build b;
   b.vehicle = vehicle;
   const double* x = u.data();
@@ -885,6 +937,15 @@ CaseSpec BuildCase(const std::string& family, const std::vector<double>& u, uint
   else if (family == "hidden") BuildHidden(x, &b);
   else if (family == "cluster") BuildCluster(x, &b);
   else BuildArena(x, &b, builtin_worlds);
+  const bool placed = family != "arena";
+  Placement place;
+  if (placed) {
+    place = DecodePlacement(x + Dimensions(family) - kPlacementDims, map_resolution,
+                            b.ground_relative || b.pilot.IsOperator());
+    TurnHeading(place.yaw, &b.pilot);
+    b.params.Add("cell_offset", Num(place.offset.x()) + "/" + Num(place.offset.y()) + "/" + Num(place.offset.z()));
+    b.params.Add("yaw_off_deg", place.yaw / kDeg, 3);
+  }
 
   CaseSpec c;
   c.family = family;
@@ -906,7 +967,13 @@ CaseSpec BuildCase(const std::string& family, const std::vector<double>& u, uint
   b.obstacles = kept;
   if (dropped) c.params += " dropped=" + std::to_string(dropped);
   const std::string description = "skystop falsify case " + name + " (family " + family + ")";
-  c.world_yaml = b.verbatim_world.empty() ? WorldYaml(b, name, description, ChooseGoal(b)) : b.verbatim_world;
+  if (b.verbatim_world.empty()) {
+    Eigen::Vector3d goal = ChooseGoal(b);
+    ShiftCase(place.offset, &b, &goal);
+    c.world_yaml = WorldYaml(b, name, description, goal);
+  } else {
+    c.world_yaml = b.verbatim_world;
+  }
   c.pilot_yaml = PilotYaml(b.pilot, description);
   return c;
 }

@@ -37,6 +37,11 @@ struct CaseSpec {
 
 /// The longest time limit a case gets (s): a 5 mm/s creep aimed half a metre out.
 constexpr double kMaxCaseTime = 120.0;
+/// Every family but `arena` ends its parameter vector with these: the case's offset on the
+/// map's grid along x, y and z (each in [0, resolution); z is 0 where the flight is aimed at
+/// the ground or the operator model flies), and the vehicle's heading turned -45..45 degrees
+/// from the flight's, the sticks turned back so that the flight is the same.
+constexpr int kPlacementDims = 4;
 
 /// Length of a family's parameter vector.
 int Dimensions(const std::string& family);
@@ -46,8 +51,9 @@ std::vector<double> SampleUnit(const std::string& family, Rng* rng);
 std::vector<double> Perturb(const std::vector<double>& u, double sigma, Rng* rng);
 /// Builds the case of `family` at u; `name` becomes the world's name. `builtin_worlds` maps
 /// the arena family's worlds: the text of worlds/forest.yaml and worlds/warehouse.yaml.
+/// `map_resolution` is the observed map's cell edge (sensor.map_resolution, m).
 CaseSpec BuildCase(const std::string& family, const std::vector<double>& u, uint64_t seed,
                    const std::string& name, const VehicleShape& vehicle,
-                   const std::vector<std::string>& builtin_worlds);
+                   const std::vector<std::string>& builtin_worlds, double map_resolution);
 
 }  // namespace skystop::app::falsify

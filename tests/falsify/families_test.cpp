@@ -63,6 +63,12 @@ const VehicleParams& Vehicle() {
   return v;
 }
 
+/// The observed map's cell edge, from the shipped sensor file (as `skystop falsify` reads it).
+double Res() {
+  static const double res = LoadSensorParams(std::string(SKYSTOP_ASSETS_DIR) + "/sensor.yaml").map_resolution;
+  return res;
+}
+
 VehicleShape Shape() {
   const VehicleParams v = Vehicle();
   VehicleShape s;
@@ -91,7 +97,7 @@ TEST(FalsifyFamilies, EveryFamilyMakesValidWorldsAndPilotsOverManySeedsAndSearch
       Rng rng(MixSeed(seed, 77));
       std::vector<double> u = SampleUnit(family, &rng);
       for (int step = 0; step < 3; ++step) {  // a random draw and two search steps from it
-        const CaseSpec c = BuildCase(family, u, 1000 + seed, family + "-test", shape, builtin);
+        const CaseSpec c = BuildCase(family, u, 1000 + seed, family + "-test", shape, builtin, Res());
         SCOPED_TRACE(family + " seed " + std::to_string(seed) + " step " + std::to_string(step) + ":\n" +
                      c.world_yaml + c.pilot_yaml);
         try {
@@ -126,12 +132,20 @@ TEST(FalsifyFamilies, TheSameParametersGiveTheSameTextByteForByte) {
     Rng a(5), b(5);
     const std::vector<double> ua = SampleUnit(family, &a), ub = SampleUnit(family, &b);
     ASSERT_EQ(ua, ub);
-    const CaseSpec ca = BuildCase(family, ua, 9, "x", Shape(), builtin);
-    const CaseSpec cb = BuildCase(family, ub, 9, "x", Shape(), builtin);
+    const CaseSpec ca = BuildCase(family, ua, 9, "x", Shape(), builtin, Res());
+    const CaseSpec cb = BuildCase(family, ub, 9, "x", Shape(), builtin, Res());
     EXPECT_EQ(ca.world_yaml, cb.world_yaml);
     EXPECT_EQ(ca.pilot_yaml, cb.pilot_yaml);
     EXPECT_EQ(ca.params, cb.params);
   }
+}
+
+/// The value of `key` in a case's "key=value ..." parameters ("" if absent).
+std::string Param(const std::string& params, const std::string& key) {
+  std::istringstream in(params);
+  for (std::string w; in >> w;)
+    if (w.rfind(key + "=", 0) == 0) return w.substr(key.size() + 1);
+  return "";
 }
 
 /// A timeline's commands turned from the heading frame by the start yaw, in order (the world
@@ -159,7 +173,7 @@ TEST(FalsifyFamilies, SticksCreepDownToFiveMillimetresPerSecond) {
     double slowest = INFINITY, longest = 0;
     for (uint64_t seed = 0; seed < 300; ++seed) {
       Rng rng(MixSeed(seed, 4321));
-      const CaseSpec c = BuildCase(family, SampleUnit(family, &rng), seed, "creep", Shape(), builtin);
+      const CaseSpec c = BuildCase(family, SampleUnit(family, &rng), seed, "creep", Shape(), builtin, Res());
       const std::vector<Eigen::Vector3d> v = WorldVelocities(c, 0.0);
       if (v.empty()) continue;
       ++timelines;
@@ -173,6 +187,80 @@ TEST(FalsifyFamilies, SticksCreepDownToFiveMillimetresPerSecond) {
     EXPECT_LT(slowest, 0.0075);
     EXPECT_GE(below_1cm, timelines / 30) << below_1cm << " of " << timelines;
     EXPECT_GT(longest, 50.0) << "a creep below 1 cm/s needs time to cover half a metre";
+  }
+}
+
+// Every case but the arena's starts at an offset in [0, resolution) of the map's grid along
+// x and y (and z unless the ground is what it flies at) and with the hull turned -45..45
+// degrees from the flight: not at a cell corner, not always square to it.
+TEST(FalsifyFamilies, StartsLieAtRandomOffsetsInsideACellWithTheHeadingTurned) {
+  const std::vector<std::string> builtin = Builtins();
+  const double res = Res();
+  TempDir d;
+  for (const std::string& family : kPlacedFamilies) {
+    int n = 0, inside = 0, z_moved = 0, tip = 0, square = 0;
+    for (uint64_t seed = 0; seed < 200; ++seed) {
+      Rng rng(MixSeed(seed, 99));
+      const CaseSpec c = BuildCase(family, SampleUnit(family, &rng), seed, "place", Shape(), builtin, Res());
+      const World w = LoadCase(d, c);
+      const double ox = w.start_W.x(), oy = w.start_W.y();  // the families start at (0, 0) before the offset
+      ++n;
+      EXPECT_GE(ox, 0.0);
+      EXPECT_LT(ox, res);
+      EXPECT_GE(oy, 0.0);
+      EXPECT_LT(oy, res);
+      const std::string off = Param(c.params, "cell_offset");
+      EXPECT_NEAR(std::stod(off.substr(0, off.find('/'))), ox, 1e-9) << c.params;
+      inside += ox > 0.05 * res && ox < 0.95 * res && oy > 0.05 * res && oy < 0.95 * res;  // p = 0.81
+      const double oz = std::stod(off.substr(off.rfind('/') + 1));
+      EXPECT_GE(oz, 0.0);
+      EXPECT_LT(oz, res);
+      z_moved += oz > 0;
+      const double turn = std::stod(Param(c.params, "yaw_off_deg"));
+      EXPECT_GE(turn, -45.0);
+      EXPECT_LE(turn, 45.0);
+      tip += std::fabs(turn) > 30;
+      square += std::fabs(turn) < 15;
+    }
+    SCOPED_TRACE(family);
+    EXPECT_GT(inside, n * 7 / 10) << "most starts are well inside a cell, not on its edges";
+    EXPECT_GT(z_moved, n / 4);
+    EXPECT_GT(tip, n / 5) << "a rotor tip near the flight direction";
+    EXPECT_GT(square, n / 5);
+  }
+}
+
+// The placement moves the case, not its geometry: the same draw with offset 0 and no turn
+// has the same obstacles relative to the start (exact distances sampled around it), the
+// start yaw differs by the turn, and every stick flies the same world velocity.
+TEST(FalsifyFamilies, TheOffsetAndTheTurnMoveTheHullNotTheFlight) {
+  const std::vector<std::string> builtin = Builtins();
+  TempDir d;
+  for (const std::string& family : kPlacedFamilies) {
+    for (uint64_t seed = 0; seed < 20; ++seed) {
+      Rng rng(MixSeed(seed, 1234));
+      std::vector<double> ua = SampleUnit(family, &rng), ub = ua;
+      const size_t k = ua.size() - kPlacementDims;
+      ua[k] = ua[k + 1] = ua[k + 2] = 0.0;
+      ua[k + 3] = 0.5;
+      const CaseSpec a = BuildCase(family, ua, seed, "a", Shape(), builtin, Res());
+      const CaseSpec b = BuildCase(family, ub, seed, "a", Shape(), builtin, Res());
+      SCOPED_TRACE(family + " seed " + std::to_string(seed) + "\n" + a.world_yaml + b.world_yaml);
+      const World wa = LoadCase(d, a), wb = LoadCase(d, b);
+      ASSERT_EQ(wa.obstacles.size(), wb.obstacles.size());
+      EXPECT_EQ(Param(a.params, "cell_offset"), "0/0/0");
+      for (int i = 0; i < 200; ++i) {
+        const Eigen::Vector3d r(rng.Uniform(-3, 3), rng.Uniform(-3, 3), rng.Uniform(-1, 1));
+        if (wa.start_W.z() + r.z() < 0.3) continue;  // ground-standing obstacles grow at their foot
+        for (size_t j = 0; j < wa.obstacles.size(); ++j)
+          EXPECT_NEAR(wa.obstacles[j].SignedDistance(wa.start_W + r), wb.obstacles[j].SignedDistance(wb.start_W + r), 2e-4);
+      }
+      const double turn = std::stod(Param(b.params, "yaw_off_deg")) * M_PI / 180.0;
+      EXPECT_NEAR(std::remainder(wb.start_yaw - wa.start_yaw - turn, 2 * M_PI), 0.0, 1e-4);
+      const std::vector<Eigen::Vector3d> va = WorldVelocities(a, wa.start_yaw), vb = WorldVelocities(b, wb.start_yaw);
+      ASSERT_EQ(va.size(), vb.size());
+      for (size_t j = 0; j < va.size(); ++j) EXPECT_LT((va[j] - vb[j]).norm(), 1e-5 + 1e-4 * va[j].norm());
+    }
   }
 }
 
@@ -228,6 +316,7 @@ VehicleLimits Limits() {
   VehicleLimits v;
   v.shape = Shape();
   v.body_half_height = 0.5 * Vehicle().body_height;
+  v.map_resolution = Res();
   return v;
 }
 
@@ -250,7 +339,7 @@ std::vector<double> WallAcrossAConstantStick() {
 TEST(FalsifyCases, AWallAcrossAConstantStickCollidesWithSafetyOffAndNotOn) {
   const std::vector<double> u = WallAcrossAConstantStick();
   TempDir d;
-  const CaseSpec c = BuildCase("wall", u, 3, "wall-test", Shape(), Builtins());
+  const CaseSpec c = BuildCase("wall", u, 3, "wall-test", Shape(), Builtins(), Res());
   ASSERT_NE(c.params.find("mode=crossing"), std::string::npos) << c.params;
   ASSERT_NE(c.params.find("pilot=constant"), std::string::npos) << c.params;
   const std::string w = d.Write("world.yaml", c.world_yaml), p = d.Write("pilot.yaml", c.pilot_yaml);
@@ -273,7 +362,7 @@ TEST(FalsifyCases, AWallAcrossAConstantStickCollidesWithSafetyOffAndNotOn) {
 TEST(FalsifyCases, BranchesFlyFromTheNearMissAsTheirFilesFlyFromTheStart) {
   const std::vector<double> u = WallAcrossAConstantStick();
   TempDir d;
-  const CaseSpec c = BuildCase("wall", u, 3, "wall-branch", Shape(), Builtins());
+  const CaseSpec c = BuildCase("wall", u, 3, "wall-branch", Shape(), Builtins(), Res());
   const std::string w = d.Write("world.yaml", c.world_yaml), p = d.Write("pilot.yaml", c.pilot_yaml);
   const falsify::Run on = FlyCase(w, p, c, safety::Method::kOn, {}, {}, kMaxBranches);
   ASSERT_FALSE(on.summary.collided);
@@ -296,6 +385,46 @@ TEST(FalsifyCases, BranchesFlyFromTheNearMissAsTheirFilesFlyFromTheStart) {
   }
   // The off run does not branch: the pushes test a safety mode.
   EXPECT_TRUE(FlyCase(w, p, c, safety::Method::kOff, {}, {}, kMaxBranches).branches.empty());
+}
+
+// The creep class reaches what it creeps at: 7 mm/s straight at a wall with a rotor tip
+// ahead (the hull turned 45 degrees) from inside a cell, and 6 mm/s down onto the ground,
+// both with safety off, collide slowly and late but within the case's time limit.
+TEST(FalsifyCases, SlowCreepsReachTheWallAndTheGroundWithinTheTimeLimit) {
+  TempDir d;
+  std::vector<double> u = WallAcrossAConstantStick();
+  u[1] = std::log(0.007 / 0.005) / std::log(8.0 / 0.005);  // 7 mm/s
+  u[15] = 0.3125;                                          // gap -0.05 m
+  const size_t k = u.size() - kPlacementDims;
+  u[k] = 0.3734, u[k + 1] = 0.8121, u[k + 2] = 0.55, u[k + 3] = std::nextafter(1.0, 0.0);  // turned 45 degrees
+  const CaseSpec wall = BuildCase("wall", u, 5, "creep-wall", Shape(), Builtins(), Res());
+  const World ww = LoadCase(d, wall);
+  EXPECT_NEAR(ww.start_yaw, M_PI / 4, 1e-6);
+  EXPECT_NEAR(ww.start_W.x(), 0.0373, 1e-9);
+  EXPECT_NEAR(ww.start_W.y(), 0.0812, 1e-9);
+  const std::string w1 = d.Write("w1.yaml", wall.world_yaml), p1 = d.Write("p1.yaml", wall.pilot_yaml);
+  const falsify::Run hit = FlyCase(w1, p1, wall, safety::Method::kOff);
+  ASSERT_TRUE(hit.summary.collided) << wall.params << "\n" << wall.world_yaml << wall.pilot_yaml;
+  EXPECT_EQ(hit.summary.collision.object, "wall");
+  EXPECT_GT(hit.summary.collision.t, 40.0);
+  EXPECT_LT(hit.contact_speed, 0.012);
+  EXPECT_LT(hit.min_clearance, 0.0025);
+  EXPECT_GT(wall.max_time, hit.summary.collision.t);
+
+  std::vector<double> v(Dimensions("ceiling_floor"), 0.5);
+  v[0] = 0.1, v[1] = std::log(0.006 / 0.005) / std::log(2.0 / 0.005), v[3] = 0.1, v[4] = 0.3;  // constant 6 mm/s
+  v[10] = 0.4, v[12] = 0.2571;  // descend, hull gap -0.02 m at the aim
+  const size_t kv = v.size() - kPlacementDims;
+  v[kv] = 0.5337, v[kv + 1] = 0.0237, v[kv + 2] = 0.9;
+  const CaseSpec down = BuildCase("ceiling_floor", v, 6, "creep-down", Shape(), Builtins(), Res());
+  ASSERT_NE(down.params.find("variant=descend"), std::string::npos) << down.params;
+  EXPECT_EQ(Param(down.params, "cell_offset"), "0.0533/0.0023/0") << "the ground is the target: no z offset";
+  const std::string w2 = d.Write("w2.yaml", down.world_yaml), p2 = d.Write("p2.yaml", down.pilot_yaml);
+  const falsify::Run land = FlyCase(w2, p2, down, safety::Method::kOff);
+  ASSERT_TRUE(land.summary.collided) << down.params << "\n" << down.world_yaml << down.pilot_yaml;
+  EXPECT_EQ(land.summary.collision.object, "ground");
+  EXPECT_GT(land.summary.collision.t, 40.0);
+  EXPECT_LT(land.min_ground_clearance, 0.0025);
 }
 
 // cases.csv's min_clearance_m is the true hull's, at its heading: hovering 0.6 m from a
