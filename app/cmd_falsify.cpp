@@ -102,7 +102,6 @@ VehicleLimits ProbeLimits(const std::string& scratch, const Overrides& overrides
   v.shape.radius = cfg.vehicle.Radius();
   v.shape.up = cfg.vehicle.rotor_z + 0.5 * cfg.vehicle.rotor_height;
   v.shape.down = 0.5 * cfg.vehicle.body_height;
-  v.body_half_height = 0.5 * cfg.vehicle.body_height;
   v.a_max = cfg.safety.a_max;
   v.map_resolution = cfg.sensor.map_resolution;
   return v;

@@ -43,7 +43,6 @@ std::vector<Island> PlanIslands(const std::vector<std::string>& families, int tr
 struct VehicleLimits {
   VehicleShape shape;
   double a_max = 10.0;            ///< the safety module's braking bound (m/s^2)
-  double body_half_height = 0.025;  ///< m
   double map_resolution = 0.1;    ///< the observed map's cell edge (sensor.map_resolution, m)
 };
 

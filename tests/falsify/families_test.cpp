@@ -315,7 +315,6 @@ TEST(FalsifySearch, ParentsAreTheWorstObservableCasesUnderTheSafetyModes) {
 VehicleLimits Limits() {
   VehicleLimits v;
   v.shape = Shape();
-  v.body_half_height = 0.5 * Vehicle().body_height;
   v.map_resolution = Res();
   return v;
 }
