@@ -102,8 +102,8 @@ VehicleLimits ProbeLimits(const std::string& scratch, const Overrides& overrides
   v.shape.radius = cfg.vehicle.Radius();
   v.shape.up = cfg.vehicle.rotor_z + 0.5 * cfg.vehicle.rotor_height;
   v.shape.down = 0.5 * cfg.vehicle.body_height;
-  v.body_half_height = 0.5 * cfg.vehicle.body_height;
   v.a_max = cfg.safety.a_max;
+  v.map_resolution = cfg.sensor.map_resolution;
   return v;
 }
 
@@ -203,10 +203,11 @@ class Campaign {
       Rng rng(MixSeed(cs, 0xC41Dull));
       const double sigma = kFirstStep * std::pow(0.5, round);
       c.spec = BuildCase(is.family, Perturb(parent->spec.u, sigma, &rng), parent->spec.seed, c.id,
-                         s_.limits.shape, s_.builtin_worlds);
+                         s_.limits.shape, s_.builtin_worlds, s_.limits.map_resolution);
     } else {
       Rng rng(MixSeed(cs, 0x5A3B1Eull));
-      c.spec = BuildCase(is.family, SampleUnit(is.family, &rng), cs, c.id, s_.limits.shape, s_.builtin_worlds);
+      c.spec = BuildCase(is.family, SampleUnit(is.family, &rng), cs, c.id, s_.limits.shape, s_.builtin_worlds,
+                         s_.limits.map_resolution);
     }
     c.runs.resize(s_.modes.size());
     const std::string d = s_.scratch + "/" + c.id;
@@ -246,7 +247,7 @@ class Campaign {
     RunParallel(work.size(), s_.jobs, [&](size_t k) {
       Case* c = work[k].first;
       const std::string d = s_.scratch + "/" + c->id;
-      falsify::Run r = FlyCase(d + "/world.yaml", d + "/pilot.yaml", c->spec, ParseMode(s_.modes[work[k].second], "--modes"), s_.limits, WallMicros,
+      falsify::Run r = FlyCase(d + "/world.yaml", d + "/pilot.yaml", c->spec, ParseMode(s_.modes[work[k].second], "--modes"), WallMicros,
                                   s_.overrides, s_.branches);
       if (r.mode != safety::Method::kOff && r.summary.collided && r.seen_at_contact) ++safety_hits_;
       for (const BranchRun& b : r.branches) safety_hits_ += b.run.summary.collided && b.run.seen_at_contact;
