@@ -1,5 +1,5 @@
 # The world: geometry, loading and ground-truth queries (no physics, no GL).
-add_library(skystop_world world.cpp errors.cpp yaml_reader.cpp assets.cpp version.cpp csv.cpp)
+add_library(skystop_world world.cpp errors.cpp yaml_reader.cpp assets.cpp version.cpp csv.cpp number.cpp text.cpp)
 set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS
   SKYSTOP_VERSION_STRING="${SKYSTOP_VERSION_STRING}")
 target_include_directories(skystop_world PUBLIC ${SKYSTOP_ROOT})

@@ -7,11 +7,17 @@
 
 namespace skystop {
 
+/// `message` with every control character but the line break and tab, every Unicode format
+/// character and every byte that is not UTF-8 written as an escape (\x1B, \u{202E}, \xFF):
+/// what a message may quote of a file, fit for a terminal.
+std::string TerminalSafe(const std::string& message);
+
 /// Thrown for bad user input: a missing or malformed file, an unknown key or flag, a value
-/// out of range. what() is the whole message: "FILE:LINE: field 'F': expected ..., got ...".
+/// out of range. what() is the whole message: "FILE:LINE: field 'F': expected ..., got ...",
+/// made TerminalSafe (it quotes what the file held).
 class InputError : public std::runtime_error {
  public:
-  explicit InputError(const std::string& message) : std::runtime_error(message) {}
+  explicit InputError(const std::string& message) : std::runtime_error(TerminalSafe(message)) {}
 };
 
 /// Builds the canonical message. line <= 0 omits the line.

@@ -1,9 +1,12 @@
 #include "engine/param_table.h"
 
+#include "engine/number.h"
+
 #include "engine/errors.h"
 #include "engine/yaml_reader.h"
 
 #include <algorithm>
+#include <cctype>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -320,11 +323,7 @@ std::string Describe(const YAML::Node& n) { return DescribeNode(n); }
 
 bool ParseNumber(const YAML::Node& n, double* out) {
   if (!n.IsScalar()) return false;
-  const std::string& s = n.Scalar();
-  if (s.empty()) return false;
-  char* end = nullptr;
-  *out = std::strtod(s.c_str(), &end);
-  return end == s.c_str() + s.size() && !std::isnan(*out);  // inf only where the range allows it
+  return ParseDecimal(n.Scalar(), out, true);  // inf only where the range allows it (InRange)
 }
 
 bool InRange(const ParamDecl& d, double v) {
@@ -561,6 +560,8 @@ std::vector<Override> ParseOverrides(const std::vector<std::string>& args, const
     if (!d->derived.empty())
       throw InputError(where + ": " + d->Name() + " is derived, not set: it is " + d->derived);
     if (o.value.empty()) throw InputError(where + ": expected a value after '='");
+    if (std::isspace(static_cast<unsigned char>(o.value.front())) || std::isspace(static_cast<unsigned char>(o.value.back())))
+      throw InputError(where + ": expected " + d->Expected() + " with no space around it, got '" + o.value + "'");
     for (const Override& p : out)
       if (p.section == o.section && p.key == o.key)
         throw InputError(where + ": " + d->Name() + " is set twice");
@@ -604,6 +605,17 @@ VehicleParams LoadVehicleParams(const std::string& file, const std::vector<Overr
 SensorParams LoadSensorParams(const std::string& file, const std::vector<Override>& overrides) {
   SensorParams p;
   LoadSection("sensor", YamlReader::LoadDocument(file), file, {}, overrides, &p);
+  // Each in its range is not enough: the work is their product (200000 rays at 250 Hz took
+  // 15 s of wall time per simulated second). The product in double, before any use.
+  const double rays_per_s = static_cast<double>(p.rays) * p.rate_hz;
+  if (!(rays_per_s <= kMaxRaysPerSecond)) {
+    std::string from;
+    for (const Override& o : overrides)
+      if (o.section == "sensor" && (o.key == "rays" || o.key == "rate_hz")) from = " (with --set sensor." + o.key + ")";
+    throw InputError(InputMessage(file, 0, "rays x rate_hz",
+                                  "expected at most " + Num(kMaxRaysPerSecond) + " rays per second, got " +
+                                      std::to_string(p.rays) + " x " + Num(p.rate_hz) + " = " + Num(rays_per_s) + from));
+  }
   return p;
 }
 

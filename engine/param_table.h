@@ -65,6 +65,10 @@ std::vector<Override> OverridesOf(const std::vector<Override>& all, const std::s
 /// Section structs from files, with the section's overrides applied after the file (each
 /// override is validated like a file value; the cross-field checks run last).
 VehicleParams LoadVehicleParams(const std::string& file, const std::vector<Override>& overrides = {});
+/// The most rays a sensor may cast per simulated second (rays x rate_hz): 100 times the
+/// shipped sensor's.
+constexpr double kMaxRaysPerSecond = 2e6;
+/// Refuses rays x rate_hz above kMaxRaysPerSecond, naming both and the product.
 SensorParams LoadSensorParams(const std::string& file, const std::vector<Override>& overrides = {});
 safety::SafetyParams LoadSafetyParams(const std::string& file,
                                       const std::vector<Override>& overrides = {});

@@ -1,5 +1,7 @@
 #include "engine/yaml_reader.h"
 
+#include "engine/number.h"
+
 #include <yaml.h>
 
 #include <cctype>
@@ -22,24 +24,19 @@ std::string DescribeNode(const YAML::Node& n) {
 
 namespace {
 
+// The most nodes a document may hold, counted twice: as libyaml's events before any tree is
+// built (so a 60 MB document is refused after reading a million of them, in bounded memory),
+// then in the tree with each use of an alias (*name) counted: "&a [*a]" made a cycle that
+// every walk of the tree followed until the stack overflowed, and ten lists of ten aliases of
+// the one before expand to 10^10 nodes.
+constexpr size_t kMaxNodes = 1000000;
+
 std::string Describe(const YAML::Node& n) { return DescribeNode(n); }
 
+// The one number grammar (engine/number.h): YAML's decimal floats, no hex, no spaces, no
+// special values where a finite number is expected.
 bool ParseDouble(const YAML::Node& n, double* out) {
-  if (!n.IsScalar()) return false;
-  const std::string& s = n.Scalar();
-  if (s.empty()) return false;
-  // YAML's special floats: accepted by the parser, rejected by range checks below.
-  if (s == ".nan" || s == ".NaN" || s == ".NAN") {
-    *out = std::nan("");
-    return true;
-  }
-  try {
-    size_t used = 0;
-    *out = std::stod(s, &used);
-    return used == s.size();
-  } catch (...) {
-    return false;
-  }
+  return n.IsScalar() && ParseDecimal(n.Scalar(), out);
 }
 
 }  // namespace
@@ -50,12 +47,8 @@ YamlReader::YamlReader(const YAML::Node& node, std::string file, std::string pat
 namespace {
 
 // Refuses what yaml-cpp accepts silently: a key given twice (the first would win), a list or
-// map used as a key, and a second document after the first.
-// The most nodes a document may expand to, aliases counted at every use: "&a [*a]" made a
-// cycle that every walk of the tree followed until the stack overflowed (exit 139), and ten
-// lists of ten aliases of the one before expand to 10^10 nodes.
-constexpr size_t kMaxNodes = 1000000;
-
+// map used as a key, and a second document after the first; and more than kMaxNodes nodes
+// with aliases expanded.
 void CheckStrict(const YAML::Node& n, const std::string& file, std::vector<YAML::Node>& path, size_t& count) {
   if (++count > kMaxNodes)
     throw InputError(InputMessage(file, n.Mark().line + 1, "",
@@ -149,6 +142,7 @@ void CheckYamlText(const std::string& text, const std::string& file) {
   } guard{&parser};
   yaml_parser_set_input_string(&parser, reinterpret_cast<const unsigned char*>(text.data()), text.size());
   int depth = 0, documents = 0;
+  size_t nodes = 0;
   for (bool end = false; !end;) {
     yaml_event_t event;
     if (!yaml_parser_parse(&parser, &event)) {
@@ -159,6 +153,10 @@ void CheckYamlText(const std::string& text, const std::string& file) {
     const int line = static_cast<int>(event.start_mark.line) + 1;
     const yaml_event_type_t type = event.type;
     yaml_event_delete(&event);
+    if ((type == YAML_SCALAR_EVENT || type == YAML_ALIAS_EVENT || type == YAML_SEQUENCE_START_EVENT ||
+         type == YAML_MAPPING_START_EVENT) && ++nodes > kMaxNodes)
+      throw InputError(InputMessage(file, line, "", "expected at most " + std::to_string(kMaxNodes) +
+                                                        " YAML nodes (values, lists and mappings)"));
     switch (type) {
       case YAML_DOCUMENT_START_EVENT:
         if (++documents > 1)
@@ -296,8 +294,11 @@ double YamlReader::NonNegative(const char* key, double fallback) const {
 long long YamlReader::Integer(const char* key, long long fallback) const {
   if (!Has(key)) return fallback;
   const YAML::Node n = node_[key];
+  // Digits, or a decimal with an integral value ("7.0", "1e3"), within +-9e15.
+  long long i = 0;
+  if (n.IsScalar() && ParseInt64(n.Scalar(), &i, -9000000000000000ll, 9000000000000000ll)) return i;
   double v = 0;
-  if (!ParseDouble(n, &v) || !std::isfinite(v) || v != std::floor(v) || std::fabs(v) > 9e15)
+  if (!ParseDouble(n, &v) || v != std::floor(v) || std::fabs(v) > 9e15)
     Fail(key, "expected an integer, got " + Describe(n));
   return static_cast<long long>(v);
 }

@@ -2,7 +2,7 @@
 # runs the flight core and the closed loop side by side.
 skystop_add_test(engine_tests
   SOURCES flight_test.cpp geometry_test.cpp determinism_test.cpp map_sensor_test.cpp faults_test.cpp plant_test.cpp operator_test.cpp
-          trial_state_test.cpp
+          trial_state_test.cpp input_text_test.cpp
   LIBS skystop_engine)
 skystop_add_test(engine_closed_loop_tests
   SOURCES closed_loop_test.cpp
