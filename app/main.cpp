@@ -117,6 +117,9 @@ int main(int argc, char** argv) {
   } catch (const skystop::app::Interruption& e) {
     std::fprintf(stderr, "skystop: interrupted; %s\n", e.what());
     return 130;
+  } catch (const skystop::InputError& e) {  // bad input a command did not catch (a shader, say)
+    std::fprintf(stderr, "skystop: %s\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "skystop: internal error: %s\n", e.what());
     return 1;

@@ -40,10 +40,17 @@ class TimelinePilot final : public Pilot {
   size_t next_ = 0;
 };
 
+/// The most entries a timeline (or a takeover) may hold: one per control step of a 10-minute flight.
+constexpr size_t kMaxTimelineEntries = 150000;
+
 /// A `commands` list (timeline pilots and takeovers): times >= t_min, in increasing order.
 std::vector<TimelinePilot::Entry> ReadCommands(const YamlReader& list, double t_min) {
   std::vector<TimelinePilot::Entry> entries;
   double last_t = t_min;
+  // Counted before any entry is read (a 1 M-entry timeline took 20 s and 2.5 GB).
+  if (list.Size() > kMaxTimelineEntries)
+    list.FailHere("expected at most " + std::to_string(kMaxTimelineEntries) + " commands, got " +
+                  std::to_string(list.Size()));
   for (size_t i = 0; i < list.Size(); ++i) {
     const YamlReader e = list.At(i);
     e.RequireKeys({"t", "forward", "left", "up", "yaw_rate_deg"});

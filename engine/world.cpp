@@ -1,5 +1,7 @@
 #include "engine/world.h"
 
+#include "engine/text.h"
+
 #include "engine/errors.h"
 #include "safety/random.h"
 #include "engine/yaml_reader.h"
@@ -173,21 +175,13 @@ std::string ResolveWorldPath(const std::string& name) {
 namespace {
 
 // "" when `name` can be a file-name component and a CSV / JSON field; else what is wrong.
+// Controls, format characters and invisible names are refused by the one check (text.h).
 std::string NameProblem(const std::string& name) {
   if (name.empty() || name.size() > 80) return "expected a name of 1 to 80 bytes";
   if (name == "." || name == "..") return "expected a name, got '" + name + "'";
-  for (size_t i = 0; i < name.size();) {
-    const unsigned char c = static_cast<unsigned char>(name[i]);
-    if (c == '/' || c == '\\') return "expected a name without '/' or '\\' (it becomes part of file names)";
-    if (c < 0x20 || c == 0x7f) return "expected a name without control characters";
-    // UTF-8: the length of the sequence from its lead byte, then continuation bytes.
-    int n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xe ? 3 : (c >> 3) == 0x1e ? 4 : 0;
-    if (n == 0 || i + n > name.size()) return "expected a name in UTF-8";
-    for (int k = 1; k < n; ++k)
-      if ((static_cast<unsigned char>(name[i + k]) >> 6) != 0x2) return "expected a name in UTF-8";
-    i += n;
-  }
-  return "";
+  if (name.find_first_of("/\\") != std::string::npos)
+    return "expected a name without '/' or '\\' (it becomes part of file names)";
+  return skystop::NameProblem(name);
 }
 
 Obstacle ReadObstacle(const YamlReader& r, int index) {
@@ -222,6 +216,38 @@ Obstacle ReadObstacle(const YamlReader& r, int index) {
 }
 
 /// Procedural forest: trunks placed by seeded rejection sampling with a minimum gap.
+// The trunks a forest generator asks for (its count, or density x area, times the density
+// scale), computed in double and checked against the cap before any conversion: a density of
+// 1e300, or a region of +-1.7e308 (an infinite area), used to round to a negative count.
+long long TrunkCount(const YamlReader& r, const YamlReader& region, const Eigen::VectorXd& lo,
+                     const Eigen::VectorXd& hi, double density_scale) {
+  const double dx = hi[0] - lo[0], dy = hi[1] - lo[1];
+  if (!std::isfinite(dx) || !std::isfinite(dy))
+    region.Fail("max", "expected a region whose sides are finite numbers of metres, got sides of " +
+                           std::to_string(dx) + " x " + std::to_string(dy));
+  double want = 0;
+  const char* field = "count";
+  if (r.Has("count")) {
+    const long long given = r.Integer("count", 0);
+    if (given < 0) r.Fail("count", "expected a number of trunks >= 0");
+    want = static_cast<double>(given) * density_scale;
+  } else {
+    const double density = r.Number("density");
+    if (density < 0) r.Fail("density", "expected trunks per square metre >= 0");
+    const double base = density * (dx * dy);
+    field = "density";
+    if (!(base <= 1e15))  // inf and 1e300 included; then rounded as a count (as before)
+      r.Fail(field, "expected at most " + std::to_string(kMaxObstacles) + " trunks, got a density of " +
+                        std::to_string(density) + " over " + std::to_string(dx * dy) + " m^2");
+    want = static_cast<double>(std::llround(base)) * density_scale;
+  }
+  // The generator's gap test is quadratic: 100000 trunks with min_gap 0 ran for minutes.
+  if (!(want <= kMaxObstacles + 0.5))
+    r.Fail(field, "expected at most " + std::to_string(kMaxObstacles) +
+                      " trunks (after the density scale), got a forest of " + std::to_string(want) + " trunks");
+  return std::llround(want);
+}
+
 void GenerateForest(const YamlReader& r, uint64_t trial_seed, double density_scale, const World& w,
                     std::vector<Obstacle>* out) {
   // Long (94 lines) because: reads and checks every forest-generator field (one line each, each with
@@ -234,19 +260,7 @@ void GenerateForest(const YamlReader& r, uint64_t trial_seed, double density_sca
   region.RequireKeys({"min", "max"});
   const Eigen::VectorXd lo = region.Vector("min", 2), hi = region.Vector("max", 2);
   if ((hi.array() <= lo.array()).any()) region.Fail("max", "expected max > min on both axes");
-  const double area = (hi[0] - lo[0]) * (hi[1] - lo[1]);
-  long long count;
-  if (r.Has("count")) {
-    count = r.Integer("count", 0);
-    if (count < 0) r.Fail("count", "expected a number of trunks >= 0");
-  } else {
-    const double density = r.Number("density");
-    if (density < 0) r.Fail("density", "expected trunks per square metre >= 0");
-    count = std::llround(density * area);
-  }
-  count = std::llround(static_cast<double>(count) * density_scale);
-  // The generator's gap test is quadratic: 100000 trunks with min_gap 0 ran for minutes.
-  if (count > kMaxObstacles) r.Fail("count", "expected at most " + std::to_string(kMaxObstacles) + " trunks (after the density scale)");
+  const long long count = TrunkCount(r, region, lo, hi, density_scale);
   // And so is the world in all: 40 generators of 20000 trunks ran for minutes.
   if (count + static_cast<long long>(out->size()) > kMaxObstacles)
     r.Fail("count", "expected at most " + std::to_string(kMaxObstacles) + " obstacles in the world, explicit and generated (" +

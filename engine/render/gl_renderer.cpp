@@ -1,6 +1,7 @@
 #include "engine/render/gl_renderer.h"
 
 #include "engine/assets.h"
+#include "engine/errors.h"
 
 #include "engine/render/font.h"
 
@@ -35,12 +36,14 @@ struct GpuMesh {
 constexpr int kInstanceFloats = 24;
 constexpr GLsizei kInstanceStride = kInstanceFloats * sizeof(float);
 
+// A shader is an input file like any other: a missing or irregular one is bad input (exit 2)
+// naming it, not an internal error.
 std::string ReadText(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw std::runtime_error("renderer: cannot read shader '" + path + "' (set SKYSTOP_ASSETS?)");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
+  try {
+    return ReadInputFile(path, 1 << 20);
+  } catch (const InputError& e) {
+    throw InputError(std::string("renderer: shader: ") + e.what() + " (set SKYSTOP_ASSETS?)");
+  }
 }
 
 Matrix4f LookAt(const Vector3f& eye, const Vector3f& target, const Vector3f& up) {
