@@ -506,6 +506,7 @@ Parts ReadParts(const std::vector<std::string>& dirs) {
     CsvTable part = t, part_stops = s;
     CollapseUnreadAxes(m, &part);
     CollapseUnreadAxes(m, &part_stops);
+    ValidatePart(d, m, part, part_stops);
     for (const auto& r : part.rows) {
       std::string key = r[cw] + "/" + r[cs] + "/" + r[cd];
       const std::vector<std::string> cells = AxisCells(part, m.sweep, r);

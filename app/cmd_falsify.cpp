@@ -355,6 +355,7 @@ int Merge(const FalsifyOptions& o, const std::string& command, const std::vector
       CheckRunDirComplete(d, "falsify");
       const FalsifyMeta m = ReadFalsifyMeta(d + "/falsify.json");
       const CsvTable t = ReadCsv(d + "/cases.csv");
+      ValidateCases(t, d + "/cases.csv", m);
       if (i == 0) {
         meta = m;
         meta.shards.clear();

@@ -6,6 +6,8 @@
 #include "app/sweep.h"
 #include "engine/assets.h"
 #include "engine/errors.h"
+#include "engine/number.h"
+#include "engine/text.h"
 #include "engine/param_table.h"
 
 #include <nlohmann/json.hpp>
@@ -26,49 +28,54 @@ namespace fs = std::filesystem;
 
 
 namespace {
+// The one number grammar (engine/number.h); "nan" is a figure with no value.
 bool IsNumber(const std::string& v, bool integer) {
-  if (v == "nan") return !integer;  // a figure with no value (written as nan)
-  if (v.empty()) return false;
-  char* end = nullptr;
-  errno = 0;
-  if (integer) {
-    if (v[0] == '-') return false;
-    std::strtoull(v.c_str(), &end, 10);
-  } else {
-    const double d = std::strtod(v.c_str(), &end);
-    if (!std::isfinite(d)) return false;
+  if (v == "nan") return !integer;
+  double d = 0;
+  long long i = 0;
+  return integer ? ParseInt64(v, &i, 0) : ParseDecimal(v, &d);
+}
+
+// What a cell of kind `kind` must hold, or nullptr when `v` holds it.
+const char* CellProblem(CsvKind kind, const std::string& v) {
+  switch (kind) {
+    case CsvKind::kText: return nullptr;
+    case CsvKind::kNumber: return IsNumber(v, false) ? nullptr : "a finite number";
+    case CsvKind::kNonNegative: {
+      double d = 0;
+      return v == "nan" || (ParseDecimal(v, &d) && d >= 0) ? nullptr : "a finite number >= 0";
+    }
+    case CsvKind::kInteger: return IsNumber(v, true) ? nullptr : "an integer in [0, 2^63)";
+    case CsvKind::kOptionalNumber: return v.empty() || IsNumber(v, false) ? nullptr : "a finite number or nothing";
+    case CsvKind::kOptionalInteger: return v.empty() || IsNumber(v, true) ? nullptr : "an integer in [0, 2^63) or nothing";
+    case CsvKind::kBool: return v == "true" || v == "false" ? nullptr : "true or false";
+    case CsvKind::kOutcome:
+      return v == "success" || v == "collision" || v == "timeout" || v == "out_of_bounds"
+                 ? nullptr
+                 : "success, collision, timeout or out_of_bounds";
+    case CsvKind::kMode:
+      return v == "off" || v == "on" || v == "brake" || v == "limiter" ? nullptr : "off, on, brake or limiter";
+    case CsvKind::kStopKind: return v == "escape" || v == "fallback" ? nullptr : "escape or fallback";
   }
-  return errno == 0 && end && *end == '\0';
+  return nullptr;
 }
 }  // namespace
 
 bool IsCsvNumber(const std::string& v) { return IsNumber(v, false); }
 
 void ValidateCsv(const CsvTable& t, const std::string& path, const std::vector<CsvColumn>& columns) {
+  std::set<std::string> names;
+  for (const std::string& h : t.header)
+    if (!names.insert(h).second)
+      throw InputError(path + ":1: column '" + EscapeForTerminal(h) + "': given twice in the header (each column once)");
   for (const CsvColumn& c : columns) {
     const int i = t.Col(c.name);
     if (i < 0) throw InputError(path + ":1: column '" + c.name + "': missing from the header");
     for (size_t r = 0; r < t.rows.size(); ++r) {
       const std::string& v = t.rows[r][i];
-      const char* expected = nullptr;
-      switch (c.kind) {
-        case CsvKind::kText: break;
-        case CsvKind::kNumber: if (!IsNumber(v, false)) expected = "a finite number"; break;
-        case CsvKind::kInteger: if (!IsNumber(v, true)) expected = "a non-negative integer"; break;
-        case CsvKind::kBool: if (v != "true" && v != "false") expected = "true or false"; break;
-        case CsvKind::kOutcome:
-          if (v != "success" && v != "collision" && v != "timeout" && v != "out_of_bounds")
-            expected = "success, collision, timeout or out_of_bounds";
-          break;
-        case CsvKind::kMode:
-          if (v != "off" && v != "on" && v != "brake" && v != "limiter")
-            expected = "off, on, brake or limiter";
-          break;
-      }
-      // Rows are numbered as lines of a file without quoted line breaks (this program's).
-      if (expected)
-        throw InputError(path + ":" + std::to_string(r + 2) + ": column '" + c.name + "': expected " +
-                         expected + ", got '" + v + "'");
+      if (const char* expected = CellProblem(c.kind, v))
+        throw InputError(t.Where(path, r) + ": column '" + c.name + "': expected " + expected + ", got '" +
+                         EscapeForTerminal(v) + "'");
     }
   }
 }
@@ -77,21 +84,151 @@ const std::vector<CsvColumn>& TrialCsvColumns() {
   static const std::vector<CsvColumn> k = {
       {"world", CsvKind::kText}, {"pilot", CsvKind::kText}, {"safety", CsvKind::kMode},
       {"seed", CsvKind::kInteger}, {"outcome", CsvKind::kOutcome}, {"collided", CsvKind::kBool},
-      {"time_s", CsvKind::kNumber}, {"mean_speed_mps", CsvKind::kNumber},
-      {"mean_obstacle_distance_m", CsvKind::kNumber}, {"min_obstacle_distance_m", CsvKind::kNumber},
+      {"time_s", CsvKind::kNonNegative}, {"mean_speed_mps", CsvKind::kNonNegative},
+      {"mean_obstacle_distance_m", CsvKind::kNonNegative}, {"min_obstacle_distance_m", CsvKind::kNonNegative},
       {"stops_issued", CsvKind::kInteger}, {"failure_mode", CsvKind::kText},
-      {"intervention_time_s", CsvKind::kNumber}, {"controlled_mean_speed_mps", CsvKind::kNumber}};
+      {"intervention_time_s", CsvKind::kNonNegative}, {"controlled_mean_speed_mps", CsvKind::kNonNegative}};
   return k;
 }
 
 const std::vector<CsvColumn>& StopCsvColumns() {
   static const std::vector<CsvColumn> k = {
       {"world", CsvKind::kText}, {"pilot", CsvKind::kText}, {"safety", CsvKind::kMode},
-      {"seed", CsvKind::kInteger}, {"t", CsvKind::kNumber}, {"speed_mps", CsvKind::kNumber},
-      {"obstacle_distance_m", CsvKind::kNumber}, {"angle_deg", CsvKind::kNumber},
-      {"c_stop", CsvKind::kNumber}, {"kind", CsvKind::kText}, {"plan_time_us", CsvKind::kNumber},
+      {"seed", CsvKind::kInteger}, {"t", CsvKind::kNonNegative}, {"speed_mps", CsvKind::kNonNegative},
+      {"obstacle_distance_m", CsvKind::kNonNegative}, {"angle_deg", CsvKind::kNumber},
+      {"c_stop", CsvKind::kNumber}, {"kind", CsvKind::kStopKind}, {"plan_time_us", CsvKind::kNonNegative},
       {"candidates_tried", CsvKind::kInteger}};
   return k;
+}
+
+// ---------------------------------------------------------------- one part, checked
+
+namespace {
+
+// The trial numbers i (seed BASE + i) the part's shards fly; InputError for a bad shard.
+std::vector<bool> PartTrials(const std::string& path, const ExperimentMeta& m) {
+  std::vector<bool> flies(static_cast<size_t>(m.trials), false);
+  if (m.shards.empty()) throw InputError(path + ": field 'shards': expected the shards this part flew (I/N)");
+  for (const std::string& text : m.shards) {
+    Shard sh;
+    try {
+      sh = ParseShard(text, "shard");
+    } catch (const InputError&) {
+      throw InputError(path + ": field 'shards': expected I/N with 0 <= I < N <= 100000, got '" +
+                       EscapeForTerminal(text) + "'");
+    }
+    for (long long i = sh.index; i < m.trials; i += sh.count) flies[static_cast<size_t>(i)] = true;
+  }
+  return flies;
+}
+
+// A row's trial: world, mode, seed (canonical digits) and sweep cells.
+std::string TrialKey(const CsvTable& t, const ExperimentMeta& m, const std::vector<std::string>& r) {
+  long long seed = 0;
+  ParseInt64(r[t.Col("seed")], &seed, 0);
+  std::string k = r[t.Col("world")] + '\n' + r[t.Col("safety")] + '\n' + std::to_string(seed);
+  for (const std::string& c : AxisCells(t, m.sweep, r)) k += '\n' + c;
+  return k;
+}
+
+// Per mode, the sweep cells of every grid point it flies (one empty entry without a sweep).
+std::map<std::string, std::vector<std::vector<std::string>>> FlownCells(const ExperimentMeta& m) {
+  std::map<std::string, std::vector<std::vector<std::string>>> out;
+  const auto points = GridPoints(m.sweep);
+  for (const std::string& mode : m.modes) {
+    const std::vector<bool> flown = FlownPoints(mode, m.sweep, points);
+    for (size_t p = 0; p < points.size(); ++p)
+      if (flown[p]) out[mode].push_back(PointCells(mode, m.sweep, points[p]));
+  }
+  return out;
+}
+
+std::string Names(const std::vector<std::string>& v) {
+  std::string s;
+  for (const std::string& x : v) s += (s.empty() ? "" : ", ") + EscapeForTerminal(x);
+  return s;
+}
+
+// Checks one trial row's world, mode, seed and grid point against what the part flew.
+void CheckTrialRow(const std::string& where, const CsvTable& t, const ExperimentMeta& m, const std::vector<bool>& flies,
+                   const std::map<std::string, std::vector<std::vector<std::string>>>& cells,
+                   const std::vector<std::string>& r) {
+  auto bad = [&](const char* column, const std::string& expected, const std::string& got) {
+    throw InputError(where + ": column '" + column + "': expected " + expected + ", got '" + EscapeForTerminal(got) + "'");
+  };
+  const std::string& w = r[t.Col("world")];
+  const std::string& mode = r[t.Col("safety")];
+  if (std::find(m.world_names.begin(), m.world_names.end(), w) == m.world_names.end())
+    bad("world", "a world the experiment flew (" + Names(m.world_names) + ")", w);
+  if (!cells.count(mode)) bad("safety", "a mode the experiment flew (" + Names(m.modes) + ")", mode);
+  long long seed = 0;
+  ParseInt64(r[t.Col("seed")], &seed, 0);
+  const long long i = seed - m.seed;  // ReadMeta keeps seed + trials below 2^63
+  if (seed < m.seed || i >= m.trials || !flies[static_cast<size_t>(i)])
+    bad("seed", "a seed this part flew (" + std::to_string(m.seed) + " + i, i in [0, " + std::to_string(m.trials) +
+                    ") of its shards " + Names(m.shards) + ")",
+        r[t.Col("seed")]);
+  const std::vector<std::string> at = AxisCells(t, m.sweep, r);
+  const auto& ok = cells.at(mode);
+  if (std::find(ok.begin(), ok.end(), at) == ok.end())
+    bad(m.sweep.empty() ? "safety" : m.sweep.front().name.c_str(), "a grid point the mode flies", Names(at));
+}
+
+// The first trial the part flies that `have` lacks (`have` holds only trials it flies).
+std::string FirstMissing(const ExperimentMeta& m, const std::vector<bool>& flies,
+                         const std::map<std::string, std::vector<std::vector<std::string>>>& cells,
+                         const std::set<std::string>& have) {
+  for (const std::string& w : m.world_names)
+    for (const auto& [mode, points] : cells)
+      for (size_t i = 0; i < flies.size(); ++i) {
+        if (!flies[i]) continue;
+        for (const auto& p : points) {
+          std::string k = w + '\n' + mode + '\n' + std::to_string(m.seed + static_cast<long long>(i));
+          for (const std::string& c : p) k += '\n' + c;
+          if (!have.count(k))
+            return "world " + EscapeForTerminal(w) + " under " + mode + ", seed " +
+                   std::to_string(m.seed + static_cast<long long>(i)) + (p.empty() ? "" : " at " + Names(p));
+        }
+      }
+  return "";
+}
+
+}  // namespace
+
+void ValidatePart(const std::string& dir, const ExperimentMeta& m, const CsvTable& trials, const CsvTable& stops) {
+  const std::string tpath = dir + "/trials.csv", spath = dir + "/stops.csv";
+  const std::vector<bool> flies = PartTrials(dir + "/experiment.json", m);
+  const auto cells = FlownCells(m);
+  std::map<std::string, std::pair<long long, size_t>> issued;  // trial -> (stops_issued, row)
+  std::set<std::string> have;
+  const int cn = trials.Col("stops_issued");
+  for (size_t r = 0; r < trials.rows.size(); ++r) {
+    const auto& row = trials.rows[r];
+    CheckTrialRow(trials.Where(tpath, r), trials, m, flies, cells, row);
+    const std::string key = TrialKey(trials, m, row);
+    if (!have.insert(key).second) throw InputError(trials.Where(tpath, r) + ": the same trial is given twice");
+    long long n = 0;
+    ParseInt64(row[cn], &n, 0);
+    issued[key] = {n, r};
+  }
+  // Every trial the part flies, once: worlds x seeds x (modes at their grid points).
+  if (const std::string missing = FirstMissing(m, flies, cells, have); !missing.empty())
+    throw InputError(tpath + ": expected a row for every trial the part flew, " + missing + " is missing");
+  std::map<std::string, long long> counted;
+  for (size_t r = 0; r < stops.rows.size(); ++r) {
+    const std::string key = TrialKey(stops, m, stops.rows[r]);
+    auto it = issued.find(key);
+    if (it == issued.end())
+      throw InputError(stops.Where(spath, r) + ": expected a stop of a trial in trials.csv, got one of no trial there");
+    if (++counted[key] > it->second.first)
+      throw InputError(stops.Where(spath, r) + ": expected at most " + std::to_string(it->second.first) +
+                       " stops of this trial (its stops_issued in trials.csv), got more");
+  }
+  for (const auto& [key, v] : issued)
+    if (counted[key] != v.first)
+      throw InputError(trials.Where(tpath, v.second) + ": column 'stops_issued': expected the " +
+                       std::to_string(counted[key]) + " stops stops.csv holds of this trial, got " +
+                       std::to_string(v.first));
 }
 
 // ---------------------------------------------------------------- meta
@@ -115,6 +252,25 @@ std::string MetaJson(const ExperimentMeta& m) {
   return j.dump(2) + "\n";
 }
 
+namespace {
+constexpr long long kMaxSeed = 9223372036854775807ll;  // 2^63 - 1
+}  // namespace
+
+long long JsonInteger(const nlohmann::json& j, const char* key, const std::string& path, long long lo, long long hi) {
+  const nlohmann::json& v = j.at(key);
+  bool in = false;
+  if (v.is_number_unsigned()) {  // nlohmann's reading of a non-negative integer literal
+    const unsigned long long u = v.get<unsigned long long>();
+    in = hi >= 0 && u <= static_cast<unsigned long long>(hi) && static_cast<long long>(u) >= lo;
+  } else if (v.is_number_integer()) {
+    in = v.get<long long>() >= lo && v.get<long long>() <= hi;
+  }
+  if (!in)
+    throw InputError(path + ": field '" + key + "': expected an integer in [" + std::to_string(lo) + ", " +
+                     std::to_string(hi) + "], got " + EscapeForTerminal(v.dump()));
+  return v.get<long long>();
+}
+
 ExperimentMeta ReadMeta(const std::string& path) {
   const std::string text = ReadFileOr(path, "is this an experiment directory?");
   try {
@@ -124,8 +280,11 @@ ExperimentMeta ReadMeta(const std::string& path) {
     m.world_names = j.at("world_names").get<std::vector<std::string>>();
     m.modes = j.at("modes").get<std::vector<std::string>>();
     m.pilot = j.at("pilot").get<std::string>();
-    m.seed = j.at("seed").get<long long>();
-    m.trials = j.at("trials").get<int>();
+    m.seed = JsonInteger(j, "seed", path, 0, kMaxSeed);
+    m.trials = static_cast<int>(JsonInteger(j, "trials", path, 1, 100000));
+    if (m.seed > kMaxSeed - m.trials)
+      throw InputError(path + ": field 'seed': expected seed + trials below 2^63, got " + std::to_string(m.seed) +
+                       " + " + std::to_string(m.trials));
     m.shards = j.at("shards").get<std::vector<std::string>>();
     m.wall_s = j.at("wall_s").get<double>();
     m.jobs = j.value("jobs", 0);
@@ -146,6 +305,12 @@ ExperimentMeta ReadMeta(const std::string& path) {
         bad("modes", "off, on, brake or limiter, got '" + mode + "'");
     if (m.world_names.empty() || m.world_names.size() != m.worlds.size())
       bad("world_names", "one name per world");
+    if (std::set<std::string>(m.modes.begin(), m.modes.end()).size() != m.modes.size())
+      bad("modes", "each mode once");
+    if (std::set<std::string>(m.world_names.begin(), m.world_names.end()).size() != m.world_names.size())
+      bad("world_names", "each world once");
+    for (const std::string& w : m.world_names)
+      if (const std::string why = NameProblem(w); !why.empty()) bad("world_names", why);
     if (!std::isfinite(m.wall_s) || m.wall_s < 0) bad("wall_s", "a number of seconds >= 0");
     return m;
   } catch (const InputError&) {
@@ -297,9 +462,9 @@ bool RunGnuplot(const std::string& plot_dir, const std::string& script) {
 
 const std::vector<CsvColumn>& StopCostCsvColumns() {
   static const std::vector<CsvColumn> k = {
-      {"stop_s", CsvKind::kNumber},      {"await_neutral_s", CsvKind::kNumber},
-      {"recovery_s", CsvKind::kNumber},  {"refused_s", CsvKind::kNumber},
-      {"refusals", CsvKind::kInteger},   {"held_s", CsvKind::kNumber},
+      {"stop_s", CsvKind::kNonNegative},      {"await_neutral_s", CsvKind::kNonNegative},
+      {"recovery_s", CsvKind::kNonNegative},  {"refused_s", CsvKind::kNonNegative},
+      {"refusals", CsvKind::kInteger},        {"held_s", CsvKind::kNonNegative},
       {"handed_back", CsvKind::kBool},   {"restop", CsvKind::kBool}};
   return k;
 }

@@ -7,6 +7,8 @@
 #include "engine/csv.h"
 #include "engine/override.h"
 
+#include <nlohmann/json_fwd.hpp>
+
 #include <string>
 #include <vector>
 
@@ -18,7 +20,9 @@ using skystop::CsvText;
 using skystop::ReadCsv;
 
 /// What a column of a table read back must hold.
-enum class CsvKind { kText, kNumber, kInteger, kBool, kOutcome, kMode };
+/// kNumber: a finite number or "nan"; kNonNegative: the same, >= 0; kInteger: 0..2^63-1;
+/// kOptionalNumber / kOptionalInteger: the same or empty; kStopKind: escape or fallback.
+enum class CsvKind { kText, kNumber, kInteger, kBool, kOutcome, kMode, kNonNegative, kStopKind, kOptionalNumber, kOptionalInteger };
 struct CsvColumn {
   const char* name;
   CsvKind kind;
@@ -55,6 +59,16 @@ struct ExperimentMeta {
   /// seeds; trials.csv and stops.csv carry one column per axis (named after it).
   std::vector<SweepAxis> sweep;
 };
+
+/// Checks one part of an experiment against its experiment.json `m` (its tables validated by
+/// ValidateCsv, unread sweep axes collapsed; `dir` names it): each row's world and mode
+/// among those the experiment flew, its seed among those the part's shards fly, no trial
+/// twice, none missing, every stop of a trial of trials.csv and as many as its stops_issued.
+/// InputError "PATH:LINE: column 'C': expected ..., got '...'" for the first problem.
+void ValidatePart(const std::string& dir, const ExperimentMeta& m, const CsvTable& trials, const CsvTable& stops);
+/// The integer j[key] (a JSON integer, not 1.5 or 1e3) in [lo, hi]; InputError naming the
+/// file and field otherwise.
+long long JsonInteger(const nlohmann::json& j, const char* key, const std::string& path, long long lo, long long hi);
 
 std::string MetaJson(const ExperimentMeta& m);
 ExperimentMeta ReadMeta(const std::string& path);

@@ -5,6 +5,8 @@
 #include "app/campaign.h"
 #include "app/io.h"
 #include "engine/errors.h"
+#include "engine/number.h"
+#include "engine/text.h"
 #include "engine/param_table.h"
 
 #include <nlohmann/json.hpp>
@@ -38,6 +40,73 @@ std::string FalsifyMetaJson(const FalsifyMeta& m) {
   return j.dump(2) + "\n";
 }
 
+namespace {
+
+std::string JoinNames(const std::vector<std::string>& v) {
+  std::string s;
+  for (const std::string& x : v) s += (s.empty() ? "" : ", ") + EscapeForTerminal(x);
+  return s;
+}
+
+// The families and modes of a campaign: known, each once.
+void CheckMetaLists(const FalsifyMeta& m, const std::string& path) {
+  const std::vector<std::string>& known = FamilyNames();
+  auto once = [&](const std::vector<std::string>& v, const char* field, const std::vector<std::string>& allowed) {
+    if (v.empty()) throw InputError(path + ": field '" + field + "': expected a list, got an empty one");
+    for (size_t i = 0; i < v.size(); ++i) {
+      if (std::find(allowed.begin(), allowed.end(), v[i]) == allowed.end())
+        throw InputError(path + ": field '" + field + "': expected one of " + JoinNames(allowed) + ", got '" +
+                         EscapeForTerminal(v[i]) + "'");
+      if (std::find(v.begin(), v.begin() + static_cast<long>(i), v[i]) != v.begin() + static_cast<long>(i))
+        throw InputError(path + ": field '" + field + "': expected each once, got '" + EscapeForTerminal(v[i]) + "' twice");
+    }
+  };
+  once(m.families, "families", known);
+  once(m.modes, "modes", {"off", "on", "brake", "limiter"});
+}
+
+}  // namespace
+
+void ValidateCases(const CsvTable& t, const std::string& path, const FalsifyMeta& m) {
+  ValidateCsv(t, path,
+              {{"case", CsvKind::kText}, {"family", CsvKind::kText}, {"seed", CsvKind::kInteger},
+               {"mode", CsvKind::kMode}, {"outcome", CsvKind::kOutcome}, {"collided", CsvKind::kBool},
+               {"min_clearance_m", CsvKind::kNumber}, {"observable", CsvKind::kBool},
+               {"excluded_reason", CsvKind::kText}, {"parent", CsvKind::kText}, {"round", CsvKind::kText},
+               {"start_clearance_m", CsvKind::kNumber}, {"score", CsvKind::kNumber},
+               {"stops_issued", CsvKind::kInteger}, {"time_s", CsvKind::kNonNegative},
+               {"max_time_s", CsvKind::kNonNegative}, {"collision_object", CsvKind::kText},
+               {"collision_t", CsvKind::kOptionalNumber}, {"contact_speed_mps", CsvKind::kOptionalNumber},
+               {"seen_cells", CsvKind::kOptionalInteger}, {"failure_mode", CsvKind::kText},
+               {"params", CsvKind::kText}});
+  const int cc = t.Col("case"), cf = t.Col("family"), cm = t.Col("mode"), cx = t.Col("excluded_reason"),
+            cr = t.Col("round"), cs = t.Col("stops_issued"), cmt = t.Col("max_time_s");
+  for (size_t r = 0; r < t.rows.size(); ++r) {
+    const auto& row = t.rows[r];
+    auto bad = [&](int col, const std::string& expected) {
+      throw InputError(t.Where(path, r) + ": column '" + t.header[static_cast<size_t>(col)] + "': expected " + expected +
+                       ", got '" + EscapeForTerminal(row[static_cast<size_t>(col)]) + "'");
+    };
+    if (const std::string why = NameProblem(row[cc]); !why.empty() || row[cc].find('/') != std::string::npos)
+      bad(cc, "a case name (no '/', " + (why.empty() ? std::string("no control character") : why) + ")");
+    if (std::find(m.families.begin(), m.families.end(), row[cf]) == m.families.end())
+      bad(cf, "a family the campaign flew (" + JoinNames(m.families) + ")");
+    if (std::find(m.modes.begin(), m.modes.end(), row[cm]) == m.modes.end())
+      bad(cm, "a mode the campaign flew (" + JoinNames(m.modes) + ")");
+    const std::string& x = row[cx];
+    if (!x.empty() && x != "start_too_close" && x != "unseen_at_contact")
+      bad(cx, "nothing, start_too_close or unseen_at_contact");
+    long long round = 0;
+    const std::string& rd = row[cr];
+    if (rd != "random" && !(rd.rfind("search-", 0) == 0 && ParseInt64(rd.substr(7), &round, 1, 1000000)))
+      bad(cr, "random or search-N");
+    long long stops = 0;
+    if (!ParseInt64(row[cs], &stops, 0, 1000000000)) bad(cs, "an integer in [0, 10^9]");
+    double max_time = 0;
+    if (!ParseDecimal(row[cmt], &max_time) || max_time > 1e6) bad(cmt, "seconds in [0, 10^6]");
+  }
+}
+
 FalsifyMeta ReadFalsifyMeta(const std::string& path) {
   const std::string text = ReadFileOr(path, "is this a falsify directory?");
   try {
@@ -46,8 +115,8 @@ FalsifyMeta ReadFalsifyMeta(const std::string& path) {
     FalsifyMeta m;
     m.families = j.at("families").get<std::vector<std::string>>();
     m.modes = j.at("modes").get<std::vector<std::string>>();
-    m.trials = j.at("trials").get<int>();
-    m.seed = j.at("seed").get<long long>();
+    m.trials = static_cast<int>(JsonInteger(j, "trials", path, 1, 1000000));
+    m.seed = JsonInteger(j, "seed", path, 0, 9223372036854775807ll);
     m.shards = j.at("shards").get<std::vector<std::string>>();
     m.wall_s = j.at("wall_s").get<double>();
     m.jobs = j.value("jobs", 0);
@@ -55,8 +124,11 @@ FalsifyMeta ReadFalsifyMeta(const std::string& path) {
     m.hull_radius = j.at("hull_radius_m").get<double>();
     m.required_start_clearance = j.at("required_start_clearance_m").get<double>();
     m.overrides = j.value("overrides", std::vector<std::string>{});
-    m.branches = j.value("branches", 0);
+    m.branches = j.contains("branches") ? static_cast<int>(JsonInteger(j, "branches", path, 0, 1000000)) : 0;
+    CheckMetaLists(m, path);
     return m;
+  } catch (const InputError&) {
+    throw;
   } catch (const std::exception& e) {
     throw InputError(path + ": not a valid falsify.json (" + std::string(e.what()) + ")");
   }

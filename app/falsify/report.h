@@ -32,6 +32,11 @@ std::string FalsifyMetaJson(const FalsifyMeta& m);
 /// Throws InputError naming the file.
 FalsifyMeta ReadFalsifyMeta(const std::string& path);
 
+/// Checks a part's cases.csv (read back: `path` names it) against its falsify.json `m`:
+/// every column the report reads present, each cell of its kind, no column twice, each
+/// row's family and mode among those the campaign flew. InputError naming file, line, column.
+void ValidateCases(const CsvTable& t, const std::string& path, const FalsifyMeta& m);
+
 /// The columns of cases.csv.
 const std::vector<std::string>& CaseColumns();
 /// One row of cases.csv.
