@@ -2,6 +2,7 @@
 
 #include "app/io.h"
 #include "engine/errors.h"
+#include "engine/number.h"
 #include "engine/trial.h"
 #include "engine/param_table.h"
 #include "engine/trial.h"
@@ -57,13 +58,23 @@ const CLI::Validator& SeedCheck() {
 const CLI::Validator& MaxTimeCheck() {
   static const CLI::Validator v(
       [](std::string& s) -> std::string {
-        char* end = nullptr;
-        const double d = std::strtod(s.c_str(), &end);
-        if (s.empty() || !end || *end != '\0' || !std::isfinite(d) || d < 0 || d > kMaxFlightTime)
+        double d = 0;
+        if (!ParseDecimal(s, &d) || d < 0 || d > kMaxFlightTime)
           return "expected seconds in [0, " + std::to_string(static_cast<int>(kMaxFlightTime)) + "], got '" + s + "'";
         return "";
       },
       "SECONDS");
+  return v;
+}
+
+const CLI::Validator& DecimalCheck() {
+  static const CLI::Validator v(
+      [](std::string& s) -> std::string {
+        double d = 0;
+        if (!ParseDecimal(s, &d)) return "expected a finite decimal number, got '" + s + "'";
+        return "";
+      },
+      "NUMBER");
   return v;
 }
 

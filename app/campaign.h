@@ -21,6 +21,8 @@ namespace skystop::app {
 const CLI::Validator& SeedCheck();
 /// --max-time: seconds in [0, kMaxFlightTime].
 const CLI::Validator& MaxTimeCheck();
+/// A finite decimal number in the one grammar of engine/number.h (no hex, spaces, inf, nan).
+const CLI::Validator& DecimalCheck();
 /// An integer in [lo, hi] (counts and sizes: `--trials` has a cap, stated in the message).
 CLI::Validator IntRangeCheck(long long lo, long long hi);
 

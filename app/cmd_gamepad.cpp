@@ -1,6 +1,7 @@
 // `skystop gamepad`: shows what the pad sends (every axis raw, the commands they make, the
 // buttons held) and calibrates it: --calibrate takes the sticks at rest, then swept round
 // their full travel, and --write FILE saves the result as a gamepad file for `play --gamepad`.
+#include "app/campaign.h"
 #include "app/commands.h"
 #include "app/game/gamepad_tool.h"
 #include "app/game/input.h"
@@ -67,8 +68,15 @@ int Gamepad(const GamepadOptions& o) {
       cfg.axes = p.axes;  // the layout; dead zone, expo and buttons stay the file's
     }
     auto write = [&] {
-      WriteFileAtomic(o.write, game::GamepadConfigYaml(cfg));
-      game::LoadGamepadConfig(o.write);  // it reads back
+      // Read back before anything is written: a calibration its own reader refuses (a rest
+      // reading beyond 0.5, say) is refused here, and the file is left as it was.
+      const std::string yaml = game::GamepadConfigYaml(cfg);
+      try {
+        game::ParseGamepadConfig(yaml, o.write);
+      } catch (const InputError& e) {
+        throw InputError(std::string("--write: the settings would not load back, nothing written: ") + e.what());
+      }
+      WriteFileAtomic(o.write, yaml);
       std::printf("written %s (skystop play --gamepad %s)\n", o.write.c_str(), o.write.c_str());
     };
     if (!o.write.empty() && !o.calibrate && o.seconds == 0) {  // a preset or a copy: no pad needed
@@ -125,10 +133,10 @@ void RegisterGamepad(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--gamepad", o->gamepad, "gamepad settings to start from (default assets/gamepad.yaml)");
   sub->add_option("--preset", o->preset, "stick layout: mode2 (left stick climb/yaw) or mode1 (left stick forward/yaw)");
   sub->add_flag("--calibrate", o->calibrate, "measure each stick's rest reading and full travel");
-  sub->add_option("--rest", o->rest, "calibration: seconds with the sticks let go")->capture_default_str();
-  sub->add_option("--move", o->move, "calibration: seconds sweeping the sticks")->capture_default_str();
-  sub->add_option("--seconds", o->seconds, "show the live readings this long (0: until Ctrl-C; with --calibrate --write: none)");
-  sub->add_option("--wait", o->wait, "seconds to wait for a controller to appear")->capture_default_str();
+  sub->add_option("--rest", o->rest, "calibration: seconds with the sticks let go")->check(DecimalCheck())->capture_default_str();
+  sub->add_option("--move", o->move, "calibration: seconds sweeping the sticks")->check(DecimalCheck())->capture_default_str();
+  sub->add_option("--seconds", o->seconds, "show the live readings this long (0: until Ctrl-C; with --calibrate --write: none)")->check(DecimalCheck());
+  sub->add_option("--wait", o->wait, "seconds to wait for a controller to appear")->check(DecimalCheck())->capture_default_str();
   sub->add_option("--write", o->write, "write the (calibrated) settings to this .yaml file");
   sub->footer("Example: skystop gamepad                      (live axes and buttons; Ctrl-C ends)\n"
               "         skystop gamepad --calibrate --write my-pad.yaml && skystop play --gamepad my-pad.yaml\n"

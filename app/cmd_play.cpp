@@ -367,10 +367,12 @@ void RegisterPlay(CLI::App& root, std::vector<Command>* commands) {
   sub->add_flag("--fullscreen", o->fullscreen, "full-screen window");
   sub->add_flag("--legend", o->legend, "show the legend of the safety overlay's symbols (L toggles it)");
   sub->add_option("--seed", o->seed, "arena and sensor seed")->check(SeedCheck())->capture_default_str();
-  sub->add_option("--max-speed", o->max_speed, "full-stick forward/sideways speed (m/s)")->capture_default_str();
+  sub->add_option("--max-speed", o->max_speed, "full-stick forward/sideways speed (m/s)")
+      ->check(DecimalCheck())->capture_default_str();
   AddSetOption(sub, &o->sets, &o->faults);
   sub->add_option("--forest-density", o->forest_density,
                   "scale on a forest arena's number of trunks (0.25..2; also on the start screen)")
+      ->check(DecimalCheck())
       ->capture_default_str();
   sub->add_option("--gamepad", o->gamepad, "gamepad settings file (default assets/gamepad.yaml)");
   sub->add_option("--script", o->script, "timed synthetic input events (CSV t,input,value or YAML) instead of devices");
@@ -379,6 +381,7 @@ void RegisterPlay(CLI::App& root, std::vector<Command>* commands) {
   sub->add_flag("--no-record", o->no_record, "do not record the flights as training sessions");
   sub->add_option("--render-scale", o->render_scale,
                   "resolution of the 3-D view relative to the window (0.25..1; the HUD stays sharp)")
+      ->check(DecimalCheck())
       ->capture_default_str();
   sub->add_flag("--bench", o->bench, "measure frame time and input-to-physics delay on a scripted flight");
   sub->footer("Examples: skystop play\n"

@@ -5,6 +5,7 @@
 #include "app/game/session.h"
 #include "app/video_capture.h"
 #include "engine/errors.h"
+#include "engine/text.h"
 #include "engine/param_table.h"
 
 #include <cmath>
@@ -27,6 +28,9 @@ struct ReplayOptions {
   std::vector<std::string> sets, faults;
 };
 
+// Text from a session file as it may reach the terminal (ESC and OSC sequences escaped).
+std::string T(const std::string& text) { return EscapeForTerminal(text); }
+
 int Replay(const ReplayOptions& o) {
   try {
     const Overrides extra = ParseSetsAndFaults(o.sets, o.faults);
@@ -40,7 +44,7 @@ int Replay(const ReplayOptions& o) {
     for (const auto& a : s.info.assets)
       for (const auto& b : now.assets)
         if (a.first == b.first && a.second != b.second)
-          std::fprintf(stderr, "skystop replay: note: assets/%s changed since the recording\n", a.first.c_str());
+          std::fprintf(stderr, "skystop replay: note: assets/%s changed since the recording\n", T(a.first).c_str());
     std::unique_ptr<VideoCapture> video;
     auto on_step = [&](const Trial& t) {
       if (o.video.empty()) return;
@@ -56,9 +60,9 @@ int Replay(const ReplayOptions& o) {
     const std::unique_ptr<Trial> trial = game::ReplaySession(s, on_step, extra);
     if (video) video->Finish();
     const TrialSummary& r = trial->Summary();
-    std::printf("replayed %s: %s, %s, safety %s, seed %llu: %s in %.2f s, %zu stops\n", dir.c_str(),
-                s.info.operator_name.c_str(), r.world.c_str(), r.safety.c_str(),
-                static_cast<unsigned long long>(r.seed), r.outcome.c_str(), r.time_s, r.stops.size());
+    std::printf("replayed %s: %s, %s, safety %s, seed %llu: %s in %.2f s, %zu stops\n", T(dir).c_str(),
+                T(s.info.operator_name).c_str(), T(r.world).c_str(), T(r.safety).c_str(),
+                static_cast<unsigned long long>(r.seed), T(r.outcome).c_str(), r.time_s, r.stops.size());
     const std::string diff = game::CompareSummaries(s.summary_json, SummaryJson(r, 2));
     if (diff.empty()) {
       std::printf("replay matches\n");
@@ -127,7 +131,7 @@ void PrintTrend(const std::vector<game::Session>& all) {
       std::snprintf(hi, sizeof hi, "%.2f", a.hits);
       std::snprintf(pm, sizeof pm, "%.2f", a.per_min);
     }
-    std::printf("%-16s  %-14s  %7zu  %-16s  %-18s  %-16s\n", key.first.c_str(), key.second.c_str(), v.size(), sc, hi, pm);
+    std::printf("%-16s  %-14s  %7zu  %-16s  %-18s  %-16s\n", T(key.first).c_str(), T(key.second).c_str(), v.size(), sc, hi, pm);
   }
 }
 
@@ -156,8 +160,8 @@ void PrintBests(const std::vector<game::Session>& all) {
     const auto& [who, arena, mode] = key;
     char t[24] = "--";
     if (std::isfinite(b.t)) std::snprintf(t, sizeof t, "%.2f s", b.t);
-    std::printf("%-10s  %-16s  %-14s  %10s  %-18s  %9s  %s\n", who.c_str(), arena.c_str(), mode.c_str(),
-                ScoreText(b.score).c_str(), b.score_id.empty() ? "" : b.score_id.c_str(), t, b.time_id.c_str());
+    std::printf("%-10s  %-16s  %-14s  %10s  %-18s  %9s  %s\n", T(who).c_str(), T(arena).c_str(), T(mode).c_str(),
+                ScoreText(b.score).c_str(), T(b.score_id).c_str(), t, T(b.time_id).c_str());
   }
 }
 
@@ -166,7 +170,7 @@ int Sessions(const SessionsOptions& o) {
     const std::string root = o.root.empty() ? game::SessionsRoot() : o.root;
     const std::vector<game::Session> all = game::ListSessions(root, o.op);
     if (all.empty()) {
-      std::printf("no sessions under %s%s\n", root.c_str(), o.op.empty() ? "" : ("/" + o.op).c_str());
+      std::printf("no sessions under %s%s\n", T(root).c_str(), o.op.empty() ? "" : T("/" + o.op).c_str());
       return 0;
     }
     std::printf("%-20s  %-19s  %-10s  %-16s  %-14s  %-22s  %7s  %5s  %4s  %6s  %s\n", "id", "date", "operator",
@@ -175,10 +179,10 @@ int Sessions(const SessionsOptions& o) {
     int hits = 0, stops = 0, ok = 0;
     for (const game::Session& s : all) {
       const std::string outcome = s.outcome + (s.info.aborted ? " (quit)" : "");
-      std::printf("%-20s  %-19s  %-10s  %-16s  %-14s  %-22s  %7.2f  %5d  %4d  %6s  %s\n", Id(s).c_str(),
-                  s.info.started.c_str(), s.info.operator_name.c_str(), game::ArenaLabel(s.info).c_str(),
-                  game::ModesFlown(s.info).c_str(), outcome.c_str(), s.time_s, s.stops, s.collided ? 1 : 0,
-                  ScoreText(s.info.score).c_str(), s.dir.c_str());
+      std::printf("%-20s  %-19s  %-10s  %-16s  %-14s  %-22s  %7.2f  %5d  %4d  %6s  %s\n", T(Id(s)).c_str(),
+                  T(s.info.started).c_str(), T(s.info.operator_name).c_str(), T(game::ArenaLabel(s.info)).c_str(),
+                  T(game::ModesFlown(s.info)).c_str(), T(outcome).c_str(), s.time_s, s.stops, s.collided ? 1 : 0,
+                  ScoreText(s.info.score).c_str(), T(s.dir).c_str());
       flight_s += s.time_s;
       hits += s.collided ? 1 : 0;
       stops += s.stops;

@@ -1,5 +1,9 @@
 #include "app/game/input.h"
 
+#include "engine/number.h"
+
+#include <nlohmann/json.hpp>
+
 #include "engine/errors.h"
 #include "engine/yaml_reader.h"
 
@@ -141,8 +145,12 @@ static void ReadAxisBinding(const YamlReader& a, const char* name, GamepadConfig
     one.Fail("travel", "expected the full-deflection reach in [0.2, 1], got " + std::to_string(b.travel));
 }
 
-GamepadConfig LoadGamepadConfig(const std::string& file) {
-  const YamlReader r(YamlReader::LoadFile(file), file);
+GamepadConfig LoadGamepadConfig(const std::string& file) { return ParseGamepadConfig(ReadInputFile(file), file); }
+
+GamepadConfig ParseGamepadConfig(const std::string& text, const std::string& file) {
+  const YAML::Node root = YamlReader::LoadText(text, file);
+  if (!root.IsMap()) throw InputError(InputMessage(file, 1, "", "expected a YAML mapping at the top level"));
+  const YamlReader r(root, file);
   r.RequireKeys({"preset", "deadzone", "expo", "axes", "buttons", "mappings"});
   GamepadPreset preset = GamepadPreset::kMode2;
   if (r.Has("preset")) {
@@ -212,7 +220,10 @@ std::string GamepadConfigYaml(const GamepadConfig& c) {
         const char* name = SDL_GameControllerGetStringForButton(btn);
         if (name) y << "  " << kActionNames[i] << ": " << name << "\n";
       }
-  if (!c.mappings.empty()) y << "mappings: " << c.mappings << "\n";
+  // Quoted (a JSON string is a YAML one) and absolute: the reader resolves a relative path
+  // against the written file's directory, not the one it was read from.
+  if (!c.mappings.empty())
+    y << "mappings: " << nlohmann::json(std::filesystem::absolute(c.mappings).string()).dump() << "\n";
   return y.str();
 }
 
@@ -418,14 +429,11 @@ ScriptInput::ScriptInput(const std::string& file) {
     if (f.size() >= 1 && f[0] == "t") continue;  // header
     if (f.size() < 2 || f.size() > 3)
       throw InputError(where + ": expected 't,input,value', got '" + line + "'");
-    char* end = nullptr;
-    const double t = std::strtod(f[0].c_str(), &end);
-    if (f[0].empty() || *end) throw InputError(where + ": bad time '" + f[0] + "'");
+    double t = 0;
+    if (!ParseDecimal(f[0], &t)) throw InputError(where + ": column 't': expected a finite number, got '" + f[0] + "'");
     double v = 1.0;
-    if (f.size() == 3 && !f[2].empty()) {
-      v = std::strtod(f[2].c_str(), &end);
-      if (*end) throw InputError(where + ": bad value '" + f[2] + "'");
-    }
+    if (f.size() == 3 && !f[2].empty() && !ParseDecimal(f[2], &v))
+      throw InputError(where + ": column 'value': expected a finite number, got '" + f[2] + "'");
     add(t, f[1], v, where);
   }
 }

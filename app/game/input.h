@@ -84,6 +84,9 @@ double ShapeAxis(double raw, const GamepadConfig& c, Axis axis);
 std::string GamepadConfigYaml(const GamepadConfig& c);
 /// Loads a gamepad file; throws InputError naming file, line and field.
 GamepadConfig LoadGamepadConfig(const std::string& file);
+/// The same from the text of a file (`file` names it in messages and anchors a relative
+/// mappings path): what `gamepad --write` checks before it writes.
+GamepadConfig ParseGamepadConfig(const std::string& text, const std::string& file);
 
 /// Dead zone then expo: |x| <= deadzone gives 0; the rest of the travel is rescaled to
 /// (0, 1] and shaped by (1 - expo) u + expo u^3. Odd, monotonic, Shape(+-1) = +-1.

@@ -1,5 +1,8 @@
 #include "app/game/session.h"
 
+#include "engine/number.h"
+#include "engine/text.h"
+
 #include <sys/stat.h>
 
 #include "engine/assets.h"
@@ -7,6 +10,7 @@
 #include "engine/csv.h"
 #include "engine/errors.h"
 #include "engine/version.h"
+#include "engine/world.h"
 #include "engine/param_table.h"
 
 #include <nlohmann/json.hpp>
@@ -230,6 +234,39 @@ void ReadSafetyChanges(const json& j, const std::string& text, const std::string
 
 }
 
+// The stored value of `key`, checked as the flag or file it came from was: "PATH:LINE: field
+// 'KEY': expected WHAT, got V".
+[[noreturn]] void BadField(const json& j, const std::string& text, const std::string& sp, const char* key,
+                           const std::string& what) {
+  throw InputError(sp + ":" + std::to_string(KeyLine(text, key)) + ": field '" + key + "': expected " + what + ", got " +
+                   EscapeForTerminal(j.at(key).dump()));
+}
+
+double FiniteField(const json& j, const std::string& text, const std::string& sp, const char* key, double lo_open,
+                   double hi, const std::string& what) {
+  const double v = Get<double>(j, text, sp, key);
+  if (!j.at(key).is_number() || !std::isfinite(v) || !(v > lo_open) || !(v <= hi)) BadField(j, text, sp, key, what);
+  return v;
+}
+
+/// The fields that fly the replay (seed, speeds, times, the step), as strictly as --seed,
+/// --max-speed and a world's max_time are read: seed -1, 1.5 or 1e30 and dt <= 0 replayed.
+void ReadFlightFields(const json& j, const std::string& text, const std::string& sp, SessionInfo* info) {
+  Get<json>(j, text, sp, "seed");
+  const json& seed = j.at("seed");
+  if (!(seed.is_number_unsigned() && seed.get<uint64_t>() <= 9223372036854775807ull) &&
+      !(seed.is_number_integer() && seed.get<long long>() >= 0))
+    BadField(j, text, sp, "seed", "an integer seed in [0, 2^63)");
+  info->seed = seed.get<uint64_t>();
+  info->max_speed = FiniteField(j, text, sp, "max_speed", 0, 10, "a speed in (0, 10] m/s");
+  info->max_time = FiniteField(j, text, sp, "max_time", -1e-300, kMaxFlightTime, "seconds in [0, 3600]");
+  if (info->max_time < 0) BadField(j, text, sp, "max_time", "seconds in [0, 3600]");
+  info->dt = FiniteField(j, text, sp, "dt", 0, 0.1, "a physics step in (0, 0.1] s");
+  Get<json>(j, text, sp, "steps");
+  if (!j.at("steps").is_number_integer()) BadField(j, text, sp, "steps", "an integer number of steps");
+  info->steps = Get<long>(j, text, sp, "steps");
+}
+
 /// session.json's required fields and the optional ones older sessions lack.
 SessionInfo ReadSessionInfo(const json& j, const std::string& text, const std::string& sp) {
   SessionInfo info;
@@ -248,11 +285,7 @@ SessionInfo ReadSessionInfo(const json& j, const std::string& text, const std::s
     for (auto it = assets.begin(); it != assets.end(); ++it)
       if (it.value().is_string()) i.assets.push_back({it.key(), it.value().get<std::string>()});
   i.safety = Get<std::string>(j, text, sp, "safety");
-  i.seed = Get<uint64_t>(j, text, sp, "seed");
-  i.max_speed = Get<double>(j, text, sp, "max_speed");
-  i.max_time = Get<double>(j, text, sp, "max_time");
-  i.dt = Get<double>(j, text, sp, "dt");
-  i.steps = Get<long>(j, text, sp, "steps");
+  ReadFlightFields(j, text, sp, &i);
   i.aborted = Get<bool>(j, text, sp, "aborted");
   i.input = Get<std::string>(j, text, sp, "input");
   i.started = Get<std::string>(j, text, sp, "started");
@@ -307,11 +340,9 @@ std::vector<StickCommand> ReadInputs(const std::string& ip, long steps) {
     double v[5];
     for (int k = 0; k < 5; ++k) {
       const std::string& f = t.rows[r][static_cast<size_t>(k)];
-      char* end = nullptr;
-      v[k] = std::strtod(f.c_str(), &end);
-      if (f.empty() || *end != '\0' || !std::isfinite(v[k]))
-        throw InputError(t.Where(ip, r) + ": expected 5 numbers 'step,forward,left,up,yaw_rate', got '" + f + "' in column '" +
-                         t.header[static_cast<size_t>(k)] + "'");
+      if (!ParseDecimal(f, &v[k]))
+        throw InputError(t.Where(ip, r) + ": expected 5 numbers 'step,forward,left,up,yaw_rate', got '" +
+                         EscapeForTerminal(f) + "' in column '" + t.header[static_cast<size_t>(k)] + "'");
     }
     if (v[0] != static_cast<double>(inputs.size()))
       throw InputError(t.Where(ip, r) + ": expected step " + std::to_string(inputs.size()));
