@@ -29,13 +29,13 @@ endif()
 
 # The fuzz harnesses' regression inputs run as an ordinary test in every build; the fuzz
 # targets themselves need clang (SKYSTOP_FUZZ).
-if(TARGET skystop_game AND TARGET skystop_report)
+if(TARGET skystop_game AND TARGET skystop_report AND TARGET skystop_falsify)
   if(SKYSTOP_FUZZ)
     add_subdirectory(fuzz)
   else()
     add_library(skystop_fuzz_harnesses STATIC fuzz/harnesses.cpp)
     target_include_directories(skystop_fuzz_harnesses PUBLIC ${SKYSTOP_ROOT})
-    target_link_libraries(skystop_fuzz_harnesses PUBLIC skystop_engine skystop_report skystop_game)
+    target_link_libraries(skystop_fuzz_harnesses PUBLIC skystop_engine skystop_report skystop_falsify skystop_game)
   endif()
   skystop_add_test(fuzz_regression_tests SOURCES fuzz/regressions_test.cpp LIBS skystop_fuzz_harnesses)
   target_compile_definitions(fuzz_regression_tests PRIVATE

@@ -1,6 +1,9 @@
 #include "tests/fuzz/harnesses.h"
 
+#include "app/falsify/report.h"
+#include "app/game/input.h"
 #include "app/game/session.h"
+#include "app/sweep.h"
 #include "app/report.h"
 #include "engine/errors.h"
 #include "engine/param_table.h"
@@ -96,15 +99,46 @@ void ExperimentDir(const uint8_t* data, size_t size) {
     app::ValidateCsv(t, "trials.csv", app::TrialCsvColumns());
     app::ValidateCsv(s, "stops.csv", app::StopCsvColumns());
     if (s.Col("stop_s") >= 0) app::ValidateCsv(s, "stops.csv", app::StopCostCsvColumns());
+    app::ValidateSweepCells(t, "trials.csv", m);
+    app::ValidateSweepCells(s, "stops.csv", m);
     app::CsvTable tt = t, ss = s;
+    app::CollapseUnreadAxes(m, &tt);
+    app::CollapseUnreadAxes(m, &ss);
+    app::ValidatePart(Dir(), m, tt, ss);  // what `report` checks of a part before merging it
     app::SortRows(m, &tt, &ss);
+  });
+}
+
+// Two files in one input, split at a line "----": falsify.json, cases.csv (falsify --merge).
+void FalsifyDir(const uint8_t* data, size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  const size_t sep = text.find("\n----\n");
+  const std::string meta = text.substr(0, sep), cases = sep == std::string::npos ? "" : text.substr(sep + 6);
+  Write("falsify.json", reinterpret_cast<const uint8_t*>(meta.data()), meta.size());
+  Write("cases.csv", reinterpret_cast<const uint8_t*>(cases.data()), cases.size());
+  Expect([&] {
+    const app::falsify::FalsifyMeta m = app::falsify::ReadFalsifyMeta(Dir() + "/falsify.json");
+    app::CsvTable t = app::ReadCsv(Dir() + "/cases.csv");
+    app::falsify::ValidateCases(t, "cases.csv", m);
+    app::falsify::SortCaseRows(m.modes, &t);
+    app::falsify::CountTotals(t);
+  });
+}
+
+void Gamepad(const uint8_t* data, size_t size) {
+  const std::string p = Write("gamepad.yaml", data, size);
+  Expect([&] {
+    const game::GamepadConfig c = game::LoadGamepadConfig(p);
+    // What `gamepad --write` would write of it must read back.
+    game::ParseGamepadConfig(game::GamepadConfigYaml(c), p);
   });
 }
 
 const std::vector<Target>& Targets() {
   static const std::vector<Target> t = {{"world", World},     {"pilot", Pilot},
                                         {"params", Params},   {"session", Session},
-                                        {"experiment", ExperimentDir}};
+                                        {"experiment", ExperimentDir}, {"falsify", FalsifyDir},
+                                        {"gamepad", Gamepad}};
   return t;
 }
 

@@ -15,7 +15,9 @@ void World(const uint8_t* data, size_t size);          ///< a world file (LoadWo
 void Pilot(const uint8_t* data, size_t size);          ///< a pilot file (MakePilot)
 void Params(const uint8_t* data, size_t size);         ///< vehicle, sensor and safety files
 void Session(const uint8_t* data, size_t size);        ///< a play session's session.json
-void ExperimentDir(const uint8_t* data, size_t size);  ///< experiment.json + trials.csv + stops.csv
+void ExperimentDir(const uint8_t* data, size_t size);  ///< experiment.json + trials.csv + stops.csv (report)
+void FalsifyDir(const uint8_t* data, size_t size);     ///< falsify.json + cases.csv (falsify --merge)
+void Gamepad(const uint8_t* data, size_t size);        ///< a gamepad config (and what --write makes of it)
 
 /// Target name (the regressions' directory name) -> harness.
 struct Target {
