@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 
 namespace skystop::game {
@@ -381,6 +382,32 @@ TEST(GamepadConfig, PerAxisFieldsAndPresetsAreCheckedNamingTheField) {
   EXPECT_EQ(c.axes[static_cast<int>(Axis::kYaw)].axis, SDL_CONTROLLER_AXIS_LEFTX);
   EXPECT_FALSE(c.axes[static_cast<int>(Axis::kYaw)].invert);
   EXPECT_NEAR(ShapeAxis(0.15, c, Axis::kYaw), 0.0, 1e-12);  // its own dead zone
+}
+
+}  // namespace
+}  // namespace skystop::game
+
+namespace skystop::game {
+namespace {
+
+// What `gamepad --write` writes must read back wherever it is written: a mappings path
+// relative to the file it came from used to be written as given (and then resolved against
+// the new file's directory: "no such file"), and one with ": " or "#" broke the YAML.
+TEST(GamepadConfig, WhatWriteWritesReadsBackElsewhere) {
+  const std::string from = ::testing::TempDir() + "/pad from # dir";
+  std::filesystem::create_directories(from);
+  std::ofstream(from + "/maps: a # b.txt") << "\n";
+  std::ofstream(from + "/pad.yaml") << "preset: mode1\nmappings: \"maps: a # b.txt\"\n";
+  const GamepadConfig c = LoadGamepadConfig(from + "/pad.yaml");
+  const std::string elsewhere = ::testing::TempDir() + "/elsewhere/pad.yaml";
+  const GamepadConfig back = ParseGamepadConfig(GamepadConfigYaml(c), elsewhere);
+  EXPECT_EQ(std::filesystem::canonical(back.mappings), std::filesystem::canonical(c.mappings));
+  // A configuration its reader refuses (a rest reading beyond 0.5) is refused from its text.
+  GamepadConfig bad = c;
+  bad.axes[0].centre = 0.7;
+  EXPECT_THROW(ParseGamepadConfig(GamepadConfigYaml(bad), elsewhere), InputError);
+  // The one number grammar: a hex dead zone is not a number.
+  EXPECT_THROW(ParseGamepadConfig("deadzone: 0x1p-3\n", elsewhere), InputError);
 }
 
 }  // namespace
