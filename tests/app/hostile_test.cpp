@@ -141,6 +141,36 @@ class Hostile : public ::testing::Test {
     }
   }
 
+  // One file of a part replaced by `text`: the command must refuse it naming `names`.
+  struct Tampering {
+    std::string name, file, text;
+    std::vector<std::string> names;
+  };
+  // Each tampering of a copy of `part`, through `command` PART --out OUT: exit 2 with the
+  // names, nothing written; and the untouched copy goes through (exit 0).
+  void ExpectEachRefused(const std::string& part, const std::vector<Tampering>& cases,
+                         const std::vector<std::string>& command) {
+    const std::string copy = scratch_ + "/part";
+    auto run = [&](const std::string& out) {
+      std::vector<std::string> args = command;
+      args.insert(args.end(), {copy, "--out", out});
+      return Run(args);
+    };
+    for (const Tampering& c : cases) {
+      fs::remove_all(copy);
+      fs::copy(part, copy, fs::copy_options::recursive);
+      std::ofstream(copy + "/" + c.file, std::ios::binary) << c.text;
+      const std::string out = Out();
+      const Outcome o = run(out);
+      EXPECT_EQ(o.code, 2) << c.name << ": " << o.err;
+      Expect(o, c.name, c.names, out);
+    }
+    fs::remove_all(copy);
+    fs::copy(part, copy, fs::copy_options::recursive);
+    const Outcome ok = run(Out());
+    EXPECT_EQ(ok.code, 0) << "the untouched part: " << ok.err;
+  }
+
   // A session the game records (offscreen) from the scripted input `script` under
   // dir_/xdg: its directory, or "" with `why` when no GL window can be made.
   std::string RecordSession(const std::string& script, std::string* why) {
@@ -388,11 +418,7 @@ TEST_F(Hostile, TamperedExperimentPartsAreRefusedNamingFileLineAndColumn) {
                     meta = Slurp(exp + "/experiment.json");
   const std::vector<std::string> tl = TableLines(trials);
   const std::string on_line_stop = StopRowFor(stops, trials, 1, "escape", Cells(tl[1])[ColumnOf(tl[0], "seed")]);
-  struct Case {
-    std::string name, file, text;
-    std::vector<std::string> names;
-  };
-  const std::vector<Case> cases = {
+  const std::vector<Tampering> cases = {
       {"header-only trials.csv", "trials.csv", tl[0] + "\n", {"trials.csv", "is missing"}},
       {"a row missing", "trials.csv", Join({tl.begin(), tl.end() - 1}), {"trials.csv", "is missing"}},
       {"a row given twice", "trials.csv", trials + tl[1] + "\n", {"trials.csv:", "twice"}},
@@ -422,21 +448,7 @@ TEST_F(Hostile, TamperedExperimentPartsAreRefusedNamingFileLineAndColumn) {
       {"trials 1.5", "experiment.json", Replace(meta, "\"trials\": 2", "\"trials\": 1.5"), {"experiment.json", "'trials'"}},
       {"a shard not I/N", "experiment.json", Replace(meta, "\"0/1\"", "\"7/3\""), {"experiment.json", "'shards'"}},
   };
-  const std::string copy = scratch_ + "/exp";
-  for (const Case& c : cases) {
-    fs::remove_all(copy);
-    fs::copy(exp, copy, fs::copy_options::recursive);
-    std::ofstream(copy + "/" + c.file, std::ios::binary) << c.text;
-    const std::string out = Out();
-    const Outcome o = Run({"report", copy, "--out", out});
-    EXPECT_EQ(o.code, 2) << c.name << ": " << o.err;
-    Expect(o, c.name, c.names, out);
-  }
-  // The untouched part still reports (the checks refuse only what is wrong).
-  fs::remove_all(copy);
-  fs::copy(exp, copy, fs::copy_options::recursive);
-  const Outcome ok = Run({"report", copy, "--out", Out()});
-  EXPECT_EQ(ok.code, 0) << ok.err;
+  ExpectEachRefused(exp, cases, {"report"});
 }
 
 // falsify --merge on tampered cases.csv: it segfaulted on any of 7 columns missing, exited 1
@@ -447,11 +459,7 @@ TEST_F(Hostile, TamperedFalsifyPartsAreRefusedNamingFileLineAndColumn) {
                                   "--jobs", "2", "--out", part});
   ASSERT_EQ(made.code, 0) << made.err;
   const std::string cases = Slurp(part + "/cases.csv"), meta = Slurp(part + "/falsify.json");
-  struct Case {
-    std::string name, file, text;
-    std::vector<std::string> names;
-  };
-  std::vector<Case> all;
+  std::vector<Tampering> all;
   for (const char* c : {"case", "family", "mode", "collided", "observable", "excluded_reason", "round", "stops_issued",
                         "seed", "max_time_s", "min_clearance_m", "score", "params", "failure_mode"})
     all.push_back({std::string("no column ") + c, "cases.csv", DropColumn(cases, c), {"cases.csv:1", std::string("'") + c + "'"}});
@@ -468,20 +476,7 @@ TEST_F(Hostile, TamperedFalsifyPartsAreRefusedNamingFileLineAndColumn) {
                  {"falsify.json", "'families'"}});
   all.push_back({"a fractional seed in falsify.json", "falsify.json", Replace(meta, "\"seed\": 3", "\"seed\": 3.5"),
                  {"falsify.json", "'seed'"}});
-  const std::string copy = scratch_ + "/f";
-  for (const Case& c : all) {
-    fs::remove_all(copy);
-    fs::copy(part, copy, fs::copy_options::recursive);
-    std::ofstream(copy + "/" + c.file, std::ios::binary) << c.text;
-    const std::string out = Out();
-    const Outcome o = Run({"falsify", "--merge", copy, "--out", out});
-    EXPECT_EQ(o.code, 2) << c.name << ": " << o.err;
-    Expect(o, c.name, c.names, out);
-  }
-  fs::remove_all(copy);
-  fs::copy(part, copy, fs::copy_options::recursive);
-  const Outcome ok = Run({"falsify", "--merge", copy, "--out", Out()});
-  EXPECT_EQ(ok.code, 0) << ok.err;
+  ExpectEachRefused(part, all, {"falsify", "--merge"});
 }
 
 // Caps while parsing, one number grammar, names, generator arithmetic and work bounds: each
