@@ -597,4 +597,26 @@ TEST_F(Hostile, AMissingShaderIsRefusedNamingIt) {
   Expect(o, "a missing shader", {"mesh.frag"}, png);
 }
 
+
+// The numeric flags of play and gamepad take the one number grammar too (CLI11 read hex,
+// leading spaces and inf): refused before any window or pad is opened.
+TEST_F(Hostile, PlayAndGamepadNumbersTakeTheOneGrammar) {
+  const std::vector<std::pair<std::vector<std::string>, std::string>> flags = {
+      {{"play", "--max-frames", "1", "--max-speed"}, "--max-speed"},
+      {{"play", "--max-frames", "1", "--forest-density"}, "--forest-density"},
+      {{"play", "--max-frames", "1", "--render-scale"}, "--render-scale"},
+      {{"gamepad", "--wait"}, "--wait"},
+      {{"gamepad", "--seconds"}, "--seconds"},
+      {{"gamepad", "--calibrate", "--rest"}, "--rest"},
+      {{"gamepad", "--calibrate", "--move"}, "--move"}};
+  for (const auto& [base, flag] : flags)
+    for (const std::string v : {"0x10", "0x1p1", " 1", "1 ", "inf", "nan", "1e999"}) {
+      std::vector<std::string> args = base;
+      args.push_back(v);
+      const Outcome o = Run(args, {"SDL_VIDEODRIVER=offscreen"});
+      EXPECT_EQ(o.code, 2) << flag << " '" << v << "': " << o.err;
+      Expect(o, flag + " '" + v + "'", {flag, "expected a finite decimal number"});
+    }
+}
+
 }  // namespace
