@@ -287,7 +287,7 @@ ExperimentMeta ReadMeta(const std::string& path) {
                        " + " + std::to_string(m.trials));
     m.shards = j.at("shards").get<std::vector<std::string>>();
     m.wall_s = j.at("wall_s").get<double>();
-    m.jobs = j.value("jobs", 0);
+    m.jobs = j.contains("jobs") ? static_cast<int>(JsonInteger(j, "jobs", path, 0, 100000)) : 0;
     m.command = j.value("command", "");
     m.overrides = j.value("overrides", std::vector<std::string>{});
     if (j.contains("sweep"))

@@ -119,13 +119,17 @@ FalsifyMeta ReadFalsifyMeta(const std::string& path) {
     m.seed = JsonInteger(j, "seed", path, 0, 9223372036854775807ll);
     m.shards = j.at("shards").get<std::vector<std::string>>();
     m.wall_s = j.at("wall_s").get<double>();
-    m.jobs = j.value("jobs", 0);
+    m.jobs = j.contains("jobs") ? static_cast<int>(JsonInteger(j, "jobs", path, 0, 100000)) : 0;
     m.command = j.value("command", "");
     m.hull_radius = j.at("hull_radius_m").get<double>();
     m.required_start_clearance = j.at("required_start_clearance_m").get<double>();
     m.overrides = j.value("overrides", std::vector<std::string>{});
     m.branches = j.contains("branches") ? static_cast<int>(JsonInteger(j, "branches", path, 0, 1000000)) : 0;
     CheckMetaLists(m, path);
+    for (const auto& [field, v] : {std::pair<const char*, double>{"wall_s", m.wall_s}, {"hull_radius_m", m.hull_radius},
+                                   {"required_start_clearance_m", m.required_start_clearance}})
+      if (!std::isfinite(v) || v < 0)
+        throw InputError(path + ": field '" + field + "': expected a finite number >= 0");
     return m;
   } catch (const InputError&) {
     throw;

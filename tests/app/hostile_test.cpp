@@ -447,6 +447,7 @@ TEST_F(Hostile, TamperedExperimentPartsAreRefusedNamingFileLineAndColumn) {
        {"experiment.json", "'seed'"}},
       {"trials 1.5", "experiment.json", Replace(meta, "\"trials\": 2", "\"trials\": 1.5"), {"experiment.json", "'trials'"}},
       {"a shard not I/N", "experiment.json", Replace(meta, "\"0/1\"", "\"7/3\""), {"experiment.json", "'shards'"}},
+      {"jobs 1.5", "experiment.json", Replace(meta, "\"jobs\": 2", "\"jobs\": 1.5"), {"experiment.json", "'jobs'"}},
   };
   ExpectEachRefused(exp, cases, {"report"});
 }
@@ -476,6 +477,10 @@ TEST_F(Hostile, TamperedFalsifyPartsAreRefusedNamingFileLineAndColumn) {
                  {"falsify.json", "'families'"}});
   all.push_back({"a fractional seed in falsify.json", "falsify.json", Replace(meta, "\"seed\": 3", "\"seed\": 3.5"),
                  {"falsify.json", "'seed'"}});
+  all.push_back({"jobs 2.5 in falsify.json", "falsify.json", Replace(meta, "\"jobs\": 2", "\"jobs\": 2.5"),
+                 {"falsify.json", "'jobs'"}});
+  all.push_back({"a negative hull radius", "falsify.json", Replace(meta, "\"hull_radius_m\": ", "\"hull_radius_m\": -"),
+                 {"falsify.json", "'hull_radius_m'"}});
   ExpectEachRefused(part, all, {"falsify", "--merge"});
 }
 
