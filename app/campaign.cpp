@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -171,14 +172,20 @@ void RunParallel(size_t n, int jobs, const std::function<void(size_t)>& work, bo
   std::atomic<size_t> next{0}, done{0};
   std::mutex error_mu;
   std::string error;
+  std::exception_ptr write_error;  // a full disk is said as such, not as a failed trial
+  std::atomic<bool> stop{false};    // no more work after a write failed
   auto worker = [&] {
     for (size_t k; (k = next.fetch_add(1)) < n;) {
-      if (Interrupted()) {
+      if (Interrupted() || stop) {
         next = n;  // hand out no more work
         break;
       }
       try {
         work(k);
+      } catch (const WriteError&) {
+        std::lock_guard<std::mutex> lock(error_mu);
+        if (!write_error) write_error = std::current_exception();
+        stop = true;
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(error_mu);
         if (error.empty()) error = e.what();
@@ -191,7 +198,7 @@ void RunParallel(size_t n, int jobs, const std::function<void(size_t)>& work, bo
   for (int j = 0; j < threads; ++j) pool.emplace_back(worker);
   const bool tty = isatty(2);
   size_t last_shown = done_before;
-  while (done < n && !Interrupted()) {
+  while (done < n && !Interrupted() && !stop) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     const size_t d = done_before + done;
     if (!quiet && (tty || d * 10 / std::max<size_t>(1, total) != last_shown * 10 / std::max<size_t>(1, total))) {
@@ -202,6 +209,7 @@ void RunParallel(size_t n, int jobs, const std::function<void(size_t)>& work, bo
   for (auto& t : pool) t.join();
   if (!quiet && Interrupted()) std::fputc('\n', stderr);
   ThrowIfInterrupted("the trials in flight were finished, none was written");
+  if (write_error) std::rethrow_exception(write_error);
   if (!error.empty()) throw std::runtime_error("a trial failed: " + error);
 }
 

@@ -106,6 +106,8 @@ game::GameOptions GameOptionsFrom(const PlayOptions& o) {
 
 void CheckPlayFlags(const PlayOptions& o, int* w, int* h) {
   if (!o.screenshot.empty()) RequireExtension(o.screenshot, "--screenshot", ".png", "a PNG image");
+  if (const std::string bad = o.screenshot.empty() ? "" : OutputTargetProblem(o.screenshot); !bad.empty())
+    throw InputError("--screenshot " + o.screenshot + ": " + bad);
   ParseSize(o.size, w, h);
   if (!ValidOperator(o.op))
     throw InputError("--operator: expected a name of letters, digits, '-', '_' or '.', got '" + o.op + "'");
@@ -280,8 +282,7 @@ long RunFrames(const PlayOptions& o, game::Game* game, render::SdlWindow* win, I
     const bool last = o.frames > 0 && frame + 1 >= o.frames;
     std::vector<uint8_t> rgb;
     win->Draw(scene, last && !o.screenshot.empty() ? &rgb : nullptr);
-    if (!rgb.empty() && !render::WritePng(o.screenshot, dw, dh, rgb.data()))
-      std::fprintf(stderr, "skystop play: cannot write %s\n", o.screenshot.c_str());
+    if (!rgb.empty()) render::WritePng(o.screenshot, dw, dh, rgb.data());  // throws: the exit says so
     const long t3 = WallMicros();
     win->Swap();
     ++frame;

@@ -102,13 +102,8 @@ int Run(const RunOptions& o) {
       WriteFileAtomic(o.out + "/trajectory.csv", csv.str());
       CompleteRunDir(o.out, "run", o.command);
     }
-    if (!o.map_out.empty()) {
-      const std::string tmp = o.map_out + ".part";
-      if (!trial.map().WriteTree(tmp) || std::rename(tmp.c_str(), o.map_out.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        throw std::runtime_error("cannot write " + o.map_out);
-      }
-    }
+    if (!o.map_out.empty() && !trial.map().WriteTree(o.map_out))  // whole or not at all
+      throw std::runtime_error("OctoMap cannot encode the map for " + o.map_out);
     if (o.json)
       std::printf("%s\n", SummaryJson(s).c_str());
     else

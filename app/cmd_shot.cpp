@@ -61,12 +61,8 @@ int Shot(const ShotOptions& o) {
     render::OffscreenRenderer renderer(w, h);
     renderer.Render(scene);
 
-    // Write next to the target, then rename: no half-written PNG is left behind.
-    const std::string tmp = o.out + ".part-" + std::to_string(::getpid());
-    if (!renderer.SavePng(tmp) || std::rename(tmp.c_str(), o.out.c_str()) != 0) {
-      std::remove(tmp.c_str());
-      throw InputError(InputMessage(o.out, 0, "--out", "cannot write the PNG"));
-    }
+    ThrowIfInterrupted();
+    renderer.SavePng(o.out);  // whole or not at all (WriteFileAtomic)
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "skystop shot: %s\n", e.what());

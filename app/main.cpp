@@ -117,6 +117,9 @@ int main(int argc, char** argv) {
   } catch (const skystop::app::Interruption& e) {
     std::fprintf(stderr, "skystop: interrupted; %s\n", e.what());
     return 130;
+  } catch (const skystop::WriteError& e) {  // a full disk, an I/O error: the environment, not a bug
+    std::fprintf(stderr, "skystop: %s; the earlier content of that file, if any, is kept\n", e.what());
+    return skystop::kExitWriteFailed;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "skystop: internal error: %s\n", e.what());
     return 1;

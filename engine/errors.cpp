@@ -1,5 +1,6 @@
 #include "engine/errors.h"
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -115,6 +116,30 @@ std::string ReadInputFile(const std::string& path, long long max_bytes) {
   return text;
 }
 
+namespace {
+
+/// "cannot write PATH (strerror(err))".
+WriteError WriteFailure(const std::string& path, int err) {
+  return WriteError("cannot write " + path + " (" + std::strerror(err) + ")");
+}
+
+/// Writes all of content to fd, fsyncs and closes it; 0, or the errno of the first failure
+/// (fd is closed either way).
+int WriteAllAndClose(int fd, const std::string& content) {
+  int err = 0;
+  for (size_t off = 0; off < content.size() && err == 0;) {
+    const ssize_t k = ::write(fd, content.data() + off, content.size() - off);
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0) err = k < 0 ? errno : ENOSPC;
+    else off += static_cast<size_t>(k);
+  }
+  if (err == 0 && ::fsync(fd) != 0) err = errno;
+  if (::close(fd) != 0 && err == 0) err = errno;
+  return err;
+}
+
+}  // namespace
+
 void WriteFileAtomic(const std::string& path, const std::string& content) {
   if (const std::string bad = OutputTargetProblem(path); !bad.empty()) throw InputError(path + ": " + bad);
   // The temporary is private to this call: trials in parallel threads may write the same
@@ -122,19 +147,13 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
   // by two writers would have one rename the other's file away from under it.
   static std::atomic<unsigned long> serial{0};
   const std::string tmp = path + ".tmp." + std::to_string(getpid()) + "." + std::to_string(serial++);
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << content;
-    if (!out) {
-      const std::string why = std::strerror(errno);
-      std::remove(tmp.c_str());
-      throw std::runtime_error("cannot write " + path + " (" + why + ")");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write " + path + " (" + why + ")");
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd < 0) throw WriteFailure(path, errno);
+  int err = WriteAllAndClose(fd, content);
+  if (err == 0 && std::rename(tmp.c_str(), path.c_str()) != 0) err = errno;
+  if (err != 0) {
+    ::unlink(tmp.c_str());
+    throw WriteFailure(path, err);
   }
 }
 

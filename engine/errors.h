@@ -14,6 +14,16 @@ class InputError : public std::runtime_error {
   explicit InputError(const std::string& message) : std::runtime_error(message) {}
 };
 
+/// Thrown when an output cannot be written (a full disk, an I/O error, a quota): what() is
+/// "cannot write FILE (CAUSE)"; the file it was replacing, if any, is left as it was. main()
+/// prints it once and exits kExitWriteFailed.
+class WriteError : public std::runtime_error {
+ public:
+  explicit WriteError(const std::string& message) : std::runtime_error(message) {}
+};
+/// The exit code of a command whose output could not be written (README, Robustness).
+constexpr int kExitWriteFailed = 3;
+
 /// Builds the canonical message. line <= 0 omits the line.
 std::string InputMessage(const std::string& file, int line, const std::string& field,
                          const std::string& what);
@@ -39,9 +49,10 @@ int LineOf(const std::string& text, size_t offset);
 /// writing to a temporary sibling and renaming it over /dev/full replaced the device node.
 std::string OutputTargetProblem(const std::string& path);
 
-/// Writes content to path through a temporary sibling of its own and a rename, so a reader
-/// never sees half a file and an interrupted write leaves the old one. Throws InputError when
-/// the target is not a regular file (OutputTargetProblem), runtime_error when the write fails.
+/// Writes content to path through a temporary sibling of its own, fsync and a rename, so a
+/// reader never sees half a file and a failed or interrupted write leaves the old one. Every
+/// write, fsync and close is checked. Throws InputError when the target is not a regular file
+/// (OutputTargetProblem), WriteError naming the file and the cause when the write fails.
 /// The one way outputs are written; safe from parallel threads, even onto the same path.
 void WriteFileAtomic(const std::string& path, const std::string& content);
 

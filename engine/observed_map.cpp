@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <sstream>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -797,7 +798,10 @@ const octomap::OcTree& ObservedMap::Tree() const {
 }
 
 bool ObservedMap::WriteTree(const std::string& path) const {
-  return Tree().writeBinaryConst(path);
+  std::ostringstream bt;
+  if (!Tree().writeBinaryConst(bt)) return false;
+  WriteFileAtomic(path, bt.str());
+  return true;
 }
 
 }  // namespace skystop

@@ -91,7 +91,8 @@ class ObservedMap final : public safety::MapQuery {
   size_t FreeCells() const { return free_count_; }
   /// The OcTree of record, with inner nodes brought up to date.
   const octomap::OcTree& Tree() const;
-  /// Writes the OcTree as an OctoMap .bt file (octovis reads it); false on failure.
+  /// Writes the OcTree as an OctoMap .bt file (octovis reads it), whole or not at all
+  /// (WriteFileAtomic: WriteError when the disk refuses); false when OctoMap cannot encode it.
   bool WriteTree(const std::string& path) const;
 
   /// Read-only access for tests and tools: calls f(cx, cy, cz, known, occupied) once for

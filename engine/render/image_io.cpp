@@ -1,5 +1,9 @@
 #include "engine/render/image_io.h"
 
+#include "engine/errors.h"
+
+#include <stdexcept>
+
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #define STB_IMAGE_WRITE_STATIC
 #include <stb/stb_image_write.h>
@@ -11,8 +15,18 @@
 
 namespace skystop::render {
 
-bool WritePng(const std::string& path, int width, int height, const uint8_t* rgb) {
-  return stbi_write_png(path.c_str(), width, height, 3, rgb, width * 3) != 0;
+std::string EncodePng(int width, int height, const uint8_t* rgb) {
+  std::string png;
+  auto append = [](void* context, void* data, int size) {
+    static_cast<std::string*>(context)->append(static_cast<const char*>(data), static_cast<size_t>(size));
+  };
+  if (stbi_write_png_to_func(append, &png, width, height, 3, rgb, width * 3) == 0)
+    throw std::runtime_error("cannot encode a " + std::to_string(width) + "x" + std::to_string(height) + " PNG");
+  return png;
+}
+
+void WritePng(const std::string& path, int width, int height, const uint8_t* rgb) {
+  WriteFileAtomic(path, EncodePng(width, height, rgb));
 }
 
 bool ReadPng(const std::string& path, RgbImage* out) {

@@ -32,8 +32,8 @@ const std::vector<uint8_t>& OffscreenRenderer::Render(const Scene& scene) {
   return rgb_;
 }
 
-bool OffscreenRenderer::SavePng(const std::string& path) const {
-  return WritePng(path, width_, height_, rgb_.data());
+void OffscreenRenderer::SavePng(const std::string& path) const {
+  WritePng(path, width_, height_, rgb_.data());
 }
 
 }  // namespace skystop::render

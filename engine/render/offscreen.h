@@ -31,8 +31,8 @@ class OffscreenRenderer {
   const std::vector<uint8_t>& Render(const Scene& scene);
   /// The last rendered frame.
   const std::vector<uint8_t>& rgb() const { return rgb_; }
-  /// Writes the last frame as a PNG; false on failure.
-  bool SavePng(const std::string& path) const;
+  /// Writes the last frame as a PNG, whole or not at all (WritePng: throws on failure).
+  void SavePng(const std::string& path) const;
   /// "llvmpipe ... / 4.5 (Core Profile) Mesa ...".
   std::string Description() const { return renderer_.Description(); }
 

@@ -160,7 +160,11 @@ struct VideoWriter::Impl {
         if (opt.frames_dir) {
           char name[32];
           std::snprintf(name, sizeof name, "/frame_%06lld.png", static_cast<long long>(written.load()));
-          if (!WritePng(temp + name, opt.width, opt.height, frame.data())) Fail("cannot write " + temp + name);
+          try {
+            WritePng(temp + name, opt.width, opt.height, frame.data());
+          } catch (const std::exception& e) {
+            Fail(e.what());
+          }
         } else {
           size_t off = 0;
           while (off < frame.size()) {
@@ -318,7 +322,7 @@ void VideoWriter::Write(const uint8_t* rgb) {
   {
     std::unique_lock<std::mutex> lk(I.mu);
     I.cv_space.wait(lk, [&] { return static_cast<int>(I.queue.size()) < I.opt.queue_frames || I.failed; });
-    if (I.failed) throw std::runtime_error("video " + I.target + ": " + I.error);
+    if (I.failed) throw WriteError("video " + I.target + ": " + I.error);
     if (!I.pool.empty()) {
       buf = std::move(I.pool.back());
       I.pool.pop_back();
@@ -358,7 +362,7 @@ void VideoWriter::Finish() {
   I.done = true;
   if (!err.empty()) {
     I.RemoveTemp();
-    throw std::runtime_error("video " + I.target + ": " + err);
+    throw WriteError("video " + I.target + ": " + err);
   }
   if (!I.log.empty()) ::unlink(I.log.c_str());
 }
