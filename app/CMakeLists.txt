@@ -1,4 +1,9 @@
 add_subdirectory(game)
+# The output layer every command writes through (locks, staging, checked copies).
+add_library(skystop_output STATIC output.cpp)
+target_include_directories(skystop_output PUBLIC ${SKYSTOP_ROOT})
+target_link_libraries(skystop_output PUBLIC skystop_engine)
+
 # The falsification campaign's generators and search (no CLI, no files): a library of its
 # own so that tests can check the families directly.
 add_library(skystop_falsify STATIC falsify/families.cpp falsify/search.cpp)
@@ -9,7 +14,7 @@ target_link_libraries(skystop_falsify PUBLIC skystop_engine)
 # campaign helpers: a library so that the fuzz harnesses reach the same code.
 add_library(skystop_report STATIC report.cpp figures.cpp io.cpp campaign.cpp sweep.cpp)
 target_include_directories(skystop_report PUBLIC ${SKYSTOP_ROOT})
-target_link_libraries(skystop_report PUBLIC skystop_engine CLI11::CLI11 Threads::Threads)
+target_link_libraries(skystop_report PUBLIC skystop_output skystop_engine CLI11::CLI11 Threads::Threads)
 
 add_executable(skystop main.cpp cmd_run.cpp cmd_bench.cpp cmd_experiment.cpp
   video_capture.cpp cmd_shot.cpp

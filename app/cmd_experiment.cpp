@@ -336,14 +336,15 @@ int Experiment(const ExperimentOptions& o, const std::string& command, const std
     const std::string progress = o.out + "/.progress";
     auto done_file = [&](const Job& j) { return progress + "/" + j.Id() + ".trial.csv"; };
     size_t kept = 0;
+    OutputLock lock;
     if (o.resume) {
-      if (ResumeRunDir(o.out, "--out", "experiment", resume_key)) {
+      if (ResumeRunDir(o.out, "--out", "experiment", resume_key, &lock)) {
         std::fprintf(stderr, "skystop experiment: %s is complete; nothing to resume\n", o.out.c_str());
         return 0;
       }
       for (const Job& j : work) kept += fs::exists(done_file(j));
     } else {
-      PrepareRunDir(o.out, "--out", o.force, "experiment", command, resume_key);
+      lock = PrepareRunDir(o.out, "--out", o.force, "experiment", command, resume_key);
     }
     fs::create_directories(progress);
     fs::create_directories(o.out + "/tracks");
@@ -613,15 +614,21 @@ int Report(const ReportOptions& o, const std::string& command) {
     }
     std::vector<long long> draw;
     const std::vector<Refly> refly = PlanReflies(o.trials, meta, tracks, &draw);
-    if (in_place) PrepareOutputDir(o.out, "--out");  // regenerating a part's report where it is
-    else PrepareRunDir(o.out, "--out", o.force, "experiment", command);
+    if (o.force) RefuseOutOverParts(o.out, o.dirs, "--out");  // before anything is removed
+    for (const auto& track : tracks) RequireRegularFile(track.first, "tracks/");  // before anything is written
+    const OutputLock lock = in_place ? PrepareOutputDir(o.out, "--out")  // a part's report, where it is
+                                     : PrepareRunDir(o.out, "--out", o.force, "experiment", command);
     SortRows(meta, &trials, &stops);
     fs::create_directories(o.out + "/tracks");
     for (const auto& [src, name] : tracks) {
       const std::string dst = o.out + "/tracks/" + name;
-      if (fs::absolute(src) != fs::absolute(dst)) fs::copy_file(src, dst, fs::copy_options::overwrite_existing);
+      if (fs::absolute(src) != fs::absolute(dst)) CopyRegularFile(src, dst);  // never through a link
     }
-    FlyAgain(refly, meta, trials, o.out);
+    try {
+      FlyAgain(refly, meta, trials, o.out);
+    } catch (const Interruption& e) {
+      throw Interruption(std::string(e.what()) + (in_place ? "" : "; " + UnfinishedRunNote(o.out)));
+    }
     WriteFileAtomic(o.out + "/trials.csv", CsvText(trials));
     WriteFileAtomic(o.out + "/stops.csv", CsvText(stops));
     WriteFileAtomic(o.out + "/experiment.json", MetaJson(meta));

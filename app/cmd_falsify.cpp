@@ -107,14 +107,6 @@ VehicleLimits ProbeLimits(const std::string& scratch, const Overrides& overrides
   return v;
 }
 
-/// Moves `tmp` into place as `dir` (replacing what was there).
-void ReplaceDir(const std::string& tmp, const std::string& dir) {
-  std::error_code ec;
-  fs::remove_all(dir, ec);
-  fs::rename(tmp, dir, ec);
-  if (ec) throw std::runtime_error("cannot move " + tmp + " to " + dir + ": " + ec.message());
-}
-
 void WriteFailure(const std::string& failures_dir, const Case& c, const Run& r,
                   const std::vector<std::string>& overrides) {
   const std::string d = failures_dir + "/" + FailureDirName(c.id, MethodName(r.mode));
@@ -139,9 +131,9 @@ void WriteOutputs(const std::string& out, const FalsifyMeta& meta, CsvTable* tab
 
 /// The campaign's failures into place, its tables, report and last line, and the run
 /// directory marked complete.
-void Publish(const FalsifyOptions& o, const FalsifyMeta& meta, const std::string& failures_tmp,
+void Publish(const FalsifyOptions& o, const FalsifyMeta& meta, StagingDir* failures,
              const std::string& command, CsvTable* table) {
-  ReplaceDir(failures_tmp, o.out + "/failures");
+  failures->Publish();
   WriteOutputs(o.out, meta, table, o.quiet);
   CompleteRunDir(o.out, "falsify", command);
 }
@@ -298,7 +290,7 @@ int Falsify(const FalsifyOptions& o, const std::string& command) {
       for (const char* w : {"forest", "warehouse"}) setup.builtin_worlds.push_back(ReadFile(ResolveWorldPath(w)));
     else
       setup.builtin_worlds = {"", ""};
-    PrepareRunDir(o.out, "--out", o.force, "falsify", command);
+    const OutputLock lock = PrepareRunDir(o.out, "--out", o.force, "falsify", command);
 
     ScratchDir scratch;
     setup.scratch = scratch.path();
@@ -309,7 +301,11 @@ int Falsify(const FalsifyOptions& o, const std::string& command) {
     for (const Island& is : PlanIslands(families, o.trials))
       if (is.index % shard.count == shard.index) setup.islands.push_back(is);
     Campaign campaign(std::move(setup));
-    campaign.Run();
+    try {
+      campaign.Run();
+    } catch (const Interruption& e) {
+      throw Interruption(std::string(e.what()) + "; " + UnfinishedRunNote(o.out));
+    }
     const CampaignSetup& done = campaign.setup();
 
     FalsifyMeta meta;
@@ -327,14 +323,13 @@ int Falsify(const FalsifyOptions& o, const std::string& command) {
     for (const Override& v : done.overrides) meta.overrides.push_back(v.Text());
 
     CsvTable table{CaseColumns(), {}, {}};
-    const std::string failures_tmp = o.out + "/.failures.tmp." + std::to_string(getpid());
-    fs::create_directories(failures_tmp);
+    StagingDir failures(o.out, "failures");
     for (const Case& c : campaign.cases())
       for (const falsify::Run& r : c.runs) {
         table.rows.push_back(CaseRow(c, r));
-        if ((r.mode != safety::Method::kOff || o.record_off) && r.summary.collided) WriteFailure(failures_tmp, c, r, meta.overrides);
+        if ((r.mode != safety::Method::kOff || o.record_off) && r.summary.collided) WriteFailure(failures.path(), c, r, meta.overrides);
       }
-    Publish(o, meta, failures_tmp, command, &table);
+    Publish(o, meta, &failures, command, &table);
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "skystop falsify: %s\n", e.what());
@@ -384,17 +379,16 @@ int Merge(const FalsifyOptions& o, const std::string& command, const std::vector
       std::error_code ec;
       in_place = in_place || fs::equivalent(d, o.out, ec);
     }
-    if (in_place) PrepareOutputDir(o.out, "--out");
-    else PrepareRunDir(o.out, "--out", o.force, "falsify", command);
+    if (o.force) RefuseOutOverParts(o.out, o.merge, "--out");  // before anything is removed
+    for (const std::string& d : o.merge)  // a link, FIFO or device anywhere: refused before any copy
+      if (std::error_code ec; fs::exists(fs::symlink_status(d + "/failures", ec))) RequireRegularTree(d + "/failures");
+    const OutputLock lock = in_place ? PrepareOutputDir(o.out, "--out")
+                                     : PrepareRunDir(o.out, "--out", o.force, "falsify", command);
     meta.command = command;
-    const std::string failures_tmp = o.out + "/.failures.tmp." + std::to_string(getpid());
-    fs::create_directories(failures_tmp);
+    StagingDir failures(o.out, "failures");
     for (const std::string& d : o.merge)
-      if (fs::is_directory(d + "/failures"))
-        for (const auto& e : fs::directory_iterator(d + "/failures"))
-          fs::copy(e.path(), failures_tmp + "/" + e.path().filename().string(),
-                   fs::copy_options::recursive | fs::copy_options::overwrite_existing);
-    Publish(o, meta, failures_tmp, command, &table);
+      if (std::error_code ec; fs::exists(fs::symlink_status(d + "/failures", ec))) CopyTree(d + "/failures", failures.path());
+    Publish(o, meta, &failures, command, &table);
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "skystop falsify: %s\n", e.what());

@@ -28,12 +28,16 @@ int Params(const ParamsOptions& o) {
     if (!o.write.empty() && o.section == "fault")
       throw InputError("--section fault --write: faults have no file; they are given with --fault NAME=VALUE");
     if (!o.write.empty()) {
-      PrepareOutputDir(o.write, "--write");
-      for (const std::string& s : sections) {
-        if (!o.section.empty() && s != o.section) continue;
-        const std::string name = s == "operator" ? "operator.yaml" : s + ".yaml";
-        WriteFileAtomic(o.write + "/" + name, SectionYaml(s));
-        std::printf("wrote %s/%s\n", o.write.c_str(), name.c_str());
+      const OutputLock lock = PrepareOutputDir(o.write, "--write");
+      std::vector<std::string> names;
+      for (const std::string& s : sections)
+        if (o.section.empty() || s == o.section) names.push_back(s);
+      auto file = [&](const std::string& s) { return o.write + "/" + (s == "operator" ? "operator.yaml" : s + ".yaml"); };
+      for (const std::string& s : names)  // every target checked before the first is written
+        if (const std::string bad = OutputTargetProblem(file(s)); !bad.empty()) throw InputError(file(s) + ": " + bad);
+      for (const std::string& s : names) {
+        WriteFileAtomic(file(s), SectionYaml(s));
+        std::printf("wrote %s\n", file(s).c_str());
       }
       return 0;
     }

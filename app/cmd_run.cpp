@@ -76,7 +76,8 @@ int Run(const RunOptions& o) {
         video->AroundStops(first.Summary());
       }
     }
-    if (!o.out.empty()) PrepareRunDir(o.out, "--out", o.force, "run", o.command);
+    OutputLock lock;
+    if (!o.out.empty()) lock = PrepareRunDir(o.out, "--out", o.force, "run", o.command);
     if (!o.map_out.empty()) {
       const std::string dir = o.map_out.find('/') == std::string::npos
                                   ? "." : o.map_out.substr(0, o.map_out.rfind('/') + 1);

@@ -2,27 +2,36 @@
 // Output helpers for the commands: directories that are checked before any work starts,
 // and files that appear whole or not at all.
 
+#include "app/output.h"
+
 #include <stdexcept>
 #include <string>
 
 namespace skystop::app {
 
-/// Creates dir (and parents) and checks it is writable; throws InputError naming `flag`.
-void PrepareOutputDir(const std::string& dir, const std::string& flag);
-/// The output directory of one run (interfaces.md section 6). Created when missing. One that
-/// already holds files is refused unless `force`, which empties it first; only a directory
-/// skystop wrote (one with a manifest.json) or an empty one is ever emptied. Then writes
-/// DIR/manifest.json: {"kind", "command", "complete": false}. Throws InputError naming `flag`.
+/// Creates dir (and parents), checks it is writable and locks it (LockOutputDir); throws
+/// InputError naming `flag`. Keep the lock until the last file is written.
+[[nodiscard]] OutputLock PrepareOutputDir(const std::string& dir, const std::string& flag);
+/// The output directory of one run (interfaces.md section 6), created when missing and
+/// locked. One that already holds files is refused unless `force`, which first removes the
+/// files its manifest lists, each only if it still has the size and content hash recorded at
+/// completion (an unfinished run's manifest lists none: its regular files go); a manifest
+/// skystop did not write, a file it does not list or that changed, a link, a FIFO or a device
+/// refuses the whole directory before anything is removed. Then writes DIR/manifest.json:
+/// {"kind", "format", "command", "complete": false}. Throws InputError naming `flag`.
 /// `resume_key` (optional) is kept in the manifest for ResumeRunDir.
-void PrepareRunDir(const std::string& dir, const std::string& flag, bool force, const std::string& kind,
-                   const std::string& command, const std::string& resume_key = "");
-/// Rewrites DIR/manifest.json with "complete": true and the files the directory now holds.
+[[nodiscard]] OutputLock PrepareRunDir(const std::string& dir, const std::string& flag, bool force,
+                                       const std::string& kind, const std::string& command,
+                                       const std::string& resume_key = "");
+/// Rewrites DIR/manifest.json with "complete": true and the files the directory now holds,
+/// each with its size and content hash.
 void CompleteRunDir(const std::string& dir, const std::string& kind, const std::string& command,
                     const std::string& resume_key = "");
-/// For --resume: DIR must hold an unfinished run of `kind` with the same resume key (else
-/// InputError naming `flag`). True when that run is in fact complete (nothing to do).
+/// For --resume: DIR must hold an unfinished run of `kind` with the same resume key, and its
+/// .progress/ (when there) must be a directory of regular files, no link (else InputError
+/// naming `flag`). Locks DIR into *lock. True when that run is in fact complete (nothing to do).
 bool ResumeRunDir(const std::string& dir, const std::string& flag, const std::string& kind,
-                  const std::string& resume_key);
+                  const std::string& resume_key, OutputLock* lock);
 /// When DIR/manifest.json exists: throws InputError unless it is of `kind` and complete (an
 /// interrupted run's files are not a run). A directory without one (older runs) passes.
 void CheckRunDirComplete(const std::string& dir, const std::string& kind);

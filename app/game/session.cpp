@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include "app/output.h"
 #include "engine/assets.h"
 #include "engine/columns.h"
 #include "engine/csv.h"
@@ -125,11 +126,10 @@ std::string WriteSession(const std::string& root, const std::string& stamp, cons
   const std::string name = stamp + "-" + std::to_string(info.seed);
   fs::path dir = base / name;
   for (int k = 2; fs::exists(dir); ++k) dir = base / (name + "-" + std::to_string(k));
-  // Written into a hidden temporary directory and renamed: a session appears whole or not at all.
-  const fs::path tmp = base / ("." + dir.filename().string() + ".tmp");
-  fs::remove_all(tmp, ec);
-  fs::create_directories(tmp, ec);
-  if (ec) throw std::runtime_error("cannot create " + tmp.string() + ": " + ec.message());
+  // Staged in a hidden directory and renamed: a session appears whole or not at all, and a
+  // full disk leaves no part of one.
+  app::StagingDir staging(base.string(), dir.filename().string());
+  const fs::path tmp = staging.path();
 
   json j;
   j["format"] = info.format;
@@ -181,8 +181,7 @@ std::string WriteSession(const std::string& root, const std::string& stamp, cons
   WriteTrajectoryCsv(trial.Trajectory(), st);
   WriteFileAtomic((tmp / "state.csv").string(), st.str());
   WriteFileAtomic((tmp / "summary.json").string(), SummaryJson(trial.Summary(), 2) + "\n");
-  fs::rename(tmp, dir, ec);
-  if (ec) throw std::runtime_error("cannot create " + dir.string() + ": " + ec.message());
+  staging.Publish();
   return dir.string();
 }
 

@@ -338,8 +338,8 @@ TEST(Experiment, SweepOfTwoValuesGivesARowPerValueWhereTheModeReadsTheKey) {
                  {"--fault-sweep", "sensor.dropout"});
 }
 
-// An --out that holds a run is refused unless --force; --force empties only what skystop
-// wrote; an interrupted run (manifest not complete) is not accepted by report.
+// An --out that holds a run is refused unless --force; --force removes only what skystop
+// wrote (the files its manifest lists); an interrupted run (manifest not complete) is not accepted by report.
 TEST(Experiment, OutOverARunRefusesUnlessForceAndReportRefusesAnUnfinishedRun) {
   TempDir d;
   const std::string world = d.Write("lane.yaml", kWorld);
@@ -352,9 +352,11 @@ TEST(Experiment, OutOverARunRefusesUnlessForceAndReportRefusesAnUnfinishedRun) {
   ExpectBadInput(RunSkystop(args), {"--out", "already holds a run", "--force"});
   std::vector<std::string> forced = args;
   forced.push_back("--force");
-  std::ofstream(out + "/stale.txt") << "from before";
+  std::ofstream(out + "/stale.txt") << "from before";  // not the run's: --force leaves it, and refuses
+  ExpectBadInput(RunSkystop(forced), {"--out", "stale.txt", "not one of them"});
+  EXPECT_TRUE(fs::exists(out + "/stale.txt"));
+  fs::remove(out + "/stale.txt");
   ASSERT_EQ(RunSkystop(forced).code, 0);
-  EXPECT_FALSE(fs::exists(out + "/stale.txt")) << "--force empties the directory first";
   // A directory skystop did not write is never emptied.
   const std::string mine = d.path() + "/mine";
   fs::create_directories(mine);
