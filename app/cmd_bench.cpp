@@ -33,6 +33,9 @@ struct BenchOptions {
   int plan_trials = 0;  ///< --plans: trials per arena whose stops are replayed
 };
 
+/// What an interrupted bench keeps: it writes no file.
+constexpr const char* kBenchKept = "the benchmark writes no file; nothing was measured to the end";
+
 struct Figure {
   double sim_s = 0, wall_s = 0, map_us = 0;
   long steps = 0;
@@ -41,6 +44,7 @@ struct Figure {
 Figure Measure(const BenchOptions& o, safety::Method m, bool sensing) {
   Figure f;
   for (int i = 0; i < o.trials; ++i) {
+    ThrowIfInterrupted(kBenchKept);
     TrialConfig cfg = MakeTrialConfig(o.world, o.pilot, m, o.seed + i, 0);
     cfg.sensing = sensing;
     Trial trial(cfg);
@@ -65,6 +69,7 @@ struct ScanCost {
 ScanCost MeasureScans(const BenchOptions& o) {
   ScanCost c;
   for (int i = 0; i < o.trials; ++i) {
+    ThrowIfInterrupted(kBenchKept);
     const TrialConfig cfg = MakeTrialConfig(o.world, o.pilot, safety::Method::kOn, o.seed + i, 0);
     Trial trial(cfg);
     RangeSensor sensor(cfg.sensor, cfg.seed);
@@ -111,6 +116,7 @@ CaptureFps MeasureCapture(const BenchOptions& o, int w, int h) {
   so.height = h;
   std::vector<Eigen::Vector3d> track;
   for (int k = 0; k < kFrames; ++k) {
+    ThrowIfInterrupted(kBenchKept);
     while (!trial.Done() && trial.t() + 1e-9 < k / 30.0) trial.Step();
     track.push_back(trial.body().p_W);
     render::FrameInput in = TrialFrame(trial);
@@ -136,8 +142,10 @@ CaptureFps MeasureCapture(const BenchOptions& o, int w, int h) {
     vo.fps = 30;
     render::VideoWriter v(vo);
     const long a = WallMicros();
-    for (int k = 0; k < kFrames; ++k)
+    for (int k = 0; k < kFrames; ++k) {
+      ThrowIfInterrupted(kBenchKept);  // the writer's destructor removes its temporary
       v.Write(render_too ? renderer.Render(scenes[k]).data() : frames[static_cast<size_t>(k) % frames.size()].data());
+    }
     v.Finish();
     ::unlink(path.c_str());
     return kFrames / std::max(1e-9, (WallMicros() - a) * 1e-6);
@@ -162,6 +170,7 @@ std::vector<PlanReplay> ReplayPlans(const BenchOptions& o, const std::string& wo
   using Clock = std::chrono::steady_clock;
   std::vector<PlanReplay> out;
   for (int i = 0; i < o.plan_trials; ++i) {
+    ThrowIfInterrupted(kBenchKept);
     const TrialConfig cfg = MakeTrialConfig(world, o.pilot, safety::Method::kOn, o.seed + i, 0);
     std::vector<double> stop_t;
     {

@@ -89,10 +89,11 @@ int Run(const RunOptions& o) {
         throw InputError("--map-out " + o.map_out + ": " + bad);
     }
     if (video) video->Frame(trial);
+    const std::string kept = o.out.empty() ? "nothing was written" : "no result was written; " + UnfinishedRunNote(o.out);
     while (!trial.Done()) {
       trial.Step();
       if (video) video->Frame(trial);
-      if (trial.t() >= 0 && (std::lround(trial.t() / trial.dt()) % 25) == 0) ThrowIfInterrupted();
+      if (trial.t() >= 0 && (std::lround(trial.t() / trial.dt()) % 25) == 0) ThrowIfInterrupted(kept);
     }
     if (video) video->Finish();
     const TrialSummary& s = trial.Summary();

@@ -2,6 +2,7 @@
 // render it) and `skystop sessions` (the training log: every flight, the trend, best times).
 #include "app/campaign.h"
 #include "app/commands.h"
+#include "app/io.h"
 #include "app/game/session.h"
 #include "app/video_capture.h"
 #include "engine/errors.h"
@@ -43,6 +44,7 @@ int Replay(const ReplayOptions& o) {
           std::fprintf(stderr, "skystop replay: note: assets/%s changed since the recording\n", a.first.c_str());
     std::unique_ptr<VideoCapture> video;
     auto on_step = [&](const Trial& t) {
+      ThrowIfInterrupted(o.video.empty() ? "nothing was written" : "nothing was written (the video's temporary is removed)");
       if (o.video.empty()) return;
       if (!video) {
         VideoOptions vo = o.video_opts;

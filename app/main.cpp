@@ -105,11 +105,10 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return ParseFailure(root, e, commands, argc, argv);
   }
-  // The game's window loop takes SIGINT from SDL as a quit event; play and replay keep that
-  // (and the default action). Every other command stops cleanly on SIGINT / SIGTERM.
+  // The game's window loop takes SIGINT from SDL as a quit event; play keeps that (and the
+  // default action). Every other command, replay too, stops cleanly on SIGINT / SIGTERM.
   bool interactive = false;
-  for (const auto& c : commands)
-    interactive = interactive || (c.sub->parsed() && (c.sub->get_name() == "play" || c.sub->get_name() == "replay"));
+  for (const auto& c : commands) interactive = interactive || (c.sub->parsed() && c.sub->get_name() == "play");
   if (!interactive) skystop::app::InstallInterruptHandlers();
   try {
     for (const auto& c : commands)
