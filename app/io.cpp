@@ -226,9 +226,9 @@ bool ResumeRunDir(const std::string& dir, const std::string& flag, const std::st
   std::error_code ec;
   const std::string path = dir + "/manifest.json";
   struct stat st {};
-  if (::lstat(dir.c_str(), &st) != 0 || !fs::exists(path, ec))
+  if (::lstat(dir.c_str(), &st) == 0) *lock = LockOutputDir(dir, flag);  // first: a writer may be starting
+  if (!lock->held() || !fs::exists(path, ec))
     throw InputError(flag + " " + dir + ": --resume: no run to resume here (no manifest.json)");
-  *lock = LockOutputDir(dir, flag);
   const Manifest m = ReadManifest(path, kind);
   if (m.resume_key != resume_key)
     throw InputError(path + ": field 'command': --resume needs the same command; the run here is `" +
