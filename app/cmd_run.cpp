@@ -76,7 +76,8 @@ int Run(const RunOptions& o) {
         video->AroundStops(first.Summary());
       }
     }
-    if (!o.out.empty()) PrepareRunDir(o.out, "--out", o.force, "run", o.command);
+    OutputLock lock;
+    if (!o.out.empty()) lock = PrepareRunDir(o.out, "--out", o.force, "run", o.command);
     if (!o.map_out.empty()) {
       const std::string dir = o.map_out.find('/') == std::string::npos
                                   ? "." : o.map_out.substr(0, o.map_out.rfind('/') + 1);
@@ -88,10 +89,11 @@ int Run(const RunOptions& o) {
         throw InputError("--map-out " + o.map_out + ": " + bad);
     }
     if (video) video->Frame(trial);
+    const std::string kept = o.out.empty() ? "nothing was written" : "no result was written; " + UnfinishedRunNote(o.out);
     while (!trial.Done()) {
       trial.Step();
       if (video) video->Frame(trial);
-      if (trial.t() >= 0 && (std::lround(trial.t() / trial.dt()) % 25) == 0) ThrowIfInterrupted();
+      if (trial.t() >= 0 && (std::lround(trial.t() / trial.dt()) % 25) == 0) ThrowIfInterrupted(kept);
     }
     if (video) video->Finish();
     const TrialSummary& s = trial.Summary();
@@ -102,13 +104,8 @@ int Run(const RunOptions& o) {
       WriteFileAtomic(o.out + "/trajectory.csv", csv.str());
       CompleteRunDir(o.out, "run", o.command);
     }
-    if (!o.map_out.empty()) {
-      const std::string tmp = o.map_out + ".part";
-      if (!trial.map().WriteTree(tmp) || std::rename(tmp.c_str(), o.map_out.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        throw std::runtime_error("cannot write " + o.map_out);
-      }
-    }
+    if (!o.map_out.empty() && !trial.map().WriteTree(o.map_out))  // whole or not at all
+      throw std::runtime_error("OctoMap cannot encode the map for " + o.map_out);
     if (o.json)
       std::printf("%s\n", SummaryJson(s).c_str());
     else

@@ -105,11 +105,10 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return ParseFailure(root, e, commands, argc, argv);
   }
-  // The game's window loop takes SIGINT from SDL as a quit event; play and replay keep that
-  // (and the default action). Every other command stops cleanly on SIGINT / SIGTERM.
+  // The game's window loop takes SIGINT from SDL as a quit event; play keeps that (and the
+  // default action). Every other command, replay too, stops cleanly on SIGINT / SIGTERM.
   bool interactive = false;
-  for (const auto& c : commands)
-    interactive = interactive || (c.sub->parsed() && (c.sub->get_name() == "play" || c.sub->get_name() == "replay"));
+  for (const auto& c : commands) interactive = interactive || (c.sub->parsed() && c.sub->get_name() == "play");
   if (!interactive) skystop::app::InstallInterruptHandlers();
   try {
     for (const auto& c : commands)
@@ -120,6 +119,9 @@ int main(int argc, char** argv) {
   } catch (const skystop::InputError& e) {  // bad input a command did not catch (a shader, say)
     std::fprintf(stderr, "skystop: %s\n", e.what());
     return 2;
+  } catch (const skystop::WriteError& e) {  // a full disk, an I/O error: the environment, not a bug
+    std::fprintf(stderr, "skystop: %s; the earlier content of that file, if any, is kept\n", e.what());
+    return skystop::kExitWriteFailed;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "skystop: internal error: %s\n", e.what());
     return 1;
