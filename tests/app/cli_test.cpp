@@ -1047,12 +1047,12 @@ TEST(VehicleRadius, ParamsAndTheFalsifyReportGiveTheOneDerivedValue) {
   const Result f = RunSkystop({"falsify", "--trials", "2", "--families", "pole", "--quiet", "--out", d.path() + "/f"});
   ASSERT_EQ(f.code, 0) << f.err;
   const std::string md = Slurp(d.path() + "/f/report.md");
-  EXPECT_NE(md.find("minus the vehicle radius " + radius + " m"), std::string::npos) << radius << "\n" << md;
+  EXPECT_NE(md.find("the X reaches " + radius + " m"), std::string::npos) << radius << "\n" << md;
   // A longer arm moves it, from the same one place.
   const Result g = RunSkystop({"falsify", "--trials", "2", "--families", "pole", "--quiet", "--set",
                                "vehicle.arm_length=0.1", "--out", d.path() + "/g"});
   ASSERT_EQ(g.code, 0) << g.err;
-  EXPECT_NE(Slurp(d.path() + "/g/report.md").find("minus the vehicle radius 0.1635 m"), std::string::npos);
+  EXPECT_NE(Slurp(d.path() + "/g/report.md").find("the X reaches 0.1635 m"), std::string::npos);
 }
 
 }  // namespace issue26
