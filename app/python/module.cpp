@@ -12,6 +12,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -500,8 +501,10 @@ class Batch {
     for (size_t i = 0; i < trials_.size(); ++i) pilots_[i]->stick = sticks[i];
     const size_t n = trials_.size();
     const size_t k = std::max<size_t>(1, std::min<size_t>(n, static_cast<size_t>(threads_)));
-    auto work = [&](size_t w) {
-      for (size_t i = w; i < n; i += k)
+    // Trials cost what they fly (a held one is cheap): each thread takes the next trial.
+    std::atomic<size_t> next{0};
+    auto work = [&](size_t) {
+      for (size_t i = next++; i < n; i = next++)
         for (long s = 0; s < steps && !trials_[i]->Done(); ++s) trials_[i]->Step();
     };
     std::vector<std::thread> pool;
