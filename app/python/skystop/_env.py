@@ -151,18 +151,21 @@ class VectorEnv:
         trunc = outcome == 3
         self._dist = dist
         infos = []
+        # Plain lists: indexing them is a tenth of the cost of numpy scalars.
+        tl, sl, pl, tr, cl, st, dl, ol = (t.tolist(), state.tolist(), phase.tolist(), tracking.tolist(),
+                                          c_stop.tolist(), stops.tolist(), done.tolist(), outcome.tolist())
         for i in range(self.num_envs):
-            info = {"t": float(t[i]), "safety_state": _STATES[state[i]], "phase": _PHASES[phase[i]],
-                    "intervened": bool(tracking[i]), "c_stop_min": float(c_stop[i]),
-                    "stops_issued": int(stops[i]), "stop_issued": bool(stops[i] > self._stops[i])}
+            info = {"t": tl[i], "safety_state": _STATES[sl[i]], "phase": _PHASES[pl[i]],
+                    "intervened": bool(tr[i]), "c_stop_min": cl[i],
+                    "stops_issued": st[i], "stop_issued": st[i] > self._stops[i]}
             if info["stop_issued"]:
                 info["stop"] = self._batch.last_stop(i)
-            if state[i] == 2:
+            if sl[i] == 2:
                 info["refusal"] = self._batch.refusal(i)
-            if done[i]:
-                info["outcome"] = _OUTCOMES[outcome[i]]
+            if dl[i]:
+                info["outcome"] = _OUTCOMES[ol[i]]
                 self._ended[i] = True
-            self._stops[i] = int(stops[i])
+            self._stops[i] = st[i]
             infos.append(info)
         return obs, rew, term, trunc, infos
 
