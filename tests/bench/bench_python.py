@@ -4,7 +4,8 @@
 
 1. A trial flown by a Python callable pilot (called every control step) against the same
    trial flown by the equivalent timeline file: the callable's share of the timeline's speed.
-2. The batched env: steps per second of VectorEnv(8) on the machine's cores against Env (one).
+2. The batched env: steps per second of VectorEnv(8) on the machine's cores against one Env
+   flying the same eight trials in turn.
 Each figure is the median of alternating rounds.
 """
 import os
@@ -50,21 +51,38 @@ def callable_against_timeline(world):
         os.unlink(timeline)
 
 
-def steps_per_second(env_factory, n, steps=200):
-    env = env_factory()
-    env.reset(seed=5)
-    a = np.tile([1.5, 0.0, 0.0, 10.0], (n, 1)) if n > 1 else np.array([1.5, 0.0, 0.0, 10.0])
+def steps_per_second_one(world, seeds, steps=200):
+    """Env flying each of the seeds in turn: the same trials as the batch below."""
+    a = np.array([1.5, 0.0, 0.0, 10.0])
+    elapsed = 0.0
+    for seed in seeds:
+        env = skystop.Env(world, frame_skip=10)
+        env.reset(seed=seed)
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            env.step(a)
+        elapsed += time.perf_counter() - t0
+    return len(seeds) * steps * 10 / elapsed
+
+
+def steps_per_second_batch(world, seeds, steps=200):
+    env = skystop.VectorEnv(len(seeds), world, frame_skip=10)
+    env.reset(seed=seeds[0])  # env i flies seeds[0] + i
+    a = np.tile([1.5, 0.0, 0.0, 10.0], (len(seeds), 1))
     t0 = time.perf_counter()
     for _ in range(steps):
         env.step(a)
-    return n * steps * env.frame_skip / (time.perf_counter() - t0)
+    return len(seeds) * steps * 10 / (time.perf_counter() - t0)
 
 
 def batched(world):
+    # The same eight trials both ways: trials differ in cost (seed 5 alone is 25 % cheaper
+    # than the mean of 5-12), so one Env on one seed is not the batch's baseline.
+    seeds = list(range(5, 13))
     one, eight = [], []
     for _ in range(ROUNDS):
-        one.append(steps_per_second(lambda: skystop.Env(world, frame_skip=10), 1))
-        eight.append(steps_per_second(lambda: skystop.VectorEnv(8, world, frame_skip=10), 8))
+        one.append(steps_per_second_one(world, seeds))
+        eight.append(steps_per_second_batch(world, seeds))
     return statistics.median(one), statistics.median(eight)
 
 
