@@ -3,6 +3,7 @@
 // render::FrameInput, for the video capture and the game alike (the game then puts in its
 // interpolated pose; each adds its own voxels, track and HUD lines).
 
+#include "engine/guidance.h"
 #include "engine/render/frame.h"
 #include "engine/trial.h"
 
@@ -11,8 +12,8 @@
 
 namespace skystop::app {
 
-/// Directions the guidance judges while held (every 22.5 degrees).
-constexpr int kGuidanceSectors = 16;
+/// Directions the guidance judges while held (every 22.5 degrees; engine/guidance.h).
+using ::skystop::kGuidanceSectors;
 
 /// The accepted pushes of the last hold asked about, kept while nothing they depend on has
 /// changed: the hold (the stop's index and start), and the map (it only grows, so equal cell
@@ -43,12 +44,8 @@ inline render::Guidance TrialGuidance(const Trial& trial, GuidanceCache* cache =
     g.accepted = cache->accepted;
     return g;
   }
-  const double speed = trial.config().vehicle.teleop.forward_speed;
-  for (int k = 0; k < kGuidanceSectors; ++k) {
-    const double a = 2.0 * 3.14159265358979323846 * k / kGuidanceSectors;
-    const Eigen::Vector3d v(speed * std::cos(a), speed * std::sin(a), 0.0);
-    g.accepted.push_back(sup.JudgeHandBack(v, trial.map()).accept ? 1 : 0);
-  }
+  // The same verdicts the `trained` pilot sees (PilotView::handback_sectors).
+  g.accepted = HandBackSectors(sup, trial.map(), trial.config().vehicle.teleop.forward_speed);
   if (cache) *cache = GuidanceCache{sup.stops_issued(), sup.hold_start_t(), occupied, free, g.accepted};
   return g;
 }

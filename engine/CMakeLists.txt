@@ -8,7 +8,7 @@ target_link_libraries(skystop_world PUBLIC Eigen3::Eigen yaml-cpp PRIVATE PkgCon
 # The simulation: physics, vehicle, control, pilots, sensing, observed map, trials.
 add_library(skystop_engine
   vehicle.cpp controller.cpp collision_shapes.cpp physics.cpp hull_clearance.cpp pilots.cpp sensor.cpp
-  observed_map.cpp trial.cpp param_table.cpp columns.cpp)
+  observed_map.cpp trial.cpp param_table.cpp columns.cpp guidance.cpp)
 target_include_directories(skystop_engine PUBLIC ${SKYSTOP_ROOT} ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(skystop_engine PUBLIC skystop_world skystop_safety PkgConfig::BULLET
   ${OCTOMAP_LIBRARIES} nlohmann_json::nlohmann_json)

@@ -3,6 +3,7 @@
 #include "engine/angles.h"
 #include "engine/assets.h"
 #include "engine/errors.h"
+#include "engine/guidance.h"
 #include "engine/param_table.h"
 #include "safety/random.h"
 #include "engine/yaml_reader.h"
@@ -146,15 +147,17 @@ std::unique_ptr<Pilot> LoadWaypoints(const YamlReader& r) {
 /// underestimates, reacts after a delay, and its sticks are noisy. When the safety module
 /// takes over it lets go of the sticks, yaws in place towards free space, and flies on
 /// at its normal speed, as the paper's operators did (a caution slow-down is optional).
+/// `trained`: the same model, flown as the trainee guidance teaches while held (GuidedHold);
+/// with no hold it flies exactly as the operator does for the same seed.
 class OperatorPilot final : public Pilot {
  public:
-  OperatorPilot(const OperatorParams& p, uint64_t seed, const VehicleParams& v)
-      : p_(p), vehicle_(v), rng_(MixSeed(seed, 0x09E7A70Full)) {
+  OperatorPilot(const OperatorParams& p, uint64_t seed, const VehicleParams& v, bool trained = false)
+      : p_(p), vehicle_(v), rng_(MixSeed(seed, 0x09E7A70Full)), trained_(trained) {
     lookahead_ = std::max(p.lookahead_min, p.lookahead + rng_.Uniform(-1, 1) * p.lookahead_spread);
     margin_ = p.margin + rng_.Uniform(-1, 1) * p.margin_spread;
     speed_factor_ = rng_.Uniform(p.speed_factor_min, p.speed_factor_max);
   }
-  std::string Kind() const override { return "operator"; }
+  std::string Kind() const override { return trained_ ? "trained" : "operator"; }
   std::unique_ptr<Pilot> Clone() const override { return std::make_unique<OperatorPilot>(*this); }
 
   StickCommand Command(const PilotView& view) override {
@@ -211,6 +214,7 @@ class OperatorPilot final : public Pilot {
       was_stopped_ = true;
       caution_until_ = v.t + p_.caution_time;
       c.up = 0;
+      if (trained_) return GuidedHold(v, target, c);
       if (v.safety_state == safety::SupervisorState::kStopping) {
         have_escape_heading_ = false;
         return c;
@@ -298,6 +302,64 @@ class OperatorPilot final : public Pilot {
     c.left = std::clamp(c.left + focus * noise_[1], -tp.lateral_speed, tp.lateral_speed);
     c.yaw_rate = std::clamp(c.yaw_rate + p_.noise_yaw_scale * focus * noise_[2], -tp.yaw_rate, tp.yaw_rate);
     c.forward = std::clamp(c.forward, -tp.forward_speed, std::max(tp.forward_speed, p_.speed));
+    if (trained_ && v.t < commit_until_) {
+      // Just handed back: the trained pilot flies on the way it pushed (the accepted arrow),
+      // whatever its heading, while it yaws round to it: the stick turned by the heading error.
+      const double rel = WrapAngle(escape_heading_ - v.yaw), f = c.forward, l = c.left;
+      c.forward = std::clamp(f * std::cos(rel) - l * std::sin(rel), -tp.forward_speed, tp.forward_speed);
+      c.left = std::clamp(f * std::sin(rel) + l * std::cos(rel), -tp.lateral_speed, tp.lateral_speed);
+    }
+    return c;
+  }
+
+  /// Held, as the trainee guidance teaches: sticks centred while the banner says "release the
+  /// sticks" (stopping, or held before the supervisor has seen them centred), then a push at
+  /// recovery_speed_fraction of its speed along the accepted arrow nearest the way to its
+  /// target, without yawing. An arrow still refused after recovery_give_up is passed over for
+  /// the rest of this stop; with no arrow accepted it yaws in place to look around. `c` holds
+  /// the climb stick already zeroed.
+  StickCommand GuidedHold(const PilotView& v, const Eigen::Vector3d& target, StickCommand c) {
+    const bool push = v.safety_state == safety::SupervisorState::kHolding &&
+                      (v.safety_phase == safety::Phase::kNeutralHold || v.safety_phase == safety::Phase::kRefused);
+    if (v.safety_state == safety::SupervisorState::kStopping) passed_over_ = 0;  // a new stop
+    if (!push || !v.handback_sectors) {
+      have_escape_heading_ = false;
+      refused_since_ = -1.0;
+      return c;
+    }
+    if (v.safety_phase != safety::Phase::kRefused || !have_escape_heading_) {
+      refused_since_ = -1.0;
+    } else if (refused_since_ < 0) {
+      refused_since_ = v.t;
+    } else if (v.t - refused_since_ > p_.recovery_give_up) {
+      passed_over_ |= 1u << push_sector_;
+      refused_since_ = -1.0;
+    }
+    const std::vector<int8_t> accepted = v.handback_sectors();
+    const Eigen::Vector3d d = target - v.body.p_W;
+    const double want = std::atan2(d.y(), d.x());
+    int best = -1;
+    double best_err = 0.0;
+    for (int k = 0; k < static_cast<int>(accepted.size()); ++k) {
+      if (!accepted[static_cast<size_t>(k)] || (passed_over_ >> k & 1u)) continue;
+      const double err = std::fabs(WrapAngle(GuidanceSectorYaw(k) - want));
+      if (best < 0 || err < best_err) best = k, best_err = err;
+    }
+    const TeleopParams& tp = vehicle_.teleop;
+    if (best < 0) {
+      // "No way is clear here: yaw to look around": towards the target's side.
+      have_escape_heading_ = false;
+      const double side = WrapAngle(want - v.yaw) >= 0 ? 1.0 : -1.0;
+      c.yaw_rate = side * std::min(tp.yaw_rate, p_.yaw_gain * p_.recovery_yaw_boost * p_.recovery_turnaround_step);
+      return c;
+    }
+    if (!have_escape_heading_ || push_sector_ != best) refused_since_ = -1.0;
+    push_sector_ = best;
+    escape_heading_ = GuidanceSectorYaw(best);
+    have_escape_heading_ = true;  // on hand-back: commit_time flying this way
+    const double rel = WrapAngle(escape_heading_ - v.yaw), s = p_.recovery_speed_fraction * p_.speed;
+    c.forward = s * std::cos(rel);
+    c.left = s * std::sin(rel);
     return c;
   }
 
@@ -335,13 +397,19 @@ class OperatorPilot final : public Pilot {
   double commit_until_ = -1.0;
   double aligned_since_ = -1.0;
   double caution_until_ = -1.0;
+  // The trained pilot's hold (GuidedHold).
+  bool trained_ = false;
+  int push_sector_ = 0;        ///< the arrow it pushes
+  uint32_t passed_over_ = 0;   ///< arrows still refused after recovery_give_up, this stop
+  double refused_since_ = -1.0;
 };
+static_assert(kGuidanceSectors <= 32, "passed_over_ is a 32-bit set of sectors");
 
 std::unique_ptr<Pilot> LoadOperator(const YAML::Node& root, const std::string& file, uint64_t seed,
-                                    const VehicleParams& v, const Overrides& overrides) {
+                                    const VehicleParams& v, const Overrides& overrides, bool trained) {
   // Every field from the parameter table (engine/param_table.cpp: ranges, units, meanings).
   return std::make_unique<OperatorPilot>(
-      ReadOperatorParams(root, file, {"type", "description", "takeover"}, overrides), seed, v);
+      ReadOperatorParams(root, file, {"type", "description", "takeover"}, overrides), seed, v, trained);
 }
 
 }  // namespace
@@ -363,14 +431,15 @@ std::unique_ptr<Pilot> MakePilot(const std::string& name, uint64_t seed, const V
   const YAML::Node root = YamlReader::LoadFile(file);
   const YamlReader r(root, file);
   const std::string type = r.String("type");
-  if (type != "operator" && !overrides.empty())
+  const bool model = type == "operator" || type == "trained";  // the operator model's parameters
+  if (!model && !overrides.empty())
     throw InputError("--set " + overrides.front().Text() + ": the pilot " + file +
                      " is not the operator model (type " + type + "); operator.* needs --pilot operator or a type: operator file");
   std::unique_ptr<Pilot> pilot;
   if (type == "timeline") pilot = LoadTimeline(r);
   else if (type == "waypoints") pilot = LoadWaypoints(r);
-  else if (type == "operator") pilot = LoadOperator(root, file, seed, v, overrides);
-  else r.Fail("type", "expected timeline, waypoints or operator, got '" + type + "'");
+  else if (model) pilot = LoadOperator(root, file, seed, v, overrides, type == "trained");
+  else r.Fail("type", "expected timeline, waypoints, operator or trained, got '" + type + "'");
   if (!r.Has("takeover")) return pilot;
   const YamlReader t = r.Child("takeover");
   t.RequireKeys({"at", "commands"});

@@ -1,7 +1,8 @@
 #pragma once
 // Pilots produce the operator's stick commands (interfaces.md section 3): a velocity in the
 // vehicle's heading frame (forward, left, up) and a yaw rate. Built-in kinds: timeline
-// (raw stick inputs), waypoints (blind to obstacles), and operator (a human-like model).
+// (raw stick inputs), waypoints (blind to obstacles), operator (a human-like model), and
+// trained (the operator model, holds handled as the trainee guidance teaches).
 
 #include "engine/controller.h"
 #include "engine/override.h"
@@ -9,6 +10,7 @@
 #include "safety/supervisor.h"
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,8 +28,8 @@ struct StickCommand {
 /// Turns a heading-frame stick command into the world-frame velocity command.
 safety::VelocityCommand ToWorld(const StickCommand& cmd, double yaw);
 
-/// What a pilot may look at: the true vehicle state and arena (a human sees the screen), and
-/// whether the safety module has taken over.
+/// What a pilot may look at: the true vehicle state and arena (a human sees the screen),
+/// whether the safety module has taken over, and the guidance the game shows while held.
 struct PilotView {
   double t = 0.0;
   BodyState body;
@@ -35,13 +37,20 @@ struct PilotView {
   const World* world = nullptr;
   const WorldIndex* index = nullptr;
   safety::SupervisorState safety_state = safety::SupervisorState::kMonitoring;
+  /// The supervisor's phase of the latest step: what the guidance banner says ("release the
+  /// sticks" while kAwaitNeutral, "push toward a green arrow" once kNeutralHold).
+  safety::Phase safety_phase = safety::Phase::kFree;
+  /// While held: the guidance's arrows, the hand-back rule's verdict per direction sector
+  /// (engine/guidance.h HandBackSectors: 1 accepted, 0 refused; empty when not held). Judged
+  /// only when called, and calling changes nothing; empty function: no guidance.
+  std::function<std::vector<int8_t>()> handback_sectors;
 };
 
 /// A source of stick commands, stepped at the control rate.
 class Pilot {
  public:
   virtual ~Pilot() = default;
-  /// "timeline", "waypoints", "operator", or the file's type.
+  /// "timeline", "waypoints", "operator", "trained", or the file's type.
   virtual std::string Kind() const = 0;
   virtual StickCommand Command(const PilotView& view) = 0;
   /// A copy that goes on from here exactly as this one would (a trial's saved state holds
@@ -72,11 +81,12 @@ class PilotHolder {
 /// Resolves a built-in name ("operator", "timeline"... see pilots.cpp) or loads a pilot file.
 /// `seed` drives the operator model's per-trial variation and noise. Throws InputError.
 /// `overrides`: the `--set operator.KEY=V` in force; refused unless the pilot is the operator
-/// model (type operator).
+/// model (type operator or trained).
 std::unique_ptr<Pilot> MakePilot(const std::string& name_or_path, uint64_t seed,
                                  const VehicleParams& vehicle, const Overrides& overrides = {});
 
-/// The human-like operator model's parameters (pilot file `type: operator`).
+/// The human-like operator model's parameters (pilot file `type: operator`, and `type: trained`:
+/// the same model and parameters, holds flown as the guidance teaches).
 struct OperatorParams {
   double speed = 2.0;            ///< cruise speed (m/s), capped at full stick forward
   double altitude = 1.6;         ///< cruise altitude (m); NaN: keep the start altitude

@@ -1,6 +1,7 @@
 #include "engine/trial.h"
 
 #include "engine/errors.h"
+#include "engine/guidance.h"
 #include "engine/assets.h"
 #include "engine/param_table.h"
 
@@ -229,6 +230,10 @@ void Trial::AskPilot() {
   view.world = &config_.world;
   view.index = &index_;
   view.safety_state = s_.supervisor.state();
+  view.safety_phase = s_.supervisor.phase();
+  view.handback_sectors = [this] {
+    return HandBackSectors(s_.supervisor, s_.map, config_.vehicle.teleop.forward_speed);
+  };
   s_.stick = s_.pilot->Command(view);
   if (s_.t + 1e-9 >= config_.faults.gamepad_unplug_at) s_.stick = StickCommand{};  // the pad is gone: neutral
   s_.pilot_cmd = ToWorld(s_.stick, s_.vstate.yaw);

@@ -11,6 +11,10 @@ skystop_add_test(engine_hull_tests
 skystop_add_test(engine_closed_loop_tests
   SOURCES closed_loop_test.cpp
   LIBS skystop_engine)
+# The `trained` pilot: the operator model flying holds as the trainee guidance teaches.
+skystop_add_test(engine_trained_pilot_tests
+  SOURCES trained_pilot_test.cpp
+  LIBS skystop_engine)
 skystop_add_test(engine_safety_net_tests
   SOURCES safety_net_test.cpp
   LIBS skystop_engine)
