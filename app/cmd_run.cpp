@@ -123,7 +123,7 @@ void RegisterRun(CLI::App& root, std::vector<Command>* commands) {
   auto o = std::make_shared<RunOptions>();
   CLI::App* sub = root.add_subcommand("run", "Fly one headless trial and print its summary");
   sub->add_option("--world", o->world, "built-in world (forest, warehouse, thicket) or a world file")->required();
-  sub->add_option("--pilot", o->pilot, "built-in pilot (operator, careful) or a pilot file")->capture_default_str();
+  sub->add_option("--pilot", o->pilot, "built-in pilot (operator, trained, careful) or a pilot file")->capture_default_str();
   sub->add_option("--safety", o->safety, "off | on (the paper's method) | brake | limiter")
       ->capture_default_str();
   sub->add_option("--seed", o->seed, "seeds everything random in the trial")->check(SeedCheck())->capture_default_str();
