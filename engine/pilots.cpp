@@ -199,9 +199,9 @@ class OperatorPilot final : public Pilot {
   }
 
   StickCommand Think(const PilotView& v) {
-    // Long (102 lines) because: one decision of the calibrated operator in its order (noise, climb,
-    // recovery yaw, dodge, speed, goal); each stage's constants are named in OperatorParams and
-    // unit-tested.
+    // Long (110 lines) because: one decision of the calibrated operator in its order (noise, climb,
+    // recovery yaw, dodge, speed, goal, the trained pilot's way on after a hand-back); each stage's
+    // constants are named in OperatorParams and unit-tested.
     UpdateNoise(p_.think_period);
     const TeleopParams& tp = vehicle_.teleop;
     const double need = vehicle_.Radius() + margin_;
