@@ -30,6 +30,7 @@ struct BenchOptions {
   int trials = 3;
   uint64_t seed = 1;
   bool capture = false;
+  int capture_s = 5;  ///< --capture-seconds: the length of the captured stretch
   int plan_trials = 0;  ///< --plans: trials per arena whose stops are replayed
 };
 
@@ -97,7 +98,8 @@ ScanCost MeasureScans(const BenchOptions& o) {
   return c;
 }
 
-/// Offscreen capture at one size, and its two parts alone: the scenes of 5 s of the bench
+/// Offscreen capture at one size, and its two parts alone: the scenes of the first
+/// --capture-seconds (5 by default) of the bench
 /// trial (30 fps, safety on, with its overlay) rendered only; the same number of frames
 /// encoded only (H.264 by ffmpeg, on the writer's thread as in a capture); and both, as
 /// `run --video` does them. Frames per second of each.
@@ -108,7 +110,7 @@ struct CaptureFps {
 CaptureFps MeasureCapture(const BenchOptions& o, int w, int h) {
   const TrialConfig cfg = MakeTrialConfig(o.world, o.pilot, safety::Method::kOn, o.seed, 0);
   Trial trial(cfg);
-  constexpr int kFrames = 150;
+  const int kFrames = 30 * o.capture_s;
   std::vector<render::Scene> scenes(kFrames);
   render::CameraRig rig;
   render::SceneOptions so;
@@ -130,7 +132,7 @@ CaptureFps MeasureCapture(const BenchOptions& o, int w, int h) {
   long t0 = WallMicros();
   for (int k = 0; k < kFrames; ++k) {
     const std::vector<uint8_t>& rgb = renderer.Render(scenes[k]);
-    if (k % 10 == 0) frames.push_back(rgb);  // 15 distinct frames for the encode-only pass
+    if (k % 10 == 0) frames.push_back(rgb);  // a tenth of them, distinct, for the encode-only pass
   }
   f.render = kFrames / std::max(1e-9, (WallMicros() - t0) * 1e-6);
   const std::string path = "/tmp/skystop-bench-capture-" + std::to_string(::getpid()) + ".mp4";
@@ -296,7 +298,7 @@ int Bench(const BenchOptions& o) {
     std::printf("  %-58s %8.1fx   (limit 1x)\n", "map update / the raycasts it integrates, per scan",
                 insert_ms / std::max(take_ms, 1e-9));
     if (o.capture) {
-      std::printf("\noffscreen capture (5 s of the bench trial, safety on, 30 fps; fps, wall clock):\n");
+      std::printf("\noffscreen capture (%d s of the bench trial, safety on, 30 fps; fps, wall clock):\n", o.capture_s);
       std::printf("  %-12s %10s %12s %12s %22s %22s\n", "size", "capture", "render only", "encode only",
                   "render / capture", "encode / capture");
       for (const auto& [w, h] : {std::pair<int, int>{640, 480}, std::pair<int, int>{1280, 720}}) {
@@ -326,6 +328,8 @@ void RegisterBench(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--trials", o->trials, "trials per configuration")->check(IntRangeCheck(1, 10000))->capture_default_str();
   sub->add_option("--seed", o->seed, "first seed")->check(SeedCheck())->capture_default_str();
   sub->add_flag("--capture", o->capture, "also time offscreen capture at 640x480 and 1280x720, and its render and encode apart");
+  sub->add_option("--capture-seconds", o->capture_s, "with --capture: seconds of the trial captured at 30 fps")
+      ->check(IntRangeCheck(1, 600))->capture_default_str();
   sub->add_option("--plans", o->plan_trials,
                   "also replay the stop plans of N trials per arena (forest, warehouse), timed by phase")
       ->check(IntRangeCheck(0, 10000));

@@ -19,6 +19,7 @@
 #include <functional>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -333,21 +334,22 @@ int Experiment(const ExperimentOptions& o, const std::string& command, const std
     // Each finished trial's rows go to DIR/.progress/ at once (tracks to tracks/); the
     // tables are assembled from there, so an interrupted run can be finished by --resume
     // and gives the same files as one that was not interrupted.
-    const std::string progress = o.out + "/.progress";
-    auto done_file = [&](const Job& j) { return progress + "/" + j.Id() + ".trial.csv"; };
-    size_t kept = 0;
-    OutputLock lock;
+    RunDir out;
     if (o.resume) {
-      if (ResumeRunDir(o.out, "--out", "experiment", resume_key, &lock)) {
+      if (ResumeRunDir(o.out, "--out", "experiment", resume_key, &out)) {
         std::fprintf(stderr, "skystop experiment: %s is complete; nothing to resume\n", o.out.c_str());
         return 0;
       }
-      for (const Job& j : work) kept += fs::exists(done_file(j));
     } else {
-      lock = PrepareRunDir(o.out, "--out", o.force, "experiment", command, resume_key);
+      out = PrepareRunDir(o.out, "--out", o.force, "experiment", command, resume_key, /*resumable=*/true);
     }
+    const std::string progress = out.work() + "/.progress";
+    auto done_file = [&](const Job& j) { return progress + "/" + j.Id() + ".trial.csv"; };
+    size_t kept = 0;
+    if (o.resume)
+      for (const Job& j : work) kept += fs::exists(done_file(j));
     fs::create_directories(progress);
-    fs::create_directories(o.out + "/tracks");
+    fs::create_directories(out.work() + "/tracks");
     std::vector<size_t> todo;
     for (size_t k = 0; k < work.size(); ++k)
       if (!o.resume || !fs::exists(done_file(work[k]))) todo.push_back(k);
@@ -375,7 +377,7 @@ int Experiment(const ExperimentOptions& o, const std::string& command, const std
       Result res;
       RunJob(job, o.pilot, point_overrides[job.point], &res);
       const std::vector<std::string> point = PointCells(MethodName(job.mode), meta.sweep, plan.points[job.point]);
-      WriteJobProgress(job, res, point, trial_header, stop_header, o.out, done_file(job));
+      WriteJobProgress(job, res, point, trial_header, stop_header, out.work(), done_file(job));
       success += res.summary.outcome == "success";
       if (++finished == sigint_after) std::raise(SIGINT);
     }, o.quiet, status, t0, kept, work.size());
@@ -386,11 +388,11 @@ int Experiment(const ExperimentOptions& o, const std::string& command, const std
     if (!o.quiet) FinishProgress(work.size(), work.size(), status(), t0);
     meta.wall_s = (WallMicros() - t0) * 1e-6;
 
-    AssembleTables(meta, work, trial_header, stop_header, done_file, o.out);
-    WriteReport(o.out, meta);
+    AssembleTables(meta, work, trial_header, stop_header, done_file, out.work());
+    WriteReport(out.work(), meta);
     std::error_code ec;
     fs::remove_all(progress, ec);
-    CompleteRunDir(o.out, "experiment", command, resume_key);
+    out.Commit();
     if (!o.quiet)
       std::fprintf(stderr, "skystop experiment: %zu trials in %.1f s; report in %s/report.md\n",
                    work.size(), meta.wall_s, o.out.c_str());
@@ -601,7 +603,10 @@ void FlyAgain(const std::vector<Refly>& refly, const ExperimentMeta& meta, const
 int Report(const ReportOptions& o, const std::string& command) {
   try {
     if (o.dirs.empty()) throw InputError("expected at least one experiment directory");
-    // Read and check every part before writing anything.
+    // Read and check every part before writing anything, each under its read lock (held to
+    // the end: the tracks are copied from it last), so that no part changes runs meanwhile.
+    std::vector<std::unique_ptr<ReadLock>> reading;
+    for (const std::string& d : o.dirs) reading.push_back(std::make_unique<ReadLock>(d));
     Parts parts = ReadParts(o.dirs);
     ExperimentMeta& meta = parts.meta;
     CsvTable &trials = parts.trials, &stops = parts.stops;
@@ -617,24 +622,24 @@ int Report(const ReportOptions& o, const std::string& command) {
     const std::vector<Refly> refly = PlanReflies(o.trials, meta, tracks, &draw);
     if (o.force) RefuseOutOverParts(o.out, o.dirs, "--out");  // before anything is removed
     for (const auto& track : tracks) RequireRegularFile(track.first, "tracks/");  // before anything is written
-    const OutputLock lock = in_place ? PrepareOutputDir(o.out, "--out")  // a part's report, where it is
-                                     : PrepareRunDir(o.out, "--out", o.force, "experiment", command);
+    RunDir out = in_place ? InPlaceRunDir(o.out, "--out", "experiment", command)  // a part's report, where it is
+                          : PrepareRunDir(o.out, "--out", o.force, "experiment", command);
     SortRows(meta, &trials, &stops);
-    fs::create_directories(o.out + "/tracks");
+    fs::create_directories(out.work() + "/tracks");
     for (const auto& [src, name] : tracks) {
-      const std::string dst = o.out + "/tracks/" + name;
+      const std::string dst = out.work() + "/tracks/" + name;
       if (fs::absolute(src) != fs::absolute(dst)) CopyRegularFile(src, dst);  // never through a link
     }
     try {
-      FlyAgain(refly, meta, trials, o.out);
+      FlyAgain(refly, meta, trials, out.work());
     } catch (const Interruption& e) {
-      throw Interruption(std::string(e.what()) + (in_place ? "" : "; " + UnfinishedRunNote(o.out)));
+      throw Interruption(std::string(e.what()) + "; " + out.KeptNote());
     }
-    WriteFileAtomic(o.out + "/trials.csv", CsvText(trials));
-    WriteFileAtomic(o.out + "/stops.csv", CsvText(stops));
-    WriteFileAtomic(o.out + "/experiment.json", MetaJson(meta));
-    WriteReport(o.out, meta, draw);
-    CompleteRunDir(o.out, "experiment", command);
+    WriteFileAtomic(out.work() + "/trials.csv", CsvText(trials));
+    WriteFileAtomic(out.work() + "/stops.csv", CsvText(stops));
+    WriteFileAtomic(out.work() + "/experiment.json", MetaJson(meta));
+    WriteReport(out.work(), meta, draw);
+    out.Commit();
     std::fprintf(stderr, "skystop report: %zu trials from %zu parts; report in %s/report.md\n",
                  trials.rows.size(), o.dirs.size(), o.out.c_str());
     return 0;

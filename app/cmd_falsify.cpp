@@ -131,11 +131,9 @@ void WriteOutputs(const std::string& out, const FalsifyMeta& meta, CsvTable* tab
 
 /// The campaign's failures into place, its tables, report and last line, and the run
 /// directory marked complete.
-void Publish(const FalsifyOptions& o, const FalsifyMeta& meta, StagingDir* failures,
-             const std::string& command, CsvTable* table) {
-  failures->Publish();
-  WriteOutputs(o.out, meta, table, o.quiet);
-  CompleteRunDir(o.out, "falsify", command);
+void Publish(const FalsifyOptions& o, const FalsifyMeta& meta, RunDir* out, CsvTable* table) {
+  WriteOutputs(out->work(), meta, table, o.quiet);
+  out->Commit();
 }
 
 /// What a campaign flies, fixed before it starts.
@@ -291,7 +289,7 @@ int Falsify(const FalsifyOptions& o, const std::string& command) {
       for (const char* w : {"forest", "warehouse"}) setup.builtin_worlds.push_back(ReadFile(ResolveWorldPath(w)));
     else
       setup.builtin_worlds = {"", ""};
-    const OutputLock lock = PrepareRunDir(o.out, "--out", o.force, "falsify", command);
+    RunDir out = PrepareRunDir(o.out, "--out", o.force, "falsify", command);
 
     ScratchDir scratch;
     setup.scratch = scratch.path();
@@ -305,7 +303,7 @@ int Falsify(const FalsifyOptions& o, const std::string& command) {
     try {
       campaign.Run();
     } catch (const Interruption& e) {
-      throw Interruption(std::string(e.what()) + "; " + UnfinishedRunNote(o.out));
+      throw Interruption(std::string(e.what()) + "; " + out.KeptNote());
     }
     const CampaignSetup& done = campaign.setup();
 
@@ -324,13 +322,14 @@ int Falsify(const FalsifyOptions& o, const std::string& command) {
     for (const Override& v : done.overrides) meta.overrides.push_back(v.Text());
 
     CsvTable table{CaseColumns(), {}, {}};
-    StagingDir failures(o.out, "failures");
+    const std::string failures = out.work() + "/failures";
+    fs::create_directories(failures);
     for (const Case& c : campaign.cases())
       for (const falsify::Run& r : c.runs) {
         table.rows.push_back(CaseRow(c, r));
-        if ((r.mode != safety::Method::kOff || o.record_off) && r.summary.collided) WriteFailure(failures.path(), c, r, meta.overrides);
+        if ((r.mode != safety::Method::kOff || o.record_off) && r.summary.collided) WriteFailure(failures, c, r, meta.overrides);
       }
-    Publish(o, meta, &failures, command, &table);
+    Publish(o, meta, &out, &table);
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "skystop falsify: %s\n", e.what());
@@ -346,6 +345,8 @@ int Merge(const FalsifyOptions& o, const std::string& command, const std::vector
     FalsifyMeta meta;
     CsvTable table;
     std::set<std::string> keys, shards;
+    std::vector<std::unique_ptr<ReadLock>> reading;  // each part read as one run, to the last copy
+    for (const std::string& d : o.merge) reading.push_back(std::make_unique<ReadLock>(d));
     for (size_t i = 0; i < o.merge.size(); ++i) {
       const std::string& d = o.merge[i];
       CheckRunDirComplete(d, "falsify");
@@ -384,13 +385,15 @@ int Merge(const FalsifyOptions& o, const std::string& command, const std::vector
     if (o.force) RefuseOutOverParts(o.out, o.merge, "--out");  // before anything is removed
     for (const std::string& d : o.merge)  // a link, FIFO or device anywhere: refused before any copy
       if (std::error_code ec; fs::exists(fs::symlink_status(d + "/failures", ec))) RequireRegularTree(d + "/failures");
-    const OutputLock lock = in_place ? PrepareOutputDir(o.out, "--out")
-                                     : PrepareRunDir(o.out, "--out", o.force, "falsify", command);
+    RunDir out = in_place ? InPlaceRunDir(o.out, "--out", "falsify", command)
+                          : PrepareRunDir(o.out, "--out", o.force, "falsify", command);
     meta.command = command;
-    StagingDir failures(o.out, "failures");
+    // Staged whole (in place, beside the part's own failures, which are copied in too).
+    StagingDir failures(out.work(), "failures");
     for (const std::string& d : o.merge)
       if (std::error_code ec; fs::exists(fs::symlink_status(d + "/failures", ec))) CopyTree(d + "/failures", failures.path());
-    Publish(o, meta, &failures, command, &table);
+    failures.Publish();
+    Publish(o, meta, &out, &table);
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "skystop falsify: %s\n", e.what());

@@ -19,6 +19,7 @@
 #include <SDL.h>
 
 #include <spawn.h>
+#include <csignal>
 #include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -236,6 +237,18 @@ class VideoJobs {
     return "";
   }
   bool busy() const { return !jobs_.empty(); }
+  /// Stops the videos still being made (SIGTERM: each removes its temporary) and waits for
+  /// them; returns how many were stopped.
+  size_t StopAll() {
+    for (const Job& j : jobs_) kill(j.pid, SIGTERM);
+    const size_t n = jobs_.size();
+    for (const Job& j : jobs_) {
+      int status = 0;
+      waitpid(j.pid, &status, 0);
+    }
+    jobs_.clear();
+    return n;
+  }
 
  private:
   static std::string SelfExe() {
@@ -258,6 +271,10 @@ long RunFrames(const PlayOptions& o, game::Game* game, render::SdlWindow* win, I
   long frame = 0;
   const long bench_frames = o.frames > 0 ? o.frames : 600;
   while (game->phase() != game::Phase::kQuit) {
+    if (Interrupted()) {  // SIGINT / SIGTERM: a flight in progress ends as a quit, recorded
+      game->Quit();
+      break;
+    }
     SDL_Event e;  // every pending event, then one sample for this frame
     bool quit = false;
     while (SDL_PollEvent(&e)) {
@@ -315,6 +332,8 @@ int Play(const PlayOptions& o) {
     if (!o.script.empty()) script = std::make_unique<game::ScriptInput>(o.script);
     game::Game game(GameOptionsFrom(o));  // loads the arena: a bad --world fails here, before any window
 
+    // SIGINT and SIGTERM stay ours (main's flag, polled by the frame loop), not SDL's quit event.
+    SDL_SetHint(SDL_HINT_NO_SIGNAL_HANDLERS, "1");
     if (SDL_InitSubSystem(SDL_INIT_GAMECONTROLLER | SDL_INIT_EVENTS) != 0)
       throw std::runtime_error(std::string("SDL init failed: ") + SDL_GetError());
     struct SdlQuit {
@@ -337,6 +356,14 @@ int Play(const PlayOptions& o) {
     VideoJobs videos;
     const long frames = RunFrames(o, &game, win.get(), &src, &times, &videos);
     if (game.phase() != game::Phase::kQuit) game.Quit();
+    if (Interrupted()) {
+      std::string kept;
+      for (const std::string& s : game.sessions()) kept += (kept.empty() ? "" : ", ") + s;
+      kept = kept.empty() ? "no flight was recorded" : "the flights are recorded (one in progress as quit): " + kept;
+      if (const size_t n = videos.StopAll(); n > 0)
+        kept += "; " + std::to_string(n) + " flight video" + (n > 1 ? "s" : "") + " being made stopped, none half-written";
+      throw Interruption(kept);
+    }
     if (videos.busy()) std::fprintf(stderr, "skystop play: finishing the flight videos ...\n");
     while (videos.busy()) std::printf("%s\n", videos.Poll(true).c_str());
     if (o.bench) {

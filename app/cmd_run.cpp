@@ -76,8 +76,8 @@ int Run(const RunOptions& o) {
         video->AroundStops(first.Summary());
       }
     }
-    OutputLock lock;
-    if (!o.out.empty()) lock = PrepareRunDir(o.out, "--out", o.force, "run", o.command);
+    RunDir out;
+    if (!o.out.empty()) out = PrepareRunDir(o.out, "--out", o.force, "run", o.command);
     if (!o.map_out.empty()) {
       const std::string dir = o.map_out.find('/') == std::string::npos
                                   ? "." : o.map_out.substr(0, o.map_out.rfind('/') + 1);
@@ -89,7 +89,7 @@ int Run(const RunOptions& o) {
         throw InputError("--map-out " + o.map_out + ": " + bad);
     }
     if (video) video->Frame(trial);
-    const std::string kept = o.out.empty() ? "nothing was written" : "no result was written; " + UnfinishedRunNote(o.out);
+    const std::string kept = o.out.empty() ? "nothing was written" : "no result was written; " + out.KeptNote();
     while (!trial.Done()) {
       trial.Step();
       if (video) video->Frame(trial);
@@ -98,11 +98,11 @@ int Run(const RunOptions& o) {
     if (video) video->Finish();
     const TrialSummary& s = trial.Summary();
     if (!o.out.empty()) {
-      WriteFileAtomic(o.out + "/summary.json", SummaryJson(s, 2) + "\n");
+      WriteFileAtomic(out.work() + "/summary.json", SummaryJson(s, 2) + "\n");
       std::ostringstream csv;
       WriteTrajectoryCsv(trial.Trajectory(), csv);
-      WriteFileAtomic(o.out + "/trajectory.csv", csv.str());
-      CompleteRunDir(o.out, "run", o.command);
+      WriteFileAtomic(out.work() + "/trajectory.csv", csv.str());
+      out.Commit();
     }
     if (!o.map_out.empty() && !trial.map().WriteTree(o.map_out))  // whole or not at all
       throw std::runtime_error("OctoMap cannot encode the map for " + o.map_out);

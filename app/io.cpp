@@ -7,16 +7,20 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
 #include <system_error>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -35,7 +39,16 @@ void InstallInterruptHandlers() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
-bool Interrupted() { return g_interrupted != 0; }
+bool Interrupted() {
+  // For tests: a real SIGTERM, raised on ourselves at the Nth poll (a deterministic signal
+  // in mid-command, where a timer would race the machine's speed).
+  static std::atomic<long> polls_left = [] {
+    const char* n = std::getenv("SKYSTOP_TEST_SIGNAL_AT_POLL");
+    return n ? std::atol(n) : 0L;
+  }();
+  if (polls_left.load(std::memory_order_relaxed) > 0 && polls_left.fetch_sub(1) == 1) std::raise(SIGTERM);
+  return g_interrupted != 0;
+}
 
 void ThrowIfInterrupted(const std::string& kept) {
   if (Interrupted()) throw Interruption(kept);
@@ -134,15 +147,24 @@ TrustedManifest ReadTrustedManifest(const std::string& path) {
   return m;
 }
 
-/// --force: removes what the manifest of dir vouches for, after checking all of it.
-void EmptyRunDir(const std::string& dir, const std::string& flag, const std::vector<std::string>& entries) {
-  const TrustedManifest m = ReadTrustedManifest(dir + "/manifest.json");
+/// --force: what the manifest of dir vouches for, every entry checked (InputError naming
+/// `flag` otherwise): the files, then the directories, deepest last.
+struct Vouched {
   std::vector<std::string> files, dirs;
+};
+
+Vouched CheckForceable(const std::string& dir, const std::string& flag, const std::vector<std::string>& entries) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(std::filesystem::symlink_status(dir + "/manifest.json", ec)))
+    throw InputError(flag + " " + dir + ": --force empties only a directory skystop wrote (with a "
+                     "manifest.json); this one has none, so it is left alone");
+  const TrustedManifest m = ReadTrustedManifest(dir + "/manifest.json");
+  Vouched v;
   for (const std::string& rel : entries) {
     if (rel == "manifest.json") continue;
     RequireFileOrDir(dir + "/" + rel, "an output directory");  // a link or FIFO: refused, never removed
     if (rel.back() == '/') {
-      dirs.push_back(rel);
+      v.dirs.push_back(rel);
       continue;
     }
     const auto c = m.checks.find(rel);
@@ -155,43 +177,173 @@ void EmptyRunDir(const std::string& dir, const std::string& flag, const std::vec
         throw InputError(flag + " " + dir + ": --force removes only what skystop wrote, and " + rel +
                          " changed since; move it away first");
     }
-    files.push_back(rel);
+    v.files.push_back(rel);
   }
+  return v;
+}
+
+/// Removes what CheckForceable vouched for, the manifest last.
+void RemoveVouched(const std::string& dir, const std::string& flag, const Vouched& v) {
   std::error_code ec;
-  for (const std::string& rel : files)
+  for (const std::string& rel : v.files)
     if (!std::filesystem::remove(dir + "/" + rel, ec) || ec) throw WriteError("cannot remove " + dir + "/" + rel + " (" + ec.message() + ")");
-  for (auto it = dirs.rbegin(); it != dirs.rend(); ++it)  // deepest first
+  for (auto it = v.dirs.rbegin(); it != v.dirs.rend(); ++it)  // deepest first
     if (!std::filesystem::remove(dir + "/" + *it, ec) || ec)
       throw InputError(flag + " " + dir + ": " + *it + " is not empty after --force (" + ec.message() + ")");
   if (!std::filesystem::remove(dir + "/manifest.json", ec) || ec)
     throw WriteError("cannot remove " + dir + "/manifest.json (" + ec.message() + ")");
 }
 
+/// The kind written in a work directory's manifest ("" when it has none or it is unreadable).
+std::string WorkKind(const std::string& work) {
+  try {
+    const nlohmann::json j = nlohmann::json::parse(ReadInputFile(work + "/manifest.json"));
+    if (j.is_object() && j.contains("kind") && j["kind"].is_string()) return j["kind"];
+  } catch (const std::exception&) {
+  }
+  return "";
+}
+
+/// Removes a work directory: ours by its name, but only a tree of directories and regular
+/// files (a link planted in it is refused, not followed).
+void RemoveWork(const std::string& work, const std::string& flag, const std::string& dir) {
+  std::error_code ec;
+  if (!std::filesystem::exists(std::filesystem::symlink_status(work, ec))) return;
+  try {
+    RequireRegularTree(work);
+  } catch (const InputError& e) {
+    throw InputError(flag + " " + dir + ": " + e.what() + "; its work directory is left alone");
+  }
+  std::filesystem::remove_all(work, ec);
+  if (ec) throw WriteError("cannot remove " + work + " (" + ec.message() + ")");
+}
+
+/// An exclusive or shared flock on DIR's swap lock file; -1 when it cannot be opened.
+int LockSwap(const std::string& dir, int how) {
+  const std::string path = dir + "/" + kSwapFileName;
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd < 0) return -1;
+  while (::flock(fd, how) != 0)
+    if (errno != EINTR) {
+      ::close(fd);
+      return -1;
+    }
+  return fd;
+}
+
 }  // namespace
 
-OutputLock PrepareRunDir(const std::string& dir, const std::string& flag, bool force, const std::string& kind,
-                         const std::string& command, const std::string& resume_key) {
-  OutputLock lock = LockOutputDir(dir, flag);
+RunDir::RunDir(RunDir&& other) noexcept { *this = std::move(other); }
+
+RunDir& RunDir::operator=(RunDir&& other) noexcept {
+  std::swap(lock_, other.lock_);
+  std::swap(dir_, other.dir_);
+  std::swap(work_, other.work_);
+  std::swap(flag_, other.flag_);
+  std::swap(kind_, other.kind_);
+  std::swap(command_, other.command_);
+  std::swap(resume_key_, other.resume_key_);
+  std::swap(force_, other.force_);
+  std::swap(resumable_, other.resumable_);
+  std::swap(in_place_, other.in_place_);
+  std::swap(committed_, other.committed_);
+  return *this;
+}
+
+RunDir::~RunDir() {
+  if (!lock_.held() || committed_ || in_place_ || resumable_) return;
+  std::error_code ec;
+  std::filesystem::remove_all(work_, ec);  // checked regular when it was made, and ours since
+}
+
+std::string RunDir::KeptNote() const {
+  if (in_place_) return dir_ + " keeps its files; the report was not rewritten";
+  if (resumable_)
+    return dir_ + " shows what it held before; the trials flown so far are kept in " + work_ +
+           " (finish with the same command and --resume, or start again with --force)";
+  return dir_ + " is as it was before (the unfinished work was removed)";
+}
+
+void RunDir::Commit() {
+  if (in_place_) {
+    WriteFileAtomic(dir_ + "/manifest.json", ManifestJson(dir_, kind_, command_, true, resume_key_));
+    committed_ = true;
+    return;
+  }
+  WriteFileAtomic(work_ + "/manifest.json", ManifestJson(work_, kind_, command_, true, resume_key_));
+  const int swap = LockSwap(dir_, LOCK_EX);
+  struct Unlock {
+    int fd;
+    ~Unlock() {
+      if (fd >= 0) ::close(fd);
+    }
+  } unlock{swap};
+  const std::vector<std::string> old = ListOutputTree(dir_);
+  if (!old.empty()) RemoveVouched(dir_, flag_, CheckForceable(dir_, flag_, old));  // checked again: it is ours
+  std::error_code ec;
+  auto move_in = [&](const std::string& name) {
+    std::filesystem::rename(work_ + "/" + name, dir_ + "/" + name, ec);
+    if (ec) throw WriteError("cannot move " + work_ + "/" + name + " into " + dir_ + " (" + ec.message() + ")");
+  };
+  move_in("manifest.json");
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(work_)) names.push_back(e.path().filename().string());
+  for (const std::string& name : names) move_in(name);
+  std::filesystem::remove(work_, ec);
+  committed_ = true;
+}
+
+RunDir PrepareRunDir(const std::string& dir, const std::string& flag, bool force, const std::string& kind,
+                     const std::string& command, const std::string& resume_key, bool resumable) {
+  RunDir r;
+  r.lock_ = LockOutputDir(dir, flag);
+  r.dir_ = dir;
+  r.work_ = dir + "/" + kWorkDirName;
+  r.flag_ = flag;
+  r.kind_ = kind;
+  r.command_ = command;
+  r.resume_key_ = resume_key;
+  r.force_ = force;
+  r.resumable_ = resumable;
   const std::vector<std::string> entries = ListOutputTree(dir);
+  std::error_code ec;
   if (!entries.empty()) {
-    std::error_code ec;
     const bool ours = std::filesystem::is_regular_file(dir + "/manifest.json", ec);
     if (!force)
       throw InputError(flag + " " + dir + ": the directory already holds " +
                        (ours ? "a run" : "files") + "; give another directory, or --force to empty it first" +
                        (ours && kind == "experiment" ? " (or --resume to finish an interrupted one)" : ""));
-    if (!ours)
-      throw InputError(flag + " " + dir + ": --force empties only a directory skystop wrote (with a "
-                       "manifest.json); this one has none, so it is left alone");
-    EmptyRunDir(dir, flag, entries);
+    CheckForceable(dir, flag, entries);  // all of it now; removed at Commit
   }
-  WriteFileAtomic(dir + "/manifest.json", ManifestJson(dir, kind, command, false, resume_key));
-  return lock;
+  if (std::filesystem::exists(std::filesystem::symlink_status(r.work_, ec))) {
+    // An unfinished run: an experiment's is kept for --resume; any other is a crashed run's.
+    if (!force && WorkKind(r.work_) == "experiment")
+      throw InputError(flag + " " + dir + ": the directory holds an unfinished experiment (in " + r.work_ +
+                       "); finish it with the same command and --resume, or --force to start again");
+    RemoveWork(r.work_, flag, dir);
+  }
+  std::filesystem::create_directory(r.work_, ec);
+  if (ec) throw WriteError("cannot create " + r.work_ + " (" + ec.message() + ")");
+  WriteFileAtomic(r.work_ + "/manifest.json", ManifestJson(r.work_, kind, command, false, resume_key));
+  return r;
 }
 
-void CompleteRunDir(const std::string& dir, const std::string& kind, const std::string& command,
-                    const std::string& resume_key) {
-  WriteFileAtomic(dir + "/manifest.json", ManifestJson(dir, kind, command, true, resume_key));
+RunDir InPlaceRunDir(const std::string& dir, const std::string& flag, const std::string& kind,
+                     const std::string& command) {
+  RunDir r;
+  r.lock_ = LockOutputDir(dir, flag);
+  r.dir_ = r.work_ = dir;
+  r.flag_ = flag;
+  r.kind_ = kind;
+  r.command_ = command;
+  r.in_place_ = true;
+  return r;
+}
+
+ReadLock::ReadLock(const std::string& dir) : fd_(LockSwap(dir, LOCK_SH)) {}
+
+ReadLock::~ReadLock() {
+  if (fd_ >= 0) ::close(fd_);
 }
 
 namespace {
@@ -221,31 +373,51 @@ Manifest ReadManifest(const std::string& path, const std::string& kind) {
 }  // namespace
 
 bool ResumeRunDir(const std::string& dir, const std::string& flag, const std::string& kind,
-                  const std::string& resume_key, OutputLock* lock) {
+                  const std::string& resume_key, RunDir* run) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  const std::string path = dir + "/manifest.json";
   struct stat st {};
-  if (::lstat(dir.c_str(), &st) == 0) *lock = LockOutputDir(dir, flag);  // first: a writer may be starting
-  if (!lock->held() || !fs::exists(path, ec))
-    throw InputError(flag + " " + dir + ": --resume: no run to resume here (no manifest.json)");
-  const Manifest m = ReadManifest(path, kind);
-  if (m.resume_key != resume_key)
-    throw InputError(path + ": field 'command': --resume needs the same command; the run here is `" +
-                     m.resume_key + "`, this one is `" + resume_key + "`");
-  const std::string progress = dir + "/.progress";
-  if (::lstat(progress.c_str(), &st) == 0) {
-    if (!S_ISDIR(st.st_mode)) RequireFileOrDir(progress, "--resume's progress");
-    for (const std::string& rel : ListOutputTree(progress)) RequireFileOrDir(progress + "/" + rel, "--resume's progress");
+  RunDir& r = *run;
+  if (::lstat(dir.c_str(), &st) == 0) r.lock_ = LockOutputDir(dir, flag);  // first: a writer may be starting
+  r.dir_ = dir;
+  r.work_ = dir + "/" + kWorkDirName;
+  r.flag_ = flag;
+  r.kind_ = kind;
+  r.resume_key_ = resume_key;
+  r.resumable_ = true;
+  const std::string work_manifest = r.work_ + "/manifest.json", manifest = dir + "/manifest.json";
+  if (r.lock_.held() && !fs::exists(fs::symlink_status(r.work_, ec)) && fs::exists(manifest, ec)) {
+    const Manifest m = ReadManifest(manifest, kind);
+    if (m.complete && m.resume_key == resume_key) return true;
+    if (!m.complete)
+      throw InputError(manifest + ": field 'complete': this unfinished run was written by an older skystop, "
+                       "which kept no work directory; start it again with --force");
   }
-  return m.complete;
+  if (!r.lock_.held() || !fs::exists(work_manifest, ec))
+    throw InputError(flag + " " + dir + ": --resume: no unfinished run to resume here (no " + work_manifest + ")");
+  RequireFileOrDir(r.work_, "--resume's work directory");
+  const Manifest m = ReadManifest(work_manifest, kind);
+  if (m.resume_key != resume_key)
+    throw InputError(work_manifest + ": field 'command': --resume needs the same command; the run here is `" +
+                     m.resume_key + "`, this one is `" + resume_key + "`");
+  r.command_ = resume_key;
+  if (const nlohmann::json j = nlohmann::json::parse(ReadInputFile(work_manifest), nullptr, false);
+      j.is_object() && j.contains("command") && j["command"].is_string())
+    r.command_ = j["command"];
+  RequireRegularTree(r.work_);  // .progress/ and tracks/: regular files only, no link
+  return false;
 }
 
 void CheckRunDirComplete(const std::string& dir, const std::string& kind) {
   namespace fs = std::filesystem;
   std::error_code ec;
   const std::string path = dir + "/manifest.json";
-  if (!fs::exists(path, ec)) return;
+  if (!fs::exists(path, ec)) {
+    if (fs::exists(fs::symlink_status(dir + "/" + kWorkDirName, ec)))
+      throw InputError(dir + ": the run writing this directory did not finish (interrupted?), and no earlier run "
+                       "is there; finish it with --resume or fly it again with --force");
+    return;
+  }
   if (!ReadManifest(path, kind).complete)
     throw InputError(path + ": field 'complete': the run that wrote " + dir +
                      " did not finish (interrupted?); its files are not a run. Fly it again with --force");

@@ -12,28 +12,79 @@ namespace skystop::app {
 /// Creates dir (and parents), checks it is writable and locks it (LockOutputDir); throws
 /// InputError naming `flag`. Keep the lock until the last file is written.
 [[nodiscard]] OutputLock PrepareOutputDir(const std::string& dir, const std::string& flag);
-/// The output directory of one run (interfaces.md section 6), created when missing and
-/// locked. One that already holds files is refused unless `force`, which first removes the
-/// files its manifest lists, each only if it still has the size and content hash recorded at
-/// completion (an unfinished run's manifest lists none: its regular files go); a manifest
-/// skystop did not write, a file it does not list or that changed, a link, a FIFO or a device
-/// refuses the whole directory before anything is removed. Then writes DIR/manifest.json:
-/// {"kind", "format", "command", "complete": false}. Throws InputError naming `flag`.
-/// `resume_key` (optional) is kept in the manifest for ResumeRunDir.
-[[nodiscard]] OutputLock PrepareRunDir(const std::string& dir, const std::string& flag, bool force,
-                                       const std::string& kind, const std::string& command,
-                                       const std::string& resume_key = "");
-/// Rewrites DIR/manifest.json with "complete": true and the files the directory now holds,
-/// each with its size and content hash.
-void CompleteRunDir(const std::string& dir, const std::string& kind, const std::string& command,
-                    const std::string& resume_key = "");
-/// For --resume: DIR must hold an unfinished run of `kind` with the same resume key, and its
-/// .progress/ (when there) must be a directory of regular files, no link (else InputError
-/// naming `flag`). Locks DIR into *lock. True when that run is in fact complete (nothing to do).
+/// The output directory of one run (interfaces.md section 6), locked for the writer's life.
+/// The new run is written into work() (DIR/.skystop-work/, with its own manifest saying
+/// "complete": false), so DIR shows what it held before until Commit(): the previous run's
+/// files are removed (those its manifest vouches for, checked again), the new ones renamed
+/// into place and the complete manifest renamed in last, under the swap lock readers take
+/// (ReadLock), so a reader sees the old run or the new one. A RunDir destroyed before Commit
+/// (a signal, a full disk, an error) removes its work directory, or keeps it for --resume when
+/// made with `resumable`. An in-place RunDir (a part's report written where it is) writes
+/// straight into DIR and Commit only rewrites the manifest.
+class RunDir {
+ public:
+  RunDir() = default;
+  RunDir(RunDir&& other) noexcept;
+  RunDir& operator=(RunDir&& other) noexcept;
+  RunDir(const RunDir&) = delete;
+  RunDir& operator=(const RunDir&) = delete;
+  ~RunDir();
+  /// The directory the command writes into.
+  const std::string& work() const { return work_; }
+  /// Makes the work visible in DIR (see above) and marks it complete.
+  void Commit();
+  /// For a message when the run ends before Commit: what DIR holds now.
+  std::string KeptNote() const;
+
+ private:
+  friend RunDir PrepareRunDir(const std::string&, const std::string&, bool, const std::string&,
+                              const std::string&, const std::string&, bool);
+  friend RunDir InPlaceRunDir(const std::string&, const std::string&, const std::string&, const std::string&);
+  friend bool ResumeRunDir(const std::string&, const std::string&, const std::string&, const std::string&,
+                           RunDir*);
+  OutputLock lock_;
+  std::string dir_, work_, flag_, kind_, command_, resume_key_;
+  bool force_ = false, resumable_ = false, in_place_ = false, committed_ = false;
+};
+
+/// Creates and locks DIR (LockOutputDir) and starts a run of `kind` in its work directory. A
+/// DIR that already holds files is refused unless `force`; with it, its manifest must be one
+/// skystop wrote and every file it holds one that manifest lists with the size and content
+/// hash recorded at completion (an unfinished run's manifest lists none: its regular files
+/// go), checked now and removed only at Commit; a manifest skystop did not write, a file it
+/// does not list or that changed, a link, a FIFO or a device refuses the whole directory.
+/// An unfinished resumable run's work directory is refused without `force` (--resume
+/// finishes it). Throws InputError naming `flag`. `resume_key` is kept for ResumeRunDir.
+[[nodiscard]] RunDir PrepareRunDir(const std::string& dir, const std::string& flag, bool force,
+                                   const std::string& kind, const std::string& command,
+                                   const std::string& resume_key = "", bool resumable = false);
+/// DIR, locked, written in place (report --out naming one of its parts).
+[[nodiscard]] RunDir InPlaceRunDir(const std::string& dir, const std::string& flag, const std::string& kind,
+                                   const std::string& command);
+/// For --resume: DIR must hold an unfinished run of `kind` with the same resume key in its
+/// work directory, whose .progress/ (when there) is a directory of regular files, no link
+/// (else InputError naming `flag`). Locks DIR into *run. True when the run in DIR is in fact
+/// complete (nothing to do).
 bool ResumeRunDir(const std::string& dir, const std::string& flag, const std::string& kind,
-                  const std::string& resume_key, OutputLock* lock);
+                  const std::string& resume_key, RunDir* run);
+
+/// A shared lock on DIR's swap lock (DIR/.skystop.swap) while a reader reads a run
+/// directory: RunDir::Commit takes it exclusively for its renames, so the files read belong to
+/// one run. A directory the reader cannot write (so nobody swaps) is read without it.
+class ReadLock {
+ public:
+  explicit ReadLock(const std::string& dir);
+  ~ReadLock();
+  ReadLock(const ReadLock&) = delete;
+  ReadLock& operator=(const ReadLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 /// When DIR/manifest.json exists: throws InputError unless it is of `kind` and complete (an
-/// interrupted run's files are not a run). A directory without one (older runs) passes.
+/// interrupted run's files are not a run). A directory without one passes (older runs),
+/// unless it holds only an unfinished run's work directory.
 void CheckRunDirComplete(const std::string& dir, const std::string& kind);
 
 /// Output formats follow the file name: throws InputError naming `flag` unless `path` ends

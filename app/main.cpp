@@ -105,11 +105,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return ParseFailure(root, e, commands, argc, argv);
   }
-  // The game's window loop takes SIGINT from SDL as a quit event; play keeps that (and the
-  // default action). Every other command, replay too, stops cleanly on SIGINT / SIGTERM.
-  bool interactive = false;
-  for (const auto& c : commands) interactive = interactive || (c.sub->parsed() && c.sub->get_name() == "play");
-  if (!interactive) skystop::app::InstallInterruptHandlers();
+  // Every command stops cleanly on SIGINT / SIGTERM: a flag its loops poll (play's frame
+  // loop too: SDL is told to leave the signals alone), then exit 130 with what was kept.
+  skystop::app::InstallInterruptHandlers();
   try {
     for (const auto& c : commands)
       if (c.sub->parsed()) return c.run();

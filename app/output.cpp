@@ -137,17 +137,17 @@ void StagingDir::Publish() {
   published_ = true;
 }
 
-std::string UnfinishedRunNote(const std::string& dir) {
-  return dir + " is left marked unfinished (its manifest.json says \"complete\": false; --force starts it again)";
-}
-
 std::vector<std::string> ListOutputTree(const std::string& dir) {
   std::vector<std::string> out;
   std::error_code ec;
   for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
        it.increment(ec)) {
     std::string rel = it->path().lexically_relative(dir).string();  // fs::relative would follow a link
-    if (rel == kLockFileName) continue;
+    if (rel == kLockFileName || rel == kSwapFileName) continue;
+    if (rel == kWorkDirName) {
+      it.disable_recursion_pending();
+      continue;
+    }
     if (it->is_directory(ec) && !it->is_symlink(ec)) rel += "/";
     out.push_back(rel);
   }

@@ -13,6 +13,12 @@ namespace skystop::app {
 /// The lock file inside a locked output directory: never listed in a manifest, never copied,
 /// removed when the lock is released.
 inline constexpr const char* kLockFileName = ".skystop.lock";
+/// The swap lock: taken exclusively while a run's files are renamed into place, shared by
+/// readers (io.h: ReadLock). Never listed, never copied.
+inline constexpr const char* kSwapFileName = ".skystop.swap";
+/// The hidden work directory inside a run directory: a run's files are written there and made
+/// visible by RunDir::Commit (io.h). Never listed in a manifest, never copied.
+inline constexpr const char* kWorkDirName = ".skystop-work";
 
 /// An exclusive flock on DIR/.skystop.lock, held until destroyed (the lock file records the
 /// holder's pid and command line for the writer it refuses).
@@ -53,16 +59,13 @@ class StagingDir {
   bool published_ = false;
 };
 
-/// For an interrupted command's message: what its run directory holds now ("DIR keeps ...").
-std::string UnfinishedRunNote(const std::string& dir);
-
 /// Creates DIR (and parents) when missing and takes its lock. Throws InputError naming `flag`
 /// when DIR is a symbolic link or not a directory, cannot be created or written, or another
 /// process holds the lock ("... pid 123: skystop experiment ...").
 [[nodiscard]] OutputLock LockOutputDir(const std::string& dir, const std::string& flag);
 
-/// The entries of DIR, recursively, relative to it, without following any link, the lock file
-/// left out; directories end in '/'.
+/// The entries of DIR, recursively, relative to it, without following any link, the lock and
+/// swap files and the work directory left out; directories end in '/'.
 std::vector<std::string> ListOutputTree(const std::string& dir);
 
 /// Throws InputError naming `path` unless it is a regular file or a directory (lstat: a

@@ -891,7 +891,7 @@ using namespace skystop_test;
 // `skystop bench --capture`: the capture figures and their parts in one run, as ratios next
 // to their limit (no time is asserted: the figures are the machine's).
 TEST(BenchCapture, PrintsCaptureRenderOnlyEncodeOnlyAndTheRatios) {
-  const Result r = RunSkystop({"bench", "--trials", "1", "--capture"});
+  const Result r = RunSkystop({"bench", "--trials", "1", "--capture", "--capture-seconds", "1"});
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* want : {"offscreen capture", "render only", "encode only", "render / capture", "640x480",
                            "1280x720", "whole trial with safety on / physics + control alone",
@@ -904,6 +904,7 @@ TEST(BenchCapture, PrintsCaptureRenderOnlyEncodeOnlyAndTheRatios) {
   EXPECT_GT(capture, 0);
   EXPECT_NEAR(std::stod(m[4]), render / capture, 0.01 + 0.01 * render / capture);
   EXPECT_NEAR(std::stod(m[5]), encode / capture, 0.01 + 0.01 * encode / capture);
+  EXPECT_NE(r.out.find("offscreen capture (1 s of the bench trial"), std::string::npos) << r.out;
 }
 
 TEST(BenchPlans, ReplaysTheStopsOfRealTrialsInBothArenasWithTheirPhases) {

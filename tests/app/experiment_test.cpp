@@ -395,8 +395,10 @@ TEST(Experiment, InterruptedRunResumesToTheUninterruptedResult) {
   EXPECT_NE(interrupted.err.find("4 of 10 trials are kept"), std::string::npos) << interrupted.err;
   EXPECT_NE(interrupted.err.find("--resume"), std::string::npos) << interrupted.err;
   size_t kept = 0;
-  for (const auto& e : fs::directory_iterator(a + "/.progress")) kept += e.path().string().find(".trial.csv") != std::string::npos;
+  for (const auto& e : fs::directory_iterator(a + "/.skystop-work/.progress"))
+    kept += e.path().string().find(".trial.csv") != std::string::npos;
   EXPECT_EQ(kept, 4u);
+  EXPECT_FALSE(fs::exists(a + "/trials.csv")) << "nothing unfinished is in view";
   ExpectBadInput(RunSkystop({"report", a, "--out", d.path() + "/rep"}), {"did not finish"});
   std::vector<std::string> again = args;
   again.insert(again.end(), {"--out", a});
@@ -415,6 +417,7 @@ TEST(Experiment, InterruptedRunResumesToTheUninterruptedResult) {
   EXPECT_EQ(Slurp(a + "/trials.csv"), Slurp(b + "/trials.csv"));
   EXPECT_EQ(StopsWithoutClock(a + "/stops.csv"), StopsWithoutClock(b + "/stops.csv"));
   EXPECT_FALSE(fs::exists(a + "/.progress"));
+  EXPECT_FALSE(fs::exists(a + "/.skystop-work"));
   // Resuming a complete run does nothing and says so.
   const Result again_done = RunSkystop(again);
   EXPECT_EQ(again_done.code, 0);
