@@ -15,6 +15,10 @@ function(skystop_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
+# The documents: links, pointers from the code, the README's commands (no library needed).
+skystop_add_test(docs_tests SOURCES docs_test.cpp)
+target_compile_definitions(docs_tests PRIVATE SKYSTOP_ROOT_DIR="${SKYSTOP_ROOT}")
+
 foreach(dir safety engine app game falsify)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})

@@ -994,18 +994,27 @@ TEST(RunSummary, ListsTheOverridesAndFaultsInForce) {
   EXPECT_NE(set.out.find("\n  faults            wind.speed=1, sensor.dropout=0.2\n"), std::string::npos) << set.out;
 }
 
-/// The README section that starts at `heading`, up to the next heading of its level.
-std::string ReadmeSection(const std::string& heading) {
-  const std::string readme = Slurp(std::string(SKYSTOP_ASSETS_DIR) + "/../README.md");
-  const size_t at = readme.find("\n" + heading + "\n");
-  if (at == std::string::npos) return "";
-  const size_t end = readme.find("\n### ", at + 1);
-  return readme.substr(at, end == std::string::npos ? std::string::npos : end - at);
+/// The section of docs page `page` that starts at the line `heading`, up to the next heading
+/// of its level or a higher one outside a code block ("" when the heading is not there).
+std::string DocSection(const std::string& page, const std::string& heading) {
+  std::istringstream doc(Slurp(std::string(SKYSTOP_ASSETS_DIR) + "/../docs/" + page));
+  const size_t level = heading.find(' ');  // "## Pilot files": 2
+  std::string section;
+  bool in = false, fenced = false;
+  for (std::string line; std::getline(doc, line);) {
+    if (line.rfind("```", 0) == 0) fenced = !fenced;
+    const size_t hashes = line.find_first_not_of('#');
+    const bool is_heading = !fenced && hashes != std::string::npos && hashes > 0 && line[hashes] == ' ';
+    if (in && is_heading && hashes <= level) break;
+    if (line == heading) in = true;
+    if (in) section += line + "\n";
+  }
+  return section;
 }
 
-// The README's pilot section documents the waypoints pilot's keys with a file that flies.
-TEST(ReadmePilots, TheWaypointsPilotsKeysAreDocumentedByAnExampleThatFlies) {
-  const std::string section = ReadmeSection("### Pilot files (interfaces.md section 3)");
+// The file formats page documents the waypoints pilot's keys with a file that flies.
+TEST(FormatsDoc, TheWaypointsPilotsKeysAreDocumentedByAnExampleThatFlies) {
+  const std::string section = DocSection("formats.md", "## Pilot files (interfaces.md section 3)");
   ASSERT_FALSE(section.empty());
   const size_t at = section.find("```yaml\ntype: waypoints\n");
   ASSERT_NE(at, std::string::npos) << "no waypoints example in the pilot section";

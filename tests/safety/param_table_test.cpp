@@ -274,15 +274,19 @@ TEST(ParamTable, ReferenceListsEveryParameter) {
   EXPECT_NE(md.find("| `safety.beta` |  | 0.3 | [0, 100] |"), std::string::npos) << md.substr(0, 2000);
 }
 
-// The README's reference is the generated one (so it never drifts from the code).
-TEST(ParamTable, ReadmeReferenceIsTheGeneratedOne) {
-  const std::string readme = ReadText(SKYSTOP_ROOT_DIR "/README.md");
+// The parameter reference (docs/params.md) is the generated one, so it never drifts from the
+// code; and it is the only copy (the README points at it).
+TEST(ParamTable, ReferenceDocIsTheGeneratedOne) {
+  const std::string doc = ReadText(SKYSTOP_ROOT_DIR "/docs/params.md");
   const std::string begin = "<!-- params:begin -->\n", end = "<!-- params:end -->";
-  const size_t b = readme.find(begin), e = readme.find(end);
+  const size_t b = doc.find(begin), e = doc.find(end);
   ASSERT_NE(b, std::string::npos);
   ASSERT_NE(e, std::string::npos);
-  EXPECT_EQ(readme.substr(b + begin.size(), e - b - begin.size()), ParamReferenceMarkdown())
-      << "regenerate: build/bin/skystop params --markdown";
+  EXPECT_EQ(doc.substr(b + begin.size(), e - b - begin.size()), ParamReferenceMarkdown())
+      << "regenerate docs/params.md's block: build/bin/skystop params --markdown";
+  EXPECT_EQ(doc.find(begin, b + 1), std::string::npos) << "a second reference block in docs/params.md";
+  EXPECT_EQ(ReadText(SKYSTOP_ROOT_DIR "/README.md").find(begin), std::string::npos)
+      << "the README holds a copy of the reference; it belongs in docs/params.md";
 }
 
 }  // namespace
