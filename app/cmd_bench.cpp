@@ -329,7 +329,7 @@ void RegisterBench(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--plans", o->plan_trials,
                   "also replay the stop plans of N trials per arena (forest, warehouse), timed by phase")
       ->check(IntRangeCheck(0, 10000));
-  sub->footer("Example: skystop bench --trials 3   (the real-time factors of the README)\n"
+  sub->footer("Example: skystop bench --trials 3   (the real-time factors of docs/performance.md)\n"
               "         skystop bench --trials 1 --capture\n"
               "         skystop bench --trials 1 --plans 20");
   commands->push_back({sub, [o] { return Bench(*o); }});

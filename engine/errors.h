@@ -27,7 +27,7 @@ class WriteError : public std::runtime_error {
  public:
   explicit WriteError(const std::string& message) : std::runtime_error(message) {}
 };
-/// The exit code of a command whose output could not be written (README, Robustness).
+/// The exit code of a command whose output could not be written (docs/robustness.md).
 constexpr int kExitWriteFailed = 3;
 
 /// Builds the canonical message. line <= 0 omits the line.

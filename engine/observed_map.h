@@ -1,35 +1,20 @@
 #pragma once
 // The observed map: what the sensor has seen, and nothing else. It implements the safety
-// module's MapQuery.
+// module's MapQuery (occupied points within a radius, clearance, occupied / free / unknown).
 //
-// Design (measured in tests/bench):
-//  * an OctoMap OcTree is the map of record (occupied / free / unknown, exportable as .bt),
-//    but octomap's insertPointCloud redoes every cell of every ray and updates inner nodes
-//    each time (about 300 ms per 2,000-point scan here). So:
-//  * a flat cache of cell states in 16^3 blocks is the hot path. A ray walks the 4^3-cell
-//    cubes it crosses with a 3-D DDA (branchless axis choice) and skips every cube whose
-//    "done" bit is set (all 64 cells known: one dense bit per cube over the region, so the
-//    walk touches no block and no hash map). In the other cubes a test on the box between
-//    the ray's first cell there and the point where it leaves (one AND of 64-bit masks) skips
-//    the cube when every cell the ray can cross in it is already known; only otherwise does a
-//    fine DDA collect the crossed cells as a 64-bit mask, and only the unknown ones among
-//    them cost anything (the world is static, so a known-free cell is never carved again, and
-//    an occupied cell stays occupied). Both walks make the same floating-point operations in
-//    the same order as the plain two-level walk they replace, so the map is the same bit for
-//    bit (tests/engine/map_reference_test.cpp checks it against a frozen copy of that walk);
-//  * the OcTree is filled from the cache when someone asks for it (Tree(), WriteTree()), or,
-//    with `eager_tree`, every changed cell goes to it as the scan is integrated (lazy inner
-//    nodes). Both give the same tree; eager mode costs about a microsecond per new cell
-//    (see the README's map figures), which a 100x-real-time trial cannot afford;
-//  * the radius and nearest-point queries (OccupiedWithin: the monitor every step and each
-//    stop plan's obstacle set; Clearance) read the blocks' occupancy bits over the query's
-//    box and compute each centre's distance as a nanoflann KD-tree over the centres did (in
-//    float), so they answer exactly as it did (the reference test keeps such a tree); no
-//    index is kept, so a scan adds nothing to keep up and a saved state copies none. The
-//    small radius queries that follow the vehicle filter a ball of centres kept from the
-//    last walk (NearCache, in the walk's order), until the occupied cells change. Queries
-//    may run from several threads at once on one map.
-// Cells are aligned like octomap's keys: cell i spans [i r, (i + 1) r).
+// Cells of edge `resolution`, aligned like OctoMap's keys (cell i spans [i r, (i + 1) r)),
+// are held in 16^3-cell blocks as two bitsets, known and occupied. A scan carves free space
+// along each ray up to `carve_range` and marks each hit occupied; a ray walks the 4^3-cell
+// cubes it crosses and skips those whose cells on its path are all known. The world is
+// static: a known cell never changes again.
+// Rules kept: the map is bit for bit the one the plain cell-by-cell walk builds, and every
+// query answers exactly as a KD-tree over the occupied centres would (distances summed in
+// float, in the same order); tests/engine/map_reference_test.cpp holds both. No index is
+// kept: queries read the blocks' bits over their box (the monitor's small ball is filtered
+// from the last walk until the occupied cells change). The OcTree of record (Tree(),
+// WriteTree()) is filled from the cells on demand, or at every scan with `eager_tree`.
+// Copies share blocks, copy on write; queries may run from several threads at once.
+// Why it is built so, with figures: docs/design.md ("The observed map"), docs/performance.md.
 
 #include "engine/sensor.h"
 #include "safety/map_query.h"
@@ -69,8 +54,8 @@ class ObservedMap final : public safety::MapQuery {
   ObservedMap(double resolution, const Eigen::Vector3d& lo_W, const Eigen::Vector3d& hi_W,
               bool eager_tree = false, double carve_range = 1e9);
   ~ObservedMap() override;
-  /// A deep copy (a trial's saved state holds one), KD-tree included: node for node the
-  /// same tree, so the copy answers every query as the original does, in the same order.
+  /// A copy (a trial's saved state holds one): it shares the cell blocks until either side
+  /// writes, and answers every query as the original does, in the same order.
   ObservedMap(const ObservedMap& other);
   ObservedMap& operator=(const ObservedMap& other);
   ObservedMap(ObservedMap&& other) noexcept;

@@ -702,7 +702,7 @@ const char* SectionHeader(const std::string& section) {
   return "# The built-in human-like operator model (`--pilot operator`): goal-seeking, aggressive,\n"
          "# notices obstacles late and dodges them imperfectly, reacts after a delay, noisy sticks,\n"
          "# per-seed variation. Calibrated so that with no safety help it fails most trials in both\n"
-         "# arenas (the paper's operators: 20 % success unassisted); see the README.\n"
+         "# arenas (the paper's operators: 20 % success unassisted); see docs/design.md.\n"
          "type: operator\n";
 }
 

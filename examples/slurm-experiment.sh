@@ -1,6 +1,6 @@
 #!/bin/bash
 # A paired experiment as a Slurm job array: each array task flies one shard, then
-# `skystop report` merges the parts (README "Campaigns on a cluster"). Submit from the repo:
+# `skystop report` merges the parts (docs/cli.md, "Scaling out"). Submit from the repo:
 #   OUT=runs/slurm sbatch --wait --array=0-3 examples/slurm-experiment.sh
 #   build/bin/skystop report runs/slurm/part-* --out runs/slurm/merged
 #SBATCH --job-name=skystop

@@ -1,7 +1,8 @@
 #pragma once
 // The safety module's only view of the world: the map the sensor has observed.
 // Shaped like OMPL's StateValidityChecker: a planner asks about points, never about
-// geometry it has not seen. The engine implements it over an OctoMap (engine/observed_map.h).
+// geometry it has not seen. The engine implements it over its observed map
+// (engine/observed_map.h).
 
 #include <Eigen/Core>
 

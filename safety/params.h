@@ -129,7 +129,7 @@ struct SafetyParams {
   int duration_steps = 8;
   /// Bisection steps between the first feasible rung and the one below it (or duration_min):
   /// the shortest feasible duration, not the first rung that fits. 0 (default): the rung;
-  /// at 5 the falsifier found 5 collisions in 2000 cases (no tracking margin; README).
+  /// at 5 the falsifier found 5 collisions in 2000 cases (no tracking margin; safety/README.md).
   int duration_refine = 0;
   /// Start the stop polynomials from the estimated jerk (the paper's boundary condition) or
   /// from zero jerk. The engine's jerk is a finite difference of a finite difference: in a

@@ -100,32 +100,21 @@ struct HandBackVerdict {
   Eigen::Vector3d point_W = Eigen::Vector3d::Constant(kNaN);
 };
 
-/// Runs the chosen method. Deterministic; no clock, no I/O.
-///
-/// kOn: Monitoring -> (monitor fires) plan and Stopping -> (trajectory ends) Holding ->
-/// (hand-back) Monitoring. Stopping tracks the stop trajectory, the pilot ignored. Holding
-/// tracks the end position at rest (zero v, a, j) and passes the pilot's yaw rate through
-/// (in-place yaw: the held yaw integrates it).
-/// HAND-BACK RULE: translational commands reach the vehicle again only when (1) the pilot's
-/// translational command has been neutral (|v_cmd| < neutral_threshold) at least once since
-/// the stop trajectory ended, and then (2) the pilot commands a velocity that would not
-/// trigger the monitor: C_stop, the always-stop rule and the swept-path trigger evaluated at
-/// the hold point with the commanded velocity, the path swept for its stopping distance plus
-/// handback_horizon seconds of the command (so a creep towards the obstacle is refused), and
-/// the monitor evaluated again from where the command reaches every 0.1 s of that horizon
-/// (so control is not returned only to be taken again at once: a re-stop caused by the
-/// hand-back itself). Otherwise the vehicle keeps
-/// holding. SPEED ENVELOPE (kOn, kBrake): the pilot's commanded speed is capped at
-/// EnvelopeSpeed() (monitor.h), what can be stopped within envelope_range. So a pilot that
-/// keeps pushing into an obstacle is held for ever (the trial times out; it cannot collide);
-/// neutral sticks keep the position hold. On hand-back the output is the pilot's velocity
-/// command (track = false) and the controller ramps to it. No replanning during a stop.
-/// kBrake: the same trigger, states and hand-back; the stop is a straight-line constant
-/// deceleration at a_max with no map check; its StopRecord kind is "fallback" (the contract
-/// has only "escape" | "fallback", and a brake stop has no escape point).
-/// kLimiter: never stops (no StopRecords, always Monitoring); the pilot's velocity is limited
-/// (limiter.h). kOff: the pilot's command unchanged. Every method runs the monitor each step
-/// and reports diagnostics().c_stop_min.
+/// Runs the chosen method, one control step at a time. Deterministic; no clock, no I/O.
+/// The rules it keeps (docs/design.md, "How a stop is decided"):
+///  * kOn: Monitoring -> (the monitor fires) a stop is planned: Stopping, the pilot ignored
+///    -> (the trajectory ends) Holding its end point at rest, the pilot's yaw rate passed
+///    through -> (hand-back) Monitoring. No replanning during a stop.
+///  * Hand-back: translation returns to the pilot only once the sticks have been centred
+///    (|v_cmd| < neutral_threshold) since the stop ended, and then for a command that would
+///    not fire the monitor from the hold point: C_stop, always-stop and the swept path over
+///    its stopping distance plus handback_horizon of the command, and the monitor again every
+///    0.1 s along that horizon (JudgeHandBack). A pilot pushing into an obstacle is held.
+///  * Speed envelope (kOn, kBrake): the commanded speed is capped at EnvelopeSpeed().
+///  * kBrake: kOn's trigger, states and hand-back; the stop is a straight brake at a_max with
+///    no map check, recorded as kind "fallback" (the contract's only other kind).
+///  * kLimiter: never stops; the pilot's velocity is limited (limiter.h). kOff: the pilot's
+///    command unchanged. Every method runs the monitor each step (diagnostics().c_stop_min).
 class Supervisor {
  public:
   Supervisor(Method method, const SafetyParams& params);

@@ -2,7 +2,7 @@
 # The built-in human-like operator model (`--pilot operator`): goal-seeking, aggressive,
 # notices obstacles late and dodges them imperfectly, reacts after a delay, noisy sticks,
 # per-seed variation. Calibrated so that with no safety help it fails most trials in both
-# arenas (the paper's operators: 20 % success unassisted); see the README.
+# arenas (the paper's operators: 20 % success unassisted); see docs/design.md.
 type: operator
 speed: 2                      # m/s: cruise speed (capped at full stick forward)
 reaction_time: 0.25           # s: delay from what it sees to its sticks

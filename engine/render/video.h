@@ -26,7 +26,7 @@ struct VideoOptions {
   int crf = 23;            ///< x264 quality (0..51, lower is better; 23 is x264's default)
   /// x264 speed preset (ultrafast .. placebo). superfast: on two cores shared with llvmpipe,
   /// veryfast's encoder took a 1280x720 capture below 30 fps; superfast costs a third less
-  /// CPU per frame for files about 1.5x the size at the same crf (README, capture figures).
+  /// CPU per frame for files about 1.5x the size at the same crf (docs/performance.md, the capture figures).
   std::string preset = "superfast";
   int queue_frames = 4;    ///< frames buffered between the caller and the writer thread
   std::string ffmpeg = "ffmpeg";  ///< program name (searched on PATH) or a path

@@ -1,5 +1,5 @@
 # Google Benchmark suites (not tests: they measure, they do not assert). Figures are in the
-# README with the command that made them.
+# docs/performance.md with the command that made them.
 find_package(benchmark REQUIRED)
 
 add_executable(skystop_bench_safety bench_safety.cpp)

@@ -1,4 +1,4 @@
-"""The Python module's speed figures (README "Measured figures"), in one run:
+"""The Python module's speed figures (docs/performance.md), in one run:
 
     PYTHONPATH=build/python /usr/bin/python3 tests/bench/bench_python.py
 

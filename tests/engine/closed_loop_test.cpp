@@ -249,7 +249,7 @@ INSTANTIATE_TEST_SUITE_P(Ground, OpenField,
                          ::testing::Values(OpenCase{"forward_2", "forward: 2.0"},
                                            OpenCase{"forward_3", "forward: 3.0"},
                                            // Twice full stick: the paper's C_stop first stops
-                                           // for the ground 1.5 m below at 4.7 m/s (README).
+                                           // for the ground 1.5 m below at 4.7 m/s (docs/design.md).
                                            OpenCase{"forward_4", "forward: 4.0"},
                                            OpenCase{"left_2", "left: 2.0"},
                                            OpenCase{"diagonal", "forward: 1.5, left: -1.5, yaw_rate_deg: 10"}),

@@ -1,8 +1,9 @@
 #pragma once
 // TEST-ONLY REFERENCE: a verbatim copy of engine/observed_map.h as of commit 015982d (before
-// the map-update speed work of issue 12), with ReferenceObservedMap renamed ReferenceReferenceObservedMap and
+// the map-update speed work of issue 12), with ObservedMap renamed ReferenceObservedMap and
 // put in namespace skystop::reference. Compiled only into the test binary; the reference
-// test checks that today's ReferenceObservedMap builds the same map bit for bit. Do not "improve" it.
+// test checks that today's ObservedMap builds the same map bit for bit. Do not "improve" it;
+// its comment below is the old one, kept with the code it describes.
 // The observed map: what the sensor has seen, and nothing else. It implements the safety
 // module's MapQuery.
 //
@@ -15,7 +16,7 @@
 //  * the OcTree is filled from the cache when someone asks for it (Tree(), WriteTree()), or,
 //    with `eager_tree`, every changed cell goes to it as the scan is integrated (lazy inner
 //    nodes). Both give the same tree; eager mode costs about a microsecond per new cell
-//    (see the README's map figures), which a 100x-real-time trial cannot afford;
+//    (docs/performance.md), which a 100x-real-time trial cannot afford;
 //  * occupied cell centres go into a nanoflann KD-tree with incremental inserts, which
 //    answers the nearest-point and radius queries.
 // Cells are aligned like octomap's keys: cell i spans [i r, (i + 1) r).

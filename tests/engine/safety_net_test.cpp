@@ -1,7 +1,7 @@
 // The safety net's promise (interfaces.md section 3): with safety on a pilot cannot fly into
 // what the sensor has observed. One regression test per class of hole an adversarial search
-// found in the paper's monitor as first built (safety/README.md, "The holes and what closed
-// them"); each case collides with safety off, and collided with safety on before the fix:
+// found in the paper's monitor as first built (safety/README.md, "The holes an adversarial
+// search found"); each case collides with safety off, and collided with safety on before the fix:
 //   1. slow grazes (0.1-0.3 m/s past a pole the hull clips: C_stop's angle term lets it by),
 //   2. hand-back into a creep (a correct stop, sticks released, then a creep at the obstacle),
 //   3. sliding along a wall at 0.25-0.3 m/s, 5-10 degrees, forwards and backwards,

@@ -1,5 +1,5 @@
 # libFuzzer harnesses (SKYSTOP_FUZZ=ON, clang): one executable per reader, run briefly by
-# scripts/sanitize and for as long as you like by hand (README: "Fuzzing").
+# scripts/sanitize and for as long as you like by hand (docs/robustness.md, "Sanitizers and fuzzers").
 add_library(skystop_fuzz_harnesses STATIC harnesses.cpp)
 target_include_directories(skystop_fuzz_harnesses PUBLIC ${SKYSTOP_ROOT})
 target_link_libraries(skystop_fuzz_harnesses PUBLIC skystop_engine skystop_report skystop_falsify skystop_game)
