@@ -9,6 +9,7 @@
 #include "app/game/game.h"
 #include "app/game/input.h"
 #include "app/game/session.h"
+#include "app/game/sound.h"
 #include "app/io.h"
 #include "engine/assets.h"
 #include "engine/errors.h"
@@ -41,7 +42,7 @@ namespace {
 struct PlayOptions {
   std::string world = "forest", safety = "on", input = "auto", op = "player", size = "1280x720",
               script, gamepad, screenshot;
-  bool fullscreen = false, bench = false, no_record = false, legend = false;
+  bool fullscreen = false, bench = false, no_record = false, legend = false, mute = false;
   uint64_t seed = 1;
   double max_speed = 2.0;
   double forest_density = 1.0;
@@ -91,6 +92,7 @@ game::GameOptions GameOptionsFrom(const PlayOptions& o) {
   go.safety = ParseMode(o.safety, "--safety");
   go.max_speed = o.max_speed;
   go.legend = o.legend;
+  go.mute = o.mute;
   go.forest_density = o.forest_density;
   go.overrides = ParseSetsAndFaults(o.sets, o.faults);
   for (const Override& v : go.overrides)
@@ -253,7 +255,7 @@ class VideoJobs {
 /// The frame loop: input, update, scene, draw, swap, until the game quits (or --max-frames,
 /// or the benchmark's frames).
 long RunFrames(const PlayOptions& o, game::Game* game, render::SdlWindow* win, InputSource* src, FrameTimes* times,
-               VideoJobs* videos) {
+               VideoJobs* videos, game::AudioOut* audio) {
   render::Scene scene;
   long frame = 0;
   const long bench_frames = o.frames > 0 ? o.frames : 600;
@@ -269,6 +271,7 @@ long RunFrames(const PlayOptions& o, game::Game* game, render::SdlWindow* win, I
     game::InputFrame in = src->Next(frame, t0, &frame_dt);
     if (quit) in.actions.push_back(game::Action::kQuit);
     game->Update(in, frame_dt);
+    audio->Feed(game->cues(), game->clock(), game->muted());  // never waits for the device
     if (const std::string v = game->TakeVideoRequest(); !v.empty()) game->SetVideoStatus(videos->Start(v));
     if (videos->busy())
       if (const std::string done = videos->Poll(false); !done.empty()) game->SetVideoStatus(done);
@@ -335,7 +338,13 @@ int Play(const PlayOptions& o) {
     src.bench = o.bench;
     FrameTimes times;
     VideoJobs videos;
-    const long frames = RunFrames(o, &game, win.get(), &src, &times, &videos);
+    // The sound track on the game clock: a live game plays it as it goes; a script or the
+    // benchmark (faster than real time) has every sample of it played, in order.
+    std::string no_sound;
+    game::AudioOut audio(script || o.bench ? game::AudioOut::Pacing::kTimeline : game::AudioOut::Pacing::kLive,
+                         &no_sound);
+    if (!no_sound.empty()) std::fprintf(stderr, "skystop play: %s\n", no_sound.c_str());
+    const long frames = RunFrames(o, &game, win.get(), &src, &times, &videos, &audio);
     if (game.phase() != game::Phase::kQuit) game.Quit();
     if (videos.busy()) std::fprintf(stderr, "skystop play: finishing the flight videos ...\n");
     while (videos.busy()) std::printf("%s\n", videos.Poll(true).c_str());
@@ -367,6 +376,7 @@ void RegisterPlay(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--size", o->size, "window size WxH")->capture_default_str();
   sub->add_flag("--fullscreen", o->fullscreen, "full-screen window");
   sub->add_flag("--legend", o->legend, "show the legend of the safety overlay's symbols (L toggles it)");
+  sub->add_flag("--mute", o->mute, "start with the sound off (M toggles it)");
   sub->add_option("--seed", o->seed, "arena and sensor seed")->check(SeedCheck())->capture_default_str();
   sub->add_option("--max-speed", o->max_speed, "full-stick forward/sideways speed (m/s)")
       ->check(DecimalCheck())->capture_default_str();

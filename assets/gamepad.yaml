@@ -33,6 +33,7 @@ buttons:
   rewind: leftshoulder   # after a collision: back 3 s, then fly on
   legend: rightstick     # show or hide the legend of the safety overlay (key L)
   save_video: leftstick  # on the result screen: save the flight as a video (key V)
+  # mute: guide          # sound on and off (key M); no button by default
 # Optional: a gamecontrollerdb.txt to load with SDL_GameControllerAddMappingsFromFile
 # (relative to this file). SDL also reads the SDL_GAMECONTROLLERCONFIG variable itself.
 # mappings: gamecontrollerdb.txt

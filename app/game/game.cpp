@@ -93,6 +93,7 @@ Game::Game(GameOptions options) : opt_(std::move(options)) {
     throw InputError("--max-speed: expected a speed in (0, 10] m/s, got " + std::to_string(opt_.max_speed));
   opt_.arena = std::clamp(opt_.arena, 0, static_cast<int>(opt_.arenas.size()) - 1);
   legend_ = opt_.legend;
+  muted_ = opt_.mute;
   LoadArena();
   history_.push_back(phase_);
 }
@@ -145,6 +146,7 @@ void Game::Quit() {
 
 void Game::StartCountdown() {
   countdown_left_ = opt_.countdown;
+  if (countdown_left_ > 1e-9) cues_.push_back({Cue::kCountdown, clock_});
   trial_.reset();
   rig_.Reset();
   Enter(Phase::kCountdown);
@@ -170,6 +172,7 @@ void Game::StartFlight() {
   next_track_t_ = 0;
   prev_p_ = trial_->body().p_W;
   prev_q_ = trial_->body().q_WB;
+  cue_watch_.Reset(*trial_);
   Enter(Phase::kFlight);
 }
 
@@ -268,6 +271,7 @@ void Game::Rewind() {
   prev_p_ = trial_->body().p_W;
   prev_q_ = trial_->body().q_WB;
   acc_ = 0;
+  cue_watch_.Reset(*trial_);
   ++rewinds_;
   notice_ = Fmt("rewound to %.1f s: pause (Space/Start) flies on", trial_->t());
   notice_until_ = clock_ + 4.0;
@@ -331,6 +335,7 @@ void Game::FlightStep(const InputFrame& in, double frame_dt) {
     prev_p_ = trial_->body().p_W;
     prev_q_ = trial_->body().q_WB;
     trial_->Step();
+    cue_watch_.AfterStep(*trial_, clock_ - (acc_ - dt), &cues_);  // the step's own game time
     inputs_.push_back(trial_->last_stick());
     recent_.push_back(Pose{trial_->t(), trial_->body().p_W, trial_->body().q_WB, trial_->rotors().angle});
     while (recent_.front().t < trial_->t() - kCollisionReplaySeconds - 1e-9) recent_.pop_front();
@@ -348,14 +353,21 @@ void Game::FlightStep(const InputFrame& in, double frame_dt) {
 
 void Game::Update(const InputFrame& in, double frame_dt) {
   clock_ += frame_dt;
+  cues_.clear();
   last_steps_ = 0;
   input_message_ = in.message;
   if (in.Has(Action::kQuit)) {
     Quit();
     return;
   }
-  for (Action a : in.actions)
-    if (a == Action::kLegend) legend_ = !legend_;  // in every phase
+  for (Action a : in.actions) {  // in every phase
+    if (a == Action::kLegend) legend_ = !legend_;
+    if (a == Action::kMute) {
+      muted_ = !muted_;
+      notice_ = muted_ ? "sound off (M: on)" : "sound on (M: off)";
+      notice_until_ = clock_ + 2.0;
+    }
+  }
   switch (phase_) {
     case Phase::kStart: MenuInput(in); break;
     case Phase::kCountdown: CountdownInput(in, frame_dt); break;
@@ -375,8 +387,16 @@ void Game::CountdownInput(const InputFrame& in, double frame_dt) {
     return;
   }
   if (in.Has(Action::kCamera)) NextCamera();
+  // A beep as each digit shows (3 at the start), a higher one at "go", each at the instant
+  // within the frame that the countdown crosses it.
+  const double before = countdown_left_, start = clock_ - frame_dt;
   countdown_left_ -= frame_dt;
-  if (countdown_left_ <= 1e-9) StartFlight();
+  for (int k = static_cast<int>(std::ceil(before - 1e-9)) - 1; k >= 1; --k)  // the digit k shows from k + 1e-9 on
+    if (before > k + 1e-9 && countdown_left_ <= k + 1e-9) cues_.push_back({Cue::kCountdown, start + before - k});
+  if (countdown_left_ <= 1e-9) {
+    cues_.push_back({Cue::kGo, std::max(start, start + before)});
+    StartFlight();
+  }
 }
 
 void Game::NextCamera() { rig_.set_mode(static_cast<render::CameraMode>((static_cast<int>(rig_.mode()) + 1) % render::kCameraModeCount)); }
@@ -513,7 +533,7 @@ void Game::FillScreen(render::FrameInput* frame) {
       panel.lines.push_back("your best  " + best_);
       panel.lines.push_back("");
       panel.lines.push_back("up/down (d-pad): choose   left/right: change   Enter/A: fly   Esc/B: quit");
-      panel.lines.push_back("fly: W/S fwd  A/D side  arrows climb/yaw (Q/E)  Tab camera  Space pause  L legend");
+      panel.lines.push_back("fly: W/S fwd  A/D side  arrows climb/yaw (Q/E)  Tab camera  Space pause  L legend  M mute");
       panel.lines.push_back("operator " + opt_.operator_name);
       if (!input_message_.empty()) panel.lines.push_back("!!! " + input_message_);
       in.flight_hud = false;

@@ -24,6 +24,7 @@
 
 #include "app/game/input.h"
 #include "app/game/session.h"
+#include "app/game/sound.h"
 #include "app/trial_frame.h"
 #include "engine/render/scene.h"
 #include "engine/render/scene_builder.h"
@@ -62,6 +63,7 @@ struct GameOptions {
   double max_time = 0;           ///< flight time limit (s); 0: the world's
   Overrides overrides;           ///< `--set` (vehicle, sensor, safety; operator.* is refused)
   bool legend = false;           ///< the safety overlay's legend shown at start (L toggles)
+  bool mute = false;             ///< the sound muted at start (M toggles)
 };
 
 /// The phases of the game.
@@ -122,6 +124,11 @@ class Game {
   bool legend() const { return legend_; }
   render::CameraMode camera() const { return rig_.mode(); }
   const GameOptions& options() const { return opt_; }
+  /// The sound cues of the last Update, each at the game time of the step it happened in.
+  const std::vector<CueEvent>& cues() const { return cues_; }
+  /// The game clock: the sum of the frames' durations (s).
+  double clock() const { return clock_; }
+  bool muted() const { return muted_; }
   /// Steps taken in the last Update.
   int last_steps() const { return last_steps_; }
   /// Ends any flight (recording it) and quits.
@@ -181,6 +188,9 @@ class Game {
   double clock_ = 0;          ///< game clock (sum of frame_dt)
   std::string input_message_;
   bool legend_ = false;
+  bool muted_ = false;
+  std::vector<CueEvent> cues_;
+  CueWatch cue_watch_;
   app::GuidanceCache guidance_cache_;
   ScoreCard score_;
   /// The vehicle's poses over the last kCollisionReplaySeconds of flight, for the replay.
