@@ -54,6 +54,7 @@ int Replay(const ReplayOptions& o) {
         VideoOptions vo = o.video_opts;
         vo.mp4 = o.video;
         vo.progress = !o.quiet;
+        vo.operator_name = s.info.operator_name;  // the HUD names who flew it
         video = std::make_unique<VideoCapture>(vo, t);
         if (vo.around_stops > 0) video->AroundStops(game::ReplaySession(s, {}, extra)->Summary());
       }

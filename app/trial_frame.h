@@ -7,6 +7,7 @@
 #include "engine/trial.h"
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 namespace skystop::app {
@@ -53,6 +54,13 @@ inline render::Guidance TrialGuidance(const Trial& trial, GuidanceCache* cache =
   return g;
 }
 
+/// Who flew, for a HUD: "operator NAME" for a session a person flew (the trial's pilot is
+/// the game's "player"), else "pilot KIND" ("pilot operator", the calibrated model).
+inline std::string FlownBy(const std::string& pilot, const std::string& operator_name) {
+  if (pilot == "player" && !operator_name.empty()) return "operator " + operator_name;
+  return "pilot " + pilot;
+}
+
 inline render::FrameInput TrialFrame(const Trial& trial, GuidanceCache* cache = nullptr) {
   render::FrameInput in;
   in.world = &trial.world();
@@ -68,6 +76,8 @@ inline render::FrameInput TrialFrame(const Trial& trial, GuidanceCache* cache = 
   in.diag = &sup.diagnostics();
   in.state = sup.state();
   in.c_stop_min = sup.diagnostics().c_stop_min;
+  if (sup.state() != safety::SupervisorState::kMonitoring && sup.stops_issued() > 0)
+    in.c_stop_at_stop = sup.LastStop().c_stop;
   in.beta = trial.config().safety.beta;
   in.stops_issued = static_cast<int>(trial.Summary().stops.size());
   in.safety_mode = MethodName(trial.method());

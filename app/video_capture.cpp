@@ -140,14 +140,16 @@ VideoCapture::~VideoCapture() = default;  // the writer aborts (and cleans up) u
 namespace {
 
 render::FrameInput Input(const Trial& trial, const std::vector<Eigen::Vector3d>* track,
-                         const std::vector<Eigen::Vector3f>* voxels, GuidanceCache* cache) {
+                         const std::vector<Eigen::Vector3f>* voxels, GuidanceCache* cache,
+                         const std::string& operator_name) {
   render::FrameInput in = TrialFrame(trial, cache);
   in.voxels_W = voxels;
   in.track_W = track;
   char line[160];
   const double goal = (trial.world().goal_W - trial.body().p_W).norm();
   // (the world's name, the time and the speed are the HUD's own first lines)
-  std::snprintf(line, sizeof line, "pilot %s   seed %llu   goal in %.1f m", trial.Summary().pilot.c_str(),
+  std::snprintf(line, sizeof line, "%s   seed %llu   goal in %.1f m",
+                FlownBy(trial.Summary().pilot, operator_name).c_str(),
                 static_cast<unsigned long long>(trial.config().seed), goal);
   in.hud_lines.push_back(line);
   if (trial.Done()) in.hud_lines.push_back("outcome: " + trial.Summary().outcome);
@@ -166,7 +168,7 @@ void VideoCapture::Frame(const Trial& trial) {
   const std::vector<Eigen::Vector3f>& occ = trial.map().OccupiedCentres();
   for (; m.voxels_seen < occ.size(); ++m.voxels_seen)
     if (occ[m.voxels_seen].z() > 0.25f) m.voxels.push_back(occ[m.voxels_seen]);
-  render::FrameInput in = Input(trial, &m.track, &m.voxels, &m.guidance);
+  render::FrameInput in = Input(trial, &m.track, &m.voxels, &m.guidance, m.opt.operator_name);
   in.legend = m.opt.legend;
   const render::Camera cam = m.rig.Update(in, static_cast<float>(m.w) / static_cast<float>(m.h));
   render::SceneOptions so;

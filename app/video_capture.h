@@ -21,6 +21,7 @@ struct VideoOptions {
   std::string camera = "follow";
   bool progress = true;
   bool legend = false;     ///< draw the legend of the safety overlay's symbols
+  std::string operator_name;  ///< a played session's operator: the HUD says "operator NAME"
   float top_window = 20;   ///< the top camera's window (m, centred on the vehicle; 0: the arena)
   /// Only sim time [from, to] is rendered (--from, --to).
   double from = 0, to = std::numeric_limits<double>::infinity();

@@ -59,6 +59,9 @@ struct FrameInput {
   bool has_safety = false;                    ///< false: no gauge / state on the HUD
   safety::SupervisorState state = safety::SupervisorState::kMonitoring;
   double c_stop_min = std::numeric_limits<double>::quiet_NaN();  ///< NaN: nothing ahead
+  /// During a stop and the hold after it (the monitor is not judging then): the C_stop that
+  /// triggered the stop, which the gauge shows instead (NaN: none).
+  double c_stop_at_stop = std::numeric_limits<double>::quiet_NaN();
   double beta = 0.3;
   int stops_issued = 0;
   std::string safety_mode;  ///< "off" | "on" | "brake" | "limiter" (shown as given)

@@ -161,6 +161,9 @@ void Scene::Clear() {
   rects.clear();
   texts.clear();
   minimap = Inset{};
+  legend_box = Rect{0, 0, 0, 0};
+  scale_bar = Rect{0, 0, 0, 0};
+  scale_bar_m = 0;
 }
 
 Eigen::Matrix4f ViewMatrix(const Camera& cam) {

@@ -156,6 +156,10 @@ struct Scene {
   Camera camera;
   Lighting lighting;
   Inset minimap;
+  /// Where the HUD laid out the legend (w = 0: not drawn) and the top camera's scale bar
+  /// (its bar alone: w pixels are `scale_bar_m` metres), for the layout's tests.
+  Rect legend_box, scale_bar;
+  float scale_bar_m = 0;
   Eigen::Vector4f clear_rgba = Eigen::Vector4f(0.78f, 0.84f, 0.90f, 1.0f);
   bool sky = true;  ///< draw the sky gradient behind everything
 

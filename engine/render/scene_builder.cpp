@@ -233,7 +233,19 @@ const Vector4f kInfeasible(0.95f, 0.3f, 0.55f, 1); ///< a candidate too hard to 
 const Vector4f kAccept(0.2f, 1.0f, 0.35f, 1);      ///< held: a push that returns control
 const Vector4f kRefuse(0.95f, 0.25f, 0.2f, 1);     ///< held: a push that is refused
 const Vector4f kTrack(1.0f, 0.9f, 0.3f, 0.9f);     ///< the flown track
+const Vector4f kGoal(0.3f, 1.0f, 0.5f, 0.9f);      ///< the goal's ring and pole
+const Vector4f kStart(0.3f, 0.6f, 1.0f, 0.9f);     ///< the start's ring
+const Vector4f kBounds(1.0f, 0.75f, 0.2f, 0.8f);   ///< the arena's bounds
+const Vector4f kMarker(1.0f, 0.85f, 0.15f, 1);     ///< the vehicle seen from above
+const Vector4f kHit(1.0f, 0.12f, 0.1f, 1);         ///< the collision's ring and cross
+const Vector4f kMinimapEdge(0.95f, 0.95f, 0.95f, 0.9f);
 }  // namespace palette
+
+/// While held, observed voxels this near the vehicle are not drawn (m): the vehicle and its
+/// arrows (0.8 m long) stay in sight (a stop holds 1-1.5 m short of what it saw; the true
+/// obstacle is still drawn). (Voxels are opaque sprites, drawn without blending: a
+/// fade would need a sorted blended pass; leaving them out is the clear picture.)
+constexpr float kHoldClear = 1.5f;
 
 /// How long the escape candidates stay after a plan (s), fading out.
 constexpr double kCandidateFade = 1.0;
@@ -582,8 +594,19 @@ void AddStickPicture(const FrameInput& in, const SceneOptions& o, float k, Scene
   s->texts.push_back(t);
 }
 
-/// The legend of the safety overlay's symbols (one swatch in each symbol's colour), at the
-/// right edge under the minimap.
+/// The box a text takes on screen (the width estimated as TextWidth does), with a margin.
+Rect TextBox(const Text& t, float pad) {
+  return Rect{t.x - pad, t.y - pad, TextWidth(t.text, t.size_px) * 1.1f + 2 * pad, 1.3f * t.size_px + 2 * pad, {}};
+}
+
+bool Overlap(const Rect& a, const Rect& b) {
+  return a.x < b.x + b.w && b.x < a.x + a.w && a.y < b.y + b.h && b.y < a.y + a.h;
+}
+
+/// The legend of everything the view draws (one swatch in each symbol's colour). It is laid
+/// out last, where it covers no text and not the minimap: at the right edge under the
+/// minimap if there is room, else lower, else at the left edge, smaller if it must; not at
+/// all when no place is free (a small window behind a result screen).
 void AddLegend(const SceneOptions& o, float k, Scene* s) {
   struct Entry {
     Vector4f rgba;
@@ -595,36 +618,98 @@ void AddLegend(const SceneOptions& o, float k, Scene* s) {
       {palette::kCollides, "x: candidate rejected, would collide"},
       {palette::kInfeasible, "x: candidate rejected, too hard to fly"},
       {palette::kQueried, "obstacle points the monitor weighs"},
-      {HeightColour(1.0f), "observed map (colour: height)"},
+      {HeightColour(1.0f), "observed map (colour: height; cleared near you when held)"},
       {palette::kTrack, "your track"},
       {palette::kAccept, "held: a push here returns control"},
       {palette::kRefuse, "held: a push here is refused"},
+      {palette::kGoal, "goal: green sphere, its ring and pole"},
+      {palette::kStart, "start: blue ring"},
+      {palette::kBounds, "arena bounds"},
+      {palette::kMarker, "you, seen from above: disc and heading line"},
+      {Vector4f(0.05f, 0.05f, 0.05f, 1), "dark disc under you: your shadow"},
+      {palette::kHit, "ring and cross: where you hit"},
+      {palette::kMinimapEdge, "minimap (top right): north up, around you"},
   };
-  const float fs = 15.0f * k, lh = 1.35f * fs, m = 12.0f * k, sw = 0.7f * fs;
-  const float side = std::round(0.30f * static_cast<float>(std::min(o.width, o.height)));
-  float widest = TextWidth("LEGEND (L hides)", fs);
-  for (const Entry& e : entries) widest = std::max(widest, TextWidth(e.text, fs));
-  const float w = widest + sw + 3 * m, n = static_cast<float>(std::size(entries)) + 1;
-  const float x = static_cast<float>(o.width) - m - w, y = 2 * m + side + 6 * k;
-  s->rects.push_back(Rect{x, y, w, n * lh + m, Vector4f(0.05f, 0.06f, 0.08f, 0.72f)});
-  Text title;
-  title.text = "LEGEND (L hides)";
-  title.size_px = fs;
-  title.x = x + m;
-  title.y = y + 0.5f * m;
-  s->texts.push_back(title);
-  for (size_t i = 0; i < std::size(entries); ++i) {
-    const float ly = y + 0.5f * m + lh * static_cast<float>(i + 1);
-    Vector4f c = entries[i].rgba;
-    c.w() = 1.0f;
-    s->rects.push_back(Rect{x + m, ly + 0.5f * (lh - sw) - 0.1f * fs, sw, sw, c});
-    Text t;
-    t.text = entries[i].text;
-    t.size_px = fs;
-    t.x = x + 2 * m + sw;
-    t.y = ly;
-    s->texts.push_back(t);
+  // What the legend must not cover.
+  std::vector<Rect> keep_out;
+  for (const Text& t : s->texts) keep_out.push_back(TextBox(t, 4.0f * k));
+  if (s->minimap.enabled) {
+    const Rect& r = s->minimap.rect;
+    keep_out.push_back(Rect{r.x - 4 * k, r.y - 4 * k, r.w + 8 * k, r.h + 8 * k, {}});
   }
+  if (s->scale_bar.w > 0) keep_out.push_back(s->scale_bar);
+  const float W = static_cast<float>(o.width), H = static_cast<float>(o.height);
+  for (const float scale : {1.0f, 0.8f, 0.65f}) {
+    const float fs = 15.0f * k * scale, lh = 1.35f * fs, m = 12.0f * k, sw = 0.7f * fs;
+    float widest = TextWidth("LEGEND (L hides)", fs);
+    for (const Entry& e : entries) widest = std::max(widest, TextWidth(e.text, fs));
+    const float w = 1.1f * widest + sw + 3 * m, n = static_cast<float>(std::size(entries)) + 1;
+    const float h = n * lh + m;
+    const float top = s->minimap.enabled ? s->minimap.rect.y + s->minimap.rect.h + 10 * k : m;
+    Rect box{0, 0, w, h, Vector4f(0.05f, 0.06f, 0.08f, 0.72f)};
+    bool found = false;
+    for (const float x : {W - m - w, m}) {
+      for (float y = x > m ? top : m; y + h <= H - m && !found; y += 0.5f * lh) {
+        box.x = x;
+        box.y = y;
+        found = std::none_of(keep_out.begin(), keep_out.end(), [&](const Rect& r) { return Overlap(box, r); });
+      }
+      if (found) break;
+    }
+    if (!found) continue;
+    s->legend_box = box;
+    s->rects.push_back(box);
+    Text title;
+    title.text = "LEGEND (L hides)";
+    title.size_px = fs;
+    title.x = box.x + m;
+    title.y = box.y + 0.5f * m;
+    s->texts.push_back(title);
+    for (size_t i = 0; i < std::size(entries); ++i) {
+      const float ly = box.y + 0.5f * m + lh * static_cast<float>(i + 1);
+      Vector4f c = entries[i].rgba;
+      c.w() = 1.0f;
+      s->rects.push_back(Rect{box.x + m, ly + 0.5f * (lh - sw) - 0.1f * fs, sw, sw, c});
+      Text t;
+      t.text = entries[i].text;
+      t.size_px = fs;
+      t.x = box.x + 2 * m + sw;
+      t.y = ly;
+      s->texts.push_back(t);
+    }
+    return;
+  }
+}
+
+/// The top camera's scale bar at the bottom centre: a bar of a round number of metres
+/// (0.5, 1, 2, 5, ...; about a sixth of the width at most), sized from the camera's
+/// projection (an orthographic view 2 * ortho_half_height metres tall), and its length named.
+void AddScaleBar(const Camera& cam, const SceneOptions& o, float k, Scene* s) {
+  const float W = static_cast<float>(o.width), H = static_cast<float>(o.height);
+  const float px_per_m = H / (2.0f * cam.ortho_half_height);
+  float metres = 0.5f;
+  for (const float c : {1.0f, 2.0f, 5.0f, 10.0f, 20.0f, 50.0f, 100.0f})
+    if (c * px_per_m <= W / 6.0f) metres = c;
+  const float len = metres * px_per_m, bh = std::max(2.0f, 4.0f * k), fs = 17.0f * k, m = 12.0f * k;
+  const float x = std::round(0.5f * (W - len)), y = std::round(H - m - 2 * bh);
+  char label[32];
+  std::snprintf(label, sizeof label, metres < 1 ? "%.1f m" : "%.0f m", metres);
+  const float tw = TextWidth(label, fs);
+  s->rects.push_back(Rect{x - m, y - 1.4f * fs - 0.5f * m, len + 2 * m, 1.4f * fs + 2 * bh + m,
+                          Vector4f(0.05f, 0.06f, 0.08f, 0.55f)});
+  const Vector4f white(0.96f, 0.97f, 0.98f, 1);
+  s->scale_bar = Rect{x, y, len, bh, white};
+  s->scale_bar_m = metres;
+  s->rects.push_back(s->scale_bar);
+  s->rects.push_back(Rect{x, y - bh, std::max(1.0f, k), 2 * bh, white});        // end ticks
+  s->rects.push_back(Rect{x + len - std::max(1.0f, k), y - bh, std::max(1.0f, k), 2 * bh, white});
+  Text t;
+  t.text = label;
+  t.size_px = fs;
+  t.x = x + 0.5f * (len - tw);
+  t.y = y - 1.4f * fs;
+  t.rgba = white;
+  s->texts.push_back(t);
 }
 
 /// A screen centred over the view: a large title, then its lines.
@@ -671,7 +756,10 @@ void AddGauge(const FrameInput& in, const SceneOptions& o, float k, Scene* s) {
   Rect bg{bx - 0.5f * m, by - lh - 0.5f * m, bw + m, bh + lh + m, Vector4f(0.05f, 0.06f, 0.08f, 0.55f)};
   s->rects.push_back(bg);
   s->rects.push_back(Rect{bx, by, bw, bh, Vector4f(0.18f, 0.19f, 0.22f, 0.95f)});
-  const double c = in.c_stop_min;
+  // The monitor's C_stop; during a stop and its hold (when the monitor does not judge) the
+  // one that triggered the stop.
+  const bool at_stop = !std::isfinite(in.c_stop_min) && std::isfinite(in.c_stop_at_stop);
+  const double c = at_stop ? in.c_stop_at_stop : in.c_stop_min;
   if (std::isfinite(c)) {
     const float u = std::clamp((static_cast<float>(c) - lo) / (hi - lo), 0.0f, 1.0f);
     Vector4f col(0.3f, 0.85f, 0.35f, 1);
@@ -688,7 +776,8 @@ void AddGauge(const FrameInput& in, const SceneOptions& o, float k, Scene* s) {
   bl.y = by + 0.5f * (bh - 1.2f * bl.size_px);
   bl.rgba = white;
   s->texts.push_back(bl);
-  if (std::isfinite(c)) std::snprintf(buf, sizeof buf, "C_stop min %6.2f    stop below beta %.2f", c, in.beta);
+  if (at_stop) std::snprintf(buf, sizeof buf, "C_stop %6.2f at the stop    stop below beta %.2f", c, in.beta);
+  else if (std::isfinite(c)) std::snprintf(buf, sizeof buf, "C_stop min %6.2f    stop below beta %.2f", c, in.beta);
   else std::snprintf(buf, sizeof buf, "C_stop min   --     stop below beta %.2f", in.beta);
   Text t;
   t.text = buf;
@@ -702,8 +791,10 @@ void AddGauge(const FrameInput& in, const SceneOptions& o, float k, Scene* s) {
 void AddHud(const FrameInput& in, const SceneOptions& o, Scene* s) {
   const float k = std::max(0.35f, static_cast<float>(o.height) / 720.0f);
   AddPanel(in.panel, o, k, s);
-  if (in.legend) AddLegend(o, k, s);
-  if (!in.flight_hud) return;  // a screen replaces the flight HUD
+  if (!in.flight_hud) {  // a screen replaces the flight HUD
+    if (in.legend) AddLegend(o, k, s);
+    return;
+  }
   const float fs = 19.0f * k, lh = 1.35f * fs, m = 12.0f * k;
   struct Line {
     std::string text;
@@ -763,6 +854,7 @@ void AddHud(const FrameInput& in, const SceneOptions& o, Scene* s) {
   }
 
   if (in.has_safety) AddGauge(in, o, k, s);
+  if (in.legend) AddLegend(o, k, s);  // last: it keeps clear of every text laid out before it
 }
 
 /// The collision: a red ring and cross at the contact point (over everything) and its
@@ -1071,13 +1163,13 @@ void BuildScene(const FrameInput& in, const Camera& camera, const SceneOptions& 
     Polyline b;
     const float z = 0.02f;
     b.points_W = {{lo.x(), lo.y(), z}, {hi.x(), lo.y(), z}, {hi.x(), hi.y(), z}, {lo.x(), hi.y(), z}, {lo.x(), lo.y(), z}};
-    b.rgba = Vector4f(1.0f, 0.75f, 0.2f, 0.8f);
+    b.rgba = palette::kBounds;
     b.width_px = 2;
     s->lines.push_back(b);
   }
   AddObstacles(w, camera.ortho, s);
   Circle(Vector3f(static_cast<float>(w.start_W.x()), static_cast<float>(w.start_W.y()), 0.02f), 0.5f,
-         Vector4f(0.3f, 0.6f, 1.0f, 0.9f), 2, kLayerAll, &s->lines);
+         palette::kStart, 2, kLayerAll, &s->lines);
   const Vector3f goal = w.goal_W.cast<float>();
   const float gr = static_cast<float>(w.goal_radius);
   Instance gi;
@@ -1087,7 +1179,7 @@ void BuildScene(const FrameInput& in, const Camera& camera, const SceneOptions& 
   gi.material = Material::kGoal;
   gi.cast_shadow = false;
   s->instances.push_back(gi);
-  Circle(goal, gr, Vector4f(0.3f, 1.0f, 0.5f, 0.9f), 2, kLayerAll, &s->lines);
+  Circle(goal, gr, palette::kGoal, 2, kLayerAll, &s->lines);
   Circle(Vector3f(goal.x(), goal.y(), 0.02f), gr, Vector4f(0.3f, 1.0f, 0.5f, 0.7f), 2, kLayerAll, &s->lines);
   Polyline pole;
   pole.points_W = {Vector3f(goal.x(), goal.y(), 0.0f), Vector3f(goal.x(), goal.y(), goal.z() + 2 * gr)};
@@ -1126,10 +1218,12 @@ void BuildScene(const FrameInput& in, const Camera& camera, const SceneOptions& 
       auto [it, fresh] = top.emplace(key, e.second);
       if (!fresh && e.second->z() > it->second->z()) it->second = e.second;
     }
+    const bool held = in.state == safety::SupervisorState::kHolding;
     auto add = [&](const Eigen::Vector3f& v, uint8_t layers) {
       Point p;
       p.p_W = v;
       p.rgba = HeightColour(v.z());
+      if (held && (v - near_W).squaredNorm() < kHoldClear * kHoldClear) return;  // clear the vehicle and its arrows
       p.size_m = vs;
       p.shape = PointShape::kSquare;
       p.layers = layers;
@@ -1157,8 +1251,6 @@ void BuildScene(const FrameInput& in, const Camera& camera, const SceneOptions& 
   }
   if (opts.safety_overlay && in.diag) AddSafety(in, camera, s);
   if (in.collided) AddCollision(in, camera, s);
-  if (opts.hud) AddHud(in, opts, s);
-
   // Minimap in the top-right corner (not when the main view is already the map).
   if (opts.minimap && !camera.ortho) {
     const float k = std::max(0.5f, static_cast<float>(opts.height) / 720.0f);
@@ -1176,6 +1268,8 @@ void BuildScene(const FrameInput& in, const Camera& camera, const SceneOptions& 
     s->rects.push_back(Rect{r.x - e, r.y, e, r.h, edge});
     s->rects.push_back(Rect{r.x + r.w, r.y, e, r.h, edge});
   }
+  if (opts.hud && camera.ortho) AddScaleBar(camera, opts, std::max(0.35f, static_cast<float>(opts.height) / 720.0f), s);
+  if (opts.hud) AddHud(in, opts, s);  // last: the legend keeps clear of what is laid out
 }
 
 }  // namespace skystop::render
