@@ -604,31 +604,31 @@ bool Overlap(const Rect& a, const Rect& b) {
 }
 
 /// The legend of everything the view draws (one swatch in each symbol's colour). It is laid
-/// out last, where it covers no text and not the minimap: at the right edge under the
-/// minimap if there is room, else lower, else at the left edge, smaller if it must; not at
-/// all when no place is free (a small window behind a result screen).
-void AddLegend(const SceneOptions& o, float k, Scene* s) {
+/// out last, where it covers no text, not the minimap and not the vehicle: at the right edge under the
+/// minimap if there is room, else lower, else at the left edge, in two columns or smaller
+/// if it must; not at all when no place is free (a small window behind a result screen).
+void AddLegend(const FrameInput& in, const SceneOptions& o, float k, Scene* s) {
   struct Entry {
     Vector4f rgba;
     const char* text;
   };
   const Entry entries[] = {
       {palette::kStopPath, "stop trajectory, ring: its escape point"},
-      {CostColour(0.0), "escape candidates, green best .. red worst"},
+      {CostColour(0.0), "escape candidates, green best, red worst"},
       {palette::kCollides, "x: candidate rejected, would collide"},
       {palette::kInfeasible, "x: candidate rejected, too hard to fly"},
       {palette::kQueried, "obstacle points the monitor weighs"},
-      {HeightColour(1.0f), "observed map (colour: height; cleared near you when held)"},
+      {HeightColour(1.0f), "observed map (colour: height)"},
       {palette::kTrack, "your track"},
       {palette::kAccept, "held: a push here returns control"},
       {palette::kRefuse, "held: a push here is refused"},
       {palette::kGoal, "goal: green sphere, its ring and pole"},
       {palette::kStart, "start: blue ring"},
       {palette::kBounds, "arena bounds"},
-      {palette::kMarker, "you, seen from above: disc and heading line"},
+      {palette::kMarker, "you from above: disc and heading line"},
       {Vector4f(0.05f, 0.05f, 0.05f, 1), "dark disc under you: your shadow"},
       {palette::kHit, "ring and cross: where you hit"},
-      {palette::kMinimapEdge, "minimap (top right): north up, around you"},
+      {palette::kMinimapEdge, "minimap (top right): north up"},
   };
   // What the legend must not cover.
   std::vector<Rect> keep_out;
@@ -639,12 +639,18 @@ void AddLegend(const SceneOptions& o, float k, Scene* s) {
   }
   if (s->scale_bar.w > 0) keep_out.push_back(s->scale_bar);
   const float W = static_cast<float>(o.width), H = static_cast<float>(o.height);
-  for (const float scale : {1.0f, 0.8f, 0.65f}) {
+  Eigen::Vector2f vpx;  // nor the vehicle itself
+  if (in.world && ProjectToPixel(s->camera, o.width, o.height, in.p_W.cast<float>(), &vpx))
+    keep_out.push_back(Rect{vpx.x() - 0.1f * H, vpx.y() - 0.1f * H, 0.2f * H, 0.2f * H, {}});
+  const size_t count = std::size(entries);
+  // Full size in one column or two, then smaller.
+  for (const auto& [scale, cols] : {std::pair<float, size_t>{1.0f, 1}, {1.0f, 2}, {0.8f, 1}, {0.8f, 2}, {0.65f, 2}}) {
     const float fs = 15.0f * k * scale, lh = 1.35f * fs, m = 12.0f * k, sw = 0.7f * fs;
     float widest = TextWidth("LEGEND (L hides)", fs);
     for (const Entry& e : entries) widest = std::max(widest, TextWidth(e.text, fs));
-    const float w = 1.1f * widest + sw + 3 * m, n = static_cast<float>(std::size(entries)) + 1;
-    const float h = n * lh + m;
+    const float col_w = 1.1f * widest + sw + 2 * m;
+    const size_t rows = (count + cols - 1) / cols;
+    const float w = static_cast<float>(cols) * col_w + m, h = static_cast<float>(rows + 1) * lh + m;
     const float top = s->minimap.enabled ? s->minimap.rect.y + s->minimap.rect.h + 10 * k : m;
     Rect box{0, 0, w, h, Vector4f(0.05f, 0.06f, 0.08f, 0.72f)};
     bool found = false;
@@ -665,15 +671,16 @@ void AddLegend(const SceneOptions& o, float k, Scene* s) {
     title.x = box.x + m;
     title.y = box.y + 0.5f * m;
     s->texts.push_back(title);
-    for (size_t i = 0; i < std::size(entries); ++i) {
-      const float ly = box.y + 0.5f * m + lh * static_cast<float>(i + 1);
+    for (size_t i = 0; i < count; ++i) {
+      const float cx = box.x + static_cast<float>(i / rows) * col_w;
+      const float ly = box.y + 0.5f * m + lh * static_cast<float>(i % rows + 1);
       Vector4f c = entries[i].rgba;
       c.w() = 1.0f;
-      s->rects.push_back(Rect{box.x + m, ly + 0.5f * (lh - sw) - 0.1f * fs, sw, sw, c});
+      s->rects.push_back(Rect{cx + m, ly + 0.5f * (lh - sw) - 0.1f * fs, sw, sw, c});
       Text t;
       t.text = entries[i].text;
       t.size_px = fs;
-      t.x = box.x + 2 * m + sw;
+      t.x = cx + 2 * m + sw;
       t.y = ly;
       s->texts.push_back(t);
     }
@@ -792,7 +799,7 @@ void AddHud(const FrameInput& in, const SceneOptions& o, Scene* s) {
   const float k = std::max(0.35f, static_cast<float>(o.height) / 720.0f);
   AddPanel(in.panel, o, k, s);
   if (!in.flight_hud) {  // a screen replaces the flight HUD
-    if (in.legend) AddLegend(o, k, s);
+    if (in.legend) AddLegend(in, o, k, s);
     return;
   }
   const float fs = 19.0f * k, lh = 1.35f * fs, m = 12.0f * k;
@@ -854,7 +861,7 @@ void AddHud(const FrameInput& in, const SceneOptions& o, Scene* s) {
   }
 
   if (in.has_safety) AddGauge(in, o, k, s);
-  if (in.legend) AddLegend(o, k, s);  // last: it keeps clear of every text laid out before it
+  if (in.legend) AddLegend(in, o, k, s);  // last: it keeps clear of every text laid out before it
 }
 
 /// The collision: a red ring and cross at the contact point (over everything) and its

@@ -29,8 +29,10 @@ bool Inside(const Rect& outer, float x, float y) {
   return x >= outer.x && x < outer.x + outer.w && y >= outer.y && y < outer.y + outer.h;
 }
 
-// Fails (saying which) if the legend overlaps a text that is not its own, or the minimap.
-void ExpectLegendCoversNothing(const Scene& s, const FontAtlas& font, const std::string& what) {
+// Fails (saying which) if the legend overlaps a text that is not its own, the minimap or
+// the vehicle.
+void ExpectLegendCoversNothing(const Scene& s, const FontAtlas& font, const Eigen::Vector3d& vehicle_W,
+                               const std::string& what) {
   const Rect& L = s.legend_box;
   for (const Text& t : s.texts) {
     if (Inside(L, t.x, t.y)) continue;  // the legend's own
@@ -38,6 +40,11 @@ void ExpectLegendCoversNothing(const Scene& s, const FontAtlas& font, const std:
   }
   if (s.minimap.enabled) {
     EXPECT_FALSE(Overlap(L, s.minimap.rect)) << what << ": the legend covers the minimap";
+  }
+  // Nor the vehicle.
+  Eigen::Vector2f v;
+  if (ProjectToPixel(s.camera, s.width, s.height, vehicle_W.cast<float>(), &v)) {
+    EXPECT_FALSE(Inside(L, v.x(), v.y())) << what << ": the legend covers the vehicle";
   }
   // Its own texts stay inside it.
   for (const Text& t : s.texts) {
@@ -88,7 +95,7 @@ TEST(HudLayout, TheLegendNamesWhatIsDrawnAndCoversNoTextNorTheMinimap) {
     if (W >= 1280) {
       EXPECT_GT(s.legend_box.w, 0) << size << ": no room for the legend in flight";
     }
-    if (s.legend_box.w > 0) ExpectLegendCoversNothing(s, font, size + " held");
+    if (s.legend_box.w > 0) ExpectLegendCoversNothing(s, font, base.p_W, size + " held");
     // Everything the view draws is named.
     if (s.legend_box.w > 0) {
       for (const char* name : {"goal", "start", "arena bounds", "disc and heading line", "minimap", "where you hit",
@@ -112,12 +119,12 @@ TEST(HudLayout, TheLegendNamesWhatIsDrawnAndCoversNoTextNorTheMinimap) {
       if (W >= 1280) {
         EXPECT_GT(s.legend_box.w, 0) << size << ": no room for the legend by the result";
       }
-      if (s.legend_box.w > 0) ExpectLegendCoversNothing(s, font, size + " result anchored at " + std::to_string(anchor));
+      if (s.legend_box.w > 0) ExpectLegendCoversNothing(s, font, base.p_W, size + " result anchored at " + std::to_string(anchor));
     }
 
     // The top camera: no minimap; the scale bar at the bottom.
     BuildScene(held, MakeCamera(CameraMode::kTop, held, aspect), so, &s);
-    if (s.legend_box.w > 0) ExpectLegendCoversNothing(s, font, size + " top");
+    if (s.legend_box.w > 0) ExpectLegendCoversNothing(s, font, base.p_W, size + " top");
     if (s.legend_box.w > 0) {
       EXPECT_FALSE(Overlap(s.legend_box, s.scale_bar)) << size;
     }
