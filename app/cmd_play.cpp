@@ -118,6 +118,13 @@ void CheckPlayFlags(const PlayOptions& o, int* w, int* h) {
     throw InputError("--render-scale: expected a number in [0.25, 1], got " + std::to_string(o.render_scale));
 }
 
+/// The calling thread's CPU time, ms.
+double ThreadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
 /// This process's CPU time, all threads (llvmpipe's rasterisers included), ms.
 double CpuMs() {
   rusage u{};
@@ -128,6 +135,7 @@ double CpuMs() {
 /// `play --bench`: where each frame's time went, and the summary lines.
 struct FrameTimes {
   std::vector<double> frame_ms, delay_us, update_ms, build_ms, draw_ms, swap_ms;
+  std::vector<double> update_cpu_ms, build_cpu_ms;  ///< the main thread's CPU time (no preemption in it)
   double cpu0 = 0;
   void Print(int w, int h) const {
     std::printf("frames %zu at %dx%d: frame time median %.2f ms, p99 %.2f ms; "
@@ -140,6 +148,13 @@ struct FrameTimes {
                 "swap (rasterise and present) %.2f ms\n",
                 Percentile(update_ms, 0.5), Percentile(build_ms, 0.5), Percentile(draw_ms, 0.5),
                 Percentile(swap_ms, 0.5));
+    std::printf("p99 per phase: simulation %.2f ms, scene %.2f ms, GL submit %.2f ms, swap %.2f ms\n",
+                Percentile(update_ms, 0.99), Percentile(build_ms, 0.99), Percentile(draw_ms, 0.99),
+                Percentile(swap_ms, 0.99));
+    std::printf("main thread's cpu time, median / p99: simulation %.2f / %.2f ms, scene %.2f / %.2f ms "
+                "(wall minus cpu is time the thread waited for a core)\n",
+                Percentile(update_cpu_ms, 0.5), Percentile(update_cpu_ms, 0.99), Percentile(build_cpu_ms, 0.5),
+                Percentile(build_cpu_ms, 0.99));
     std::printf("(input is sampled once per frame and applied to every physics step of that frame: "
                 "the stick reaches the physics within the same frame)\n");
   }
@@ -267,6 +282,7 @@ long RunFrames(const PlayOptions& o, game::Game* game, render::SdlWindow* win, I
       if (src->dev) src->dev->HandleEvent(e);
     }
     const long t0 = WallMicros();
+    const double c0 = ThreadCpuMs();
     double frame_dt = 0;
     game::InputFrame in = src->Next(frame, t0, &frame_dt);
     if (quit) in.actions.push_back(game::Action::kQuit);
@@ -276,12 +292,14 @@ long RunFrames(const PlayOptions& o, game::Game* game, render::SdlWindow* win, I
     if (videos->busy())
       if (const std::string done = videos->Poll(false); !done.empty()) game->SetVideoStatus(done);
     const long t1 = WallMicros();
+    const double c1 = ThreadCpuMs();
     if (o.bench && game->last_steps() > 0) times->delay_us.push_back(static_cast<double>(t1 - t0));
     if (game->phase() == game::Phase::kQuit) break;
     int dw = 0, dh = 0;
     win->Size(&dw, &dh);
     game->BuildFrame(dw, dh, &scene);
     const long t2 = WallMicros();
+    const double c2 = ThreadCpuMs();
     const bool last = o.frames > 0 && frame + 1 >= o.frames;
     std::vector<uint8_t> rgb;
     win->Draw(scene, last && !o.screenshot.empty() ? &rgb : nullptr);
@@ -295,6 +313,8 @@ long RunFrames(const PlayOptions& o, game::Game* game, render::SdlWindow* win, I
       times->frame_ms.push_back((t4 - t0) * 1e-3);
       times->update_ms.push_back((t1 - t0) * 1e-3);
       times->build_ms.push_back((t2 - t1) * 1e-3);
+      times->update_cpu_ms.push_back(c1 - c0);
+      times->build_cpu_ms.push_back(c2 - c1);
       times->draw_ms.push_back((t3 - t2) * 1e-3);
       times->swap_ms.push_back((t4 - t3) * 1e-3);
       if (frame >= bench_frames || game->phase() == game::Phase::kResult) break;
