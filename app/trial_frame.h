@@ -18,12 +18,19 @@ constexpr int kGuidanceSectors = 16;
 /// The accepted pushes of the last hold asked about, kept while nothing they depend on has
 /// changed: the hold (the stop's index and start), and the map (it only grows, so equal cell
 /// counts mean the same map). A frame loop passes one so that the 16 judgements are made
-/// when a scan brings something new (at most at the scan rate), not every frame.
+/// when a scan brings something new (at most at the scan rate), not every frame. With
+/// per_call below kGuidanceSectors a new map's judgements are spread over frames, per_call
+/// directions a call, round the circle (the others keep the previous map's verdicts until
+/// their turn): the game's frames stay even (16 at once are 2.5 ms of a 13 ms frame); a new
+/// hold is always judged whole at once.
 struct GuidanceCache {
   int stops = -1;
   double hold_start_t = 0;
   size_t occupied = 0, free = 0;
   std::vector<int8_t> accepted;
+  int per_call = kGuidanceSectors;
+  int pending = 0;  ///< directions still to judge against the current map
+  int next = 0;     ///< the next direction to judge
 };
 
 /// The safety net's guidance at this instant: what it does, and (while held) which
@@ -39,18 +46,35 @@ inline render::Guidance TrialGuidance(const Trial& trial, GuidanceCache* cache =
   if (sup.state() != safety::SupervisorState::kHolding) return g;
   g.held_s = trial.t() - sup.hold_start_t();
   const size_t occupied = trial.map().OccupiedCentres().size(), free = trial.map().FreeCells();
+  const double speed = trial.config().vehicle.teleop.forward_speed;
+  auto judge = [&](int k) -> int8_t {
+    const double a = 2.0 * 3.14159265358979323846 * k / kGuidanceSectors;
+    const Eigen::Vector3d v(speed * std::cos(a), speed * std::sin(a), 0.0);
+    return sup.JudgeHandBack(v, trial.map()).accept ? 1 : 0;
+  };
   if (cache && cache->stops == sup.stops_issued() && cache->hold_start_t == sup.hold_start_t() &&
-      cache->occupied == occupied && cache->free == free) {
+      cache->accepted.size() == static_cast<size_t>(kGuidanceSectors)) {
+    if (cache->occupied != occupied || cache->free != free) {  // a new map: judge it again
+      cache->occupied = occupied;
+      cache->free = free;
+      cache->pending = kGuidanceSectors;
+    }
+    for (int i = 0; i < cache->per_call && cache->pending > 0; ++i, --cache->pending) {
+      cache->accepted[static_cast<size_t>(cache->next)] = judge(cache->next);
+      cache->next = (cache->next + 1) % kGuidanceSectors;
+    }
     g.accepted = cache->accepted;
     return g;
   }
-  const double speed = trial.config().vehicle.teleop.forward_speed;
-  for (int k = 0; k < kGuidanceSectors; ++k) {
-    const double a = 2.0 * 3.14159265358979323846 * k / kGuidanceSectors;
-    const Eigen::Vector3d v(speed * std::cos(a), speed * std::sin(a), 0.0);
-    g.accepted.push_back(sup.JudgeHandBack(v, trial.map()).accept ? 1 : 0);
+  for (int k = 0; k < kGuidanceSectors; ++k) g.accepted.push_back(judge(k));
+  if (cache) {
+    cache->stops = sup.stops_issued();
+    cache->hold_start_t = sup.hold_start_t();
+    cache->occupied = occupied;
+    cache->free = free;
+    cache->accepted = g.accepted;
+    cache->pending = 0;
   }
-  if (cache) *cache = GuidanceCache{sup.stops_issued(), sup.hold_start_t(), occupied, free, g.accepted};
   return g;
 }
 

@@ -94,6 +94,7 @@ Game::Game(GameOptions options) : opt_(std::move(options)) {
   opt_.arena = std::clamp(opt_.arena, 0, static_cast<int>(opt_.arenas.size()) - 1);
   legend_ = opt_.legend;
   muted_ = opt_.mute;
+  guidance_cache_.per_call = 4;  // a new map's 16 judgements over 4 frames (one scan period): even frames
   LoadArena();
   history_.push_back(phase_);
 }

@@ -80,8 +80,8 @@ float CueSample(Cue c, int64_t i);
 /// that grows (the clock of the card runs slower) is trimmed. Timeline (a script, the
 /// benchmark): frames are computed faster than they play; the device plays every sample of
 /// the track in order, waiting for the game rather than filling in silence, so that a file
-/// written by SDL's disk driver holds the track sample for sample. The game never waits for
-/// the device.
+/// written by SDL's disk driver holds the track sample for sample (after the whole buffers
+/// of silence SDL plays while the device opens paused). The game never waits for the device.
 class AudioOut {
  public:
   enum class Pacing { kLive, kTimeline };

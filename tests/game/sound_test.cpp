@@ -52,6 +52,16 @@ std::vector<double> Onsets(const std::vector<int16_t>& s) {
   return out;
 }
 
+// SDL plays silence while a device is paused (it opens paused): the disk driver may write a
+// few whole buffers of it before the track begins. The track's offset in the file from the
+// first onset and where that cue must be: it is a whole number of 512-sample buffers.
+double Preroll(double first_onset, double first_cue_t) {
+  const double off = first_onset - first_cue_t, buffer = 512.0 / kSampleRate;
+  EXPECT_GT(off, -0.003) << "the track starts early";
+  EXPECT_NEAR(off, buffer * std::round(off / buffer), 0.003) << "not a whole number of device buffers";
+  return buffer * std::round(off / buffer);
+}
+
 // Power of s[from, from + n) at hz (Goertzel), normalised by n.
 double Power(const std::vector<int16_t>& s, size_t from, size_t n, double hz) {
   const double w = 2 * M_PI * hz / kSampleRate;
@@ -235,8 +245,8 @@ TEST_F(DiskAudio, TheCountdownAndTheStopAreInTheFileAtTheirTimes) {
   for (double t : on) std::printf("onset %.4f s\n", t);
   ASSERT_EQ(on.size(), 5u) << "3 beeps, go, stop";
   // The countdown started at the end of the first frame (Enter on the start screen): its
-  // beeps are 1 s apart and "go" 3 s after the first.
-  const double c0 = kFrame;
+  // beeps are 1 s apart and "go" 3 s after the first; in the file, after SDL's pre-roll.
+  const double pre = Preroll(on[0], kFrame), c0 = kFrame + pre;
   // Tolerance: the onset detector fires on the first sample above kLoud, within the cue's
   // 2 ms attack; a cue is placed at its instant within the frame (no frame quantisation),
   // so 3 ms covers it.
@@ -246,7 +256,7 @@ TEST_F(DiskAudio, TheCountdownAndTheStopAreInTheFileAtTheirTimes) {
   // The stop: at the game clock of "go" plus the stop's sim time (its record is stamped at the
   // start of the step that issued it; the cue at the step's end, dt later). Tolerance: one
   // physics step plus the onset detector's 3 ms.
-  const double want = f.go_clock + s.stops[0].record.t;
+  const double want = pre + f.go_clock + s.stops[0].record.t;
   EXPECT_NEAR(on[4], want, g.trial()->dt() + 0.003) << "stop at sim " << s.stops[0].record.t;
   // And it is the stop's alarm (988 Hz), not another cue.
   const size_t at = static_cast<size_t>(on[4] * kSampleRate) + 100;
@@ -266,7 +276,7 @@ TEST_F(DiskAudio, TheCountdownAndTheStopAreInTheFileAtTheirTimes) {
 }
 
 // `skystop play` with the disk driver: a 2 s script (Enter at 0.2 s, the countdown's beeps
-// at 0.2, 1.2 s); --mute writes a silent file of the same length; the M key mutes at once.
+// at 13/60 and 1 + 13/60 s of the game clock); --mute writes a silent file of the same length; the M key mutes at once.
 TEST_F(DiskAudio, PlayMuteFlagAndKeySilenceTheTrackAndNoDeviceIsOneNote) {
   const std::string script = dir_.Write("s.csv", "t,input,value\n0.2,confirm,1\n2.0,quit,1\n");
   const std::string env_file = "SDL_DISKAUDIOFILE=" + file_;
@@ -283,8 +293,8 @@ TEST_F(DiskAudio, PlayMuteFlagAndKeySilenceTheTrackAndNoDeviceIsOneNote) {
   ASSERT_GE(on.size(), 2u);
   // The script's frame at 0.2 s ends at 13/60 s (frames end at k/60; the first frame whose
   // start reaches 0.2 s is the 13th).
-  EXPECT_NEAR(on[0], 13 * kFrame, 0.003);
-  EXPECT_NEAR(on[1], 13 * kFrame + 1.0, 0.003);
+  const double pre = Preroll(on[0], 13 * kFrame);
+  EXPECT_NEAR(on[1], pre + 13 * kFrame + 1.0, 0.003);
 
   std::vector<std::string> muted = args;
   muted.push_back("--mute");
@@ -300,7 +310,7 @@ TEST_F(DiskAudio, PlayMuteFlagAndKeySilenceTheTrackAndNoDeviceIsOneNote) {
   ASSERT_EQ(r.code, 0) << r.err;
   const std::vector<double> keyed = Onsets(ReadS16(file_));
   ASSERT_EQ(keyed.size(), 1u);
-  EXPECT_NEAR(keyed[0], 13 * kFrame, 0.003);
+  Preroll(keyed[0], 13 * kFrame);
 
   // No audio device: the game runs, silently, and says so once.
   r = RunSkystop(args, {"SDL_VIDEODRIVER=offscreen", "SDL_AUDIODRIVER=nosuchdriver"});
