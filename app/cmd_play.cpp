@@ -9,6 +9,7 @@
 #include "app/game/game.h"
 #include "app/game/input.h"
 #include "app/game/session.h"
+#include "app/game/sound.h"
 #include "app/io.h"
 #include "engine/assets.h"
 #include "engine/errors.h"
@@ -42,7 +43,7 @@ namespace {
 struct PlayOptions {
   std::string world = "forest", safety = "on", input = "auto", op = "player", size = "1280x720",
               script, gamepad, screenshot;
-  bool fullscreen = false, bench = false, no_record = false, legend = false;
+  bool fullscreen = false, bench = false, no_record = false, legend = false, mute = false;
   uint64_t seed = 1;
   double max_speed = 2.0;
   double forest_density = 1.0;
@@ -92,6 +93,7 @@ game::GameOptions GameOptionsFrom(const PlayOptions& o) {
   go.safety = ParseMode(o.safety, "--safety");
   go.max_speed = o.max_speed;
   go.legend = o.legend;
+  go.mute = o.mute;
   go.forest_density = o.forest_density;
   go.overrides = ParseSetsAndFaults(o.sets, o.faults);
   for (const Override& v : go.overrides)
@@ -117,6 +119,13 @@ void CheckPlayFlags(const PlayOptions& o, int* w, int* h) {
     throw InputError("--render-scale: expected a number in [0.25, 1], got " + std::to_string(o.render_scale));
 }
 
+/// The calling thread's CPU time, ms.
+double ThreadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
 /// This process's CPU time, all threads (llvmpipe's rasterisers included), ms.
 double CpuMs() {
   rusage u{};
@@ -127,6 +136,7 @@ double CpuMs() {
 /// `play --bench`: where each frame's time went, and the summary lines.
 struct FrameTimes {
   std::vector<double> frame_ms, delay_us, update_ms, build_ms, draw_ms, swap_ms;
+  std::vector<double> update_cpu_ms, build_cpu_ms;  ///< the main thread's CPU time (no preemption in it)
   double cpu0 = 0;
   void Print(int w, int h) const {
     std::printf("frames %zu at %dx%d: frame time median %.2f ms, p99 %.2f ms; "
@@ -139,6 +149,13 @@ struct FrameTimes {
                 "swap (rasterise and present) %.2f ms\n",
                 Percentile(update_ms, 0.5), Percentile(build_ms, 0.5), Percentile(draw_ms, 0.5),
                 Percentile(swap_ms, 0.5));
+    std::printf("p99 per phase: simulation %.2f ms, scene %.2f ms, GL submit %.2f ms, swap %.2f ms\n",
+                Percentile(update_ms, 0.99), Percentile(build_ms, 0.99), Percentile(draw_ms, 0.99),
+                Percentile(swap_ms, 0.99));
+    std::printf("main thread's cpu time, median / p99: simulation %.2f / %.2f ms, scene %.2f / %.2f ms "
+                "(wall minus cpu is time the thread waited for a core)\n",
+                Percentile(update_cpu_ms, 0.5), Percentile(update_cpu_ms, 0.99), Percentile(build_cpu_ms, 0.5),
+                Percentile(build_cpu_ms, 0.99));
     std::printf("(input is sampled once per frame and applied to every physics step of that frame: "
                 "the stick reaches the physics within the same frame)\n");
   }
@@ -266,7 +283,7 @@ class VideoJobs {
 /// The frame loop: input, update, scene, draw, swap, until the game quits (or --max-frames,
 /// or the benchmark's frames).
 long RunFrames(const PlayOptions& o, game::Game* game, render::SdlWindow* win, InputSource* src, FrameTimes* times,
-               VideoJobs* videos) {
+               VideoJobs* videos, game::AudioOut* audio) {
   render::Scene scene;
   long frame = 0;
   const long bench_frames = o.frames > 0 ? o.frames : 600;
@@ -282,20 +299,24 @@ long RunFrames(const PlayOptions& o, game::Game* game, render::SdlWindow* win, I
       if (src->dev) src->dev->HandleEvent(e);
     }
     const long t0 = WallMicros();
+    const double c0 = ThreadCpuMs();
     double frame_dt = 0;
     game::InputFrame in = src->Next(frame, t0, &frame_dt);
     if (quit) in.actions.push_back(game::Action::kQuit);
     game->Update(in, frame_dt);
+    audio->Feed(game->cues(), game->clock(), game->muted());  // never waits for the device
     if (const std::string v = game->TakeVideoRequest(); !v.empty()) game->SetVideoStatus(videos->Start(v));
     if (videos->busy())
       if (const std::string done = videos->Poll(false); !done.empty()) game->SetVideoStatus(done);
     const long t1 = WallMicros();
+    const double c1 = ThreadCpuMs();
     if (o.bench && game->last_steps() > 0) times->delay_us.push_back(static_cast<double>(t1 - t0));
     if (game->phase() == game::Phase::kQuit) break;
     int dw = 0, dh = 0;
     win->Size(&dw, &dh);
     game->BuildFrame(dw, dh, &scene);
     const long t2 = WallMicros();
+    const double c2 = ThreadCpuMs();
     const bool last = o.frames > 0 && frame + 1 >= o.frames;
     std::vector<uint8_t> rgb;
     win->Draw(scene, last && !o.screenshot.empty() ? &rgb : nullptr);
@@ -309,6 +330,8 @@ long RunFrames(const PlayOptions& o, game::Game* game, render::SdlWindow* win, I
       times->frame_ms.push_back((t4 - t0) * 1e-3);
       times->update_ms.push_back((t1 - t0) * 1e-3);
       times->build_ms.push_back((t2 - t1) * 1e-3);
+      times->update_cpu_ms.push_back(c1 - c0);
+      times->build_cpu_ms.push_back(c2 - c1);
       times->draw_ms.push_back((t3 - t2) * 1e-3);
       times->swap_ms.push_back((t4 - t3) * 1e-3);
       if (frame >= bench_frames || game->phase() == game::Phase::kResult) break;
@@ -354,7 +377,13 @@ int Play(const PlayOptions& o) {
     src.bench = o.bench;
     FrameTimes times;
     VideoJobs videos;
-    const long frames = RunFrames(o, &game, win.get(), &src, &times, &videos);
+    // The sound track on the game clock: a live game plays it as it goes; a script or the
+    // benchmark (faster than real time) has every sample of it played, in order.
+    std::string no_sound;
+    game::AudioOut audio(script || o.bench ? game::AudioOut::Pacing::kTimeline : game::AudioOut::Pacing::kLive,
+                         &no_sound);
+    if (!no_sound.empty()) std::fprintf(stderr, "skystop play: %s\n", no_sound.c_str());
+    const long frames = RunFrames(o, &game, win.get(), &src, &times, &videos, &audio);
     if (game.phase() != game::Phase::kQuit) game.Quit();
     if (Interrupted()) {
       std::string kept;
@@ -394,6 +423,7 @@ void RegisterPlay(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--size", o->size, "window size WxH")->capture_default_str();
   sub->add_flag("--fullscreen", o->fullscreen, "full-screen window");
   sub->add_flag("--legend", o->legend, "show the legend of the safety overlay's symbols (L toggles it)");
+  sub->add_flag("--mute", o->mute, "start with the sound off (M toggles it)");
   sub->add_option("--seed", o->seed, "arena and sensor seed")->check(SeedCheck())->capture_default_str();
   sub->add_option("--max-speed", o->max_speed, "full-stick forward/sideways speed (m/s)")
       ->check(DecimalCheck())->capture_default_str();
