@@ -2,6 +2,7 @@
 // in parallel, sharded across machines, with the paper's tables and plots.
 #include "app/campaign.h"
 #include "app/commands.h"
+#include "app/figures.h"
 #include "app/io.h"
 #include "app/report.h"
 #include "app/sweep.h"
@@ -82,24 +83,7 @@ void RunJob(const Job& job, const std::string& pilot, const Overrides& overrides
     WriteTrajectoryCsv(trial.Trajectory(), t);
     res->track_csv = t.str();
     res->queried_csv = q.str();
-    std::ostringstream c, b;
-    c << "# x y radius (cylinders and spheres)\n";
-    b << "# box outlines, one block per box\n";
-    for (const Obstacle& o : cfg.world.obstacles) {
-      if (o.type != Obstacle::Type::kBox) {
-        c << Fixed(o.origin_W.x(), 3) << "," << Fixed(o.origin_W.y(), 3) << "," << Fixed(o.radius, 3) << "\n";
-        continue;
-      }
-      const double cy = std::cos(o.yaw), sy = std::sin(o.yaw);
-      const double hx = 0.5 * o.size.x(), hy = 0.5 * o.size.y();
-      const double corners[5][2] = {{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}, {-hx, -hy}};
-      for (const auto& k : corners)
-        b << Fixed(o.origin_W.x() + cy * k[0] - sy * k[1], 3) << ","
-          << Fixed(o.origin_W.y() + sy * k[0] + cy * k[1], 3) << "\n";
-      b << "\n";
-    }
-    res->circles = c.str();
-    res->boxes = b.str();
+    ObstacleOutlines(cfg.world, &res->circles, &res->boxes);
   }
   res->done = true;
 }

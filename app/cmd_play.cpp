@@ -40,8 +40,8 @@ namespace {
 
 struct PlayOptions {
   std::string world = "forest", safety = "on", input = "auto", op = "player", size = "1280x720",
-              script, gamepad, screenshot;
-  bool fullscreen = false, bench = false, no_record = false, legend = false;
+              script, gamepad, screenshot, tutorial;
+  bool fullscreen = false, bench = false, no_record = false, legend = false, no_tutorial = false;
   uint64_t seed = 1;
   double max_speed = 2.0;
   double forest_density = 1.0;
@@ -101,6 +101,16 @@ game::GameOptions GameOptionsFrom(const PlayOptions& o) {
   go.stamp = [] { return Stamp("%Y%m%d-%H%M%S"); };
   go.started = [] { return Stamp("%Y-%m-%d %H:%M:%S"); };
   if (o.bench) go.countdown = 0;
+  // The tutorial: offered to an operator not yet through it, live; a script or the benchmark
+  // plays the same whatever the sessions root holds, so it gets the tutorial only when asked.
+  using T = game::GameOptions::Tutorial;
+  if (o.no_tutorial && !o.tutorial.empty())
+    throw InputError("--no-tutorial and --tutorial " + o.tutorial + ": give one of them");
+  const std::string t = o.no_tutorial ? "off" : o.tutorial.empty() ? (o.script.empty() && !o.bench ? "auto" : "off") : o.tutorial;
+  if (t == "auto") go.tutorial = T::kAuto;
+  else if (t == "on") go.tutorial = T::kOn;
+  else if (t == "off") go.tutorial = T::kOff;
+  else throw InputError("--tutorial: expected auto, on or off, got '" + o.tutorial + "'");
   return go;
 }
 
@@ -380,6 +390,10 @@ void RegisterPlay(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--max-frames", o->frames, "quit after N frames (--frames is a directory of PNGs in run)");
   sub->add_option("--screenshot", o->screenshot, "with --max-frames: save the last frame as this PNG");
   sub->add_flag("--no-record", o->no_record, "do not record the flights as training sessions");
+  sub->add_option("--tutorial", o->tutorial,
+                  "the guided first flight: auto (once per operator; the default, but off with --script or --bench), "
+                  "on (again) or off");
+  sub->add_flag("--no-tutorial", o->no_tutorial, "skip the first-flight tutorial (as --tutorial off; K skips it in the game)");
   sub->add_option("--render-scale", o->render_scale,
                   "resolution of the 3-D view relative to the window (0.25..1; the HUD stays sharp)")
       ->check(DecimalCheck())

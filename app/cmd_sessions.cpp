@@ -5,9 +5,12 @@
 #include "app/io.h"
 #include "app/game/session.h"
 #include "app/video_capture.h"
+#include "engine/csv.h"
 #include "engine/errors.h"
 #include "engine/text.h"
 #include "engine/param_table.h"
+
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -25,7 +28,7 @@ namespace fs = std::filesystem;
 struct ReplayOptions {
   std::string dir, root, video;
   VideoOptions video_opts;
-  bool quiet = false;
+  bool quiet = false, write_debrief = false;
   std::vector<std::string> sets, faults;
 };
 
@@ -35,6 +38,8 @@ std::string T(const std::string& text) { return EscapeForTerminal(text); }
 int Replay(const ReplayOptions& o) {
   try {
     const Overrides extra = ParseSetsAndFaults(o.sets, o.faults);
+    if (o.write_debrief && !extra.empty())
+      throw InputError("--write-debrief: not with --set or --fault (a what-if is not the recorded flight)");
     for (const Override& v : extra)
       if (v.section == "operator") throw InputError("--set " + v.Text() + ": operator.* does not apply to a replay (the pilot is the recording)");
     const std::string dir = game::FindSession(o.root.empty() ? game::SessionsRoot() : o.root, o.dir);
@@ -47,7 +52,9 @@ int Replay(const ReplayOptions& o) {
         if (a.first == b.first && a.second != b.second)
           std::fprintf(stderr, "skystop replay: note: assets/%s changed since the recording\n", T(a.first).c_str());
     std::unique_ptr<VideoCapture> video;
+    game::DebriefRecorder debrief;
     auto on_step = [&](const Trial& t) {
+      debrief.Observe(t);
       ThrowIfInterrupted(o.video.empty() ? "nothing was written" : "nothing was written (the video's temporary is removed)");
       if (o.video.empty()) return;
       if (!video) {
@@ -72,6 +79,24 @@ int Replay(const ReplayOptions& o) {
       std::printf("replay diverged\n");
       std::fprintf(stderr, "replay DIVERGED: %s\n", diff.c_str());
     }
+    // The debrief: the recorded one is compared; a session from before debriefs gets one
+    // computed from its inputs with --write-debrief (only from a replay that matches).
+    if (s.has_debrief) {
+      const std::string ddiff = game::CompareDebriefs(s.debrief, debrief.debrief());
+      if (ddiff.empty()) std::printf("debrief matches\n");
+      else std::printf("debrief diverged: %s\n", T(ddiff).c_str());
+      if (o.write_debrief) std::printf("debrief.json is already there: compared, not rewritten\n");
+    } else if (!o.write_debrief) {
+      std::printf("debrief: none recorded (a session from before debriefs; --write-debrief computes it)\n");
+    } else if (!diff.empty()) {
+      std::fprintf(stderr, "skystop replay: --write-debrief: not written: the replay diverged from the recording\n");
+      return 1;
+    } else {
+      const std::string note = game::WriteDebriefFiles(dir, debrief.debrief(), s.info, *trial);
+      std::printf("debrief written: %s/debrief.json\n", T(dir).c_str());
+      if (note.empty()) std::printf("debrief written: %s/debrief.png\n", T(dir).c_str());
+      else std::fprintf(stderr, "skystop replay: debrief.png not drawn: %s\n", note.c_str());
+    }
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "skystop replay: %s\n", e.what());
@@ -81,6 +106,7 @@ int Replay(const ReplayOptions& o) {
 
 struct SessionsOptions {
   std::string op, root;
+  bool json = false, csv = false;
 };
 
 std::string Id(const game::Session& s) { return fs::path(s.dir).filename().string(); }
@@ -167,10 +193,114 @@ void PrintBests(const std::vector<game::Session>& all) {
   }
 }
 
+const char* const kNoDebrief = "recorded before debriefs: skystop replay ID --write-debrief computes it from its inputs";
+
+nlohmann::ordered_json Num(double x) { return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(nullptr); }
+
+/// `sessions --json`: every session with its stops from debrief.json. Strings from the files
+/// leave as JSON escapes (ensure_ascii): the values parse back exactly, and no control,
+/// format or non-ASCII character reaches the terminal raw.
+void PrintJson(const std::string& root, const std::vector<game::Session>& all) {
+  using nlohmann::ordered_json;
+  ordered_json out;
+  out["format"] = "skystop-sessions/1";
+  out["root"] = root;
+  ordered_json list = ordered_json::array();
+  for (const game::Session& s : all) {
+    ordered_json j;
+    j["id"] = Id(s);
+    j["dir"] = s.dir;
+    j["operator"] = s.info.operator_name;
+    j["started"] = s.info.started;
+    j["arena"] = game::ArenaLabel(s.info);
+    j["safety"] = game::ModesFlown(s.info);
+    j["outcome"] = s.outcome;
+    j["aborted"] = s.info.aborted;
+    j["time_s"] = s.time_s;
+    j["stops_issued"] = s.stops;
+    j["collided"] = s.collided;
+    j["score"] = s.info.score >= 0 ? ordered_json(s.info.score) : ordered_json(nullptr);
+    j["debrief"] = s.has_debrief ? ordered_json("debrief.json") : ordered_json(nullptr);
+    if (!s.has_debrief) {
+      j["debrief_missing"] = kNoDebrief;
+      j["stops"] = nullptr;
+    } else {
+      ordered_json stops = ordered_json::array();
+      for (const game::StopDebrief& d : s.debrief.stops) {
+        ordered_json st;
+        st["stop"] = d.letter;
+        st["t_s"] = Num(d.t_s);
+        st["speed_mps"] = Num(d.speed_mps);
+        st["hold_start_s"] = Num(d.hold_start_s);
+        st["time_to_release_s"] = Num(d.time_to_release_s);
+        st["time_to_accepted_push_s"] = Num(d.time_to_accepted_push_s);
+        st["refused_pushes"] = d.RefusedTotal();
+        ordered_json by = ordered_json::object();
+        for (int r = 0; r < game::kRefusalReasons; ++r) by[game::RefusalKey(r)] = d.refused[static_cast<size_t>(r)];
+        st["refused"] = by;
+        ordered_json words = ordered_json::array();
+        for (int r = 0; r < game::kRefusalReasons; ++r)
+          if (d.refused[static_cast<size_t>(r)] > 0)
+            words.push_back(std::to_string(d.refused[static_cast<size_t>(r)]) + " x " + game::RefusalPlainWords(r));
+        st["refused_words"] = words;
+        st["ended"] = d.Ending();
+        stops.push_back(st);
+      }
+      j["stops"] = stops;
+    }
+    list.push_back(j);
+  }
+  out["sessions"] = list;
+  std::printf("%s\n", out.dump(2, ' ', true, nlohmann::ordered_json::error_handler_t::replace).c_str());
+}
+
+/// `sessions --csv`: one row per stop, for instructors (units in the column names); the
+/// sessions without a debrief are named on stderr, not left out silently.
+void PrintCsv(const std::vector<game::Session>& all) {
+  CsvTable t;
+  t.header = {"session", "operator", "started", "arena", "safety", "outcome", "stop", "t_s", "speed_mps",
+              "hold_start_s", "time_to_release_s", "time_to_accepted_push_s", "refused_pushes"};
+  for (int r = 0; r < game::kRefusalReasons; ++r) t.header.push_back(std::string("refused_") + game::RefusalKey(r));
+  t.header.push_back("ended");
+  auto num = [](double x) { return std::isfinite(x) ? Fixed(x, 3) : std::string(); };
+  std::vector<std::string> missing;
+  for (const game::Session& s : all) {
+    if (!s.has_debrief) {
+      missing.push_back(Id(s));
+      continue;
+    }
+    for (const game::StopDebrief& d : s.debrief.stops) {
+      std::vector<std::string> row = {T(Id(s)), T(s.info.operator_name), T(s.info.started), T(game::ArenaLabel(s.info)),
+                                      T(game::ModesFlown(s.info)), T(s.outcome), d.letter, num(d.t_s), num(d.speed_mps),
+                                      num(d.hold_start_s), num(d.time_to_release_s), num(d.time_to_accepted_push_s),
+                                      std::to_string(d.RefusedTotal())};
+      for (int r : d.refused) row.push_back(std::to_string(r));
+      row.push_back(d.Ending());
+      t.rows.push_back(row);
+    }
+  }
+  std::fputs(CsvText(t).c_str(), stdout);
+  if (!missing.empty()) {
+    std::string ids;
+    for (const std::string& id : missing) ids += (ids.empty() ? "" : ", ") + T(id);
+    std::fprintf(stderr, "skystop sessions: %zu session%s without a debrief (%s): %s\n", missing.size(),
+                 missing.size() == 1 ? "" : "s", kNoDebrief, ids.c_str());
+  }
+}
+
 int Sessions(const SessionsOptions& o) {
   try {
+    if (o.json && o.csv) throw InputError("--json and --csv: give one of them");
     const std::string root = o.root.empty() ? game::SessionsRoot() : o.root;
     const std::vector<game::Session> all = game::ListSessions(root, o.op);
+    if (o.json) {
+      PrintJson(root, all);
+      return 0;
+    }
+    if (o.csv) {
+      PrintCsv(all);
+      return 0;
+    }
     if (all.empty()) {
       std::printf("no sessions under %s%s\n", T(root).c_str(), o.op.empty() ? "" : T("/" + o.op).c_str());
       return 0;
@@ -213,6 +343,8 @@ void RegisterReplay(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--video", o->video, "render the replay offscreen to this MP4 file");
   AddVideoFlags(sub, &o->video_opts);
   sub->add_flag("--quiet", o->quiet, "no progress on stderr");
+  sub->add_flag("--write-debrief", o->write_debrief,
+                "a session recorded before debriefs: write its debrief.json and debrief.png from this replay");
   AddSetOption(sub, &o->sets, &o->faults);
   sub->footer("Example: skystop replay 20261216-101500-1\n"
               "         skystop replay ~/.local/share/skystop/sessions/player/20261216-101500-1\n"
@@ -225,7 +357,10 @@ void RegisterSessions(CLI::App& root, std::vector<Command>* commands) {
   CLI::App* sub = root.add_subcommand("sessions", "List recorded play sessions with their scores, the trend per arena and mode, and personal bests");
   sub->add_option("--operator", o->op, "only this operator's sessions");
   sub->add_option("--root", o->root, "sessions directory (default $XDG_DATA_HOME/skystop/sessions)");
-  sub->footer("Example: skystop sessions --operator ana");
+  sub->add_flag("--json", o->json, "every session as JSON, with each stop's debrief");
+  sub->add_flag("--csv", o->csv, "one CSV row per stop (debriefs), units in the column names");
+  sub->footer("Example: skystop sessions --operator ana\n"
+              "         skystop sessions --csv > stops.csv");
   commands->push_back({sub, [o] { return Sessions(*o); }});
 }
 

@@ -114,13 +114,6 @@ std::string Slug(const std::string& s) {
   return out;
 }
 
-/// A stop's letter in its trial: A..Z, then A2..Z2, ...
-std::string Letter(size_t i) {
-  std::string s(1, static_cast<char>('A' + i % 26));
-  if (i >= 26) s += std::to_string(i / 26 + 1);
-  return s;
-}
-
 double Mean(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += x;
@@ -352,11 +345,6 @@ std::string WhitespaceCopy(const std::string& from, const std::string& to, Exten
   return "'" + PathText(to) + "'";
 }
 
-struct DrawnStop {
-  std::string letter, trigger;
-  double t, x, y, c_stop, tx, ty;
-};
-
 /// One drawn trial: where its files are, its stops per mode (first grid point) in time
 /// order and lettered, and the modes under which it collided, with the object hit.
 struct DrawnTrial {
@@ -394,7 +382,7 @@ DrawnTrial LoadTrial(const FigureInputs& in, const std::string& pd, const std::s
   }
   for (auto& [mode, v] : d.stops) {
     std::sort(v.begin(), v.end(), [](const DrawnStop& a, const DrawnStop& b) { return a.t < b.t; });
-    for (size_t i = 0; i < v.size(); ++i) v[i].letter = Letter(i);
+    for (size_t i = 0; i < v.size(); ++i) v[i].letter = StopLetter(i);
   }
   const CsvTable& t = in.trials;
   const int cw = t.Col("world"), cs = t.Col("safety"), cd = t.Col("seed"), ck = t.Col("collided"),
@@ -406,100 +394,20 @@ DrawnTrial LoadTrial(const FigureInputs& in, const std::string& pd, const std::s
   return d;
 }
 
-/// The track figure's marks over the tracks: the points the monitor queried (on), the start,
-/// the paper's method's stops lettered (the C_stop figure carries the same letters) with a
-/// line to the point each stopped for, the brake's stops, and the collisions.
-void AddMarks(const DrawnTrial& d, const Series& start, const Series& collisions, Plot* plot_) {
-  Plot& plot = *plot_;
-  const std::string q = d.base + "-on-queried.csv";
-  if (fs::exists(q)) {
-    const CsvTable qt = ReadCsv(q);
-    Series qs(d.dd + "-queried.dat", "x y: observed points the monitor queried (on; floor left out)");
-    const int qx = qt.Col("x"), qy = qt.Col("y");
-    if (qx >= 0 && qy >= 0)
-      for (const auto& r : qt.rows) qs.Row({r[qx], r[qy]});
-    const std::string file = qs.Write();
-    if (!file.empty()) plot.Add(file + " using 1:2 with points pt 7 ps 0.25 lc rgb '#ff00aa' title 'queried points (on)'");
-  }
-  const std::string start_file = start.Write();
-  if (!start_file.empty()) plot.Add(start_file + " using 1:2 with points pt 5 ps 1.5 lc rgb '#22aa22' title 'start'");
-  Series stop_pts(d.dd + "-stops-on.dat", "x y letter trigger_x trigger_y: the stops of the paper's method");
-  Series brake_pts(d.dd + "-stops-brake.dat", "x y: the stops of the brake baseline");
-  auto stops_of = [&](const std::string& mode) {
-    auto it = d.stops.find(mode);
-    return it == d.stops.end() ? std::vector<DrawnStop>() : it->second;
-  };
-  for (const DrawnStop& s : stops_of("on"))
-    if (std::isfinite(s.x)) stop_pts.Row({Num(s.x), Num(s.y), Quoted(s.letter), Num(s.tx), Num(s.ty)});
-  for (const DrawnStop& s : stops_of("brake"))
-    if (std::isfinite(s.x)) brake_pts.Row({Num(s.x), Num(s.y)});
-  const std::string sp = stop_pts.Write(), bp = brake_pts.Write();
-  if (!sp.empty()) {
-    plot.Add(sp + " using 1:2:($4-$1):($5-$2) with vectors nohead lw 1 lc rgb '#444444' title 'stop to its trigger point'");
-    plot.Add(sp + " using 1:2 with points pt 6 ps 1.6 lw 2 lc rgb 'black' title 'stops (on)'");
-    plot.Add(sp + " using 1:2:3 with labels offset 1.0,1.0 font ',10' tc rgb 'black' notitle");
-  }
-  if (!bp.empty()) plot.Add(bp + " using 1:2 with points pt 8 ps 1.3 lw 2 lc rgb '#ee8800' title 'stops (brake)'");
-  const std::string cf = collisions.Write();
-  if (!cf.empty()) {
-    plot.Add(cf + " using 1:2 with points pt 2 ps 3 lw 3 lc rgb '#cc0000' title 'collision'");
-    plot.Add(cf + " using 1:2:3 with labels offset 0,-1.4 font ',9' tc rgb '#cc0000' noenhanced notitle");
-  }
-}
-
-/// The trial from above: every mode's track over the obstacles, the queried points, the
-/// paper's method's stops lettered (with a line to the point each stopped for), the brake's
-/// stops, and each collision marked at its track's end with the object hit. Empty body
-/// when the trial has no track.
+/// The trial from above, as the shared DrawTrack draws it from the trial's tracks/ files.
+/// Empty body when the trial has no track.
 Figure TrackFigure(const FigureInputs& in, const DrawnTrial& d) {
-  Figure track;
-  track.name = "track_" + d.tag;
-  track.width = 1100;
-  Plot plot;
-  Extent extent;
-  // The obstacles' files are comma separated: rewritten with spaces beside the rest.
-  const std::string circles = WhitespaceCopy(d.base + "-circles.dat", d.dd + "-circles.dat", &extent);
-  const std::string boxes = WhitespaceCopy(d.base + "-boxes.dat", d.dd + "-boxes.dat", &extent);
-  if (!circles.empty())
-    plot.Add(circles + " using 1:2:3 with circles lc rgb '#8b5a2b' fs solid 0.5 noborder title 'obstacles'");
-  if (!boxes.empty()) plot.Add(boxes + " using 1:2 with lines lc rgb '#555555' notitle");
-  Series collisions(d.dd + "-collisions.dat", "x y label: collisions");
-  Series start(d.dd + "-start.dat", "x y: the start");
-  bool any_track = false;
-  for (const std::string& mode : in.meta.modes) {
-    const std::string tr = d.base + "-" + mode + "-traj.csv";
-    if (!fs::exists(tr)) continue;
-    const CsvTable traj = ReadCsv(tr);
-    const int x = traj.Col("x"), y = traj.Col("y");
-    if (traj.rows.empty() || x < 0 || y < 0) continue;
-    Series xy(d.dd + "-" + mode + "-xy.dat", "x y: the track under safety " + mode);
-    for (const auto& r : traj.rows) {
-      xy.Row({r[x], r[y]});
-      extent.Add(std::stod(r[x]), std::stod(r[y]));
-    }
-    plot.Add(xy.Write() + " using 1:2 with lines " + TrackStyle(mode) + " title 'safety " + mode + "'");
-    any_track = true;
-    if (start.rows() == 0) start.Row({traj.rows.front()[x], traj.rows.front()[y]});
-    auto c = d.collided.find(mode);
-    if (c != d.collided.end())
-      collisions.Row({traj.rows.back()[x], traj.rows.back()[y],
-                      Quoted("collision (" + mode + ")" + (c->second.empty() ? "" : ": " + c->second))});
-  }
-  if (!any_track) return track;
-  AddMarks(d, start, collisions, &plot);
-  // A frame of the arena's proportions (the plot area is about 950 px wide, the title and
-  // the key below take about 230).
-  std::string range;
-  if (extent.valid()) {
-    const double m = 1.0;
-    const double dx = extent.x1 - extent.x0 + 2 * m, dy = extent.y1 - extent.y0 + 2 * m;
-    track.height = std::clamp(static_cast<int>(230 + 950 * dy / dx), 450, 1400);
-    range = "set xrange [" + Num(extent.x0 - m, 2) + ":" + Num(extent.x1 + m, 2) + "]\nset yrange [" +
-            Num(extent.y0 - m, 2) + ":" + Num(extent.y1 + m, 2) + "]\n";
-  }
-  track.body = range + "set size ratio -1\nset title 'Top-down track, " + d.label +
-               ": every mode, the stops and what they stopped for'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
-               "set key below horizontal font ',9'\n" + plot.Text();
+  TrackDrawing td;
+  td.name = "track_" + d.tag;
+  td.data_prefix = d.dd;
+  td.title = "Top-down track, " + d.label + ": every mode, the stops and what they stopped for";
+  td.circles_file = d.base + "-circles.dat";
+  td.boxes_file = d.base + "-boxes.dat";
+  td.queried_file = d.base + "-on-queried.csv";
+  for (const std::string& mode : in.meta.modes) td.tracks.emplace_back(mode, d.base + "-" + mode + "-traj.csv");
+  td.stops = d.stops;
+  td.collided = d.collided;
+  Figure track = DrawTrack(td);
   track.caption = "trial " + std::to_string(d.trial) + " of " + d.world +
                   " from above under every mode (no safety wide and translucent, so overlapping tracks stay visible), "
                   "with the obstacles, the points the monitor queried, the paper's method's stops lettered A, B, "
@@ -698,7 +606,134 @@ std::vector<Figure> SweepFigures(const FigureInputs& in, const std::string& pd) 
 
 }  // namespace
 
-std::string FigureScript(const std::string& pd, const std::vector<Figure>& figs) {
+std::string StopLetter(size_t i) {
+  std::string s(1, static_cast<char>('A' + i % 26));
+  if (i >= 26) s += std::to_string(i / 26 + 1);
+  return s;
+}
+
+void ObstacleOutlines(const World& world, std::string* circles, std::string* boxes) {
+  std::ostringstream c, b;
+  c << "# x y radius (cylinders and spheres)\n";
+  b << "# box outlines, one block per box\n";
+  for (const Obstacle& o : world.obstacles) {
+    if (o.type != Obstacle::Type::kBox) {
+      c << Fixed(o.origin_W.x(), 3) << "," << Fixed(o.origin_W.y(), 3) << "," << Fixed(o.radius, 3) << "\n";
+      continue;
+    }
+    const double cy = std::cos(o.yaw), sy = std::sin(o.yaw);
+    const double hx = 0.5 * o.size.x(), hy = 0.5 * o.size.y();
+    const double corners[5][2] = {{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}, {-hx, -hy}};
+    for (const auto& k : corners)
+      b << Fixed(o.origin_W.x() + cy * k[0] - sy * k[1], 3) << "," << Fixed(o.origin_W.y() + sy * k[0] + cy * k[1], 3)
+        << "\n";
+    b << "\n";
+  }
+  *circles = c.str();
+  *boxes = b.str();
+}
+
+namespace {
+
+/// The track figure's marks over the tracks: the points the monitor queried, the start, the
+/// lettered mode's stops (the C_stop figure carries the same letters) with a line to the
+/// point each stopped for, the brake's stops (when not the lettered mode), and the collisions.
+void AddMarks(const TrackDrawing& d, const Series& start, const Series& collisions, Plot* plot_) {
+  Plot& plot = *plot_;
+  const std::string& dd = d.data_prefix;
+  if (!d.queried_file.empty() && fs::exists(d.queried_file)) {
+    const CsvTable qt = ReadCsv(d.queried_file);
+    Series qs(dd + "-queried.dat", "x y: observed points the monitor queried (on; floor left out)");
+    const int qx = qt.Col("x"), qy = qt.Col("y");
+    if (qx >= 0 && qy >= 0)
+      for (const auto& r : qt.rows) qs.Row({r[qx], r[qy]});
+    const std::string file = qs.Write();
+    if (!file.empty()) plot.Add(file + " using 1:2 with points pt 7 ps 0.25 lc rgb '#ff00aa' title 'queried points (on)'");
+  }
+  const std::string start_file = start.Write();
+  if (!start_file.empty()) plot.Add(start_file + " using 1:2 with points pt 5 ps 1.5 lc rgb '#22aa22' title 'start'");
+  const std::string& lm = d.lettered_mode;
+  Series stop_pts(dd + "-stops-" + lm + ".dat",
+                  lm == "on" ? "x y letter trigger_x trigger_y: the stops of the paper's method"
+                             : "x y letter trigger_x trigger_y: the stops under safety " + lm);
+  Series brake_pts(dd + "-stops-brake.dat", "x y: the stops of the brake baseline");
+  auto stops_of = [&](const std::string& mode) {
+    auto it = d.stops.find(mode);
+    return it == d.stops.end() ? std::vector<DrawnStop>() : it->second;
+  };
+  for (const DrawnStop& s : stops_of(lm))
+    if (std::isfinite(s.x)) stop_pts.Row({Num(s.x), Num(s.y), Quoted(s.letter), Num(s.tx), Num(s.ty)});
+  if (lm != "brake")
+    for (const DrawnStop& s : stops_of("brake"))
+      if (std::isfinite(s.x)) brake_pts.Row({Num(s.x), Num(s.y)});
+  const std::string sp = stop_pts.Write(), bp = brake_pts.Write();
+  if (!sp.empty()) {
+    plot.Add(sp + " using 1:2:($4-$1):($5-$2) with vectors nohead lw 1 lc rgb '#444444' title 'stop to its trigger point'");
+    plot.Add(sp + " using 1:2 with points pt 6 ps 1.6 lw 2 lc rgb 'black' title 'stops (" + lm + ")'");
+    plot.Add(sp + " using 1:2:3 with labels offset 1.0,1.0 font ',10' tc rgb 'black' notitle");
+  }
+  if (!bp.empty()) plot.Add(bp + " using 1:2 with points pt 8 ps 1.3 lw 2 lc rgb '#ee8800' title 'stops (brake)'");
+  const std::string cf = collisions.Write();
+  if (!cf.empty()) {
+    plot.Add(cf + " using 1:2 with points pt 2 ps 3 lw 3 lc rgb '#cc0000' title 'collision'");
+    plot.Add(cf + " using 1:2:3 with labels offset 0,-1.4 font ',9' tc rgb '#cc0000' noenhanced notitle");
+  }
+}
+
+}  // namespace
+
+Figure DrawTrack(const TrackDrawing& d) {
+  Figure track;
+  track.name = d.name;
+  track.width = 1100;
+  const std::string& dd = d.data_prefix;
+  Plot plot;
+  Extent extent;
+  // The obstacles' files are comma separated: rewritten with spaces beside the rest.
+  const std::string circles = d.circles_file.empty() ? "" : WhitespaceCopy(d.circles_file, dd + "-circles.dat", &extent);
+  const std::string boxes = d.boxes_file.empty() ? "" : WhitespaceCopy(d.boxes_file, dd + "-boxes.dat", &extent);
+  if (!circles.empty())
+    plot.Add(circles + " using 1:2:3 with circles lc rgb '#8b5a2b' fs solid 0.5 noborder title 'obstacles'");
+  if (!boxes.empty()) plot.Add(boxes + " using 1:2 with lines lc rgb '#555555' notitle");
+  Series collisions(dd + "-collisions.dat", "x y label: collisions");
+  Series start(dd + "-start.dat", "x y: the start");
+  bool any_track = false;
+  for (const auto& [mode, tr] : d.tracks) {
+    if (!fs::exists(tr)) continue;
+    const CsvTable traj = ReadCsv(tr);
+    const int x = traj.Col("x"), y = traj.Col("y");
+    if (traj.rows.empty() || x < 0 || y < 0) continue;
+    Series xy(dd + "-" + mode + "-xy.dat", "x y: the track under safety " + mode);
+    for (const auto& r : traj.rows) {
+      xy.Row({r[x], r[y]});
+      extent.Add(std::stod(r[x]), std::stod(r[y]));
+    }
+    plot.Add(xy.Write() + " using 1:2 with lines " + TrackStyle(mode) + " title 'safety " + mode + "'");
+    any_track = true;
+    if (start.rows() == 0) start.Row({traj.rows.front()[x], traj.rows.front()[y]});
+    auto c = d.collided.find(mode);
+    if (c != d.collided.end())
+      collisions.Row({traj.rows.back()[x], traj.rows.back()[y],
+                      Quoted("collision (" + mode + ")" + (c->second.empty() ? "" : ": " + c->second))});
+  }
+  if (!any_track) return track;
+  AddMarks(d, start, collisions, &plot);
+  // A frame of the arena's proportions (the plot area is about 950 px wide, the title and
+  // the key below take about 230).
+  std::string range;
+  if (extent.valid()) {
+    const double m = 1.0;
+    const double dx = extent.x1 - extent.x0 + 2 * m, dy = extent.y1 - extent.y0 + 2 * m;
+    track.height = std::clamp(static_cast<int>(230 + 950 * dy / dx), 450, 1400);
+    range = "set xrange [" + Num(extent.x0 - m, 2) + ":" + Num(extent.x1 + m, 2) + "]\nset yrange [" +
+            Num(extent.y0 - m, 2) + ":" + Num(extent.y1 + m, 2) + "]\n";
+  }
+  track.body = range + "set size ratio -1\nset title '" + d.title +
+               "'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nset key below horizontal font ',9'\n" + plot.Text();
+  return track;
+}
+
+std::string FigureScript(const std::string& pd, const std::vector<Figure>& figs, bool png_only) {
   std::ostringstream gp;
   for (const Figure& f : figs) {
     if (f.body.empty()) continue;
@@ -709,9 +744,11 @@ std::string FigureScript(const std::string& pd, const std::vector<Figure>& figs)
         {"pngcairo size " + std::to_string(f.width) + "," + std::to_string(f.height) + " enhanced font 'DejaVu Sans,11'", ".png"},
         {"svg size " + std::to_string(f.width) + "," + std::to_string(f.height) + " enhanced font 'DejaVu Sans,11' background '#ffffff'", ".svg"},
         {"pdfcairo size " + std::string(pdf_size) + " enhanced font 'DejaVu Sans,8'", ".pdf"}};
-    for (const auto& term : terms)
+    for (const auto& term : terms) {
+      if (png_only && term[1] != ".png") continue;
       gp << "reset\nset terminal " << term[0] << "\nset output '" << out << term[1]
          << "'\nset grid\nset datafile separator whitespace\n" << f.body << "unset output\n";
+    }
   }
   return gp.str();
 }

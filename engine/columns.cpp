@@ -98,6 +98,22 @@ const Column kColumns[] = {
     {"left", "m/s", "commanded leftward velocity, body frame"},
     {"up", "m/s", "commanded upward velocity"},
     {"yaw_rate", "rad/s", "commanded yaw rate"},
+    // skystop sessions --csv: one row per stop of a recorded play session (its debrief.json)
+    {"session", "", "the session's id (its directory's name)"},
+    {"operator", "", "who flew it"},
+    {"started", "", "local time the flight started"},
+    {"arena", "", "the world, with its forest density when not x1.00"},
+    {"stop", "", "the stop's letter in its flight (A, B, ...; as on debrief.png)"},
+    {"t_s", "s", "sim time the stop was issued"},
+    {"hold_start_s", "s", "sim time the hold after the stop trajectory began (empty: the flight ended first)"},
+    {"time_to_release_s", "s", "from the hold's start to the sticks centred (empty: never)"},
+    {"time_to_accepted_push_s", "s", "from the hold's start to the first accepted push, control returned (empty: never)"},
+    {"refused_pushes", "1", "pushes the hand-back rule refused after the release"},
+    {"refused_c_stop", "1", "of them, refused because that way closed on an obstacle (C_stop < beta)"},
+    {"refused_always_stop", "1", "of them, refused for an obstacle inside the always-stop distance"},
+    {"refused_path", "1", "of them, refused because the swept hull would clip an obstacle"},
+    {"refused_ahead", "1", "of them, refused because the monitor would stop the vehicle again at once"},
+    {"ended", "", "how the hold ended: control returned, held to the end of the flight, the flight ended during the stop"},
 };
 
 }  // namespace

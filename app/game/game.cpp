@@ -41,6 +41,7 @@ const char* PhaseName(Phase p) {
     case Phase::kPaused: return "paused";
     case Phase::kResult: return "result";
     case Phase::kQuit: return "quit";
+    case Phase::kTutorial: return "tutorial";
   }
   return "?";
 }
@@ -94,6 +95,7 @@ Game::Game(GameOptions options) : opt_(std::move(options)) {
   opt_.arena = std::clamp(opt_.arena, 0, static_cast<int>(opt_.arenas.size()) - 1);
   legend_ = opt_.legend;
   LoadArena();
+  BeginTutorialIfDue();
   history_.push_back(phase_);
 }
 
@@ -151,10 +153,15 @@ void Game::StartCountdown() {
 }
 
 void Game::StartFlight() {
-  config_ = MakeTrialConfig(opt_.arenas[opt_.arena], "player", opt_.safety, opt_.seed, opt_.max_time, opt_.overrides);
-  config_.world = world_;  // with the start screen's forest density
-  config_.vehicle.teleop.forward_speed = opt_.max_speed;
-  config_.vehicle.teleop.lateral_speed = opt_.max_speed;
+  const bool tutorial = phase_ == Phase::kTutorial;  // its own safe setting, and it stays in its phase
+  if (tutorial) {
+    config_ = TutorialConfig();
+  } else {
+    config_ = MakeTrialConfig(opt_.arenas[opt_.arena], "player", opt_.safety, opt_.seed, opt_.max_time, opt_.overrides);
+    config_.world = world_;  // with the start screen's forest density
+    config_.vehicle.teleop.forward_speed = opt_.max_speed;
+    config_.vehicle.teleop.lateral_speed = opt_.max_speed;
+  }
   *sticks_ = StickCommand{};
   trial_ = std::make_unique<Trial>(config_, std::make_unique<LivePilot>(sticks_));
   inputs_.clear();
@@ -170,7 +177,9 @@ void Game::StartFlight() {
   next_track_t_ = 0;
   prev_p_ = trial_->body().p_W;
   prev_q_ = trial_->body().q_WB;
-  Enter(Phase::kFlight);
+  debrief_ = DebriefRecorder{};
+  debrief_.Observe(*trial_);  // its dt, before the first step (as the replay's on_step)
+  if (!tutorial) Enter(Phase::kFlight);
 }
 
 void Game::EndFlight(bool aborted) {
@@ -195,6 +204,7 @@ void Game::EndFlight(bool aborted) {
   result_lines_.push_back(Fmt("SCORE %ld", score_.total));
   if (score_.quit) result_lines_.push_back("  quit: no score (a flight flown to its end always scores)");
   for (const ScoreCard::Term& t : score_.terms) result_lines_.push_back(Fmt("  %+6ld  %s", t.points, t.what.c_str()));
+  for (const std::string& l : DebriefLines(debrief_.debrief())) result_lines_.push_back(l);
   if (!opt_.sessions_root.empty()) {
     SessionInfo info = DescribeTrial(trial_->config(), opt_.arenas[opt_.arena], opt_.operator_name, opt_.max_speed);
     info.steps = static_cast<long>(inputs_.size());
@@ -207,9 +217,15 @@ void Game::EndFlight(bool aborted) {
     info.score = score_.total;
     info.progress = progress;
     try {
-      sessions_.push_back(WriteSession(opt_.sessions_root, opt_.stamp ? opt_.stamp() : "session", info, inputs_, *trial_));
+      std::string figure_note;
+      auto debrief_files = [&](const std::string& dir) {
+        figure_note = WriteDebriefFiles(dir, debrief_.debrief(), info, *trial_);
+      };
+      sessions_.push_back(WriteSession(opt_.sessions_root, opt_.stamp ? opt_.stamp() : "session", info, inputs_,
+                                       *trial_, debrief_files));
       last_session_ = sessions_.back();
       result_lines_.push_back("recorded: " + sessions_.back());
+      if (!figure_note.empty()) result_lines_.push_back("debrief.png NOT drawn: " + figure_note);
       UpdateBest();
     } catch (const std::exception& e) {
       result_lines_.push_back(std::string("NOT recorded: ") + e.what());
@@ -235,7 +251,7 @@ void Game::KeepCheckpoint() {
   if (trial_->t() + 1e-9 < next_checkpoint_t_) return;
   const size_t keep = static_cast<size_t>(std::ceil(kRewindSeconds / kCheckpointPeriod)) + 2;
   if (checkpoints_.size() < keep) {
-    checkpoints_.push_back(std::unique_ptr<Checkpoint>(new Checkpoint{trial_->Save(), 0, 0, 0, 0}));
+    checkpoints_.push_back(std::unique_ptr<Checkpoint>(new Checkpoint{trial_->Save(), 0, 0, 0, 0, {}}));
   } else {  // the oldest one's buffers take the new state (no allocation, no page faults)
     checkpoints_.push_back(std::move(checkpoints_.front()));
     checkpoints_.pop_front();
@@ -246,6 +262,7 @@ void Game::KeepCheckpoint() {
   c.safety_changes = safety_changes_.size();
   c.track = track_.size();
   c.next_track_t = next_track_t_;
+  c.debrief = debrief_;
   next_checkpoint_t_ += kCheckpointPeriod;
 }
 
@@ -260,6 +277,7 @@ void Game::Rewind() {
   safety_changes_.resize(c.safety_changes);
   track_.resize(c.track);
   next_track_t_ = c.next_track_t;
+  debrief_ = c.debrief;
   next_checkpoint_t_ = trial_->t() + kCheckpointPeriod;
   voxels_.clear();  // refilled from the restored map
   recent_.clear();
@@ -316,7 +334,7 @@ void Game::MenuInput(const InputFrame& in) {
 
 void Game::FlightStep(const InputFrame& in, double frame_dt) {
   // The stick state of this frame holds for every step it covers.
-  const StickCommand cmd = in.sticks_valid ? ScaleSticks(in.sticks, config_.vehicle.teleop, opt_.max_speed)
+  const StickCommand cmd = in.sticks_valid ? ScaleSticks(in.sticks, config_.vehicle.teleop, config_.vehicle.teleop.forward_speed)
                                            : StickCommand{};  // safe hover
   *sticks_ = cmd;
   input_source_ = in.source;
@@ -332,6 +350,7 @@ void Game::FlightStep(const InputFrame& in, double frame_dt) {
     prev_q_ = trial_->body().q_WB;
     trial_->Step();
     inputs_.push_back(trial_->last_stick());
+    debrief_.Observe(*trial_);
     recent_.push_back(Pose{trial_->t(), trial_->body().p_W, trial_->body().q_WB, trial_->rotors().angle});
     while (recent_.front().t < trial_->t() - kCollisionReplaySeconds - 1e-9) recent_.pop_front();
     KeepCheckpoint();
@@ -343,7 +362,7 @@ void Game::FlightStep(const InputFrame& in, double frame_dt) {
     }
   }
   last_steps_ = n;
-  if (trial_->Done()) EndFlight(false);
+  if (trial_->Done() && phase_ != Phase::kTutorial) EndFlight(false);  // the tutorial flies its own ending
 }
 
 void Game::Update(const InputFrame& in, double frame_dt) {
@@ -365,6 +384,7 @@ void Game::Update(const InputFrame& in, double frame_dt) {
       replay_clock_ += frame_dt;
       ResultInput(in);
       break;
+    case Phase::kTutorial: TutorialInput(in, frame_dt); break;
     case Phase::kQuit: break;
   }
 }
@@ -467,7 +487,7 @@ std::vector<std::string> Game::FlightHud() const {
   h.push_back(Fmt("heading %03.0f deg   goal %.1f m, bearing %03.0f deg (%.0f deg %s)", WrapDeg(yaw * 180 / kPi),
                   d.norm(), WrapDeg(bearing * 180 / kPi), std::abs(rel), rel >= 0 ? "left" : "right"));
   h.push_back(Fmt("elapsed %.1f s of %.0f s   max speed %.1f m/s   input %s", t.t(), t.config().max_time,
-                  opt_.max_speed, input_source_.c_str()));
+                  t.config().vehicle.teleop.forward_speed, input_source_.c_str()));
   if (t.method_pending()) h.push_back("safety " + std::string(MethodName(opt_.safety)) + " requested: it takes over when this stop ends");
   if (!input_message_.empty()) h.push_back("!!! " + input_message_);
   if (clock_ < notice_until_) h.push_back(notice_);
@@ -515,6 +535,7 @@ void Game::FillScreen(render::FrameInput* frame) {
       panel.lines.push_back("up/down (d-pad): choose   left/right: change   Enter/A: fly   Esc/B: quit");
       panel.lines.push_back("fly: W/S fwd  A/D side  arrows climb/yaw (Q/E)  Tab camera  Space pause  L legend");
       panel.lines.push_back("operator " + opt_.operator_name);
+      if (clock_ < notice_until_ && !notice_.empty()) panel.lines.push_back(notice_);
       if (!input_message_.empty()) panel.lines.push_back("!!! " + input_message_);
       in.flight_hud = false;
       break;
@@ -541,6 +562,14 @@ void Game::FillScreen(render::FrameInput* frame) {
       in.flight_hud = false;
       hud_.clear();
       break;
+    case Phase::kTutorial:
+      if (tut_step_ == TutorialStep::kWelcome) {
+        const std::vector<std::string> text = TutorialText();
+        panel.title = text.front();
+        panel.lines.assign(text.begin() + 1, text.end());
+        in.flight_hud = false;
+      }
+      break;
     default:
       break;
   }
@@ -563,8 +592,12 @@ void Game::BuildFrame(int width, int height, render::Scene* scene) {
     in.voxels_W = &voxels_;
     in.track_W = &track_;
     hud_ = FlightHud();
+    if (phase_ == Phase::kTutorial) {
+      const std::vector<std::string> text = TutorialText();
+      hud_.insert(hud_.begin(), text.begin(), text.end());
+    }
   } else {
-    in = render::StartPose(world_);
+    in = render::StartPose(phase_ == Phase::kTutorial ? tut_world_ : world_);
   }
   FillScreen(&in);
   const render::ScreenPanel& panel = in.panel;

@@ -21,6 +21,16 @@
 // the pad's left shoulder): the trial's saved state from then is restored (Trial::Restore,
 // bit for bit), the recorded inputs cut back to it, and the flight waits paused. The session
 // then recorded is the flight as finally flown (it replays exactly) with its rewinds counted.
+//
+// Debrief: every step of a flight is observed by a DebriefRecorder (debrief.h); the result
+// screen lists each stop's release and hand-back times and refused pushes, and the session
+// holds debrief.json and debrief.png (the replay of the session computes the same).
+//
+// Tutorial (Phase::kTutorial, tutorial.cpp): a guided first flight in worlds/tutorial.yaml
+// (one wall ahead, safety on, 1.5 m/s) whose steps advance on what the trainee does: fly at
+// the wall until the net stops you, let go of the sticks, push an accepted way until control
+// returns, then Enter. K (and Esc / B) skips it. Completed or skipped, it is remembered per
+// operator in the sessions root (SESSIONS/<operator>/tutorial.json) and not offered again.
 
 #include "app/game/input.h"
 #include "app/game/session.h"
@@ -62,10 +72,29 @@ struct GameOptions {
   double max_time = 0;           ///< flight time limit (s); 0: the world's
   Overrides overrides;           ///< `--set` (vehicle, sensor, safety; operator.* is refused)
   bool legend = false;           ///< the safety overlay's legend shown at start (L toggles)
+  /// The first-flight tutorial: kAuto shows it unless the operator's tutorial file in
+  /// sessions_root says it was completed or skipped (never without a sessions root: it could
+  /// not be remembered); kOn shows it anyway.
+  enum class Tutorial { kOff, kAuto, kOn };
+  Tutorial tutorial = Tutorial::kOff;
+  std::string tutorial_world = "tutorial";  ///< the tutorial's arena (name or file)
 };
 
+/// SESSIONS/<operator>/tutorial.json, the record that an operator went through the tutorial.
+std::string TutorialFile(const std::string& sessions_root, const std::string& operator_name);
+/// Whether the operator's tutorial file says it was done ("completed" or "skipped"); false
+/// when there is none. Throws InputError naming the file and field when it is corrupt.
+bool TutorialDone(const std::string& sessions_root, const std::string& operator_name);
+/// Writes the operator's tutorial file: outcome "completed" | "skipped", at local time `when`.
+void RecordTutorial(const std::string& sessions_root, const std::string& operator_name, const std::string& outcome,
+                    const std::string& when);
+
+/// The tutorial's steps, in order.
+enum class TutorialStep { kWelcome, kApproach, kLetGo, kPush, kReturned, kDone };
+const char* TutorialStepName(TutorialStep s);
+
 /// The phases of the game.
-enum class Phase { kStart, kCountdown, kFlight, kPaused, kResult, kQuit };
+enum class Phase { kStart, kCountdown, kFlight, kPaused, kResult, kQuit, kTutorial };
 const char* PhaseName(Phase p);
 
 /// The live pilot: the latest stick state, scaled to the full-stick speeds. Its copies (in
@@ -138,6 +167,12 @@ class Game {
   void SetVideoStatus(const std::string& status) { video_status_ = status; }
   /// The score of the last finished flight.
   const ScoreCard& score() const { return score_; }
+  /// The debrief of the current or last flight (debrief.h).
+  const Debrief& debrief() const { return debrief_.debrief(); }
+  /// The tutorial's step (kDone once it is over or when it was not shown).
+  TutorialStep tutorial_step() const { return tut_step_; }
+  /// Every tutorial step entered, in order (for tests).
+  const std::vector<TutorialStep>& tutorial_history() const { return tut_history_; }
 
  private:
   void Enter(Phase p);
@@ -197,6 +232,17 @@ class Game {
   std::string video_request_, video_status_;
   std::string last_session_;  ///< the session the last flight was recorded in ("" : none)
   void UpdateBest();
+  // The tutorial (tutorial.cpp).
+  void BeginTutorialIfDue();  ///< from the constructor: the first phase is the tutorial's
+  void StartTutorialFlight();
+  TrialConfig TutorialConfig() const;
+  void TutorialInput(const InputFrame& in, double frame_dt);
+  void EnterTutorialStep(TutorialStep s);
+  void EndTutorial(bool skipped);
+  std::vector<std::string> TutorialText() const;
+  TutorialStep tut_step_ = TutorialStep::kDone;
+  std::vector<TutorialStep> tut_history_;
+  World tut_world_;
   std::vector<std::string> screen_;
   // Interpolation between the last two steps.
   Eigen::Vector3d prev_p_ = Eigen::Vector3d::Zero();
@@ -214,10 +260,12 @@ class Game {
     TrialState state;
     size_t inputs, safety_changes, track;
     double next_track_t;
+    DebriefRecorder debrief;
   };
   std::deque<std::unique_ptr<Checkpoint>> checkpoints_;  ///< every kCheckpointPeriod over the last few seconds
   double next_checkpoint_t_ = 0;
   int rewinds_ = 0;
+  DebriefRecorder debrief_;  ///< the flight's debrief, step by step
 };
 
 }  // namespace skystop::game

@@ -19,7 +19,8 @@ namespace {
 
 constexpr const char* kActionNames[kActionCount] = {
     "camera", "pause", "restart", "safety", "confirm", "cancel", "next",
-    "menu_up", "menu_down", "menu_left", "menu_right", "quit", "rewind", "legend", "save_video"};
+    "menu_up", "menu_down", "menu_left", "menu_right", "quit", "rewind", "legend", "save_video",
+    "skip_tutorial"};
 constexpr const char* kAxisNames[kAxisCount] = {"forward", "left", "up", "yaw"};
 
 double Raw(SDL_GameController* c, const GamepadConfig::AxisBinding& b) {
@@ -174,7 +175,8 @@ GamepadConfig ParseGamepadConfig(const std::string& text, const std::string& fil
   if (r.Has("buttons")) {
     const YamlReader b = r.Child("buttons");
     b.RequireKeys({"camera", "pause", "restart", "safety", "confirm", "cancel", "next", "menu_up",
-                   "menu_down", "menu_left", "menu_right", "quit", "rewind", "legend", "save_video"});
+                   "menu_down", "menu_left", "menu_right", "quit", "rewind", "legend", "save_video",
+                   "skip_tutorial"});
     for (int i = 0; i < kActionCount; ++i) {
       if (!b.Has(kActionNames[i])) continue;
       const std::string s = b.String(kActionNames[i]);
@@ -266,6 +268,7 @@ void DeviceInput::KeyAction(SDL_Scancode sc) {
     case SDL_SCANCODE_BACKSPACE: pending_.push_back(Action::kRewind); break;
     case SDL_SCANCODE_L: pending_.push_back(Action::kLegend); break;
     case SDL_SCANCODE_V: pending_.push_back(Action::kSaveVideo); break;
+    case SDL_SCANCODE_K: pending_.push_back(Action::kSkipTutorial); break;
     case SDL_SCANCODE_TAB:
     case SDL_SCANCODE_C: pending_.push_back(Action::kCamera); break;
     case SDL_SCANCODE_F1: pending_.push_back(Action::kSafety); break;

@@ -22,9 +22,10 @@ constexpr int kAxisCount = 4;
 /// One-shot actions, from buttons or keys.
 enum class Action {
   kCamera, kPause, kRestart, kSafety, kConfirm, kCancel, kNext,
-  kMenuUp, kMenuDown, kMenuLeft, kMenuRight, kQuit, kRewind, kLegend, kSaveVideo
+  kMenuUp, kMenuDown, kMenuLeft, kMenuRight, kQuit, kRewind, kLegend, kSaveVideo,
+  kSkipTutorial  ///< key K (and Esc / B in the tutorial); no pad button by default
 };
-constexpr int kActionCount = 15;
+constexpr int kActionCount = 16;
 /// "camera", "pause", ... (the gamepad.yaml / script names).
 const char* ActionName(Action a);
 /// Parses an action name; false when unknown.

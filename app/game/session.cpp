@@ -122,7 +122,8 @@ SessionInfo DescribeTrial(const TrialConfig& c, const std::string& world_arg,
 }
 
 std::string WriteSession(const std::string& root, const std::string& stamp, const SessionInfo& info,
-                         const std::vector<StickCommand>& inputs, const Trial& trial) {
+                         const std::vector<StickCommand>& inputs, const Trial& trial,
+                         const std::function<void(const std::string& dir)>& extra) {
   const fs::path base = fs::path(root) / info.operator_name;
   std::error_code ec;
   fs::create_directories(base, ec);
@@ -185,8 +186,24 @@ std::string WriteSession(const std::string& root, const std::string& stamp, cons
   WriteTrajectoryCsv(trial.Trajectory(), st);
   WriteFileAtomic((tmp / "state.csv").string(), st.str());
   WriteFileAtomic((tmp / "summary.json").string(), SummaryJson(trial.Summary(), 2) + "\n");
+  if (extra) extra(tmp.string());
   staging.Publish();
   return dir.string();
+}
+
+std::string WriteDebriefFiles(const std::string& dir, const Debrief& d, const SessionInfo& info, const Trial& trial) {
+  WriteFileAtomic((fs::path(dir) / "debrief.json").string(), DebriefJson(d));
+  const TrialSummary& s = trial.Summary();
+  DebriefFigureInputs fi;
+  fi.world = &trial.world();
+  fi.state_csv = (fs::path(dir) / "state.csv").string();
+  fi.mode = info.safety;
+  fi.collided = s.collided;
+  fi.collided_with = s.collision.object;
+  fi.label = "Debrief: " + info.operator_name + ", " + ArenaLabel(info) + ", safety " + ModesFlown(info) + ", " +
+             s.outcome + " after " + std::to_string(static_cast<int>(std::lround(s.time_s))) +
+             " s: the flight from above, the stops lettered";
+  return WriteDebriefFigure((fs::path(dir) / "debrief.png").string(), d, fi);
 }
 
 namespace {
@@ -366,6 +383,14 @@ Session LoadSession(const std::string& dir, bool with_inputs) {
   s.info = ReadSessionInfo(j, text, sp);
   ReadSummary((fs::path(dir) / "summary.json").string(), &s);
   if (with_inputs) s.inputs = ReadInputs((fs::path(dir) / "inputs.csv").string(), s.info.steps);
+  const std::string dp = (fs::path(dir) / "debrief.json").string();
+  if (fs::exists(dp)) {  // optional: sessions recorded before debriefs have none
+    s.debrief = ReadDebrief(dp);
+    s.has_debrief = true;
+    if (static_cast<int>(s.debrief.stops.size()) != s.stops)
+      throw InputError(dp + ": field 'stops': expected the " + std::to_string(s.stops) +
+                       " stops of summary.json, got " + std::to_string(s.debrief.stops.size()));
+  }
   return s;
 }
 

@@ -10,12 +10,17 @@
 //                 StickCommand given to the Trial, %.17g so it reads back bit for bit)
 //   state.csv     the trajectory at 50 Hz (WriteTrajectoryCsv)
 //   summary.json  the trial summary (SummaryJson)
+//   debrief.json  per stop, what the trainee did in the hold (debrief.h); debrief.png the
+//                 flight from above, stops lettered (sessions recorded before debriefs have
+//                 neither: `skystop replay ID --write-debrief` computes them from inputs.csv)
 // Replays re-fly inputs.csv through a ReplayPilot; the same build gives the same summary.
 
+#include "app/game/debrief.h"
 #include "engine/pilots.h"
 #include "engine/trial.h"
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <limits>
 #include <string>
@@ -68,6 +73,9 @@ struct Session {
   double time_s = 0, mean_speed_mps = 0, min_obstacle_distance_m = 0;
   int stops = 0;
   bool collided = false;
+  /// debrief.json, read strictly when the session has one (older sessions do not).
+  bool has_debrief = false;
+  Debrief debrief;
 };
 
 /// The sessions root: $XDG_DATA_HOME/skystop/sessions or ~/.local/share/skystop/sessions.
@@ -82,9 +90,17 @@ SessionInfo DescribeTrial(const TrialConfig& config, const std::string& world_ar
                           const std::string& operator_name, double max_speed);
 
 /// Writes a session directory under root/<operator>/<stamp>-<seed>[-k]/ and returns its path.
-/// `stamp` is "YYYYmmdd-HHMMSS" (the caller owns the clock). Throws on I/O failure.
+/// `stamp` is "YYYYmmdd-HHMMSS" (the caller owns the clock). Throws on I/O failure. `extra`
+/// (optional) adds files to the staged directory (its path given) before it is published, so
+/// that they appear with the session or not at all.
 std::string WriteSession(const std::string& root, const std::string& stamp, const SessionInfo& info,
-                         const std::vector<StickCommand>& inputs, const Trial& trial);
+                         const std::vector<StickCommand>& inputs, const Trial& trial,
+                         const std::function<void(const std::string& dir)>& extra = {});
+
+/// Writes DIR/debrief.json and DIR/debrief.png (the flight's track from DIR/state.csv over the
+/// trial's world, the stops lettered) for a flight. Returns "" when both were written, else why
+/// the figure was not (gnuplot); a failure to write the JSON throws.
+std::string WriteDebriefFiles(const std::string& dir, const Debrief& d, const SessionInfo& info, const Trial& trial);
 
 /// The session directory for `id_or_dir`: a directory as given, else a session id (its
 /// directory's name, as `skystop sessions` lists it) under root/<operator>/. Throws
