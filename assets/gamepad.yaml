@@ -33,6 +33,7 @@ buttons:
   rewind: leftshoulder   # after a collision: back 3 s, then fly on
   legend: rightstick     # show or hide the legend of the safety overlay (key L)
   save_video: leftstick  # on the result screen: save the flight as a video (key V)
+# skip_tutorial: guide  # skip the first-flight tutorial (key K; B skips it there too)
 # Optional: a gamecontrollerdb.txt to load with SDL_GameControllerAddMappingsFromFile
 # (relative to this file). SDL also reads the SDL_GAMECONTROLLERCONFIG variable itself.
 # mappings: gamecontrollerdb.txt
