@@ -39,6 +39,9 @@ std::string Fmt(const char* f, ...) {
   return buf;
 }
 
+/// n control steps of dt in seconds, to the nanosecond (3.288, not 3.2880000000000003).
+double Steps(long n, double dt) { return std::round(static_cast<double>(n) * dt * 1e9) / 1e9; }
+
 ordered_json Number(double x) { return std::isfinite(x) ? ordered_json(x) : ordered_json(nullptr); }
 
 }  // namespace
@@ -92,9 +95,9 @@ void DebriefRecorder::Observe(const Trial& trial) {
     StopDebrief& s = d_.stops.back();
     if (Held(phase) && hold_step_ < 0) {
       hold_step_ = k;
-      s.hold_start_s = static_cast<double>(k - 1) * d_.dt;  // the supervisor's time at this step
+      s.hold_start_s = Steps(k - 1, d_.dt);  // the supervisor's time at this step
     }
-    const double since_hold = static_cast<double>(k - hold_step_) * d_.dt;
+    const double since_hold = Steps(k - hold_step_, d_.dt);
     if (phase == safety::Phase::kNeutralHold && !std::isfinite(s.time_to_release_s)) s.time_to_release_s = since_hold;
     if (phase == safety::Phase::kRefused && last_phase_ != safety::Phase::kRefused) {
       const safety::Refusal why = trial.supervisor().LastHandBack().reason;
@@ -212,7 +215,7 @@ Debrief ReadDebrief(const std::string& path) {
     s.trigger = trig.get<std::string>();
     s.trigger_x_m = f.Coord(o, "trigger_x_m", p + "trigger_x_m");
     s.trigger_y_m = f.Coord(o, "trigger_y_m", p + "trigger_y_m");
-    s.hold_start_s = f.Num(o, "hold_start_s", p + "hold_start_s", "seconds >= t_s or null", s.t_s, true);
+    s.hold_start_s = f.Num(o, "hold_start_s", p + "hold_start_s", "seconds >= t_s or null", s.t_s - 1e-6, true);
     s.time_to_release_s = f.Num(o, "time_to_release_s", p + "time_to_release_s", "seconds >= 0 or null", 0, true);
     s.time_to_accepted_push_s =
         f.Num(o, "time_to_accepted_push_s", p + "time_to_accepted_push_s", "seconds >= 0 or null", 0, true);

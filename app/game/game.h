@@ -26,7 +26,7 @@
 // screen lists each stop's release and hand-back times and refused pushes, and the session
 // holds debrief.json and debrief.png (the replay of the session computes the same).
 //
-// Tutorial (Phase::kTutorial, tutorial.cpp): a guided first flight in worlds/tutorial.yaml
+// Tutorial (Phase::kTutorial, tutorial.cpp): a guided first flight in assets/tutorial_world.yaml
 // (one wall ahead, safety on, 1.5 m/s) whose steps advance on what the trainee does: fly at
 // the wall until the net stops you, let go of the sticks, push an accepted way until control
 // returns, then Enter. K (and Esc / B) skips it. Completed or skipped, it is remembered per
@@ -77,7 +77,7 @@ struct GameOptions {
   /// not be remembered); kOn shows it anyway.
   enum class Tutorial { kOff, kAuto, kOn };
   Tutorial tutorial = Tutorial::kOff;
-  std::string tutorial_world = "tutorial";  ///< the tutorial's arena (name or file)
+  std::string tutorial_world;  ///< the tutorial's arena file ("": assets/tutorial_world.yaml)
 };
 
 /// SESSIONS/<operator>/tutorial.json, the record that an operator went through the tutorial.

@@ -2,6 +2,7 @@
 // it was done. A phase of the game (Phase::kTutorial) with its own flight in a safe setting.
 #include "app/game/game.h"
 
+#include "engine/assets.h"
 #include "engine/errors.h"
 #include "engine/text.h"
 
@@ -17,6 +18,10 @@ namespace {
 
 constexpr double kTutorialSpeed = 1.5;  ///< m/s at full stick: slow enough to watch the stop happen
 constexpr const char* kTutorialFormat = "skystop-tutorial/1";
+
+std::string TutorialWorld(const GameOptions& o) {
+  return o.tutorial_world.empty() ? AssetPath("tutorial_world.yaml") : o.tutorial_world;
+}
 
 }  // namespace
 
@@ -76,7 +81,7 @@ void Game::BeginTutorialIfDue() {
   const bool due = opt_.tutorial == T::kOn || (opt_.tutorial == T::kAuto && !opt_.sessions_root.empty() &&
                                                 !TutorialDone(opt_.sessions_root, opt_.operator_name));
   if (!due) return;
-  tut_world_ = LoadWorld(opt_.tutorial_world, opt_.seed);
+  tut_world_ = LoadWorld(TutorialWorld(opt_), opt_.seed);
   phase_ = Phase::kTutorial;
   EnterTutorialStep(TutorialStep::kWelcome);
 }
@@ -94,7 +99,7 @@ void Game::StartTutorialFlight() {
 
 TrialConfig Game::TutorialConfig() const {
   // Safety on, slow, no --set or fault (a what-if has no place in a first lesson).
-  TrialConfig c = MakeTrialConfig(opt_.tutorial_world, "player", safety::Method::kOn, opt_.seed, 0, {});
+  TrialConfig c = MakeTrialConfig(TutorialWorld(opt_), "player", safety::Method::kOn, opt_.seed, 0, {});
   c.world = tut_world_;
   c.vehicle.teleop.forward_speed = kTutorialSpeed;
   c.vehicle.teleop.lateral_speed = kTutorialSpeed;

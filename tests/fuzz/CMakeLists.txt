@@ -3,7 +3,7 @@
 add_library(skystop_fuzz_harnesses STATIC harnesses.cpp)
 target_include_directories(skystop_fuzz_harnesses PUBLIC ${SKYSTOP_ROOT})
 target_link_libraries(skystop_fuzz_harnesses PUBLIC skystop_engine skystop_report skystop_falsify skystop_game)
-foreach(pair World:world Pilot:pilot Params:params Session:session ExperimentDir:experiment FalsifyDir:falsify Gamepad:gamepad)
+foreach(pair World:world Pilot:pilot Params:params Session:session ExperimentDir:experiment FalsifyDir:falsify Gamepad:gamepad Debrief:debrief Tutorial:tutorial)
   string(REPLACE ":" ";" parts ${pair})
   list(GET parts 0 t)
   list(GET parts 1 name)

@@ -1,6 +1,7 @@
 #include "tests/fuzz/harnesses.h"
 
 #include "app/falsify/report.h"
+#include "app/game/game.h"
 #include "app/game/input.h"
 #include "app/game/session.h"
 #include "app/sweep.h"
@@ -134,11 +135,23 @@ void Gamepad(const uint8_t* data, size_t size) {
   });
 }
 
+void Debrief(const uint8_t* data, size_t size) {
+  const std::string p = Write("debrief.json", data, size);
+  Expect([&] { game::ReadDebrief(p); });
+}
+
+void Tutorial(const uint8_t* data, size_t size) {
+  fs::create_directories(Dir() + "/tutorial/ana");
+  Write("tutorial/ana/tutorial.json", data, size);
+  Expect([&] { game::TutorialDone(Dir() + "/tutorial", "ana"); });
+}
+
 const std::vector<Target>& Targets() {
   static const std::vector<Target> t = {{"world", World},     {"pilot", Pilot},
                                         {"params", Params},   {"session", Session},
                                         {"experiment", ExperimentDir}, {"falsify", FalsifyDir},
-                                        {"gamepad", Gamepad}};
+                                        {"gamepad", Gamepad}, {"debrief", Debrief},
+                                        {"tutorial", Tutorial}};
   return t;
 }
 

@@ -18,6 +18,8 @@ void Session(const uint8_t* data, size_t size);        ///< a play session's ses
 void ExperimentDir(const uint8_t* data, size_t size);  ///< experiment.json + trials.csv + stops.csv (report)
 void FalsifyDir(const uint8_t* data, size_t size);     ///< falsify.json + cases.csv (falsify --merge)
 void Gamepad(const uint8_t* data, size_t size);        ///< a gamepad config (and what --write makes of it)
+void Debrief(const uint8_t* data, size_t size);        ///< a play session's debrief.json
+void Tutorial(const uint8_t* data, size_t size);       ///< an operator's tutorial.json
 
 /// Target name (the regressions' directory name) -> harness.
 struct Target {

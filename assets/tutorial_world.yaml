@@ -1,6 +1,7 @@
-# The first-flight tutorial of `skystop play` (app/game/tutorial.cpp): an open hall with one
+# The arena of the first-flight tutorial of `skystop play` (app/game/tutorial.cpp; not a
+# built-in world: the start screen does not cycle it): an open hall with one
 # wall 5 m ahead of the start, wide enough that flying at it gets you stopped, with room to
-# back off or slip past at either side. Not one of the arenas the start screen cycles.
+# back off or slip past at either side.
 name: tutorial
 description: the first-flight tutorial, an open hall with one wall ahead
 bounds: {min: [0, 0, 0], max: [20, 12, 5]}
