@@ -25,7 +25,7 @@ enum class Action {
   kMenuUp, kMenuDown, kMenuLeft, kMenuRight, kQuit, kRewind, kLegend, kSaveVideo, kMute,
   kSkipTutorial  ///< key K (and Esc / B in the tutorial); no pad button by default
 };
-constexpr int kActionCount = 16;
+constexpr int kActionCount = 17;
 /// "camera", "pause", ... (the gamepad.yaml / script names).
 const char* ActionName(Action a);
 /// Parses an action name; false when unknown.
