@@ -17,6 +17,10 @@ constexpr int kGuidanceSectors = 16;
 /// World yaw (rad) of sector k of kGuidanceSectors: 2 pi k / n.
 double GuidanceSectorYaw(int k);
 
+/// The hand-back rule's verdict on a horizontal push at `speed` (m/s) in sector k's
+/// direction: 1 accepted, 0 refused. Changes nothing.
+int8_t HandBackSector(const safety::Supervisor& supervisor, const safety::MapQuery& map, double speed, int k);
+
 /// The hand-back rule's verdict on a horizontal push at `speed` (m/s; the guidance uses full
 /// stick forward) in each sector's direction: 1 accepted, 0 refused. Empty when the
 /// supervisor is not holding. Changes nothing (Supervisor::JudgeHandBack).
