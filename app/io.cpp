@@ -218,10 +218,10 @@ void RemoveWork(const std::string& work, const std::string& flag, const std::str
   if (ec) throw WriteError("cannot remove " + work + " (" + ec.message() + ")");
 }
 
-/// An exclusive or shared flock on DIR's swap lock file; -1 when it cannot be opened.
+/// An exclusive or shared flock on the directory DIR itself (the swap lock: no file is made
+/// for it, so a reader leaves nothing in the parts it reads); -1 when it cannot be opened.
 int LockSwap(const std::string& dir, int how) {
-  const std::string path = dir + "/" + kSwapFileName;
-  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
   if (fd < 0) return -1;
   while (::flock(fd, how) != 0)
     if (errno != EINTR) {

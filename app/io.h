@@ -17,7 +17,7 @@ namespace skystop::app {
 /// "complete": false), so DIR shows what it held before until Commit(): the previous run's
 /// files are removed (those its manifest vouches for, checked again), the new ones renamed
 /// into place and the complete manifest renamed in last, under the swap lock readers take
-/// (ReadLock), so a reader sees the old run or the new one. A RunDir destroyed before Commit
+/// (ReadLock: a flock on DIR itself), so a reader sees the old run or the new one. A RunDir destroyed before Commit
 /// (a signal, a full disk, an error) removes its work directory, or keeps it for --resume when
 /// made with `resumable`. An in-place RunDir (a part's report written where it is) writes
 /// straight into DIR and Commit only rewrites the manifest.
@@ -68,9 +68,8 @@ class RunDir {
 bool ResumeRunDir(const std::string& dir, const std::string& flag, const std::string& kind,
                   const std::string& resume_key, RunDir* run);
 
-/// A shared lock on DIR's swap lock (DIR/.skystop.swap) while a reader reads a run
-/// directory: RunDir::Commit takes it exclusively for its renames, so the files read belong to
-/// one run. A directory the reader cannot write (so nobody swaps) is read without it.
+/// A shared flock on the directory DIR itself while a reader reads it: RunDir::Commit takes it
+/// exclusively for its renames, so the files read belong to one run. Nothing is written.
 class ReadLock {
  public:
   explicit ReadLock(const std::string& dir);

@@ -143,7 +143,7 @@ std::vector<std::string> ListOutputTree(const std::string& dir) {
   for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
        it.increment(ec)) {
     std::string rel = it->path().lexically_relative(dir).string();  // fs::relative would follow a link
-    if (rel == kLockFileName || rel == kSwapFileName) continue;
+    if (rel == kLockFileName) continue;
     if (rel == kWorkDirName) {
       it.disable_recursion_pending();
       continue;

@@ -13,9 +13,6 @@ namespace skystop::app {
 /// The lock file inside a locked output directory: never listed in a manifest, never copied,
 /// removed when the lock is released.
 inline constexpr const char* kLockFileName = ".skystop.lock";
-/// The swap lock: taken exclusively while a run's files are renamed into place, shared by
-/// readers (io.h: ReadLock). Never listed, never copied.
-inline constexpr const char* kSwapFileName = ".skystop.swap";
 /// The hidden work directory inside a run directory: a run's files are written there and made
 /// visible by RunDir::Commit (io.h). Never listed in a manifest, never copied.
 inline constexpr const char* kWorkDirName = ".skystop-work";
@@ -64,8 +61,8 @@ class StagingDir {
 /// process holds the lock ("... pid 123: skystop experiment ...").
 [[nodiscard]] OutputLock LockOutputDir(const std::string& dir, const std::string& flag);
 
-/// The entries of DIR, recursively, relative to it, without following any link, the lock and
-/// swap files and the work directory left out; directories end in '/'.
+/// The entries of DIR, recursively, relative to it, without following any link, the lock file
+/// and the work directory left out; directories end in '/'.
 std::vector<std::string> ListOutputTree(const std::string& dir);
 
 /// Throws InputError naming `path` unless it is a regular file or a directory (lstat: a

@@ -93,7 +93,7 @@ TEST(OutputSwap, ANewRunReplacesTheOldOneOnlyWhenNoReaderIsReading) {
   const std::string out = d.path() + "/e";
   ASSERT_EQ(RunSkystop(ExperimentArgs(world, "0.2", 2, out)).code, 0);
   const std::string old_trials = Slurp(out + "/trials.csv"), old_meta = Slurp(out + "/experiment.json");
-  const int reader = open((out + "/.skystop.swap").c_str(), O_RDWR | O_CREAT, 0644);
+  const int reader = open(out.c_str(), O_RDONLY | O_DIRECTORY);  // the swap lock is a flock on DIR
   ASSERT_GE(reader, 0);
   ASSERT_EQ(flock(reader, LOCK_SH), 0);
   std::vector<std::string> b = ExperimentArgs(world, "0.45", 2, out);

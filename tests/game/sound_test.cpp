@@ -252,7 +252,9 @@ TEST_F(DiskAudio, TheCountdownAndTheStopAreInTheFileAtTheirTimes) {
   // so 3 ms covers it.
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(on[k], c0 + k, 0.003) << "beep " << k;
   EXPECT_NEAR(on[3], c0 + 3.0, 0.003) << "go";
-  EXPECT_NEAR(f.go_clock, c0 + 3.0, kFrame + 1e-9);  // the flight starts in the frame of "go"
+  // The flight starts in the frame of "go" (the game's clock, placed in the file after the
+  // pre-roll, which is whole buffers of silence: 0 or 1 on an idle machine, more under load).
+  EXPECT_NEAR(pre + f.go_clock, c0 + 3.0, kFrame + 1e-9);
   // The stop: at the game clock of "go" plus the stop's sim time (its record is stamped at the
   // start of the step that issued it; the cue at the step's end, dt later). Tolerance: one
   // physics step plus the onset detector's 3 ms.
