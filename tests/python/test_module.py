@@ -17,10 +17,17 @@ def go2(obs):
     return (2.0, 0.0, 0.0, 0.0) if obs.t >= 0.5 else (0.0, 0.0, 0.0, 0.0)
 
 
+# The repository's own world and pilot always; the contract's public ones too where the
+# shared copy sits beside the repository (a clean clone has none).
+CASES = [(WALL, GO2), (os.path.join(CONTRACT, "worlds", "box-hall.yaml"),
+                       os.path.join(CONTRACT, "pilots", "straight.yaml"))]
+
+
+@pytest.mark.parametrize("world,pilot", CASES, ids=["repo", "contract"])
 @pytest.mark.parametrize("safety", ["off", "on"])
-def test_run_equals_the_cli(safety):
-    world = os.path.join(CONTRACT, "worlds", "box-hall.yaml")
-    pilot = os.path.join(CONTRACT, "pilots", "straight.yaml")
+def test_run_equals_the_cli(safety, world, pilot):
+    if not os.path.exists(world):
+        pytest.skip(f"no shared contract copy at {world}")
     mine = skystop.run(world, pilot=pilot, safety=safety, seed=4)
     theirs = cli_json("run", "--world", world, "--pilot", pilot, "--safety", safety, "--seed", "4", "--json")
     assert strip_clock(mine, pilot=False) == strip_clock(theirs, pilot=False)
